@@ -1,0 +1,49 @@
+cmake_minimum_required(VERSION 3.25)
+project(oops VERSION 0.1 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(OOPS_SANITIZE "build with AddressSanitizer and UBSan" OFF)
+option(OOPS_FUZZ "build the libFuzzer targets (needs clang)" OFF)
+option(OOPS_BENCH "build the Google Benchmark targets" ON)
+
+add_compile_options(-Wall -Wextra)
+if(OOPS_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(nlohmann_json REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+
+add_library(oops_core STATIC
+  src/lang/language.cpp
+  src/machine/tape.cpp
+  src/machine/model.cpp
+  src/machine/interpreter.cpp
+  src/domains/registry.cpp
+  src/domains/symmetry/symmetry.cpp
+  src/domains/hanoi/hanoi.cpp
+  src/run/experiment.cpp
+  src/run/exec.cpp
+)
+target_include_directories(oops_core PUBLIC src)
+target_compile_definitions(oops_core PUBLIC OOPS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+target_link_libraries(oops_core PUBLIC nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
+
+add_executable(oops apps/oops/main.cpp)
+target_link_libraries(oops PRIVATE oops_core CLI11::CLI11)
+set_target_properties(oops PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+enable_testing()
+add_subdirectory(tests)
+if(OOPS_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,137 @@
+// The oops command line: thin, parses flags and calls the library.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "run/exec.hpp"
+#include "run/experiment.hpp"
+
+using namespace oops;
+
+namespace {
+
+int cmd_exec(const std::string& experiment, int64_t instance, const std::string& domain,
+             const std::string& program, Time max_time, bool trace, bool json) {
+  Experiment x = load_experiment(experiment);
+  size_t family = x.family_of(domain);
+  TableTrace tracer(stdout);
+  if (trace) std::printf("%6s %4s  %-18s %s\n", "IP", "OC", "INSTRUCTION", "DS (top first)");
+  ExecOutcome o = execute_programs(x, split_programs(program), family, instance, max_time,
+                                   trace ? &tracer : nullptr);
+  const char* outcome = o.stop == Stop::SOLVED      ? "solved"
+                        : o.stop == Stop::HALT      ? "halted"
+                        : o.stop == Stop::INTERRUPT ? "out of time"
+                                                    : "ended";
+  if (json) {
+    nlohmann::json j = {{"outcome", outcome},
+                        {"reason", o.stop == Stop::HALT ? nlohmann::json(o.reason) : nlohmann::json(nullptr)},
+                        {"time_units", o.time_units},
+                        {"steps", o.steps},
+                        {"domain", x.families[family].domain->name()},
+                        {"instance", instance},
+                        {"start", o.start}};
+    for (auto& [k, v] : o.results.items()) j[k] = v;
+    std::cout << j.dump() << "\n";
+  } else {
+    std::printf("%s", outcome);
+    if (o.stop == Stop::HALT) std::printf(": %s", o.reason.c_str());
+    if (o.stop == Stop::REQUEST) std::printf(" (the program asks for a token beyond its end)");
+    std::printf("\n%s n = %lld, started at address %lld\ntime units: %lld\ninstructions: %llu\n",
+                x.families[family].domain->name().c_str(), static_cast<long long>(instance),
+                static_cast<long long>(o.start), static_cast<long long>(o.time_units),
+                static_cast<unsigned long long>(o.steps));
+    for (auto& [k, v] : o.results.items()) std::printf("%s: %s\n", k.c_str(), v.dump().c_str());
+  }
+  return o.stop == Stop::SOLVED ? 0 : 1;
+}
+
+int cmd_instructions(const std::string& experiment, const std::string& domain) {
+  Experiment x = load_experiment(experiment);
+  Language lang = x.language();
+  size_t family = x.family_of(domain);
+  std::vector<Value> pat = x.initial_pattern(lang, family);
+  Value sum = 0;
+  for (Value v : pat) sum += v;
+  std::printf("%s: %d tokens (largest opcode %d); probabilities of the %s tasks\n", x.name.c_str(),
+              lang.n_tokens(), lang.max_token(), x.families[family].domain->name().c_str());
+  std::printf("%4s  %-10s %-10s %5s %5s  %-10s %s\n", "OC", "NAME", "GROUP", "POPS", "PUSH", "P", "COST");
+  for (Token z = 1; z <= lang.max_token(); ++z) {
+    if (!lang.valid(z)) {
+      std::printf("%4d  (unused)\n", z);
+      continue;
+    }
+    const TokenInfo& ti = lang.info(z);
+    std::string group, cost = "1", pops = "?", pushes = "?";
+    if (ti.op == Op::DECLARED) {
+      const DeclaredProgram& d = lang.declared()[ti.aux];
+      group = "declared";
+      pops = std::to_string(d.m);
+      pushes = std::to_string(d.n);
+      cost = "1 + body; " + lang.format(d.body);
+    } else if (ti.op == Op::DOMAIN) {
+      const DomainInstruction& di = lang.domain_ops()[ti.aux];
+      group = "domain";
+      pops = std::to_string(di.pops);
+      pushes = std::to_string(di.pushes);
+      cost = "1; " + di.help;
+    } else {
+      for (const PrimitiveInfo& p : primitives())
+        if (p.op == ti.op) {
+          group = p.group;
+          pops = std::to_string(p.pops);
+          pushes = p.pushes < 0 ? "var" : std::to_string(p.pushes);
+        }
+      switch (ti.op) {
+        case Op::POWR: cost = "y"; break;
+        case Op::CPN: case Op::CPNB: case Op::MVN: cost = "n"; break;
+        case Op::GETQ: case Op::BOOSTQ: cost = "program length"; break;
+        case Op::INSQ: cost = "length + cells shifted"; break;
+        case Op::FIND: cost = "cells inspected"; break;
+        case Op::DELN: cost = "cells moved"; break;
+        case Op::PUSHPAT: cost = "number of tokens"; break;
+        case Op::EXEC: cost = "1 + cost of instruction n"; break;
+        default: break;
+      }
+    }
+    std::printf("%4d  %-10s %-10s %5s %5s  %-10.6f %s\n", z, ti.name.c_str(), group.c_str(),
+                pops.c_str(), pushes.c_str(), static_cast<double>(pat[z]) / static_cast<double>(sum),
+                cost.c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"oops: the Optimal Ordered Problem Solver"};
+  app.require_subcommand(1);
+
+  std::string experiment, domain, program;
+  int64_t instance = 1;
+  Time max_time = 100000000000;
+  bool trace = false, json = false;
+  CLI::App* exec = app.add_subcommand("exec", "run a program on one task instance");
+  exec->add_option("--experiment,-e", experiment, "experiment name or TOML file")->required();
+  exec->add_option("--instance,-n", instance, "instance size (n of 1^n2^n, number of Hanoi disks)")
+      ->check(CLI::Range(int64_t{1}, int64_t{1} << 40));
+  exec->add_option("--domain", domain, "which task family of the experiment (default: its last)");
+  exec->add_option("--max-time", max_time, "time limit in units")->check(CLI::Range(Time{1}, INT64_MAX));
+  exec->add_flag("--trace", trace, "print every executed instruction like the paper's Table 1");
+  exec->add_flag("--json", json, "print the outcome as one JSON object");
+  exec->add_option("program", program, "program text; 'p1 | p2 | p3' freezes p1, p2 and runs p3")->required();
+
+  CLI::App* instr = app.add_subcommand("instructions", "list an experiment's opcode table");
+  instr->add_option("experiment", experiment, "experiment name or TOML file")->required();
+  instr->add_option("--domain", domain, "whose initial probabilities to show");
+
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (*exec) return cmd_exec(experiment, instance, domain, program, max_time, trace, json);
+    if (*instr) return cmd_instructions(experiment, domain);
+  } catch (const Error& e) {
+    std::fprintf(stderr, "oops: %s\n", e.what());
+    return 2;
+  }
+  return 0;
+}

@@ -1,0 +1,50 @@
+// The domain plug-in interface (DESIGN principle 5). A domain contributes instructions, the
+// initial contents of a task's tape, and the goal test with its cost. The core never names a peg.
+// A new domain is one folder under src/domains/ and one line in src/domains/registry.cpp.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "lang/language.hpp"
+#include "machine/tape.hpp"
+
+namespace oops {
+
+class Domain {
+ public:
+  virtual ~Domain() = default;
+  virtual std::string name() const = 0;
+  // Instructions this domain adds to the languages that name them.
+  virtual std::vector<DomainInstruction> instructions() const { return {}; }
+  // Throws Error if n is not an instance size of this domain.
+  virtual void check_instance(int64_t n) const = 0;
+  // Number of tape cells the domain needs for an instance of size n.
+  virtual int64_t state_cells(int64_t /*n*/) const { return 0; }
+  // Writes the task's inputs (on ds) and domain cells into a freshly reset tape.
+  virtual void init(Tape& tp, int64_t n) const = 0;
+  // The goal test, run after every executed instruction; its cost is added to *cost.
+  virtual bool solved(const Tape& tp, Time* cost) const = 0;
+  // What a report shows of a tape after a run (e.g. the number of Hanoi moves).
+  virtual nlohmann::json results(const Tape& /*tp*/) const { return nlohmann::json::object(); }
+};
+
+// Every registered domain, and the one called `name` (nullptr if none).
+const std::vector<const Domain*>& domains();
+const Domain* find_domain(const std::string& name);
+// The instructions of all registered domains (a language may name any of them; one executed on
+// another domain's tape halts).
+std::vector<DomainInstruction> all_domain_instructions();
+
+}  // namespace oops
+
+namespace oops {
+
+// A zeroed tape for an instance of size n of `domain`, sized for model m.
+Tape make_task_tape(const Limits& limits, int32_t max_token, const Domain* domain, int64_t n);
+// (Re)initialises a task tape: empty state, main frame at ip, pats[0] = pattern, then the
+// domain's inputs. Deterministic: equal arguments give bitwise-equal tapes.
+void init_task_tape(Tape& tp, Addr ip, const std::vector<Value>& pattern);
+
+}  // namespace oops

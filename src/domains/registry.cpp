@@ -1,0 +1,42 @@
+// The registered domains: adding a domain is one line here.
+#include "domains/domain.hpp"
+#include "domains/hanoi/hanoi.hpp"
+#include "domains/symmetry/symmetry.hpp"
+
+namespace oops {
+
+const std::vector<const Domain*>& domains() {
+  static const std::vector<const Domain*> all = {&Symmetry::instance(), &Hanoi::instance()};
+  return all;
+}
+
+const Domain* find_domain(const std::string& name) {
+  for (const Domain* d : domains())
+    if (d->name() == name) return d;
+  return nullptr;
+}
+
+std::vector<DomainInstruction> all_domain_instructions() {
+  std::vector<DomainInstruction> all;
+  for (const Domain* d : domains())
+    for (DomainInstruction& i : d->instructions()) all.push_back(std::move(i));
+  return all;
+}
+
+}  // namespace oops
+
+namespace oops {
+
+Tape make_task_tape(const Limits& limits, int32_t max_token, const Domain* domain, int64_t n) {
+  Tape tp(limits, max_token, domain->state_cells(n));
+  tp.domain = domain;
+  tp.instance = n;
+  return tp;
+}
+
+void init_task_tape(Tape& tp, Addr ip, const std::vector<Value>& pattern) {
+  tp.reset(ip, pattern);
+  tp.domain->init(tp, tp.instance);
+}
+
+}  // namespace oops

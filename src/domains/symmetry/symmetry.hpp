@@ -1,0 +1,18 @@
+#pragma once
+
+#include "domains/domain.hpp"
+
+namespace oops {
+
+class Symmetry final : public Domain {
+ public:
+  static const Symmetry& instance();
+  std::string name() const override { return "symmetry"; }
+  std::vector<DomainInstruction> instructions() const override;
+  void check_instance(int64_t n) const override;
+  void init(Tape& tp, int64_t n) const override;
+  bool solved(const Tape& tp, Time* cost) const override;
+  nlohmann::json results(const Tape& tp) const override;
+};
+
+}  // namespace oops

@@ -1,0 +1,51 @@
+#include "machine/model.hpp"
+
+namespace oops {
+
+Model::Model(Language language, Limits lim) : lang(std::move(language)), limits(lim) {
+  code.assign(1, 0);
+  for (const DeclaredProgram& d : lang.declared())
+    for (Token z : d.body) code.push_back(z);
+  a_frozen = code_end();
+  a_last = a_frozen + 1;  // spec A5: the first search starts fresh after the declared code
+  running_start = a_last;
+}
+
+Addr Model::freeze(const std::vector<Token>& tokens) {
+  Addr start = a_frozen + 1;
+  code.resize(static_cast<size_t>(start));
+  for (Token z : tokens) code.push_back(z);
+  a_frozen = code_end();
+  return start;
+}
+
+bool Model::frozen_program(Value k, Addr qp, Program* p) const {
+  const auto& d = lang.declared();
+  if (k == 0) {
+    *p = {running_start, qp};
+    return true;
+  }
+  if (k >= 1 && k <= static_cast<Value>(d.size())) {
+    *p = {d[k - 1].start, d[k - 1].end};
+    return true;
+  }
+  return k > static_cast<Value>(d.size()) &&
+         discovered_program(k - static_cast<Value>(d.size()), qp, p);
+}
+
+bool Model::discovered_program(Value k, Addr qp, Program* p) const {
+  if (k == 0) {
+    *p = {running_start, qp};
+    return true;
+  }
+  if (k < 1 || k > static_cast<Value>(discovered.size())) return false;
+  *p = discovered[static_cast<size_t>(k - 1)];
+  return true;
+}
+
+void Model::record_solution(Addr start) {
+  if (discovered.empty() || discovered.back().start != start) discovered.push_back({start, a_frozen});
+  else discovered.back().end = a_frozen;
+}
+
+}  // namespace oops

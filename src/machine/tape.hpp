@@ -1,0 +1,131 @@
+// Tape: all mutable state of one task (spec §3.3), and the undo log that makes every write
+// reversible (spec §4.3, §10.1; DESIGN principle 2).
+//
+// A tape is one flat array of cells carved into fields, like mjData: the header (stack pointers,
+// curp, quote flag), ds, Ds, cs (3 cells a frame), fns (3 cells a function), pats (a pattern is
+// sum, nonzero count and one numerator per token number) and the domain's cells. Each cell carries
+// the epoch of the last Try invocation that saved it, so a cell is logged at most once per
+// invocation and undo costs at most as much as the execution it undoes.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "core/types.hpp"
+
+namespace oops {
+
+class Domain;
+
+struct Cell {
+  Value v;
+  uint64_t stamp;  // epoch in which the old value was last saved
+};
+
+// Prewired capacities (spec B12); exceeding any of them is illegal use.
+struct Limits {
+  int64_t ds = 1000000;
+  int64_t Ds = 1000000;
+  int64_t cs = 10000;
+  int64_t fns = 10000;
+  int64_t pats = 16;
+};
+
+class UndoLog {
+ public:
+  struct Entry {
+    Cell* cell;
+    Value old;
+  };
+  // Writes v into c, saving the old value if c was not yet saved in the current epoch.
+  void set(Cell& c, Value v) {
+    if (c.stamp != epoch_) {
+      entries_.push_back({&c, c.v});
+      c.stamp = epoch_;
+    }
+    c.v = v;
+  }
+  size_t mark() const { return entries_.size(); }
+  // Starts a new epoch: the next write to any cell is saved again (one epoch per Try invocation).
+  void next_epoch() { ++epoch_; }
+  // Restores every cell written since `mark`, newest first.
+  void undo_to(size_t mark) {
+    while (entries_.size() > mark) {
+      const Entry& e = entries_.back();
+      e.cell->v = e.old;
+      entries_.pop_back();
+    }
+  }
+  size_t size() const { return entries_.size(); }
+
+ private:
+  std::vector<Entry> entries_;
+  uint64_t epoch_ = 1;
+};
+
+class Tape {
+ public:
+  // header cells
+  static constexpr int64_t DP = 0, DDP = 1, CP = 2, FNP = 3, PATP = 4, CURP = 5, QUOTE = 6;
+  static constexpr int64_t HEADER = 8;
+
+  // A zeroed tape for a language whose largest token number is max_token, with domain_cells cells
+  // for the domain's state. Untouched capacity costs no memory (calloc maps zero pages lazily).
+  Tape(const Limits& limits, int32_t max_token, int64_t domain_cells);
+  ~Tape();
+  Tape(const Tape&) = delete;
+  Tape& operator=(const Tape&) = delete;
+  Tape(Tape&& o) noexcept;
+
+  Cell* cells() { return cells_; }
+  const Cell* cells() const { return cells_; }
+  Value get(int64_t i) const { return cells_[i].v; }
+  const Limits& limits() const { return limits_; }
+  int64_t size() const { return size_; }  // number of cells
+
+  // offsets of element 0 of each field
+  int64_t ds0() const { return ds0_; }      // ds[k] at ds0 + k, k = 1..ds cap
+  int64_t Ds0() const { return Ds0_; }      // Ds[k] at Ds0 + k
+  int64_t cs0() const { return cs0_; }      // frame k: ip, base, out at cs0 + 3k, k = 0..cs cap
+  int64_t fns0() const { return fns0_; }    // function k: code, in, out at fns0 + 3k, k = 1..fns cap
+  int64_t pat0(int64_t k) const { return pats0_ + k * pat_stride_; }  // sum, nonzero, num[1..]
+  int64_t dom0() const { return dom0_; }    // domain cells
+  int64_t domain_cells() const { return dom_cells_; }
+  int32_t max_token() const { return max_token_; }
+
+  // convenient reads
+  Value dp() const { return get(DP); }
+  Value ds(int64_t k) const { return get(ds0_ + k); }
+  Value Dp() const { return get(DDP); }
+  Value Ds(int64_t k) const { return get(Ds0_ + k); }
+  Value cp() const { return get(CP); }
+  Addr ip() const { return get(cs0_ + 3 * get(CP)); }
+  Value base() const { return get(cs0_ + 3 * get(CP) + 1); }
+  bool quoting() const { return get(QUOTE) != 0; }
+  // probability numerator of token z in the current pattern, and the shared denominator
+  Value numerator(Token z) const { return get(pat0(get(CURP)) + 1 + z); }
+  Value denominator() const { return get(pat0(get(CURP))); }
+  std::vector<Value> ds_values() const;  // ds[1..dp]
+  std::vector<Value> Ds_values() const;  // Ds[1..Dp]
+
+  // Un-logged writes, for task initialisation only (outside any search).
+  void init_set(int64_t i, Value v) { cells_[i].v = v; }
+  // Resets every field to the empty task state: empty stacks, the main frame (cp = 0, base 0,
+  // out -1) at `ip`, and `pattern` (numerators indexed by token, [0] unused) as pats[0].
+  void reset(Addr ip, const std::vector<Value>& pattern);
+  // Byte-exact comparison of the cell values (for tests).
+  bool same_values(const Tape& o) const;
+  uint64_t hash() const;  // FNV-1a over all cell values
+
+  const Domain* domain = nullptr;  // the task's domain: goal test and domain instructions
+  int64_t instance = 0;            // the task's instance size n
+
+ private:
+  Limits limits_;
+  int32_t max_token_;
+  int64_t pat_stride_, ds0_, Ds0_, cs0_, fns0_, pats0_, dom0_, dom_cells_, size_;
+  Cell* cells_ = nullptr;
+};
+
+}  // namespace oops

@@ -1,0 +1,68 @@
+#include "run/exec.hpp"
+
+#include <cctype>
+#include <cstdio>
+
+namespace oops {
+
+std::vector<std::string> split_programs(const std::string& text) {
+  std::vector<std::string> out;
+  size_t start = 0;
+  for (;;) {
+    size_t bar = text.find('|', start);
+    out.push_back(text.substr(start, bar == std::string::npos ? std::string::npos : bar - start));
+    if (bar == std::string::npos) break;
+    start = bar + 1;
+  }
+  return out;
+}
+
+ExecOutcome execute_programs(const Experiment& x, const std::vector<std::string>& programs,
+                             size_t family, int64_t n, Time max_time, TraceSink* trace) {
+  if (programs.empty()) throw Error("no program given");
+  Model m(x.language(), x.limits);
+  std::vector<std::vector<Token>> parsed;
+  for (const std::string& p : programs) parsed.push_back(m.lang.parse(p));
+  for (size_t k = 0; k + 1 < parsed.size(); ++k) {
+    Addr start = m.freeze(parsed[k]);
+    m.a_last = start;
+    m.record_solution(start);
+  }
+  const Addr start = m.a_frozen + 1;
+  for (size_t k = 0; k < parsed.back().size(); ++k) m.set_code(start + static_cast<Addr>(k), parsed.back()[k]);
+  const Addr qp = start + static_cast<Addr>(parsed.back().size()) - 1;
+  m.running_start = start;
+
+  const TaskFamily& f = x.families.at(family);
+  f.domain->check_instance(n);
+  Tape tp = make_task_tape(m.limits, m.lang.max_token(), f.domain, n);
+  init_task_tape(tp, start, x.initial_pattern(m.lang, family));
+
+  UndoLog log;
+  ExecOutcome out;
+  out.start = start;
+  Time t = 0;
+  RunResult r = run(m, qp, tp, log, t, max_time, INT64_MAX, out.steps, trace);
+  out.stop = r.stop;
+  if (r.reason) out.reason = r.reason;
+  out.time_units = t;
+  out.results = f.domain->results(tp);
+  return out;
+}
+
+void TableTrace::step(const Model& m, const Tape& tp, Addr ip, Token z) {
+  std::string ds;
+  const int64_t shown = 16;
+  for (int64_t k = tp.dp(); k >= 1 && k > tp.dp() - shown; --k) {
+    if (!ds.empty()) ds += ' ';
+    ds += std::to_string(tp.ds(k));
+  }
+  if (tp.dp() > shown) ds += " ...";
+  std::string where = ip > 0 ? std::to_string(ip) : "ds" + std::to_string(-ip);
+  std::string name = m.lang.name(z);
+  for (char& ch : name) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
+  if (tp.quoting() && z != m.lang.token_of(Op::QOT)) name += " (quoted)";
+  std::fprintf(out_, "%6s %4d  %-18s %s\n", where.c_str(), z, name.c_str(), ds.c_str());
+}
+
+}  // namespace oops

@@ -1,0 +1,41 @@
+// `oops exec`: run given programs on one task instance (no search).
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "machine/interpreter.hpp"
+#include "run/experiment.hpp"
+
+namespace oops {
+
+struct ExecOutcome {
+  Stop stop;
+  std::string reason;  // for HALT
+  Time time_units = 0;
+  uint64_t steps = 0;
+  Addr start = 0;  // where execution began
+  nlohmann::json results;  // the domain's results
+};
+
+// Freezes every program of `programs` but the last one after the initial code, one after another
+// (each becomes a self-discovered program q^1, q^2, ...), places the last one after them and runs
+// it from its start on instance n of `family` for at most max_time units.
+ExecOutcome execute_programs(const Experiment& x, const std::vector<std::string>& programs,
+                             size_t family, int64_t n, Time max_time, TraceSink* trace = nullptr);
+
+// Splits "p1 | p2 | p3" into its programs.
+std::vector<std::string> split_programs(const std::string& text);
+
+// Prints one line per instruction like the paper's Table 1: IP, opcode, name, ds top first.
+class TableTrace : public TraceSink {
+ public:
+  explicit TableTrace(std::FILE* out) : out_(out) {}
+  void step(const Model& m, const Tape& tp, Addr ip, Token z) override;
+
+ private:
+  std::FILE* out_;
+};
+
+}  // namespace oops

@@ -1,0 +1,213 @@
+#include "run/experiment.hpp"
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <toml++/toml.h>
+
+namespace oops {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Where {
+  std::string file;
+  std::string at(const toml::node* n) const {
+    if (n && n->source().begin.line > 0) return file + ":" + std::to_string(n->source().begin.line);
+    return file;
+  }
+};
+
+std::vector<std::string> string_list(const toml::table& t, const char* key, const Where& w,
+                                     bool required) {
+  std::vector<std::string> out;
+  const toml::node* n = t.get(key);
+  if (!n) {
+    if (required) throw Error(w.at(&t) + ": missing key '" + key + "'");
+    return out;
+  }
+  const toml::array* a = n->as_array();
+  if (!a) throw Error(w.at(n) + ": '" + key + "' must be an array of strings");
+  for (const toml::node& e : *a) {
+    auto s = e.value<std::string>();
+    if (!s) throw Error(w.at(&e) + ": '" + key + "' must contain only strings");
+    out.push_back(*s);
+  }
+  return out;
+}
+
+int64_t integer(const toml::node& n, const std::string& key, const Where& w) {
+  auto v = n.value<int64_t>();
+  if (!v || !n.is_integer()) throw Error(w.at(&n) + ": '" + key + "' must be an integer");
+  return *v;
+}
+
+void check_keys(const toml::table& t, std::initializer_list<const char*> allowed, const std::string& what,
+                const Where& w) {
+  for (const auto& [k, v] : t) {
+    bool ok = false;
+    for (const char* a : allowed) ok = ok || k.str() == a;
+    if (!ok) throw Error(w.at(&v) + ": unknown key '" + std::string(k.str()) + "' in " + what);
+  }
+}
+
+}  // namespace
+
+Experiment parse_experiment(const std::string& text, const std::string& source_name) {
+  Where w{source_name};
+  toml::table root;
+  try {
+    root = toml::parse(text, source_name);
+  } catch (const toml::parse_error& e) {
+    throw Error(source_name + ":" + std::to_string(e.source().begin.line) + ": " +
+                std::string(e.description()));
+  }
+  check_keys(root, {"name", "description", "language", "limits", "search", "tasks"}, "the experiment", w);
+  Experiment x;
+  x.path = source_name;
+  if (auto n = root["name"].value<std::string>()) x.name = *n;
+  else throw Error(w.at(&root) + ": missing string key 'name'");
+  x.description = root["description"].value_or(std::string());
+
+  const toml::table* lang = root["language"].as_table();
+  if (!lang) throw Error(w.at(&root) + ": missing table [language]");
+  check_keys(*lang, {"instructions", "declare", "pins"}, "[language]", w);
+  x.instructions = string_list(*lang, "instructions", w, true);
+  x.declarations = string_list(*lang, "declare", w, false);
+  if (const toml::node* p = lang->get("pins")) {
+    const toml::table* pt = p->as_table();
+    if (!pt) throw Error(w.at(p) + ": [language.pins] must be a table of name = opcode");
+    for (const auto& [k, v] : *pt) x.pins[std::string(k.str())] = static_cast<Token>(integer(v, std::string(k.str()), w));
+  }
+
+  if (const toml::node* l = root.get("limits")) {
+    const toml::table* lt = l->as_table();
+    if (!lt) throw Error(w.at(l) + ": [limits] must be a table");
+    check_keys(*lt, {"ds", "Ds", "cs", "fns", "pats"}, "[limits]", w);
+    auto cap = [&](const char* key, int64_t* field, int64_t lo, int64_t hi) {
+      if (const toml::node* n = lt->get(key)) {
+        int64_t v = integer(*n, key, w);
+        if (v < lo || v > hi)
+          throw Error(w.at(n) + ": limit '" + key + "' = " + std::to_string(v) + " is not in " +
+                      std::to_string(lo) + ".." + std::to_string(hi));
+        *field = v;
+      }
+    };
+    cap("ds", &x.limits.ds, 8, int64_t{1} << 28);
+    cap("Ds", &x.limits.Ds, 8, int64_t{1} << 28);
+    cap("cs", &x.limits.cs, 2, int64_t{1} << 24);
+    cap("fns", &x.limits.fns, 1, int64_t{1} << 24);
+    cap("pats", &x.limits.pats, 1, 1024);
+  }
+
+  if (const toml::node* s = root.get("search")) {
+    const toml::table* st = s->as_table();
+    if (!st) throw Error(w.at(s) + ": [search] must be a table");
+    check_keys(*st, {"variant", "max_phase"}, "[search]", w);
+    if (const toml::node* v = st->get("variant")) {
+      std::string name = v->value_or(std::string());
+      if (name == "universal") x.search.variant = Variant::UNIVERSAL;
+      else if (name == "newest") x.search.variant = Variant::NEWEST;
+      else if (name == "lsearch") x.search.variant = Variant::LSEARCH;
+      else throw Error(w.at(v) + ": search variant must be \"universal\", \"newest\" or \"lsearch\"");
+    }
+    if (const toml::node* v = st->get("max_phase")) {
+      int64_t mp = integer(*v, "max_phase", w);
+      if (mp < 1 || mp > 62) throw Error(w.at(v) + ": max_phase must be in 1..62");
+      x.search.max_phase = static_cast<int>(mp);
+    }
+  }
+
+  const toml::array* tasks = root["tasks"].as_array();
+  if (!tasks || tasks->empty()) throw Error(w.at(&root) + ": missing [[tasks]] (at least one task family)");
+  for (const toml::node& tn : *tasks) {
+    const toml::table* t = tn.as_table();
+    if (!t) throw Error(w.at(&tn) + ": each [[tasks]] entry must be a table");
+    check_keys(*t, {"domain", "instances", "boost"}, "[[tasks]]", w);
+    TaskFamily f;
+    auto dn = (*t)["domain"].value<std::string>();
+    if (!dn) throw Error(w.at(t) + ": [[tasks]] needs a string 'domain'");
+    f.domain = find_domain(*dn);
+    if (!f.domain) throw Error(w.at(t->get("domain")) + ": unknown domain '" + *dn + "'");
+    const toml::node* in = t->get("instances");
+    const toml::array* ia = in ? in->as_array() : nullptr;
+    if (!ia || ia->size() != 2)
+      throw Error(w.at(in ? in : t) + ": 'instances' must be [first, last]");
+    f.first = integer(*ia->get(0), "instances", w);
+    f.last = integer(*ia->get(1), "instances", w);
+    if (f.first > f.last) throw Error(w.at(in) + ": 'instances' first > last");
+    try {
+      f.domain->check_instance(f.first);
+      f.domain->check_instance(f.last);
+    } catch (const Error& e) {
+      throw Error(w.at(in) + ": " + e.what());
+    }
+    f.boosts = string_list(*t, "boost", w, false);
+    x.families.push_back(f);
+  }
+
+  // build the language once, so that every naming error is reported at load time
+  try {
+    Language lang = x.language();
+    for (size_t k = 0; k < x.families.size(); ++k)
+      for (const std::string& b : x.families[k].boosts)
+        if (!lang.token(b)) throw Error("boost of '" + b + "', which the language lacks");
+  } catch (const Error& e) {
+    throw Error(source_name + ": " + e.what());
+  }
+  return x;
+}
+
+Experiment load_experiment(const std::string& name_or_path) {
+  fs::path path(name_or_path);
+  if (!fs::exists(path) || fs::is_directory(path)) {
+    std::vector<fs::path> dirs;
+    if (const char* env = std::getenv("OOPS_EXPERIMENTS")) dirs.emplace_back(env);
+    dirs.emplace_back("experiments");
+    dirs.emplace_back(fs::path(OOPS_SOURCE_DIR) / "experiments");
+    bool found = false;
+    for (const fs::path& d : dirs) {
+      fs::path p = d / (name_or_path + ".toml");
+      if (fs::exists(p)) {
+        path = p;
+        found = true;
+        break;
+      }
+    }
+    if (!found) throw Error("no experiment '" + name_or_path + "' (not a file, and no experiments/" + name_or_path + ".toml)");
+  }
+  std::ifstream in(path);
+  if (!in) throw Error(path.string() + ": cannot read");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse_experiment(ss.str(), path.string());
+}
+
+Language Experiment::language() const {
+  return Language(instructions, pins, declarations, all_domain_instructions());
+}
+
+std::vector<Task> Experiment::tasks() const {
+  std::vector<Task> out;
+  for (size_t f = 0; f < families.size(); ++f)
+    for (int64_t n = families[f].first; n <= families[f].last; ++n) out.push_back({f, n});
+  return out;
+}
+
+std::vector<Value> Experiment::initial_pattern(const Language& lang, size_t family) const {
+  std::vector<Value> p(static_cast<size_t>(lang.max_token()) + 1, 0);
+  for (Token z = 1; z <= lang.max_token(); ++z) p[z] = lang.valid(z) ? 1 : 0;
+  for (const std::string& b : families[family].boosts) p[lang.token(b)] += lang.n_tokens();
+  return p;
+}
+
+size_t Experiment::family_of(const std::string& domain) const {
+  if (domain.empty()) return families.size() - 1;
+  for (size_t k = families.size(); k-- > 0;)
+    if (families[k].domain->name() == domain) return k;
+  throw Error("experiment '" + name + "' has no tasks of domain '" + domain + "'");
+}
+
+}  // namespace oops

@@ -1,0 +1,60 @@
+// An experiment file (TOML, experiments/*.toml): the language (instruction list, opcode layout,
+// declared programs), capacities, search options and the task sequence.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "domains/domain.hpp"
+#include "lang/language.hpp"
+#include "machine/model.hpp"
+
+namespace oops {
+
+// A run of consecutive tasks of one domain: instances first..last, one task each (spec A12).
+struct TaskFamily {
+  const Domain* domain = nullptr;
+  int64_t first = 1, last = 1;
+  std::vector<std::string> boosts;  // tokens whose numerator starts at 1 + nQ (spec §8.4)
+};
+
+struct Task {
+  size_t family;   // index into Experiment::families
+  int64_t instance;
+};
+
+enum class Variant {
+  UNIVERSAL,  // fresh programs are tested on every task of the family so far (spec §5.1)
+  NEWEST,     // fresh programs are tested on the newest task only (spec §5.3)
+  LSEARCH,    // non-incremental baseline: no reuse of earlier solutions
+};
+
+struct SearchOptions {
+  Variant variant = Variant::UNIVERSAL;
+  int max_phase = 62;  // give up on a task once T would exceed 2^max_phase
+};
+
+struct Experiment {
+  std::string name, description, path;
+  std::vector<std::string> instructions;
+  std::map<std::string, Token> pins;
+  std::vector<std::string> declarations;
+  Limits limits;
+  SearchOptions search;
+  std::vector<TaskFamily> families;
+
+  Language language() const;
+  std::vector<Task> tasks() const;
+  // The initial token distribution of a family's tapes: index = token number, [0] unused.
+  std::vector<Value> initial_pattern(const Language& lang, size_t family) const;
+  // The family of `domain` (the last family if empty); throws if the experiment has none.
+  size_t family_of(const std::string& domain) const;
+};
+
+// Loads an experiment by name (experiments/<name>.toml, searched in $OOPS_EXPERIMENTS, ./experiments
+// and the source tree) or by path. Throws Error naming the file, line and key of any problem.
+Experiment load_experiment(const std::string& name_or_path);
+Experiment parse_experiment(const std::string& toml_text, const std::string& source_name);
+
+}  // namespace oops

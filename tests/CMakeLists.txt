@@ -1,0 +1,11 @@
+find_package(GTest REQUIRED)
+file(GLOB OOPS_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+add_executable(oops_tests ${OOPS_TEST_SOURCES})
+target_link_libraries(oops_tests PRIVATE oops_core GTest::gtest_main)
+target_compile_definitions(oops_tests PRIVATE OOPS_BINARY="$<TARGET_FILE:oops>")
+include(GoogleTest)
+gtest_discover_tests(oops_tests DISCOVERY_TIMEOUT 60)
+
+if(OOPS_FUZZ)
+  add_subdirectory(fuzz)
+endif()
