@@ -33,6 +33,8 @@ add_library(oops_core STATIC
   src/domains/hanoi/hanoi.cpp
   src/run/experiment.cpp
   src/run/exec.cpp
+  src/run/run.cpp
+  src/search/search.cpp
 )
 target_include_directories(oops_core PUBLIC src)
 target_compile_definitions(oops_core PUBLIC OOPS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -6,6 +6,8 @@
 
 #include "run/exec.hpp"
 #include "run/experiment.hpp"
+#include "run/run.hpp"
+#include <unistd.h>
 
 using namespace oops;
 
@@ -125,10 +127,39 @@ int main(int argc, char** argv) {
   instr->add_option("experiment", experiment, "experiment name or TOML file")->required();
   instr->add_option("--domain", domain, "whose initial probabilities to show");
 
+  std::string out_dir, run_dir;
+  size_t max_tasks = 0;
+  bool lsearch = false, quiet = false;
+  CLI::App* runc = app.add_subcommand("run", "run an experiment's task sequence (OOPS search)");
+  runc->add_option("experiment", experiment, "experiment name (experiments/NAME.toml) or TOML file")->required();
+  runc->add_option("--out", out_dir, "run directory (default: a new directory under runs/)");
+  runc->add_option("--tasks", max_tasks, "stop after N tasks")->check(CLI::PositiveNumber);
+  runc->add_flag("--lsearch", lsearch, "non-incremental LSEARCH baseline: no reuse of solutions");
+  runc->add_flag("--quiet,-q", quiet, "no per-task lines");
+
+  CLI::App* show = app.add_subcommand("show", "print a run directory's summary as a table");
+  show->add_option("dir", run_dir, "run directory")->required();
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*exec) return cmd_exec(experiment, instance, domain, program, max_time, trace, json);
     if (*instr) return cmd_instructions(experiment, domain);
+    if (*runc) {
+      Experiment x = load_experiment(experiment);
+      if (lsearch) x.search.incremental = false;
+      RunOptions opt;
+      opt.out_dir = out_dir;
+      opt.max_tasks = max_tasks;
+      opt.progress = isatty(2);
+      opt.quiet = quiet;
+      std::string dir = run_experiment(x, opt);
+      std::printf("run directory: %s\n", dir.c_str());
+      return 0;
+    }
+    if (*show) {
+      show_run(run_dir, stdout);
+      return 0;
+    }
   } catch (const Error& e) {
     std::fprintf(stderr, "oops: %s\n", e.what());
     return 2;

@@ -105,13 +105,17 @@ Experiment parse_experiment(const std::string& text, const std::string& source_n
   if (const toml::node* s = root.get("search")) {
     const toml::table* st = s->as_table();
     if (!st) throw Error(w.at(s) + ": [search] must be a table");
-    check_keys(*st, {"variant", "max_phase"}, "[search]", w);
+    check_keys(*st, {"variant", "incremental", "max_phase"}, "[search]", w);
     if (const toml::node* v = st->get("variant")) {
       std::string name = v->value_or(std::string());
       if (name == "universal") x.search.variant = Variant::UNIVERSAL;
       else if (name == "newest") x.search.variant = Variant::NEWEST;
-      else if (name == "lsearch") x.search.variant = Variant::LSEARCH;
-      else throw Error(w.at(v) + ": search variant must be \"universal\", \"newest\" or \"lsearch\"");
+      else throw Error(w.at(v) + ": search variant must be \"universal\" or \"newest\"");
+    }
+    if (const toml::node* v = st->get("incremental")) {
+      auto b = v->value<bool>();
+      if (!b || !v->is_boolean()) throw Error(w.at(v) + ": 'incremental' must be true or false");
+      x.search.incremental = *b;
     }
     if (const toml::node* v = st->get("max_phase")) {
       int64_t mp = integer(*v, "max_phase", w);

@@ -27,12 +27,14 @@ struct Task {
 enum class Variant {
   UNIVERSAL,  // fresh programs are tested on every task of the family so far (spec §5.1)
   NEWEST,     // fresh programs are tested on the newest task only (spec §5.3)
-  LSEARCH,    // non-incremental baseline: no reuse of earlier solutions
 };
 
 struct SearchOptions {
   Variant variant = Variant::UNIVERSAL;
-  int max_phase = 62;  // give up on a task once T would exceed 2^max_phase
+  // false: the plain non-incremental LSEARCH baseline: every task is searched from scratch with
+  // the whole budget, fresh programs only, and nothing is frozen (no reuse of solutions)
+  bool incremental = true;
+  int max_phase = 50;  // give up on a task once T would exceed 2^max_phase
 };
 
 struct Experiment {

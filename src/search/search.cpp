@@ -1,0 +1,189 @@
+#include "search/search.hpp"
+
+#include <cmath>
+
+#include "domains/domain.hpp"
+
+namespace oops {
+
+Searcher::Searcher(const Experiment& x, SearchObserver* observer)
+    : x_(x), observer_(observer), m_(x.language(), x.limits), tasks_(x.tasks()) {
+  tapes_.resize(tasks_.size());
+  for (size_t f = 0; f < x.families.size(); ++f) patterns_.push_back(x.initial_pattern(m_.lang, f));
+  rings_.resize(64);
+  lsearch_base_ = m_.a_frozen;
+}
+
+Searcher::~Searcher() = default;
+
+Tape& Searcher::tape(size_t task) {
+  if (!tapes_[task]) {
+    const Task& t = tasks_[task];
+    tapes_[task] = std::make_unique<Tape>(
+        make_task_tape(m_.limits, m_.lang.max_token(), x_.families[t.family].domain, t.instance));
+  }
+  return *tapes_[task];
+}
+
+void Searcher::init_tape(size_t task, Addr ip) {
+  init_task_tape(tape(task), ip, patterns_[tasks_[task].family]);
+}
+
+Time Searcher::limit_of(double P) const {
+  const double budget = P * static_cast<double>(T_);
+  if (budget >= 9.0e18) return INT64_MAX;
+  return static_cast<Time>(budget);  // floor: t <= P*T  <=>  t <= floor(P*T) for integer t
+}
+
+bool Searcher::try_prefix(Addr qp, const std::vector<size_t>& ring, size_t first, Time t, double P) {
+  for (size_t k : ring) tape(k);
+  rings_[0] = ring;
+  return try_rec(qp, 0, first, t, P);
+}
+
+// Method 4.1. The ring of this invocation is rings_[depth]; a child gets a copy in
+// rings_[depth + 1]. Between the loop and the final undo this invocation writes no tape cell
+// (only q[qp+1]), so epoch stamps stand in for the paper's marks (spec §4.3 notes).
+bool Searcher::try_rec(Addr qp, size_t depth, size_t pos, Time t, double P) {
+  if (depth + 1 >= rings_.size()) rings_.resize(rings_.size() * 2);
+  std::vector<size_t>& R = rings_[depth];
+  ++stats_.try_calls;
+  const size_t mark = log_.mark();
+  log_.next_epoch();
+  const Time limit = limit_of(P);
+  const Time t0 = t;
+  const uint64_t steps0 = stats_.instructions;
+  bool done = false, request = false;
+
+  // step 1: run the ring, one instruction per task in turn, until a request, a halt, an
+  // interruption, or every task is solved
+  while (!R.empty() && t <= limit) {
+    Tape& tp = *tapes_[R[pos]];
+    const RunResult res =
+        run(m_, qp, tp, log_, t, limit, R.size() > 1 ? 1 : INT64_MAX, stats_.instructions);
+    if (res.stop == Stop::STEPS) {
+      pos = (pos + 1) % R.size();
+      continue;
+    }
+    if (res.stop == Stop::SOLVED) {
+      R.erase(R.begin() + static_cast<std::ptrdiff_t>(pos));
+      if (R.empty()) {
+        // every task is solved: freeze (the tapes still show the solved states; record them)
+        done = true;
+        m_.a_frozen = qp;
+        for (size_t k : solved_ring_) solved_results_[k] = tapes_[k]->domain->results(*tapes_[k]);
+        break;
+      }
+      if (pos == R.size()) pos = 0;
+      continue;
+    }
+    request = res.stop == Stop::REQUEST;
+    break;
+  }
+  if (stats_.instructions > steps0) ++stats_.tests;
+  stats_.time_units += t - t0;
+  if (observer_ && current_ && (++progress_tick_ & 4095) == 0) observer_->progress(*current_, T_, stats_ - task_base_);
+
+  // step 3: the requesting task prices each token with its own current distribution
+  if (request) {
+    const Tape& tp = *tapes_[R[pos]];
+    const double sum = static_cast<double>(tp.denominator());
+    for (Token z = 1; z <= m_.lang.max_token() && !done; ++z) {
+      const Value num = tp.numerator(z);
+      if (num <= 0 || !m_.lang.valid(z)) continue;
+      const double pz = P * (static_cast<double>(num) / sum);
+      if (limit_of(pz) < t) continue;  // the child could not run at all (spec A10)
+      m_.set_code(qp + 1, z);
+      rings_[depth + 1] = rings_[depth];
+      done = try_rec(qp + 1, depth + 1, pos, t, pz);
+    }
+  }
+
+  // step 4: restore everything this invocation changed
+  log_.undo_to(mark);
+  return done;
+}
+
+TaskResult Searcher::solve_next() {
+  TaskResult res;
+  const size_t newest = next_;
+  res.index = newest + 1;
+  res.task = tasks_[newest];
+  const TaskFamily& fam = x_.families[res.task.family];
+  res.name = fam.domain->name() + " n=" + std::to_string(res.task.instance);
+  current_ = &res;
+  if (observer_) observer_->task_started(res);
+  const auto wall0 = std::chrono::steady_clock::now();
+  task_base_ = stats_;
+  const bool incremental = x_.search.incremental;
+
+  // the fresh search's ring: the family's tasks so far, or only the newest (spec §5.3, F2)
+  std::vector<size_t> ring;
+  if (x_.search.variant == Variant::UNIVERSAL) {
+    for (size_t k = 0; k <= newest; ++k)
+      if (tasks_[k].family == res.task.family) ring.push_back(k);
+  } else {
+    ring.push_back(newest);
+  }
+  solved_results_.assign(tasks_.size(), nlohmann::json());
+
+  const Addr frozen_before = m_.a_frozen;
+  const Addr fresh_qp = incremental ? m_.a_frozen : lsearch_base_;
+  bool solved = false;
+  for (int phase = 1; phase <= x_.search.max_phase && !solved; ++phase) {
+    T_ = Time{1} << phase;
+    res.T = T_;
+    if (incremental) {
+      // half of the budget: the most recent program and its prolongations, on the newest task
+      init_tape(newest, m_.a_last);
+      m_.running_start = m_.a_last;
+      solved_ring_ = {newest};
+      if (try_prefix(m_.a_frozen, {newest}, 0, 0, 0.5)) {
+        res.search = "prolongation";
+        solved = true;
+        break;
+      }
+    }
+    // the other half: fresh programs, if the ring's tapes can be initialised within T (A6)
+    if (static_cast<Time>(ring.size()) <= T_) {
+      const Addr a = fresh_qp + 1;
+      for (size_t k : ring) init_tape(k, a);
+      m_.running_start = a;
+      solved_ring_ = ring;
+      if (try_prefix(fresh_qp, ring, ring.size() - 1, 0, incremental ? 0.5 : 1.0)) {
+        res.search = "fresh";
+        if (incremental) m_.a_last = a;
+        solved = true;
+        break;
+      }
+    }
+    if (observer_) observer_->phase_finished(res, T_, stats_ - task_base_);
+  }
+
+  res.solved = solved;
+  if (solved) {
+    const Addr start = incremental ? m_.a_last : fresh_qp + 1;
+    const Addr new_from = incremental ? frozen_before + 1 : start;
+    for (Addr a = new_from; a <= m_.a_frozen; ++a) res.new_tokens.push_back(m_.code[a]);
+    for (Addr a = start; a <= m_.a_frozen; ++a) res.program.push_back(m_.code[a]);
+    res.start = start;
+    res.results = solved_results_[newest];
+    if (incremental) {
+      m_.code.resize(static_cast<size_t>(m_.a_frozen) + 1);
+      m_.record_solution(m_.a_last);
+    } else {
+      m_.a_frozen = lsearch_base_;  // the baseline keeps nothing
+      m_.code.resize(static_cast<size_t>(lsearch_base_) + 1);
+    }
+    ++next_;
+  } else {
+    failed_ = true;
+  }
+  res.stats = stats_ - task_base_;
+  res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  current_ = nullptr;
+  if (observer_) observer_->task_finished(res);
+  return res;
+}
+
+}  // namespace oops

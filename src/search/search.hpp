@@ -1,0 +1,105 @@
+// OOPS search (spec §4, §5): Try, the depth-first search over self-delimiting prefixes with exact
+// backtracking, and the incremental driver that gives half of each phase's budget to
+// prolongations of the most recent program and half to fresh programs (Method 4.2), freezing each
+// solution. Everything here is a deterministic function of the experiment: time is virtual.
+#pragma once
+
+#include <chrono>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "machine/interpreter.hpp"
+#include "machine/model.hpp"
+#include "run/experiment.hpp"
+
+namespace oops {
+
+struct SearchStats {
+  uint64_t try_calls = 0;     // Try invocations
+  uint64_t tests = 0;         // Try invocations that executed at least one instruction (§11-A3)
+  uint64_t instructions = 0;  // instructions executed
+  Time time_units = 0;        // virtual time charged, summed over all prefixes
+
+  SearchStats operator-(const SearchStats& o) const {
+    return {try_calls - o.try_calls, tests - o.tests, instructions - o.instructions,
+            time_units - o.time_units};
+  }
+};
+
+struct TaskResult {
+  size_t index = 0;   // 1-based position in the task sequence
+  Task task{};
+  std::string name;   // e.g. "hanoi n=3"
+  bool solved = false;
+  Time T = 0;         // T of the successful phase (or of the last phase tried)
+  std::string search; // "prolongation" or "fresh"
+  Addr start = 0;     // a_last after the task: where the solving program starts
+  std::vector<Token> program;     // the whole solving program, from start to a_frozen
+  std::vector<Token> new_tokens;  // the tokens this task added to the code
+  SearchStats stats;
+  double wall_s = 0;  // reported only, never used by the search
+  nlohmann::json results;  // the domain's results for the task's own tape when it was solved
+};
+
+// Receives what the search does; all calls come from the searching thread.
+class SearchObserver {
+ public:
+  virtual ~SearchObserver() = default;
+  virtual void task_started(const TaskResult& /*r*/) {}
+  // `so_far` counts the current task only.
+  virtual void phase_finished(const TaskResult& /*r*/, Time /*T*/, const SearchStats& /*so_far*/) {}
+  virtual void task_finished(const TaskResult& /*r*/) {}
+  // Called now and then during a phase (every few thousand Try calls).
+  virtual void progress(const TaskResult& /*r*/, Time /*T*/, const SearchStats& /*so_far*/) {}
+};
+
+class Searcher {
+ public:
+  explicit Searcher(const Experiment& x, SearchObserver* observer = nullptr);
+  ~Searcher();
+
+  const Experiment& experiment() const { return x_; }
+  const Model& model() const { return m_; }
+  size_t tasks_done() const { return next_; }
+  size_t task_count() const { return tasks_.size(); }
+  bool finished() const { return next_ >= tasks_.size() || failed_; }
+
+  // Solves the next task of the sequence (or gives up at max_phase) and returns its result.
+  TaskResult solve_next();
+
+  // One Try over prefixes of code[1..qp] (spec Method 4.1) on the tasks `ring` (indices into the
+  // experiment's task list), starting with ring[first], from time t with probability P at phase T.
+  // Public for tests; the tapes must have been initialised.
+  bool try_prefix(Addr qp, const std::vector<size_t>& ring, size_t first, Time t, double P);
+  void set_T(Time T) { T_ = T; }
+  Tape& tape(size_t task);
+  void init_tape(size_t task, Addr ip);
+  const SearchStats& stats() const { return stats_; }
+
+ private:
+  bool try_rec(Addr qp, size_t depth, size_t r, Time t, double P);
+  Time limit_of(double P) const;
+
+  const Experiment& x_;
+  SearchObserver* observer_;
+  Model m_;
+  std::vector<Task> tasks_;
+  std::vector<std::unique_ptr<Tape>> tapes_;  // one per task, made when first needed
+  std::vector<std::vector<Value>> patterns_;  // initial distribution per family
+  UndoLog log_;
+  std::vector<std::vector<size_t>> rings_;    // ring of each Try depth (unsolved tasks)
+  Time T_ = 2;
+  SearchStats stats_;
+  size_t next_ = 0;
+  bool failed_ = false;
+  SearchStats task_base_;                     // stats_ when the current task started
+  std::vector<size_t> solved_ring_;           // the ring of the successful search
+  std::vector<nlohmann::json> solved_results_;
+  TaskResult* current_ = nullptr;
+  uint64_t progress_tick_ = 0;
+  Addr lsearch_base_ = 0;                     // LSEARCH: a_frozen of the initial code
+};
+
+}  // namespace oops
