@@ -3,6 +3,7 @@
 // A new domain is one folder under src/domains/ and one line in src/domains/registry.cpp.
 #pragma once
 
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -22,6 +23,13 @@ class Domain {
   virtual void check_instance(int64_t n) const = 0;
   // Number of tape cells the domain needs for an instance of size n.
   virtual int64_t state_cells(int64_t /*n*/) const { return 0; }
+  // State beyond cells (a physics world) for a new tape of instance n, or nullptr.
+  virtual std::unique_ptr<Restorable> make_world(int64_t /*n*/) const { return nullptr; }
+  // Adaptive task sequences (the snake's "walk twice as far as before"): the instance of the task
+  // after one whose instance was `previous` and whose solution gave `results`; 0 ends the
+  // sequence. Non-adaptive domains run the instances first..last of their family in order.
+  virtual bool adaptive() const { return false; }
+  virtual int64_t next_instance(int64_t /*previous*/, const nlohmann::json& /*results*/) const { return 0; }
   // Writes the task's inputs (on ds) and domain cells into a freshly reset tape.
   virtual void init(Tape& tp, int64_t n) const = 0;
   // The goal test, run after every executed instruction; its cost is added to *cost.

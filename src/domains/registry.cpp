@@ -31,6 +31,7 @@ Tape make_task_tape(const Limits& limits, int32_t max_token, const Domain* domai
   Tape tp(limits, max_token, domain->state_cells(n));
   tp.domain = domain;
   tp.instance = n;
+  tp.world = domain->make_world(n);
   return tp;
 }
 

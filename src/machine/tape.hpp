@@ -10,6 +10,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "core/types.hpp"
@@ -17,6 +18,16 @@
 namespace oops {
 
 class Domain;
+
+// State that is not made of tape cells (the snake's physics world). It is undone as one cell:
+// snapshot() saves the current state and returns a handle; restore(handle) brings that state
+// back. Snapshots are taken and restored in LIFO order, so a stack of saved states suffices.
+class Restorable {
+ public:
+  virtual ~Restorable() = default;
+  virtual uint64_t snapshot() = 0;
+  virtual void restore(uint64_t handle) = 0;
+};
 
 struct Cell {
   Value v;
@@ -46,6 +57,14 @@ class UndoLog {
     }
     c.v = v;
   }
+  // Saves `obj` before its first change in the current epoch; `stamp` is a tape cell that stands
+  // for it (its value counts the saves). Call before every change of obj.
+  void save_external(Cell& stamp, Restorable& obj) {
+    if (stamp.stamp == epoch_) return;
+    set(stamp, stamp.v + 1);
+    entries_.push_back({nullptr, static_cast<Value>(external_.size())});
+    external_.push_back({&obj, obj.snapshot()});
+  }
   size_t mark() const { return entries_.size(); }
   // Starts a new epoch: the next write to any cell is saved again (one epoch per Try invocation).
   void next_epoch() { ++epoch_; }
@@ -53,14 +72,24 @@ class UndoLog {
   void undo_to(size_t mark) {
     while (entries_.size() > mark) {
       const Entry& e = entries_.back();
-      e.cell->v = e.old;
+      if (e.cell) {
+        e.cell->v = e.old;
+      } else {
+        external_.back().obj->restore(external_.back().handle);
+        external_.pop_back();
+      }
       entries_.pop_back();
     }
   }
   size_t size() const { return entries_.size(); }
 
  private:
+  struct External {
+    Restorable* obj;
+    uint64_t handle;
+  };
   std::vector<Entry> entries_;
+  std::vector<External> external_;
   uint64_t epoch_ = 1;
 };
 
@@ -120,6 +149,9 @@ class Tape {
 
   const Domain* domain = nullptr;  // the task's domain: goal test and domain instructions
   int64_t instance = 0;            // the task's instance size n
+  // the domain's state beyond cells (e.g. a physics world), owned by the tape; every change to
+  // it is preceded by UndoLog::save_external
+  std::unique_ptr<Restorable> world;
 
  private:
   Limits limits_;

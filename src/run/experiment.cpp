@@ -149,6 +149,9 @@ Experiment parse_experiment(const std::string& text, const std::string& source_n
       throw Error(w.at(in) + ": " + e.what());
     }
     f.boosts = string_list(*t, "boost", w, false);
+    if (!x.families.empty() && x.families.back().domain->adaptive())
+      throw Error(w.at(&tn) + ": an adaptive task family (" + x.families.back().domain->name() +
+                  ") must be the last one");
     x.families.push_back(f);
   }
 
@@ -195,8 +198,11 @@ Language Experiment::language() const {
 
 std::vector<Task> Experiment::tasks() const {
   std::vector<Task> out;
-  for (size_t f = 0; f < families.size(); ++f)
-    for (int64_t n = families[f].first; n <= families[f].last; ++n) out.push_back({f, n});
+  for (size_t f = 0; f < families.size(); ++f) {
+    // an adaptive family starts with its first instance; the search appends the others
+    const int64_t last = families[f].domain->adaptive() ? families[f].first : families[f].last;
+    for (int64_t n = families[f].first; n <= last; ++n) out.push_back({f, n});
+  }
   return out;
 }
 

@@ -88,11 +88,23 @@ bool Searcher::try_rec(Addr qp, size_t depth, size_t pos, Time t, double P) {
   if (request) {
     const Tape& tp = *tapes_[R[pos]];
     const double sum = static_cast<double>(tp.denominator());
-    for (Token z = 1; z <= m_.lang.max_token() && !done; ++z) {
-      const Value num = tp.numerator(z);
-      if (num <= 0 || !m_.lang.valid(z)) continue;
-      const double pz = P * (static_cast<double>(num) / sum);
-      if (limit_of(pz) < t) continue;  // the child could not run at all (spec A10)
+    // most tokens share a numerator, so the child's probability and whether it could run at
+    // all (spec A10) are computed once per distinct numerator
+    Value last_num = 0;
+    double pz = 0;
+    bool fits = false;
+    // children restore the pattern before they return, so it can be read in place
+    const Cell* numerators = tp.cells() + tp.pat0(tp.get(Tape::CURP)) + 1;
+    const Token max_token = m_.lang.max_token();
+    for (Token z = 1; z <= max_token && !done; ++z) {
+      const Value num = numerators[z].v;
+      if (num <= 0) continue;  // also every unused token number
+      if (num != last_num) {
+        last_num = num;
+        pz = P * (static_cast<double>(num) / sum);
+        fits = limit_of(pz) >= t;
+      }
+      if (!fits) continue;
       m_.set_code(qp + 1, z);
       rings_[depth + 1] = rings_[depth];
       done = try_rec(qp + 1, depth + 1, pos, t, pz);
@@ -176,6 +188,15 @@ TaskResult Searcher::solve_next() {
       m_.code.resize(static_cast<size_t>(lsearch_base_) + 1);
     }
     ++next_;
+    // an adaptive family sets its next task from this one's result
+    const TaskFamily& f = x_.families[res.task.family];
+    if (next_ == tasks_.size() && f.domain->adaptive()) {
+      const int64_t n = f.domain->next_instance(res.task.instance, res.results);
+      if (n > 0 && n <= f.last) {
+        tasks_.push_back({res.task.family, n});
+        tapes_.resize(tasks_.size());
+      }
+    }
   } else {
     failed_ = true;
   }
