@@ -133,12 +133,12 @@ TEST(Driver, SmallSymmetryRunIsReproducible) {
       const Language& L = s.model().lang;
       EXPECT_EQ(L.format(results[0].program), "c1 c1 c2 pip");
       EXPECT_EQ(results[0].T, Time{1} << 18);
-      EXPECT_EQ(results[0].stats.tests, 14557u);
+      EXPECT_EQ(results[0].stats.tests, 12807u);
       EXPECT_EQ(L.format(results[1].program), "c1 c1 c2 c2 c1 bsf");
       EXPECT_EQ(results[1].search, "fresh");
-      EXPECT_EQ(results[1].stats.tests, 73439u);
+      EXPECT_EQ(results[1].stats.tests, 71696u);
       EXPECT_EQ(L.format(results[2].program), "c1 c1 c1 c2 c2 c2 c1 bsf");
-      EXPECT_EQ(results[2].stats.tests, 596265u);
+      EXPECT_EQ(results[2].stats.tests, 586659u);
       EXPECT_EQ(results[2].T, Time{1} << 27);
       EXPECT_EQ(s.model().discovered.size(), 3u);
     } else {

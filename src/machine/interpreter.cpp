@@ -65,7 +65,14 @@ RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time lim
 
 #define V(i) (c[i].v)
 #define SET(i, x) log.set(c[i], (x))
-#define HALT(why) return RunResult{Stop::HALT, why}
+#define FETCH_HALT(why) return RunResult{Stop::HALT, why}
+#define HALT(why)                   \
+  do {                              \
+    ++steps;                        \
+    return RunResult{Stop::HALT, why}; \
+  } while (0)
+// `steps` counts executed instructions: those that complete and those that halt by illegal use;
+// an instruction cut off by the pre-charge rule before it charged anything was not executed.
 #define CHARGE(cost)                                           \
   do {                                                         \
     if ((cost) > limit - t) return RunResult{Stop::INTERRUPT}; \
@@ -90,21 +97,20 @@ RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time lim
     if (ip > 0) {
       if (ip > qp) {
         if (ip == qp + 1) return RunResult{Stop::REQUEST};
-        HALT("ip beyond the code");
+        FETCH_HALT("ip beyond the code");
       }
       z = code[ip];
       next = ip + 1;
     } else {
       const int64_t k = -ip;
-      if (k < 1 || k > dp) HALT("ip outside the data stack");
+      if (k < 1 || k > dp) FETCH_HALT("ip outside the data stack");
       const Value v = DS(k);
-      if (!lang.valid(v)) HALT("executed a value that is no instruction");
+      if (!lang.valid(v)) FETCH_HALT("executed a value that is no instruction");
       z = static_cast<Token>(v);
       next = ip - 1;  // code on ds runs from lower to higher ds index
     }
     if (trace) trace->step(m, tp, ip, z);
     SET(fr, next);
-    ++steps;
 
     if (V(Tape::QUOTE) && z != qot_token) {
       // quote mode: the token is pushed as a number instead of being executed
@@ -693,9 +699,13 @@ RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time lim
         case Op::DOMAIN: {
           Exec x(m, tp, log, t, limit);
           const DomainInstruction& di = lang.domain_ops()[static_cast<size_t>(info.aux)];
+          const Time t_before = t;
           const Flow f = di.handler(x);
           if (f == Flow::HALT) HALT(x.reason);
-          if (f == Flow::INTERRUPT) return RunResult{Stop::INTERRUPT};
+          if (f == Flow::INTERRUPT) {
+            if (t != t_before) ++steps;  // interrupted midway (a long simulation): it ran
+            return RunResult{Stop::INTERRUPT};
+          }
           break;
         }
         case Op::COUNT:
@@ -703,11 +713,13 @@ RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time lim
       }
     }
 
+    ++steps;
     // goal test, charged like an instruction
     if (domain) {
       Time cost = 0;
       const bool ok = domain->solved(tp, &cost);
-      CHARGE(cost);
+      if (cost > limit - t) return RunResult{Stop::INTERRUPT};
+      t += cost;
       if (ok) return RunResult{Stop::SOLVED};
     }
   }
@@ -716,6 +728,7 @@ RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time lim
 #undef V
 #undef SET
 #undef HALT
+#undef FETCH_HALT
 #undef CHARGE
 #undef NEED
 #undef ROOM

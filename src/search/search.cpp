@@ -88,8 +88,8 @@ bool Searcher::try_rec(Addr qp, size_t depth, size_t pos, Time t, double P) {
   if (request) {
     const Tape& tp = *tapes_[R[pos]];
     const double sum = static_cast<double>(tp.denominator());
-    // most tokens share a numerator, so the child's probability and whether it could run at
-    // all (spec A10) are computed once per distinct numerator
+    // most tokens share a numerator, so the child's probability and whether it could execute
+    // anything at all (spec A10) are computed once per distinct numerator
     Value last_num = 0;
     double pz = 0;
     bool fits = false;
