@@ -641,6 +641,7 @@ RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time lim
             SET(pat, sum - 1);
             if (num == 1) SET(pat + 1, nonzero - 1);
           }
+          SET(Tape::BIASED, V(Tape::BIASED) + 1);
           break;
         }
         case Op::BOOSTQ: {
@@ -663,6 +664,7 @@ RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time lim
           }
           SET(pat, sum + len * nq);
           SET(pat + 1, nonzero);
+          SET(Tape::BIASED, V(Tape::BIASED) + 1);
           SETDP(dp - 1);
           break;
         }

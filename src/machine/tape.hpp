@@ -97,6 +97,9 @@ class Tape {
  public:
   // header cells
   static constexpr int64_t DP = 0, DDP = 1, CP = 2, FNP = 3, PATP = 4, CURP = 5, QUOTE = 6;
+  // BIASED counts the changes of numerators by bias-shifting instructions: while it is 0 and
+  // curp is 0, the task's distribution is still its initial one (the search precomputes that)
+  static constexpr int64_t BIASED = 7;
   static constexpr int64_t HEADER = 8;
 
   // A zeroed tape for a language whose largest token number is max_token, with domain_cells cells

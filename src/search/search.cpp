@@ -1,5 +1,6 @@
 #include "search/search.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "domains/domain.hpp"
@@ -9,7 +10,24 @@ namespace oops {
 Searcher::Searcher(const Experiment& x, SearchObserver* observer)
     : x_(x), observer_(observer), m_(x.language(), x.limits), tasks_(x.tasks()) {
   tapes_.resize(tasks_.size());
-  for (size_t f = 0; f < x.families.size(); ++f) patterns_.push_back(x.initial_pattern(m_.lang, f));
+  for (size_t f = 0; f < x.families.size(); ++f) {
+    patterns_.push_back(x.initial_pattern(m_.lang, f));
+    const std::vector<Value>& p = patterns_.back();
+    TokenLevels tl;
+    for (Token z = 1; z < static_cast<Token>(p.size()); ++z)
+      if (p[z] > 0 && std::find(tl.numerator.begin(), tl.numerator.end(), p[z]) == tl.numerator.end())
+        tl.numerator.push_back(p[z]);
+    std::sort(tl.numerator.rbegin(), tl.numerator.rend());
+    for (size_t k = 0; k < tl.numerator.size(); ++k) {
+      std::vector<std::pair<Token, int>> list;
+      for (Token z = 1; z < static_cast<Token>(p.size()); ++z) {
+        auto at = std::find(tl.numerator.begin(), tl.numerator.end(), p[z]);
+        if (p[z] >= tl.numerator[k]) list.push_back({z, static_cast<int>(at - tl.numerator.begin())});
+      }
+      tl.at_least.push_back(std::move(list));
+    }
+    levels_.push_back(std::move(tl));
+  }
   rings_.resize(64);
   lsearch_base_ = m_.a_frozen;
 }
@@ -85,7 +103,30 @@ bool Searcher::try_rec(Addr qp, size_t depth, size_t pos, Time t, double P) {
   if (observer_ && current_ && (++progress_tick_ & 4095) == 0) observer_->progress(*current_, T_, stats_ - task_base_);
 
   // step 3: the requesting task prices each token with its own current distribution
-  if (request) {
+  const Tape* rt = request ? tapes_[R[pos]].get() : nullptr;
+  if (request && rt->get(Tape::CURP) == 0 && rt->get(Tape::BIASED) == 0 &&
+      levels_[tasks_[R[pos]].family].numerator.size() <= kMaxLevels) {
+    // the requesting task still has its initial distribution: only the precomputed list of
+    // tokens whose numerator fits the budget is visited (same children, same order)
+    const Tape& tp = *tapes_[R[pos]];
+    const TokenLevels& tl = levels_[tasks_[R[pos]].family];
+    const double sum = static_cast<double>(tp.denominator());
+    double lp[kMaxLevels];
+    int fit = -1;
+    for (size_t k = 0; k < tl.numerator.size(); ++k) {
+      lp[k] = P * (static_cast<double>(tl.numerator[k]) / sum);
+      if (limit_of(lp[k]) < t) break;
+      fit = static_cast<int>(k);
+    }
+    if (fit >= 0) {
+      const auto& list = tl.at_least[static_cast<size_t>(fit)];
+      for (size_t i = 0; i < list.size() && !done; ++i) {
+        m_.set_code(qp + 1, list[i].first);
+        rings_[depth + 1] = rings_[depth];
+        done = try_rec(qp + 1, depth + 1, pos, t, lp[static_cast<size_t>(list[i].second)]);
+      }
+    }
+  } else if (request) {
     const Tape& tp = *tapes_[R[pos]];
     const double sum = static_cast<double>(tp.denominator());
     // most tokens share a numerator, so the child's probability and whether it could execute

@@ -88,6 +88,16 @@ class Searcher {
   std::vector<Task> tasks_;
   std::vector<std::unique_ptr<Tape>> tapes_;  // one per task, made when first needed
   std::vector<std::vector<Value>> patterns_;  // initial distribution per family
+  // A family's initial distribution by numerator level: level k has the k-th largest distinct
+  // numerator; at_least[k] lists, in ascending token order, the tokens whose numerator is at
+  // least that level's, with their level. Whether a child fits its budget is monotone in its
+  // numerator, so the children that can run are one such list.
+  struct TokenLevels {
+    std::vector<Value> numerator;
+    std::vector<std::vector<std::pair<Token, int>>> at_least;
+  };
+  std::vector<TokenLevels> levels_;
+  static constexpr size_t kMaxLevels = 16;  // more distinct numerators take the general path
   UndoLog log_;
   std::vector<std::vector<size_t>> rings_;    // ring of each Try depth (unsolved tasks)
   Time T_ = 2;
