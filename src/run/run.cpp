@@ -130,7 +130,10 @@ nlohmann::json task_json(const Language& lang, const TaskResult& r) {
                       {"instructions", r.stats.instructions},
                       {"time_units", r.stats.time_units},
                       {"wall_s", r.wall_s}};
-  if (!r.results.is_null()) j["results"] = r.results;
+  // the domain's results (moves, distances, ...) sit beside the common fields
+  if (r.results.is_object())
+    for (const auto& [k, v] : r.results.items())
+      if (!j.contains(k)) j[k] = v;
   return j;
 }
 
@@ -179,8 +182,7 @@ std::string run_experiment(const Experiment& x, const RunOptions& opt) {
   fs::create_directories(dir, ec);
   if (ec) throw Error(dir + ": cannot create (" + ec.message() + ")");
 
-  Searcher probe_sizes(x);  // cheap: only to know the task count for the display
-  Recorder rec(dir, opt, probe_sizes.task_count());
+  Recorder rec(dir, opt, x.tasks().size());
   Searcher s(x, &rec);
   rec.event({{"event", "run_started"}, {"experiment", x.name}, {"tasks", s.task_count()}});
   std::vector<TaskResult> results;
