@@ -127,7 +127,9 @@ TEST(Driver, SmallSymmetryRunIsReproducible) {
     Searcher s(x);
     std::vector<TaskResult> results;
     for (int k = 0; k < 3; ++k) results.push_back(s.solve_next());
-    std::string sig = without_wall_times(make_summary(s, results));
+    nlohmann::json entries = nlohmann::json::array();
+    for (const TaskResult& r : results) entries.push_back(task_json(s.model().lang, r));
+    std::string sig = without_wall_times(make_summary(s, entries));
     if (rep == 0) {
       first = sig;
       const Language& L = s.model().lang;

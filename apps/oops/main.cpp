@@ -137,6 +137,11 @@ int main(int argc, char** argv) {
   runc->add_flag("--lsearch", lsearch, "non-incremental LSEARCH baseline: no reuse of solutions");
   runc->add_flag("--quiet,-q", quiet, "no per-task lines");
 
+  CLI::App* resume = app.add_subcommand("resume", "continue a stopped or killed run from its checkpoint");
+  resume->add_option("dir", run_dir, "run directory")->required();
+  resume->add_option("--tasks", max_tasks, "stop once N tasks are done in all")->check(CLI::PositiveNumber);
+  resume->add_flag("--quiet,-q", quiet, "no per-task lines");
+
   CLI::App* show = app.add_subcommand("show", "print a run directory's summary as a table");
   show->add_option("dir", run_dir, "run directory")->required();
 
@@ -152,8 +157,18 @@ int main(int argc, char** argv) {
       opt.max_tasks = max_tasks;
       opt.progress = isatty(2);
       opt.quiet = quiet;
+      opt.catch_signals = true;
       std::string dir = run_experiment(x, opt);
       std::printf("run directory: %s\n", dir.c_str());
+      return 0;
+    }
+    if (*resume) {
+      RunOptions opt;
+      opt.max_tasks = max_tasks;
+      opt.progress = isatty(2);
+      opt.quiet = quiet;
+      opt.catch_signals = true;
+      resume_experiment(run_dir, opt);
       return 0;
     }
     if (*show) {

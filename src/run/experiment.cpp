@@ -67,6 +67,7 @@ Experiment parse_experiment(const std::string& text, const std::string& source_n
   check_keys(root, {"name", "description", "language", "limits", "search", "tasks"}, "the experiment", w);
   Experiment x;
   x.path = source_name;
+  x.text = text;
   if (auto n = root["name"].value<std::string>()) x.name = *n;
   else throw Error(w.at(&root) + ": missing string key 'name'");
   x.description = root["description"].value_or(std::string());

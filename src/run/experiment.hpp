@@ -39,6 +39,7 @@ struct SearchOptions {
 
 struct Experiment {
   std::string name, description, path;
+  std::string text;  // the TOML source, copied into each run directory
   std::vector<std::string> instructions;
   std::map<std::string, Token> pins;
   std::vector<std::string> declarations;

@@ -1,6 +1,7 @@
 #include "run/run.hpp"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -137,19 +138,17 @@ nlohmann::json task_json(const Language& lang, const TaskResult& r) {
   return j;
 }
 
-nlohmann::json make_summary(const Searcher& s, const std::vector<TaskResult>& results) {
+nlohmann::json make_summary(const Searcher& s, const nlohmann::json& tasks) {
   const Experiment& x = s.experiment();
   const Model& m = s.model();
-  nlohmann::json tasks = nlohmann::json::array();
   SearchStats total;
   double wall = 0;
-  for (const TaskResult& r : results) {
-    tasks.push_back(task_json(m.lang, r));
-    total.tests += r.stats.tests;
-    total.try_calls += r.stats.try_calls;
-    total.instructions += r.stats.instructions;
-    total.time_units += r.stats.time_units;
-    wall += r.wall_s;
+  for (const auto& t : tasks) {
+    total.tests += t.at("tests").get<uint64_t>();
+    total.try_calls += t.at("try_calls").get<uint64_t>();
+    total.instructions += t.at("instructions").get<uint64_t>();
+    total.time_units += t.at("time_units").get<Time>();
+    wall += t.at("wall_s").get<double>();
   }
   // the frozen code, program by program
   nlohmann::json code = nlohmann::json::array();
@@ -162,8 +161,7 @@ nlohmann::json make_summary(const Searcher& s, const std::vector<TaskResult>& re
     code.push_back({{"kind", "discovered"}, {"name", "q^" + std::to_string(k + 1)}, {"start", p.start},
                     {"end", p.end}, {"text", m.lang.format(body)}});
   }
-  return {{"experiment", {{"name", x.name}, {"description", x.description}, {"file", fs::path(x.path).filename().string()},
-                          {"variant", x.search.variant == Variant::UNIVERSAL ? "universal" : "newest"},
+  return {{"experiment", {{"name", x.name}, {"description", x.description}, {"variant", x.search.variant == Variant::UNIVERSAL ? "universal" : "newest"},
                           {"incremental", x.search.incremental}, {"tokens", m.lang.n_tokens()},
                           {"task_count", s.task_count()}}},
           {"tasks", tasks},
@@ -174,35 +172,207 @@ nlohmann::json make_summary(const Searcher& s, const std::vector<TaskResult>& re
           {"frozen_code", code}};
 }
 
+namespace {
+
+constexpr int kCheckpointVersion = 1;
+
+uint64_t fnv1a(const std::string& s) {
+  uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : s) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+std::string hex(uint64_t v) {
+  char buf[20];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
+  return buf;
+}
+
+nlohmann::json stats_json(const SearchStats& s) {
+  return {{"try_calls", s.try_calls}, {"tests", s.tests}, {"instructions", s.instructions},
+          {"time_units", s.time_units}};
+}
+
+SearchStats stats_from(const nlohmann::json& j) {
+  return {j.at("try_calls").get<uint64_t>(), j.at("tests").get<uint64_t>(),
+          j.at("instructions").get<uint64_t>(), j.at("time_units").get<Time>()};
+}
+
+nlohmann::json checkpoint_json(const Experiment& x, const Searcher& s, const nlohmann::json& tasks,
+                               size_t max_tasks) {
+  const SearchState st = s.state();
+  nlohmann::json discovered = nlohmann::json::array(), task_list = nlohmann::json::array();
+  for (const Program& p : st.discovered) discovered.push_back({p.start, p.end});
+  for (const Task& t : st.tasks) task_list.push_back({t.family, t.instance});
+  nlohmann::json body = {
+      {"format", "oops-checkpoint"},
+      {"version", kCheckpointVersion},
+      {"experiment", x.name},
+      {"experiment_hash", hex(fnv1a(x.text))},
+      {"max_tasks", max_tasks},
+      {"search",
+       {{"code", st.code}, {"a_frozen", st.a_frozen}, {"a_last", st.a_last}, {"discovered", discovered},
+        {"tasks", task_list}, {"next", st.next}, {"stats", stats_json(st.stats)}, {"in_task", st.in_task},
+        {"next_phase", st.next_phase}, {"task_stats", stats_json(st.task_stats)},
+        {"task_wall_s", st.task_wall_s}}},
+      {"results", tasks}};
+  body["checksum"] = hex(fnv1a(body.dump()));
+  return body;
+}
+
+// Reads and checks a checkpoint; returns its body (without the checksum).
+nlohmann::json read_checkpoint(const std::string& path, const Experiment& x) {
+  std::ifstream in(path);
+  if (!in) throw Error(path + ": cannot read (no checkpoint: was this run started by oops run?)");
+  nlohmann::json j;
+  try {
+    in >> j;
+  } catch (const std::exception&) {
+    throw Error(path + ": corrupted (not valid JSON)");
+  }
+  if (!j.is_object() || !j.contains("checksum") || !j["checksum"].is_string())
+    throw Error(path + ": corrupted (no checksum)");
+  const std::string sum = j["checksum"];
+  j.erase("checksum");
+  if (hex(fnv1a(j.dump())) != sum) throw Error(path + ": corrupted (checksum mismatch)");
+  if (j.value("format", "") != "oops-checkpoint") throw Error(path + ": not an oops checkpoint");
+  if (j.value("version", 0) != kCheckpointVersion)
+    throw Error(path + ": checkpoint format version " + std::to_string(j.value("version", 0)) +
+                ", this oops reads version " + std::to_string(kCheckpointVersion));
+  if (j.value("experiment", "") != x.name || j.value("experiment_hash", "") != hex(fnv1a(x.text)))
+    throw Error(path + ": checkpoint of another experiment (" + j.value("experiment", std::string("?")) +
+                ") or of a changed experiment file");
+  return j;
+}
+
+SearchState state_from(const nlohmann::json& j) {
+  SearchState st;
+  st.code = j.at("code").get<std::vector<Token>>();
+  st.a_frozen = j.at("a_frozen").get<Addr>();
+  st.a_last = j.at("a_last").get<Addr>();
+  for (const auto& p : j.at("discovered")) st.discovered.push_back({p.at(0).get<Addr>(), p.at(1).get<Addr>()});
+  for (const auto& t : j.at("tasks")) st.tasks.push_back({t.at(0).get<size_t>(), t.at(1).get<int64_t>()});
+  st.next = j.at("next").get<size_t>();
+  st.stats = stats_from(j.at("stats"));
+  st.in_task = j.at("in_task").get<bool>();
+  st.next_phase = j.at("next_phase").get<int>();
+  st.task_stats = stats_from(j.at("task_stats"));
+  st.task_wall_s = j.at("task_wall_s").get<double>();
+  return st;
+}
+
+Searcher* g_running = nullptr;
+extern "C" void on_stop_signal(int) {
+  if (g_running) g_running->request_stop();
+}
+
+// Records events and checkpoints while a search runs; owns the loop over tasks.
+class RunLoop : public Recorder {
+ public:
+  RunLoop(const Experiment& x, const std::string& dir, const RunOptions& opt)
+      : Recorder(dir, opt, x.tasks().size()), x_(x), dir_(dir), opt_(opt), s_(x, this) {}
+
+  Searcher& searcher() { return s_; }
+  nlohmann::json& tasks() { return tasks_; }
+
+  void checkpoint() { write_file_atomic(dir_ + "/checkpoint.json", checkpoint_json(x_, s_, tasks_, opt_.max_tasks).dump() + "\n"); }
+  void phase_finished(const TaskResult& r, Time T, const SearchStats& st) override {
+    Recorder::phase_finished(r, T, st);
+    checkpoint();
+  }
+
+  // Runs tasks until the sequence ends, max_tasks are done, or a stop is requested.
+  void loop() {
+    struct sigaction old_int{}, old_term{};
+    if (opt_.catch_signals) {
+      g_running = &s_;
+      struct sigaction sa{};
+      sa.sa_handler = on_stop_signal;
+      sigemptyset(&sa.sa_mask);
+      sigaction(SIGINT, &sa, &old_int);
+      sigaction(SIGTERM, &sa, &old_term);
+    }
+    checkpoint();
+    const size_t limit = opt_.max_tasks ? opt_.max_tasks : SIZE_MAX;
+    while (!s_.finished() && tasks_.size() < limit) {
+      TaskResult r = s_.solve_next();
+      if (r.stopped) break;
+      if (r.solved) frozen(s_.model().a_frozen, s_.model().a_last, r.index);
+      if (!opt_.quiet) {
+        std::printf("task %2zu  %-14s %s  T=%-6s %-12s tests %-10llu units %-12lld %7.2f s  %s\n", r.index,
+                    r.name.c_str(), r.solved ? "solved" : "GIVEN UP", phase_text(r.T).c_str(), r.search.c_str(),
+                    static_cast<unsigned long long>(r.stats.tests), static_cast<long long>(r.stats.time_units),
+                    r.wall_s, s_.model().lang.format(r.new_tokens).c_str());
+        std::fflush(stdout);
+      }
+      tasks_.push_back(task_json(s_.model().lang, r));
+      write_file_atomic(dir_ + "/summary.json", make_summary(s_, tasks_).dump(2) + "\n");
+      checkpoint();
+    }
+    clear_line();
+    if (s_.stopped()) {
+      checkpoint();
+      event({{"event", "run_stopped"}, {"tasks_solved", s_.tasks_done()}});
+      std::fprintf(stderr, "oops: stopped; continue with: oops resume %s\n", dir_.c_str());
+    } else {
+      event({{"event", "run_finished"}, {"tasks_solved", s_.tasks_done()}});
+    }
+    if (opt_.catch_signals) {
+      sigaction(SIGINT, &old_int, nullptr);
+      sigaction(SIGTERM, &old_term, nullptr);
+      g_running = nullptr;
+    }
+  }
+
+ private:
+  const Experiment& x_;
+  std::string dir_;
+  RunOptions opt_;
+  Searcher s_;
+  nlohmann::json tasks_ = nlohmann::json::array();
+};
+
+}  // namespace
+
 std::string run_experiment(const Experiment& x, const RunOptions& opt) {
   std::string dir = opt.out_dir.empty() ? new_run_dir(x.name) : opt.out_dir;
   if (fs::exists(dir) && !fs::is_empty(dir))
-    throw Error(dir + ": already exists and is not empty (choose another --out)");
+    throw Error(dir + ": already exists and is not empty (choose another --out, or oops resume " + dir + ")");
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw Error(dir + ": cannot create (" + ec.message() + ")");
+  write_file_atomic(dir + "/experiment.toml", x.text);
 
-  Recorder rec(dir, opt, x.tasks().size());
-  Searcher s(x, &rec);
-  rec.event({{"event", "run_started"}, {"experiment", x.name}, {"tasks", s.task_count()}});
-  std::vector<TaskResult> results;
-  const size_t limit = opt.max_tasks ? std::min(opt.max_tasks, s.task_count()) : s.task_count();
-  while (!s.finished() && results.size() < limit) {
-    TaskResult r = s.solve_next();
-    if (r.solved) rec.frozen(s.model().a_frozen, s.model().a_last, r.index);
-    if (!opt.quiet) {
-      std::printf("task %2zu  %-14s %s  T=%-6s %-12s tests %-10llu units %-12lld %7.2f s  %s\n", r.index,
-                  r.name.c_str(), r.solved ? "solved" : "GIVEN UP", phase_text(r.T).c_str(), r.search.c_str(),
-                  static_cast<unsigned long long>(r.stats.tests), static_cast<long long>(r.stats.time_units),
-                  r.wall_s, s.model().lang.format(r.new_tokens).c_str());
-      std::fflush(stdout);
-    }
-    results.push_back(std::move(r));
-    write_file_atomic(dir + "/summary.json", make_summary(s, results).dump(2) + "\n");
-  }
-  rec.clear_line();
-  rec.event({{"event", "run_finished"}, {"tasks_solved", s.tasks_done()}});
+  RunLoop run(x, dir, opt);
+  run.event({{"event", "run_started"}, {"experiment", x.name}, {"tasks", x.tasks().size()}});
+  run.loop();
   return dir;
+}
+
+void resume_experiment(const std::string& dir, const RunOptions& opt) {
+  if (!fs::is_directory(dir)) throw Error(dir + ": no such run directory");
+  const std::string copy = dir + "/experiment.toml";
+  if (!fs::exists(copy)) throw Error(copy + ": missing (not a run directory?)");
+  Experiment x = load_experiment(copy);
+  nlohmann::json cp = read_checkpoint(dir + "/checkpoint.json", x);
+  RunOptions o = opt;
+  if (!o.max_tasks) o.max_tasks = cp.value("max_tasks", size_t{0});  // the run's own --tasks
+  RunLoop run(x, dir, o);
+  try {
+    run.searcher().restore(state_from(cp.at("search")));
+    run.tasks() = cp.at("results");
+    if (!run.tasks().is_array() || run.tasks().size() > run.searcher().tasks_done() + 1)
+      throw Error("results do not match the search state");
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(dir + "/checkpoint.json: incomplete (" + e.what() + ")");
+  } catch (const Error& e) {
+    throw Error(dir + "/checkpoint.json: " + e.what());
+  }
+  run.event({{"event", "run_resumed"}, {"tasks_solved", run.searcher().tasks_done()}});
+  run.loop();
 }
 
 void show_run(const std::string& dir, std::FILE* out) {

@@ -13,16 +13,25 @@ namespace oops {
 
 struct RunOptions {
   std::string out_dir;   // empty: a new directory under runs/
+  bool catch_signals = false;  // SIGINT/SIGTERM stop the search cleanly (the CLI sets this)
   size_t max_tasks = 0;  // 0: the whole task sequence
   bool progress = false; // live one-line progress display on stderr
   bool quiet = false;    // no per-task lines on stdout
 };
 
-// Runs the experiment's task sequence, writing the run directory; returns its path.
+// Runs the experiment's task sequence, writing the run directory (summary.json, events.jsonl,
+// experiment.toml and checkpoint.json); returns its path. Refuses a directory that exists and is
+// not empty. A SIGINT or SIGTERM stops the search at once and keeps the last checkpoint.
 std::string run_experiment(const Experiment& x, const RunOptions& opt);
+// Continues the run in `dir` from its checkpoint (written at every task and phase boundary);
+// the finished run's summary.json equals that of an uninterrupted run except wall times.
+// Throws Error if the directory, its experiment copy or its checkpoint is missing, corrupted or
+// of another experiment or format version.
+void resume_experiment(const std::string& dir, const RunOptions& opt);
 
-// The summary of a search so far (deterministic except the wall_s fields).
-nlohmann::json make_summary(const Searcher& s, const std::vector<TaskResult>& results);
+// The summary of a search so far (deterministic except the wall_s fields); `tasks` holds the
+// task_json() entries of the finished tasks.
+nlohmann::json make_summary(const Searcher& s, const nlohmann::json& tasks);
 nlohmann::json task_json(const Language& lang, const TaskResult& r);
 
 // Prints a run directory's summary.json as a table; throws Error if it is missing or malformed.

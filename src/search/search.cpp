@@ -100,10 +100,14 @@ bool Searcher::try_rec(Addr qp, size_t depth, size_t pos, Time t, double P) {
   }
   if (stats_.instructions > steps0) ++stats_.tests;
   stats_.time_units += t - t0;
-  if (observer_ && current_ && (++progress_tick_ & 4095) == 0) observer_->progress(*current_, T_, stats_ - task_base_);
+  if ((++progress_tick_ & 4095) == 0) {
+    if (stop_requested_) stopped_ = true;
+    if (observer_ && current_) observer_->progress(*current_, T_, stats_ - task_base_);
+  }
 
   // step 3: the requesting task prices each token with its own current distribution
-  const Tape* rt = request ? tapes_[R[pos]].get() : nullptr;
+  if (stopped_) request = false;  // unwind: every level still restores its tapes
+  const Tape* rt = request ? tapes_[R[pos]].get() : nullptr;  // unwind: every level still restores its tapes
   if (request && rt->get(Tape::CURP) == 0 && rt->get(Tape::BIASED) == 0 &&
       levels_[tasks_[R[pos]].family].numerator.size() <= kMaxLevels) {
     // the requesting task still has its initial distribution: only the precomputed list of
@@ -120,7 +124,7 @@ bool Searcher::try_rec(Addr qp, size_t depth, size_t pos, Time t, double P) {
     }
     if (fit >= 0) {
       const auto& list = tl.at_least[static_cast<size_t>(fit)];
-      for (size_t i = 0; i < list.size() && !done; ++i) {
+      for (size_t i = 0; i < list.size() && !done && !stopped_; ++i) {
         m_.set_code(qp + 1, list[i].first);
         rings_[depth + 1] = rings_[depth];
         done = try_rec(qp + 1, depth + 1, pos, t, lp[static_cast<size_t>(list[i].second)]);
@@ -137,7 +141,7 @@ bool Searcher::try_rec(Addr qp, size_t depth, size_t pos, Time t, double P) {
     // children restore the pattern before they return, so it can be read in place
     const Cell* numerators = tp.cells() + tp.pat0(tp.get(Tape::CURP)) + 1;
     const Token max_token = m_.lang.max_token();
-    for (Token z = 1; z <= max_token && !done; ++z) {
+    for (Token z = 1; z <= max_token && !done && !stopped_; ++z) {
       const Value num = numerators[z].v;
       if (num <= 0) continue;  // also every unused token number
       if (num != last_num) {
@@ -165,9 +169,20 @@ TaskResult Searcher::solve_next() {
   const TaskFamily& fam = x_.families[res.task.family];
   res.name = fam.domain->name() + " n=" + std::to_string(res.task.instance);
   current_ = &res;
-  if (observer_) observer_->task_started(res);
+  in_task_ = true;
   const auto wall0 = std::chrono::steady_clock::now();
-  task_base_ = stats_;
+  int first_phase = 1;
+  if (resume_phase_ > 0) {
+    // restore() set stats_ and task_base_; continue where the checkpoint left the task
+    first_phase = resume_phase_;
+    task_wall0_ = resume_wall_;
+    resume_phase_ = 0;
+  } else {
+    task_base_ = stats_;
+    task_wall0_ = 0;
+    phase_ = 1;
+    if (observer_) observer_->task_started(res);
+  }
   const bool incremental = x_.search.incremental;
 
   // the fresh search's ring: the family's tasks so far, or only the newest (spec §5.3, F2)
@@ -183,7 +198,12 @@ TaskResult Searcher::solve_next() {
   const Addr frozen_before = m_.a_frozen;
   const Addr fresh_qp = incremental ? m_.a_frozen : lsearch_base_;
   bool solved = false;
-  for (int phase = 1; phase <= x_.search.max_phase && !solved; ++phase) {
+  auto wall_now = [&] {
+    return task_wall0_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  };
+  for (int phase = first_phase; phase <= x_.search.max_phase && !solved && !stopped_; ++phase) {
+    phase_ = phase;
+    stats_at_phase_ = stats_;
     T_ = Time{1} << phase;
     res.T = T_;
     if (incremental) {
@@ -210,10 +230,20 @@ TaskResult Searcher::solve_next() {
         break;
       }
     }
+    if (stopped_) break;
+    phase_ = phase + 1;
+    res.wall_s = task_wall_ = wall_now();
     if (observer_) observer_->phase_finished(res, T_, stats_ - task_base_);
   }
 
   res.solved = solved;
+  if (stopped_ && !solved) {
+    // nothing of the unfinished phase is kept: state() still describes its start
+    res.stopped = true;
+    stats_ = stats_at_phase_;
+    current_ = nullptr;
+    return res;
+  }
   if (solved) {
     const Addr start = incremental ? m_.a_last : fresh_qp + 1;
     const Addr new_from = incremental ? frozen_before + 1 : start;
@@ -242,10 +272,62 @@ TaskResult Searcher::solve_next() {
     failed_ = true;
   }
   res.stats = stats_ - task_base_;
-  res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  res.wall_s = wall_now();
   current_ = nullptr;
+  in_task_ = false;
   if (observer_) observer_->task_finished(res);
   return res;
+}
+
+}  // namespace oops
+
+namespace oops {
+
+SearchState Searcher::state() const {
+  SearchState st;
+  st.code.assign(m_.code.begin() + 1, m_.code.begin() + m_.a_frozen + 1);
+  st.a_frozen = m_.a_frozen;
+  st.a_last = m_.a_last;
+  st.discovered = m_.discovered;
+  st.tasks = tasks_;
+  st.next = next_;
+  st.stats = stats_;
+  st.in_task = in_task_;
+  if (in_task_) {
+    st.next_phase = phase_;
+    st.task_stats = stats_ - task_base_;
+    st.task_wall_s = task_wall_;
+  }
+  return st;
+}
+
+void Searcher::restore(const SearchState& st) {
+  if (st.a_frozen != static_cast<Addr>(st.code.size()) || st.a_frozen < lsearch_base_ ||
+      st.next > st.tasks.size() || st.next_phase < 1)
+    throw Error("checkpoint: inconsistent search state");
+  for (const Task& t : st.tasks)
+    if (t.family >= x_.families.size()) throw Error("checkpoint: task of an unknown family");
+  for (Token z : st.code)
+    if (!m_.lang.valid(z)) throw Error("checkpoint: code holds a value that is no token");
+  m_.code.assign(1, 0);
+  m_.code.insert(m_.code.end(), st.code.begin(), st.code.end());
+  m_.a_frozen = st.a_frozen;
+  m_.a_last = st.a_last;
+  m_.discovered = st.discovered;
+  tasks_ = st.tasks;
+  tapes_.clear();
+  tapes_.resize(tasks_.size());
+  next_ = st.next;
+  stats_ = st.stats;
+  failed_ = false;
+  stopped_ = false;
+  resume_phase_ = 0;
+  if (st.in_task) {
+    resume_phase_ = st.next_phase;
+    task_base_ = stats_ - st.task_stats;
+    resume_wall_ = st.task_wall_s;
+    task_wall_ = st.task_wall_s;
+  }
 }
 
 }  // namespace oops

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <chrono>
+#include <csignal>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -33,6 +34,7 @@ struct TaskResult {
   Task task{};
   std::string name;   // e.g. "hanoi n=3"
   bool solved = false;
+  bool stopped = false;  // the search was asked to stop before the task was solved
   Time T = 0;         // T of the successful phase (or of the last phase tried)
   std::string search; // "prolongation" or "fresh"
   Addr start = 0;     // a_last after the task: where the solving program starts
@@ -55,6 +57,22 @@ class SearchObserver {
   virtual void progress(const TaskResult& /*r*/, Time /*T*/, const SearchStats& /*so_far*/) {}
 };
 
+// Everything a checkpoint needs to continue a search exactly (DESIGN principle 7): the frozen
+// code and program boundaries, the task sequence, the counters, and where the current task's
+// search stands (the next phase to run).
+struct SearchState {
+  std::vector<Token> code;  // q[1..a_frozen]
+  Addr a_frozen = 0, a_last = 0;
+  std::vector<Program> discovered;
+  std::vector<Task> tasks;
+  size_t next = 0;          // index of the task being solved or to solve next
+  SearchStats stats;        // all counters so far
+  bool in_task = false;     // a task's search has begun: resume at next_phase
+  int next_phase = 1;
+  SearchStats task_stats;   // the current task's counters so far
+  double task_wall_s = 0;   // the current task's wall time so far (reported only)
+};
+
 class Searcher {
  public:
   explicit Searcher(const Experiment& x, SearchObserver* observer = nullptr);
@@ -67,7 +85,17 @@ class Searcher {
   bool finished() const { return next_ >= tasks_.size() || failed_; }
 
   // Solves the next task of the sequence (or gives up at max_phase) and returns its result.
+  // If a stop was requested meanwhile, returns early with `stopped` set; the state() taken at the
+  // last phase boundary then continues the search exactly.
   TaskResult solve_next();
+  // Asks a running search to stop soon (from a signal handler: it only sets a flag).
+  void request_stop() { stop_requested_ = 1; }
+  bool stopped() const { return stopped_; }
+
+  // The state at the current phase boundary (valid inside SearchObserver calls and between
+  // tasks), and the way back into it. restore() requires a Searcher of the same experiment.
+  SearchState state() const;
+  void restore(const SearchState& st);
 
   // One Try over prefixes of code[1..qp] (spec Method 4.1) on the tasks `ring` (indices into the
   // experiment's task list), starting with ring[first], from time t with probability P at phase T.
@@ -105,6 +133,15 @@ class Searcher {
   size_t next_ = 0;
   bool failed_ = false;
   SearchStats task_base_;                     // stats_ when the current task started
+  int phase_ = 1;                             // the phase being run
+  int resume_phase_ = 0;                      // restore(): the phase to resume at, 0 = none
+  double resume_wall_ = 0;
+  double task_wall0_ = 0;
+  volatile sig_atomic_t stop_requested_ = 0;
+  bool stopped_ = false;
+  bool in_task_ = false;                      // between a task's start and its end
+  SearchStats stats_at_phase_;                // stats_ when the current phase began
+  double task_wall_ = 0;                      // the current task's wall time at its last phase end
   std::vector<size_t> solved_ring_;           // the ring of the successful search
   std::vector<nlohmann::json> solved_results_;
   TaskResult* current_ = nullptr;

@@ -1,0 +1,142 @@
+// Checkpoints and exact resume: a run killed at any moment and resumed ends with the summary of
+// an uninterrupted run (except wall times); damaged checkpoints are refused.
+#include <gtest/gtest.h>
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "run/run.hpp"
+
+extern char** environ;
+
+namespace oops {
+namespace {
+
+namespace fs = std::filesystem;
+
+// the first four 1^n2^n tasks of the symmetry experiment: about a second of search
+const char* kTasks = "4";
+
+std::string dir_for(const std::string& name) {
+  std::string d = (fs::temp_directory_path() / ("oops-resume-" + name + "-" + std::to_string(::getpid()))).string();
+  fs::remove_all(d);
+  return d;
+}
+
+pid_t spawn(const std::vector<std::string>& args) {
+  std::vector<char*> argv;
+  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&fa, 2, "/dev/null", O_WRONLY, 0);
+  pid_t pid = -1;
+  EXPECT_EQ(posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ), 0);
+  posix_spawn_file_actions_destroy(&fa);
+  return pid;
+}
+
+int wait_for(pid_t pid) {
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+nlohmann::json summary(const std::string& dir) {
+  std::ifstream in(dir + "/summary.json");
+  nlohmann::json j;
+  in >> j;
+  for (auto& t : j["tasks"]) t.erase("wall_s");
+  j["totals"].erase("wall_s");
+  return j;
+}
+
+const nlohmann::json& reference() {
+  static nlohmann::json ref = [] {
+    std::string d = dir_for("reference");
+    EXPECT_EQ(wait_for(spawn({OOPS_BINARY, "run", "symmetry", "--tasks", kTasks, "--out", d, "-q"})), 0);
+    return summary(d);
+  }();
+  return ref;
+}
+
+// Kills (SIGKILL: no chance to clean up, possibly mid-write) or stops (SIGINT) a run after
+// `delay`, resumes it until it finishes, and compares with the uninterrupted run.
+void interrupt_and_resume(const std::string& name, int sig, std::chrono::milliseconds delay) {
+  std::string d = dir_for(name);
+  pid_t pid = spawn({OOPS_BINARY, "run", "symmetry", "--tasks", kTasks, "--out", d, "-q"});
+  std::this_thread::sleep_for(delay);
+  kill(pid, sig);
+  wait_for(pid);
+  for (int k = 0; k < 3 && !(fs::exists(d + "/summary.json") && summary(d)["tasks"].size() == 4); ++k) {
+    if (!fs::exists(d + "/checkpoint.json")) {
+      // killed before the first checkpoint: nothing to resume, start again
+      fs::remove_all(d);
+      ASSERT_EQ(wait_for(spawn({OOPS_BINARY, "run", "symmetry", "--tasks", kTasks, "--out", d, "-q"})), 0);
+    } else {
+      ASSERT_EQ(wait_for(spawn({OOPS_BINARY, "resume", d, "-q"})), 0) << name;
+    }
+  }
+  EXPECT_EQ(summary(d), reference()) << name << " after " << delay.count() << " ms";
+}
+
+TEST(Resume, AfterSigkillAtManyMoments) {
+  ASSERT_EQ(reference()["tasks"].size(), 4u);
+  for (int ms : {1, 30, 120, 350, 700, 1100})
+    interrupt_and_resume("kill" + std::to_string(ms), SIGKILL, std::chrono::milliseconds(ms));
+}
+
+TEST(Resume, AfterCtrlC) {
+  for (int ms : {200, 600}) interrupt_and_resume("int" + std::to_string(ms), SIGINT, std::chrono::milliseconds(ms));
+}
+
+TEST(Resume, RefusesDamagedOrForeignCheckpoints) {
+  std::string d = dir_for("damaged");
+  ASSERT_EQ(wait_for(spawn({OOPS_BINARY, "run", "symmetry", "--tasks", "1", "--out", d, "-q"})), 0);
+  RunOptions opt;
+  opt.quiet = true;
+  const std::string cp = d + "/checkpoint.json";
+  std::string good;
+  {
+    std::ifstream in(cp);
+    good.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  auto expect_refused = [&](const std::string& text, const std::string& why) {
+    std::ofstream(cp) << text;
+    try {
+      resume_experiment(d, opt);
+      ADD_FAILURE() << "accepted a checkpoint that is " << why;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("checkpoint"), std::string::npos) << e.what();
+    }
+  };
+  expect_refused(good.substr(0, good.size() / 2), "truncated");
+  std::string flipped = good;
+  flipped[flipped.find("\"a_last\":") + 9] ^= 1;  // one digit of the search state
+  expect_refused(flipped, "altered");
+  nlohmann::json j = nlohmann::json::parse(good);
+  j["version"] = 999;
+  expect_refused(j.dump(), "of another version (and its checksum no longer matches)");
+  // a checkpoint of another experiment: the run's experiment copy is changed
+  std::ofstream(cp) << good;
+  {
+    std::ofstream toml(d + "/experiment.toml", std::ios::app);
+    toml << "\n# edited\n";
+  }
+  EXPECT_THROW(resume_experiment(d, opt), Error);
+  fs::remove(cp);
+  EXPECT_THROW(resume_experiment(d, opt), Error);
+  EXPECT_THROW(resume_experiment(d + "-missing", opt), Error);
+}
+
+}  // namespace
+}  // namespace oops
