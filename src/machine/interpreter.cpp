@@ -45,6 +45,13 @@ bool pow_ok(Value x, Value y, Value* r) {
   return true;
 }
 
+// base + x for a base-relative ds index: saturates instead of overflowing, so an index far outside
+// the data stack stays outside it.
+Value rel(Value base, Value x) {
+  Value r;
+  return add_ok(base, x, &r) ? r : (x > 0 ? VMAX : VMIN);
+}
+
 Value floor_div(Value x, Value y) {
   Value q = x / y;
   if ((x % y != 0) && ((x < 0) != (y < 0))) --q;
@@ -250,7 +257,7 @@ RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time lim
           NEED(2);
           Program p;
           if (!m.frozen_program(DS(dp - 1), qp, &p)) HALT("insq: no such program");
-          const Value d = dp - 2, at = base + DS(dp);
+          const Value d = dp - 2, at = rel(base, DS(dp));
           if (at < 0 || at > d) HALT("insq: position outside the data stack");
           const Value len = p.end - p.start + 1 > 0 ? p.end - p.start + 1 : 0;
           if (len > lim.ds - d) HALT("data stack overflow");
@@ -276,7 +283,7 @@ RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time lim
         case Op::CPNB: {
           NEED(1);
           const Value cnt = DS(dp), d = dp - 1;
-          if (cnt < 0 || base + cnt > d) HALT("cpnb: count outside the data stack");
+          if (cnt < 0 || rel(base, cnt) > d) HALT("cpnb: count outside the data stack");
           if (cnt > lim.ds - d) HALT("data stack overflow");
           CHARGE(cnt > 1 ? cnt : 1);
           for (Value k = 1; k <= cnt; ++k) SETDS(d + k, DS(base + k));
@@ -303,7 +310,7 @@ RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time lim
         }
         case Op::MVN: {
           NEED(3);
-          const Value a = base + DS(dp - 2), b = base + DS(dp - 1), cnt = DS(dp), d = dp - 3;
+          const Value a = rel(base, DS(dp - 2)), b = rel(base, DS(dp - 1)), cnt = DS(dp), d = dp - 3;
           if (cnt < 0) HALT("mvn: negative count");
           if (cnt > 0 && (a < 1 || a > d - cnt + 1 || b < 1 || b > d - cnt + 1))
             HALT("mvn: range outside the data stack");
@@ -317,7 +324,7 @@ RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time lim
         }
         case Op::DELN: {
           NEED(2);
-          const Value s = base + DS(dp - 1), cnt = DS(dp), d = dp - 2;
+          const Value s = rel(base, DS(dp - 1)), cnt = DS(dp), d = dp - 2;
           if (cnt < 0) HALT("deln: negative count");
           if (cnt > 0 && (s < 1 || s > d - cnt + 1)) HALT("deln: range outside the data stack");
           const Value moved = cnt > 0 ? d - (s + cnt - 1) : 0;
@@ -436,7 +443,7 @@ RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time lim
         }
         case Op::XMNB: {
           NEED(2);
-          const Value a = base + DS(dp - 1), b = base + DS(dp), d = dp - 2;
+          const Value a = rel(base, DS(dp - 1)), b = rel(base, DS(dp)), d = dp - 2;
           if (a < 1 || a > d || b < 1 || b > d) HALT("xmnb: index outside the data stack");
           CHARGE(1);
           const Value va = DS(a), vb = DS(b);
@@ -455,7 +462,7 @@ RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time lim
         }
         case Op::OUTB: {
           NEED(1);
-          const Value i = base + DS(dp), d = dp - 1;
+          const Value i = rel(base, DS(dp)), d = dp - 1;
           if (i < 1 || i > d) HALT("outb: index outside the data stack");
           CHARGE(1);
           SETDS(dp, DS(i));
@@ -472,7 +479,7 @@ RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time lim
         }
         case Op::INNB: {
           NEED(1);
-          const Value i = base + DS(dp), d = dp - 1;
+          const Value i = rel(base, DS(dp)), d = dp - 1;
           if (i < 1 || i > d) HALT("innb: index outside the data stack");
           CHARGE(1);
           SETDS(i, DS(d));
@@ -536,7 +543,7 @@ RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time lim
         case Op::BSJMP: {
           NEED(1);
           const Value k = DS(dp), d = dp - 1;
-          const Value cell = base + k + 1;
+          const Value cell = rel(rel(base, k), 1);
           if (k < 0 || cell < 1 || cell > d) HALT("bsf: no code above that entry");
           if (info.op == Op::BSF && cp >= lim.cs) HALT("call stack overflow");
           CHARGE(1);
