@@ -1,0 +1,179 @@
+// The published programs as an oracle (spec §7, §8.5), ported from the reference executor
+// /work/shared/reference/oops_reference.py (spec Appendix A).
+#include <gtest/gtest.h>
+
+#include "rig.hpp"
+#include "run/exec.hpp"
+
+namespace oops::test {
+namespace {
+
+const char* kSolver = "defnp c1 calltp c2 endnp";
+const char* kHanoi = "c3 dec boostq defnp c4 calltp c3 c5 calltp endnp";
+// the paper's 5th (inelegant) 1^n2^n program, frozen as q^1 before the elegant solver q^2
+const char* kP5 =
+    "defnp 2toD grt c2 c2 endnp boostq delD delD bsf 2toD fromD delD delD delD fromD bsf by2 "
+    "bsf by2 fromD delD delD fromD cpnb bsf";
+// intermediate programs k = 1..4 of the 1^n2^n sequence (spec §8.5; reference file)
+const char* kIntermediate[] = {
+    "defnp 2toD",
+    "defnp 2toD grt c2 c2 endnp",
+    "defnp 2toD grt c2 c2 endnp boostq delD delD bsf 2toD",
+    "defnp 2toD grt c2 c2 endnp boostq delD delD bsf 2toD fromD delD delD delD fromD bsf by2 bsf",
+};
+
+Experiment small(const std::string& name) {
+  Experiment x = load_experiment(name);
+  x.limits = small_limits();
+  return x;
+}
+
+std::vector<Value> ones_twos(int64_t n) {
+  std::vector<Value> v(static_cast<size_t>(n), 1);
+  v.insert(v.end(), static_cast<size_t>(n), 2);
+  return v;
+}
+
+TEST(Published, SymmetrySolverSolvesN1To30) {
+  Experiment x = small("symmetry");
+  for (int64_t n = 1; n <= 30; ++n) {
+    SCOPED_TRACE("n = " + std::to_string(n));
+    ExecOutcome o = execute_programs(x, {kSolver}, 0, n, 1000000);
+    EXPECT_EQ(o.stop, Stop::SOLVED);
+    EXPECT_EQ(o.start, 34);  // the first address after the declared code (spec §6.10)
+    // Ds = [0] (defnp's marker), then 1^n 2^n
+    std::vector<Value> want = {0};
+    for (Value v : ones_twos(n)) want.push_back(v);
+    EXPECT_EQ(o.results["Ds"].get<std::vector<Value>>(), want);
+    // 12 more instructions per unit of n; the reference executor counts 51, 63, 75, ...
+    EXPECT_EQ(o.steps, static_cast<uint64_t>(39 + 12 * n));
+  }
+}
+
+TEST(Published, SymmetrySolverTimeUnits) {
+  // spec §7: 101, 131, 165, 203, 245, 291 units for n = 1..6 with the test cost of F3. Our goal test
+  // charges 1 when Ds is empty (F3 "pick 1"): the first two instructions (defnp's call token and c0)
+  // run with Ds empty, so ours are exactly those + 2.
+  const Time spec[] = {101, 131, 165, 203, 245, 291};
+  const Time ours[] = {103, 133, 167, 205, 247, 293};
+  Experiment x = small("symmetry");
+  for (int64_t n = 1; n <= 6; ++n) {
+    ExecOutcome o = execute_programs(x, {kSolver}, 0, n, 1000000);
+    ASSERT_EQ(o.stop, Stop::SOLVED);
+    EXPECT_EQ(o.time_units, ours[n - 1]) << "n = " << n;
+    EXPECT_EQ(o.time_units, spec[n - 1] + 2) << "n = " << n;
+  }
+  // a budget one unit short of the solution's cost does not solve
+  ExecOutcome o = execute_programs(x, {kSolver}, 0, 3, 166);
+  EXPECT_EQ(o.stop, Stop::INTERRUPT);
+  EXPECT_LE(o.time_units, 166);
+}
+
+TEST(Published, IntermediateProgramsSolveExactlyTheFirstKInstances) {
+  Experiment x = small("symmetry");
+  for (int k = 1; k <= 4; ++k)
+    for (int64_t n = 1; n <= 6; ++n) {
+      ExecOutcome o = execute_programs(x, {kIntermediate[k - 1]}, 0, n, 1000000);
+      EXPECT_EQ(o.stop == Stop::SOLVED, n <= k) << "program " << k << " on n = " << n << ": "
+                                                << stop_name(o.stop) << " " << o.reason;
+    }
+}
+
+TEST(Published, IntermediateProgramsArePrefixesOfEachOther) {
+  // each one is a prolongation of the previous (a_last unchanged, spec §8.5)
+  const Language lang = load_experiment("symmetry").language();
+  for (int k = 1; k < 4; ++k) {
+    auto a = lang.parse(kIntermediate[k - 1]), b = lang.parse(kIntermediate[k]);
+    ASSERT_LT(a.size(), b.size());
+    EXPECT_TRUE(std::equal(a.begin(), a.end(), b.begin())) << k;
+  }
+  auto p4 = lang.parse(kIntermediate[3]), p5 = lang.parse(kP5);
+  EXPECT_TRUE(std::equal(p4.begin(), p4.end(), p5.begin()));
+}
+
+TEST(Published, HanoiSolverAfterTheSymmetryPrograms) {
+  Experiment x = small("hanoi");
+  const size_t family = x.family_of("hanoi");
+  for (int64_t n = 1; n <= 20; ++n) {
+    SCOPED_TRACE("n = " + std::to_string(n));
+    ExecOutcome o = execute_programs(x, {kP5, kSolver, kHanoi}, family, n, Time{1} << 40);
+    EXPECT_EQ(o.stop, Stop::SOLVED) << o.reason;
+    EXPECT_EQ(o.results["moves"].get<int64_t>(), (int64_t{1} << n) - 1);
+  }
+}
+
+TEST(Published, HanoiTimeUnitsAgainstTheReferenceExecutor) {
+  // The reference executor (spec §7) needs 72, 122, 228, 446, 888 units for n = 1..5 without test
+  // cost. Ours adds the goal test (1 per executed instruction, F4) and 4 because our boostq costs
+  // the length of the boosted program (5 tokens of q^2), the reference's costs 1.
+  const Time reference[] = {72, 122, 228, 446, 888};
+  Experiment x = small("hanoi");
+  for (int64_t n = 1; n <= 5; ++n) {
+    ExecOutcome o = execute_programs(x, {kP5, kSolver, kHanoi}, x.family_of("hanoi"), n, 1000000);
+    ASSERT_EQ(o.stop, Stop::SOLVED);
+    EXPECT_EQ(o.time_units, reference[n - 1] + static_cast<Time>(o.steps) + 4) << "n = " << n;
+  }
+}
+
+TEST(Published, HanoiSolverAloneHalts) {
+  // without frozen programs, boostq(2) finds no q^2
+  Experiment x = small("hanoi");
+  ExecOutcome o = execute_programs(x, {kHanoi}, x.family_of("hanoi"), 3, 1000000);
+  EXPECT_EQ(o.stop, Stop::HALT);
+  EXPECT_NE(o.reason.find("boostq"), std::string::npos) << o.reason;
+  EXPECT_EQ(o.steps, 3u);
+  // with only one frozen program q^1 there is no q^2 either
+  o = execute_programs(x, {kSolver, kHanoi}, x.family_of("hanoi"), 3, 1000000);
+  EXPECT_EQ(o.stop, Stop::HALT);
+  EXPECT_NE(o.reason.find("boostq"), std::string::npos) << o.reason;
+}
+
+TEST(Published, HanoiPrefixBoostsTheSymmetrySolver) {
+  // spec §8.5: under the Hanoi boosts each of c3 dec boostq has probability 74/511; boostq(2) adds
+  // nQ = 73 to each token of q^2 = (defnp c1 calltp c2 endnp), after which each token of the suffix
+  // (defnp c4 calltp c3 c5 calltp endnp) has probability 74/876.
+  Experiment x = small("hanoi");
+  const size_t family = x.family_of("hanoi");
+  Model m(x.language(), x.limits);
+  ASSERT_EQ(m.lang.n_tokens(), 73);
+  for (const char* p : {kP5, kSolver}) {
+    Addr s = m.freeze(m.lang.parse(p));
+    m.a_last = s;
+    m.record_solution(s);
+  }
+  const Addr start = m.a_frozen + 1;
+  auto h = m.lang.parse(kHanoi);
+  for (size_t k = 0; k < h.size(); ++k) m.set_code(start + static_cast<Addr>(k), h[k]);
+  m.running_start = start;
+  Tape tp = make_task_tape(m.limits, m.lang.max_token(), x.families[family].domain, 3);
+  init_task_tape(tp, start, x.initial_pattern(m.lang, family));
+  for (const char* w : {"c3", "dec", "boostq"}) EXPECT_EQ(tp.numerator(m.lang.token(w)), 74) << w;
+  EXPECT_EQ(tp.denominator(), 511);
+  UndoLog log;
+  Time t = 0;
+  uint64_t steps = 0;
+  ASSERT_EQ(run(m, start + static_cast<Addr>(h.size()) - 1, tp, log, t, 1000, 3, steps).stop, Stop::STEPS);
+  EXPECT_EQ(tp.denominator(), 876);
+  for (const char* w : {"defnp", "c4", "calltp", "c3", "c5", "endnp"})
+    EXPECT_EQ(tp.numerator(m.lang.token(w)), 74) << w;
+  EXPECT_EQ(tp.numerator(m.lang.token("c1")), 74);
+  EXPECT_EQ(tp.numerator(m.lang.token("add")), 1);
+  EXPECT_EQ(t, 1 + 1 + 5 + 3);  // c3, dec, boostq (5 tokens), 3 goal tests
+}
+
+TEST(Published, SymmetryInitialBoosts) {
+  // spec §8.4 / F1: c1 and c2 start at 1 + nQ; the others at 1; sum = 73 + 2 * 73
+  Experiment x = load_experiment("symmetry");
+  Language lang = x.language();
+  std::vector<Value> p = x.initial_pattern(lang, 0);
+  Value sum = 0;
+  for (Value v : p) sum += v;
+  EXPECT_EQ(sum, 73 * 3);
+  EXPECT_EQ(p[lang.token("c1")], 74);
+  EXPECT_EQ(p[lang.token("c2")], 74);
+  EXPECT_EQ(p[lang.token("c3")], 1);
+  EXPECT_EQ(p[0], 0);
+}
+
+}  // namespace
+}  // namespace oops::test
