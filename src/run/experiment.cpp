@@ -120,6 +120,7 @@ Experiment parse_experiment(const std::string& text, const std::string& source_n
     }
   }
 
+  std::vector<const toml::node*> boost_at;  // each family's 'boost' array, for error lines
   const toml::array* tasks = root["tasks"].as_array();
   if (!tasks || tasks->empty()) throw Error(w.at(&root) + ": missing [[tasks]] (at least one task family)");
   for (const toml::node& tn : *tasks) {
@@ -145,18 +146,24 @@ Experiment parse_experiment(const std::string& text, const std::string& source_n
       throw Error(w.at(in) + ": " + e.what());
     }
     f.boosts = string_list(*t, "boost", w, false);
+    boost_at.push_back(t->get("boost"));
     x.families.push_back(f);
   }
 
   // build the language once, so that every naming error is reported at load time
-  try {
-    Language lang = x.language();
-    for (size_t k = 0; k < x.families.size(); ++k)
-      for (const std::string& b : x.families[k].boosts)
-        if (!lang.token(b)) throw Error("boost of '" + b + "', which the language lacks");
-  } catch (const Error& e) {
-    throw Error(source_name + ": " + e.what());
-  }
+  auto language = [&] {
+    try {
+      return x.language();
+    } catch (const Error& e) {
+      throw Error(w.at(lang) + ": " + e.what());
+    }
+  };
+  Language built = language();
+  for (size_t k = 0; k < x.families.size(); ++k)
+    for (size_t j = 0; j < x.families[k].boosts.size(); ++j)
+      if (!built.token(x.families[k].boosts[j]))
+        throw Error(w.at(boost_at[k]->as_array()->get(j)) + ": boost of '" + x.families[k].boosts[j] +
+                    "', which the language lacks");
   return x;
 }
 
