@@ -3,6 +3,7 @@ file(GLOB OOPS_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test
 add_executable(oops_tests ${OOPS_TEST_SOURCES})
 target_link_libraries(oops_tests PRIVATE oops_core GTest::gtest_main)
 target_compile_definitions(oops_tests PRIVATE OOPS_BINARY="$<TARGET_FILE:oops>")
+add_dependencies(oops_tests oops)  # cli_test runs the binary
 include(GoogleTest)
 gtest_discover_tests(oops_tests DISCOVERY_TIMEOUT 60)
 
