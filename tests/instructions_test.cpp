@@ -665,22 +665,33 @@ std::vector<Case> legal_cases() {
 // ---------------------------------------------------------------------------------------------
 // illegal uses: each halts
 
+// Makes every instruction that takes no argument legal apart from the room on ds: Ds, a
+// self-made function and a second pattern exist.
+void enable_pushers(Rig& r) {
+  r.set_Ds({3});
+  r.add_fn(40, 1, 1);
+  r.copy_pattern(0, 1);
+  r.tp->init_set(Tape::PATP, 1);
+}
+
 std::vector<Bad> bad_cases() {
   std::vector<Bad> v;
   auto full = [](Rig& r) { r.fill_ds(r.tp->limits().ds); };
   auto Dfull = [](Rig& r) { r.fill_Ds(r.tp->limits().Ds); };
   auto cs_full = [](Rig& r) { r.full_cs(); };
-  // every instruction that pushes: ds full; every instruction that pops: too few arguments
+  // every instruction that only pushes: ds full (all else legal); every instruction that pops:
+  // one argument too few
   for (const PrimitiveInfo& p : primitives()) {
     const std::string name = p.name;
-    const bool pushes_one = p.pushes > p.pops ||
-                            (name == "getq") || (name == "cpn") || (name == "cpnb") || (name == "up");
-    if (p.pops == 0 && p.pushes > 0) v.push_back({"ds full", name, {}, full});
+    if (p.pops == 0 && p.pushes > 0)
+      v.push_back({"ds full", name, {}, [](Rig& r) {
+                     enable_pushers(r);
+                     r.fill_ds(r.tp->limits().ds);
+                   }});
     if (p.pops > 0) {
       std::vector<Value> ds(static_cast<size_t>(p.pops - 1), 1);
       v.push_back({"too few arguments", name, ds});
     }
-    (void)pushes_one;
   }
   for (int k = 0; k <= 9; ++k) v.push_back({"ds full", "c" + std::to_string(k), {}, full});
   v.push_back({"ds full", "up", {}, full});
@@ -989,6 +1000,26 @@ TEST(Instructions, BudgetOneShortInterruptsBeforeExecuting) {
     r->log.undo_to(0);
     EXPECT_TRUE(r->tp->same_values(before));
   }
+}
+
+TEST(Instructions, PushersFillTheDataStackExactlyToItsCapacity) {
+  int n = 0;
+  for (const PrimitiveInfo& p : primitives()) {
+    if (p.pops != 0 || p.pushes <= 0) continue;
+    ++n;
+    SCOPED_TRACE(p.name);
+    const int64_t cap = small_limits().ds;
+    Rig ok(full_language(), p.name);
+    enable_pushers(ok);
+    ok.fill_ds(cap - p.pushes);
+    EXPECT_EQ(ok.run(1000, 1).stop, Stop::STEPS);
+    EXPECT_EQ(ok.tp->dp(), cap);
+    Rig full(full_language(), p.name);
+    enable_pushers(full);
+    full.fill_ds(cap - p.pushes + 1);
+    EXPECT_EQ(full.run(1000, 1).stop, Stop::HALT);
+  }
+  EXPECT_EQ(n, 29);  // c0..c9, m1..m9, pushone2, dp2ds, ip2ds, base, fromD, topf, intopf, outopf, popf, poppat
 }
 
 TEST(Instructions, GoalTestCostIsChargedAfterTheInstruction) {
