@@ -1,4 +1,5 @@
-// Interpreter throughput on the published solvers (spec §8.5), in OOPS time units per second.
+// Interpreter throughput on the published solvers (spec §8.5), in OOPS time units per second of
+// CPU time (per core; the rates use CPU time, which a busy machine disturbs less than wall time).
 //
 //   ./build/oops_bench                      # all workloads
 //   ./build/oops_bench --benchmark_filter=Hanoi --benchmark_repetitions=5
@@ -122,14 +123,14 @@ void BM_Hanoi20(benchmark::State& state) {
   static Workload w("hanoi", {HANOI_P5, SYMMETRY_SOLVER, HANOI_ELEGANT}, 20);
   run_workload(state, w, {49282946, 19922912, "moves", 1048575});
 }
-BENCHMARK(BM_Hanoi20)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Hanoi20)->Unit(benchmark::kMillisecond);
 
 // 1^n2^n, n = 30: the published solver, a short run repeated many times.
 void BM_Symmetry30(benchmark::State& state) {
   static Workload w("symmetry", {SYMMETRY_SOLVER}, 30);
   run_workload(state, w, {2597, 399, nullptr, 0});
 }
-BENCHMARK(BM_Symmetry30)->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK(BM_Symmetry30)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

@@ -55,58 +55,121 @@ Value floor_div(Value x, Value y) {
 
 RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time limit,
               int64_t max_steps, uint64_t& steps, TraceSink* trace) {
+  // Everything the loop reads often lives in locals. Tape cells are int64 like t, steps and the
+  // limits, so anything reached through a reference or a member would have to be reloaded after
+  // every cell write (the compiler cannot rule out aliasing); locals stay in registers.
   const Language& lang = m.lang;
-  const Token* code = m.code.data();
-  Cell* c = tp.cells();
-  const Limits& lim = tp.limits();
+  const Token* const code = m.code.data();
+  const TokenInfo* const tokens = &lang.info(0);
+  const Value max_token = lang.max_token();
+  const DomainInstruction* const domain_ops = lang.domain_ops().data();
+  Cell* const c = tp.cells();
+  const int64_t ds_cap = tp.limits().ds, Ds_cap = tp.limits().Ds, cs_cap = tp.limits().cs,
+                fns_cap = tp.limits().fns, pats_cap = tp.limits().pats;
   const int64_t ds0 = tp.ds0(), Ds0 = tp.Ds0(), cs0 = tp.cs0(), fns0 = tp.fns0();
   const Token qot_token = lang.token_of(Op::QOT);
-  const Domain* domain = tp.domain;
+  const Domain* const domain = tp.domain;
+  auto valid = [&](Value v) { return v >= 1 && v <= max_token && tokens[v].op != Op::NONE; };
+
+  // The time left instead of t (one compare per charge), and the steps counted here; both are
+  // written back to t and steps on every exit (label done).
+  Time left = limit - t;
+  int64_t ns = 0;
+  RunResult res{Stop::STEPS};
+  // Domain instructions see the time through Exec::t, a separate variable, so that `left` never
+  // has its address taken. One Exec serves the whole run.
+  Time tx = 0;
+  Exec dx(m, tp, log, tx, limit);
+
+  // Mirrors of the tape cells that every step reads: dp, cp, the current frame fr (cells ip,
+  // base, out), its ip, and the quote flag. Every write still goes to the tape through the log at
+  // once (SETDP, SETCP, SETIP); the mirror is updated with it, and reloaded (SYNC) after a domain
+  // instruction, which may write any cell through Exec.
+  Value dp, cp;
+  int64_t fr;
+  Addr ip;
+  bool quoting;
 
 #define V(i) (c[i].v)
 #define SET(i, x) log.set(c[i], (x))
-#define HALT(why) return RunResult{Stop::HALT, why}
-#define CHARGE(cost)                                           \
-  do {                                                         \
-    if ((cost) > limit - t) return RunResult{Stop::INTERRUPT}; \
-    t += (cost);                                               \
+#define EXIT(stop)          \
+  do {                      \
+    res = {stop, nullptr};  \
+    goto done;              \
+  } while (0)
+#define HALT(why)                \
+  do {                           \
+    res = {Stop::HALT, (why)};   \
+    goto done;                   \
+  } while (0)
+#define CHARGE(cost)                              \
+  do {                                            \
+    const Time cost_ = (cost);                    \
+    if (cost_ > left) EXIT(Stop::INTERRUPT);      \
+    left -= cost_;                                \
   } while (0)
 #define NEED(k) \
   if (dp < (k)) HALT("data stack underflow")
 #define ROOM(k) \
-  if (dp + (k) > lim.ds) HALT("data stack overflow")
+  if (dp + (k) > ds_cap) HALT("data stack overflow")
 #define DS(k) V(ds0 + (k))
 #define SETDS(k, x) SET(ds0 + (k), x)
-#define SETDP(x) SET(Tape::DP, x)
+#define SETDP(x)              \
+  do {                        \
+    const Value dp_ = (x);    \
+    SET(Tape::DP, dp_);       \
+    dp = dp_;                 \
+  } while (0)
+#define SETIP(x)              \
+  do {                        \
+    const Addr ip_ = (x);     \
+    SET(fr, ip_);             \
+    ip = ip_;                 \
+  } while (0)
+// a call writes the new frame's cells before cp; a return pops to the caller's frame
+#define SETCP(x)              \
+  do {                        \
+    const Value cp_ = (x);    \
+    SET(Tape::CP, cp_);       \
+    cp = cp_;                 \
+    fr = cs0 + 3 * cp;        \
+    ip = V(fr);               \
+  } while (0)
+#define SYNC()                          \
+  do {                                  \
+    dp = V(Tape::DP);                   \
+    cp = V(Tape::CP);                   \
+    fr = cs0 + 3 * cp;                  \
+    ip = V(fr);                         \
+    quoting = V(Tape::QUOTE) != 0;      \
+  } while (0)
+#define BASE_ V(fr + 1)  // the current frame's base
 
-  for (int64_t n = 0; n < max_steps; ++n) {
-    Value dp = V(Tape::DP);
-    const Value cp = V(Tape::CP);
-    const int64_t fr = cs0 + 3 * cp;  // current frame: ip, base, out
-    const Addr ip = V(fr);
+  SYNC();
+  while (ns < max_steps) {
     Token z;
     Addr next;
     // fetch
     if (ip > 0) {
-      if (ip > qp) {
-        if (ip == qp + 1) return RunResult{Stop::REQUEST};
+      if (ip > qp) [[unlikely]] {
+        if (ip == qp + 1) EXIT(Stop::REQUEST);
         HALT("ip beyond the code");
       }
       z = code[ip];
       next = ip + 1;
     } else {
       const int64_t k = -ip;
-      if (k < 1 || k > dp) HALT("ip outside the data stack");
+      if (k < 1 || k > dp) [[unlikely]] HALT("ip outside the data stack");
       const Value v = DS(k);
-      if (!lang.valid(v)) HALT("executed a value that is no instruction");
+      if (!valid(v)) [[unlikely]] HALT("executed a value that is no instruction");
       z = static_cast<Token>(v);
       next = ip - 1;  // code on ds runs from lower to higher ds index
     }
-    if (trace) trace->step(m, tp, ip, z);
-    SET(fr, next);
-    ++steps;
+    if (trace) [[unlikely]] trace->step(m, tp, ip, z);
+    SETIP(next);
+    ++ns;
 
-    if (V(Tape::QUOTE) && z != qot_token) {
+    if (quoting && z != qot_token) [[unlikely]] {
       // quote mode: the token is pushed as a number instead of being executed
       ROOM(1);
       CHARGE(1);
@@ -114,9 +177,7 @@ RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time lim
       SETDP(dp + 1);
     } else {
     dispatch:
-      dp = V(Tape::DP);
-      const TokenInfo& info = lang.info(z);
-      const Value base = V(fr + 1);
+      const TokenInfo& info = tokens[z];
       switch (info.op) {
         case Op::NONE:
           HALT("executed a value that is no instruction");
@@ -240,20 +301,21 @@ RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time lim
           if (!m.frozen_program(DS(dp), qp, &p)) HALT("getq: no such program");
           const Value len = p.end - p.start + 1 > 0 ? p.end - p.start + 1 : 0;
           const Value d = dp - 1;
-          if (len > lim.ds - d) HALT("data stack overflow");
+          if (len > ds_cap - d) HALT("data stack overflow");
           CHARGE(len > 1 ? len : 1);
           for (Value k = 0; k < len; ++k) SETDS(d + 1 + k, code[p.start + k]);
           SETDP(d + len);
           break;
         }
         case Op::INSQ: {
+          const Value base = BASE_;
           NEED(2);
           Program p;
           if (!m.frozen_program(DS(dp - 1), qp, &p)) HALT("insq: no such program");
           const Value d = dp - 2, at = base + DS(dp);
           if (at < 0 || at > d) HALT("insq: position outside the data stack");
           const Value len = p.end - p.start + 1 > 0 ? p.end - p.start + 1 : 0;
-          if (len > lim.ds - d) HALT("data stack overflow");
+          if (len > ds_cap - d) HALT("data stack overflow");
           const Value cost = len + (d - at);
           CHARGE(cost > 1 ? cost : 1);
           for (Value k = d; k > at; --k) SETDS(k + len, DS(k));
@@ -267,17 +329,18 @@ RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time lim
           NEED(1);
           const Value cnt = DS(dp), d = dp - 1;
           if (cnt < 0 || cnt > d) HALT("cpn: count outside the data stack");
-          if (cnt > lim.ds - d) HALT("data stack overflow");
+          if (cnt > ds_cap - d) HALT("data stack overflow");
           CHARGE(cnt > 1 ? cnt : 1);
           for (Value k = 1; k <= cnt; ++k) SETDS(d + k, DS(d - cnt + k));
           SETDP(d + cnt);
           break;
         }
         case Op::CPNB: {
+          const Value base = BASE_;
           NEED(1);
           const Value cnt = DS(dp), d = dp - 1;
           if (cnt < 0 || base + cnt > d) HALT("cpnb: count outside the data stack");
-          if (cnt > lim.ds - d) HALT("data stack overflow");
+          if (cnt > ds_cap - d) HALT("data stack overflow");
           CHARGE(cnt > 1 ? cnt : 1);
           for (Value k = 1; k <= cnt; ++k) SETDS(d + k, DS(base + k));
           SETDP(d + cnt);
@@ -302,6 +365,7 @@ RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time lim
           break;
         }
         case Op::MVN: {
+          const Value base = BASE_;
           NEED(3);
           const Value a = base + DS(dp - 2), b = base + DS(dp - 1), cnt = DS(dp), d = dp - 3;
           if (cnt < 0) HALT("mvn: negative count");
@@ -316,6 +380,7 @@ RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time lim
           break;
         }
         case Op::DELN: {
+          const Value base = BASE_;
           NEED(2);
           const Value s = base + DS(dp - 1), cnt = DS(dp), d = dp - 2;
           if (cnt < 0) HALT("deln: negative count");
@@ -346,7 +411,7 @@ RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time lim
         case Op::SETDP: {
           NEED(1);
           const Value x = DS(dp);
-          if (x < 0 || x > lim.ds) HALT("setdp: outside the data stack");
+          if (x < 0 || x > ds_cap) HALT("setdp: outside the data stack");
           CHARGE(1);
           SETDP(x);
           break;
@@ -354,13 +419,13 @@ RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time lim
         case Op::IP2DS:
           ROOM(1);
           CHARGE(1);
-          SETDS(dp + 1, V(fr));
+          SETDS(dp + 1, ip);  // ip has been advanced: the next instruction
           SETDP(dp + 1);
           break;
         case Op::BASE:
           ROOM(1);
           CHARGE(1);
-          SETDS(dp + 1, base);
+          SETDS(dp + 1, BASE_);
           SETDP(dp + 1);
           break;
         case Op::FROMD: {
@@ -375,7 +440,7 @@ RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time lim
         case Op::TOD: {
           NEED(1);
           const Value Dp = V(Tape::DDP);
-          if (Dp >= lim.Ds) HALT("Ds overflow");
+          if (Dp >= Ds_cap) HALT("Ds overflow");
           CHARGE(1);
           SET(Ds0 + Dp + 1, DS(dp));
           SET(Tape::DDP, Dp + 1);
@@ -435,6 +500,7 @@ RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time lim
           break;
         }
         case Op::XMNB: {
+          const Value base = BASE_;
           NEED(2);
           const Value a = base + DS(dp - 1), b = base + DS(dp), d = dp - 2;
           if (a < 1 || a > d || b < 1 || b > d) HALT("xmnb: index outside the data stack");
@@ -454,6 +520,7 @@ RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time lim
           break;
         }
         case Op::OUTB: {
+          const Value base = BASE_;
           NEED(1);
           const Value i = base + DS(dp), d = dp - 1;
           if (i < 1 || i > d) HALT("outb: index outside the data stack");
@@ -471,6 +538,7 @@ RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time lim
           break;
         }
         case Op::INNB: {
+          const Value base = BASE_;
           NEED(1);
           const Value i = base + DS(dp), d = dp - 1;
           if (i < 1 || i > d) HALT("innb: index outside the data stack");
@@ -486,7 +554,7 @@ RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time lim
           const Value a = DS(dp - 1), cond = DS(dp);
           if (cond > 0 && (a < 1 || a > qp + 1)) HALT("jmp1: target outside the code");
           CHARGE(1);
-          if (cond > 0) SET(fr, a);
+          if (cond > 0) SETIP(a);
           SETDP(dp - 2);
           break;
         }
@@ -495,12 +563,13 @@ RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time lim
           const Value a = DS(dp);
           if (a < 1 || a > qp + 1) HALT("pip: target outside the code");
           CHARGE(1);
-          SET(fr, a);
+          SETIP(a);
           SETDP(dp - 1);
           break;
         }
         case Op::RET:
         case Op::RT0: {
+          const Value base = BASE_;
           Value d = dp;
           if (info.op == Op::RT0) {
             NEED(1);
@@ -520,25 +589,26 @@ RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time lim
             d = base + out;
           }
           if (d != dp) SETDP(d);
-          SET(Tape::CP, cp - 1);
+          SETCP(cp - 1);
           break;
         }
         case Op::EXEC: {
           NEED(1);
           const Value x = DS(dp);
-          if (!lang.valid(x)) HALT("exec: no such instruction");
+          if (!valid(x)) HALT("exec: no such instruction");
           CHARGE(1);
           SETDP(dp - 1);
           z = static_cast<Token>(x);
-          goto dispatch;  // dp and base are re-read there
+          goto dispatch;
         }
         case Op::BSF:
         case Op::BSJMP: {
+          const Value base = BASE_;
           NEED(1);
           const Value k = DS(dp), d = dp - 1;
           const Value cell = base + k + 1;
           if (k < 0 || cell < 1 || cell > d) HALT("bsf: no code above that entry");
-          if (info.op == Op::BSF && cp >= lim.cs) HALT("call stack overflow");
+          if (info.op == Op::BSF && cp >= cs_cap) HALT("call stack overflow");
           CHARGE(1);
           SETDP(d);
           if (info.op == Op::BSF) {
@@ -546,20 +616,21 @@ RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time lim
             SET(nf, -cell);
             SET(nf + 1, base);
             SET(nf + 2, -1);
-            SET(Tape::CP, cp + 1);
+            SETCP(cp + 1);
           } else {
-            SET(fr, -cell);
+            SETIP(-cell);
           }
           break;
         }
         case Op::QOT:
           CHARGE(1);
-          SET(Tape::QUOTE, !V(Tape::QUOTE));
+          SET(Tape::QUOTE, quoting ? 0 : 1);
+          quoting = !quoting;
           break;
         case Op::DEF: {
           NEED(2);
           const Value fnp = V(Tape::FNP);
-          if (fnp >= lim.fns) HALT("too many self-made functions");
+          if (fnp >= fns_cap) HALT("too many self-made functions");
           CHARGE(1);
           const int64_t f = fns0 + 3 * (fnp + 1);
           SET(f, next);
@@ -570,46 +641,49 @@ RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time lim
           break;
         }
         case Op::DOF: {
+          const Value base = BASE_;
           NEED(1);
           const Value f = DS(dp), d = dp - 1;
           if (f < 1 || f > V(Tape::FNP)) HALT("dof: no such self-made function");
           const int64_t fi = fns0 + 3 * f;
           const Value in = V(fi + 1), out = V(fi + 2);
           if (in > d) HALT("dof: missing inputs");
-          if (cp >= lim.cs) HALT("call stack overflow");
+          if (cp >= cs_cap) HALT("call stack overflow");
           CHARGE(1);
           SETDP(d);
           const int64_t nf = fr + 3;
           SET(nf, V(fi));
           SET(nf + 1, in < 0 ? base : d - in);
           SET(nf + 2, out < 0 ? -1 : out);
-          SET(Tape::CP, cp + 1);
+          SETCP(cp + 1);
           break;
         }
         case Op::OLDQ: {
+          const Value base = BASE_;
           NEED(1);
           Program p;
           if (!m.discovered_program(DS(dp), qp, &p)) HALT("oldq: no such program");
-          if (cp >= lim.cs) HALT("call stack overflow");
+          if (cp >= cs_cap) HALT("call stack overflow");
           CHARGE(1);
           SETDP(dp - 1);
           const int64_t nf = fr + 3;
           SET(nf, p.start);
           SET(nf + 1, base);
           SET(nf + 2, -1);
-          SET(Tape::CP, cp + 1);
+          SETCP(cp + 1);
           break;
         }
         case Op::DECLARED: {
+          const Value base = BASE_;
           const DeclaredProgram& p = lang.declared()[static_cast<size_t>(info.aux)];
           if (p.m > dp) HALT("declared program: missing inputs");
-          if (cp >= lim.cs) HALT("call stack overflow");
+          if (cp >= cs_cap) HALT("call stack overflow");
           CHARGE(1);
           const int64_t nf = fr + 3;
           SET(nf, p.start);
           SET(nf + 1, p.m < 0 ? base : dp - p.m);
           SET(nf + 2, p.n < 0 ? -1 : p.n);
-          SET(Tape::CP, cp + 1);
+          SETCP(cp + 1);
           break;
         }
 
@@ -618,7 +692,7 @@ RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time lim
         case Op::DECQ: {
           NEED(1);
           const Value i = DS(dp);
-          if (!lang.valid(i)) HALT("incQ/decQ: no such token");
+          if (!valid(i)) HALT("incQ/decQ: no such token");
           const int64_t pat = tp.pat0(V(Tape::CURP));
           const Value num = V(pat + 1 + i), sum = V(pat), nonzero = V(pat + 1);
           if (info.op == Op::INCQ) {
@@ -662,7 +736,7 @@ RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time lim
         }
         case Op::PUSHPAT: {
           const Value patp = V(Tape::PATP);
-          if (patp + 1 >= lim.pats) HALT("too many search patterns");
+          if (patp + 1 >= pats_cap) HALT("too many search patterns");
           const Time cost = lang.n_tokens();
           CHARGE(cost);
           const int64_t from = tp.pat0(V(Tape::CURP)), to = tp.pat0(patp + 1);
@@ -691,11 +765,13 @@ RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time lim
         }
 
         case Op::DOMAIN: {
-          Exec x(m, tp, log, t, limit);
-          const DomainInstruction& di = lang.domain_ops()[static_cast<size_t>(info.aux)];
-          const Flow f = di.handler(x);
-          if (f == Flow::HALT) HALT(x.reason);
-          if (f == Flow::INTERRUPT) return RunResult{Stop::INTERRUPT};
+          tx = limit - left;
+          dx.reason = nullptr;
+          const Flow f = domain_ops[info.aux].handler(dx);
+          left = limit - tx;
+          SYNC();
+          if (f == Flow::HALT) HALT(dx.reason);
+          if (f == Flow::INTERRUPT) EXIT(Stop::INTERRUPT);
           break;
         }
         case Op::COUNT:
@@ -708,10 +784,14 @@ RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time lim
       Time cost = 0;
       const bool ok = domain->solved(tp, &cost);
       CHARGE(cost);
-      if (ok) return RunResult{Stop::SOLVED};
+      if (ok) EXIT(Stop::SOLVED);
     }
   }
-  return RunResult{Stop::STEPS};
+
+done:
+  t = limit - left;
+  steps += static_cast<uint64_t>(ns);
+  return res;
 
 #undef V
 #undef SET
@@ -722,6 +802,11 @@ RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time lim
 #undef DS
 #undef SETDS
 #undef SETDP
+#undef SETIP
+#undef SETCP
+#undef SYNC
+#undef BASE_
+#undef EXIT
 }
 
 }  // namespace oops
