@@ -79,6 +79,9 @@ class Language {
   Token max_token() const { return static_cast<Token>(tokens_.size()) - 1; }
   int n_tokens() const { return n_tokens_; }  // nQ: the number of real tokens (boost increment)
   const TokenInfo& info(Token z) const { return tokens_[z]; }
+  // The op of every token number 0..max_token() (NONE for 0 and gaps): the interpreter's decode
+  // table, one byte a token, so that its validity check and its dispatch read one small array.
+  const Op* ops() const { return ops_.data(); }
   bool valid(Value z) const {
     return z >= 1 && z <= max_token() && tokens_[z].op != Op::NONE;
   }
@@ -96,6 +99,7 @@ class Language {
 
  private:
   std::vector<TokenInfo> tokens_;  // index = token number; [0] unused
+  std::vector<Op> ops_;            // tokens_[z].op for every z
   std::vector<DeclaredProgram> declared_;
   std::vector<DomainInstruction> domain_ops_;
   std::map<std::string, Token> by_name_;  // lower-case names

@@ -61,7 +61,8 @@ RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time lim
   const Language& lang = m.lang;
   const Token* const code = m.code.data();
   const TokenInfo* const tokens = &lang.info(0);
-  const Value max_token = lang.max_token();
+  const Op* const ops = lang.ops();
+  const uint64_t max_token = static_cast<uint64_t>(lang.max_token());
   const DomainInstruction* const domain_ops = lang.domain_ops().data();
   Cell* const c = tp.cells();
   const int64_t ds_cap = tp.limits().ds, Ds_cap = tp.limits().Ds, cs_cap = tp.limits().cs,
@@ -69,7 +70,8 @@ RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time lim
   const int64_t ds0 = tp.ds0(), Ds0 = tp.Ds0(), cs0 = tp.cs0(), fns0 = tp.fns0();
   const Token qot_token = lang.token_of(Op::QOT);
   const Domain* const domain = tp.domain;
-  auto valid = [&](Value v) { return v >= 1 && v <= max_token && tokens[v].op != Op::NONE; };
+  // = lang.valid(v): 1 <= v <= max_token (one unsigned compare) and not a gap (ops[0] is NONE)
+  auto valid = [&](Value v) { return static_cast<uint64_t>(v) <= max_token && ops[v] != Op::NONE; };
 
   // The time left instead of t (one compare per charge), and the steps counted here; both are
   // written back to t and steps on every exit (label done).
@@ -148,6 +150,7 @@ RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time lim
   SYNC();
   while (ns < max_steps) {
     Token z;
+    Op op;  // ops[z]
     Addr next;
     // fetch
     if (ip > 0) {
@@ -156,6 +159,7 @@ RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time lim
         HALT("ip beyond the code");
       }
       z = code[ip];
+      op = ops[z];
       next = ip + 1;
     } else {
       const int64_t k = -ip;
@@ -163,6 +167,7 @@ RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time lim
       const Value v = DS(k);
       if (!valid(v)) [[unlikely]] HALT("executed a value that is no instruction");
       z = static_cast<Token>(v);
+      op = ops[z];
       next = ip - 1;  // code on ds runs from lower to higher ds index
     }
     if (trace) [[unlikely]] trace->step(m, tp, ip, z);
@@ -177,8 +182,7 @@ RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time lim
       SETDP(dp + 1);
     } else {
     dispatch:
-      const TokenInfo& info = tokens[z];
-      switch (info.op) {
+      switch (op) {
         case Op::NONE:
           HALT("executed a value that is no instruction");
 
@@ -466,7 +470,8 @@ RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time lim
           if (fnp < 1) HALT("no self-made function");
           ROOM(1);
           CHARGE(1);
-          SETDS(dp + 1, V(fns0 + 3 * fnp + (info.op == Op::INTOPF ? 1 : 2)));
+          const int64_t field = op == Op::INTOPF ? 1 : 2;  // in or out of function fnp
+          SETDS(dp + 1, V(fns0 + 3 * fnp + field));
           SETDP(dp + 1);
           break;
         }
@@ -571,7 +576,7 @@ RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time lim
         case Op::RT0: {
           const Value base = BASE_;
           Value d = dp;
-          if (info.op == Op::RT0) {
+          if (op == Op::RT0) {
             NEED(1);
             d = dp - 1;
             if (DS(dp) != 0) {
@@ -599,6 +604,7 @@ RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time lim
           CHARGE(1);
           SETDP(dp - 1);
           z = static_cast<Token>(x);
+          op = ops[z];
           goto dispatch;
         }
         case Op::BSF:
@@ -608,10 +614,10 @@ RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time lim
           const Value k = DS(dp), d = dp - 1;
           const Value cell = base + k + 1;
           if (k < 0 || cell < 1 || cell > d) HALT("bsf: no code above that entry");
-          if (info.op == Op::BSF && cp >= cs_cap) HALT("call stack overflow");
+          if (op == Op::BSF && cp >= cs_cap) HALT("call stack overflow");
           CHARGE(1);
           SETDP(d);
-          if (info.op == Op::BSF) {
+          if (op == Op::BSF) {
             const int64_t nf = fr + 3;
             SET(nf, -cell);
             SET(nf + 1, base);
@@ -675,7 +681,7 @@ RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time lim
         }
         case Op::DECLARED: {
           const Value base = BASE_;
-          const DeclaredProgram& p = lang.declared()[static_cast<size_t>(info.aux)];
+          const DeclaredProgram& p = lang.declared()[static_cast<size_t>(tokens[z].aux)];
           if (p.m > dp) HALT("declared program: missing inputs");
           if (cp >= cs_cap) HALT("call stack overflow");
           CHARGE(1);
@@ -695,7 +701,7 @@ RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time lim
           if (!valid(i)) HALT("incQ/decQ: no such token");
           const int64_t pat = tp.pat0(V(Tape::CURP));
           const Value num = V(pat + 1 + i), sum = V(pat), nonzero = V(pat + 1);
-          if (info.op == Op::INCQ) {
+          if (op == Op::INCQ) {
             if (sum == VMAX) HALT("probability overflow");
             CHARGE(1);
             SET(pat + 1 + i, num + 1);
@@ -767,7 +773,7 @@ RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time lim
         case Op::DOMAIN: {
           tx = limit - left;
           dx.reason = nullptr;
-          const Flow f = domain_ops[info.aux].handler(dx);
+          const Flow f = domain_ops[tokens[z].aux].handler(dx);
           left = limit - tx;
           SYNC();
           if (f == Flow::HALT) HALT(dx.reason);
