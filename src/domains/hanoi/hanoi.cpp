@@ -5,6 +5,7 @@
 #include "domains/hanoi/hanoi.hpp"
 
 #include "machine/exec.hpp"
+#include "machine/interpreter_loop.hpp"
 
 namespace oops {
 
@@ -31,6 +32,16 @@ Flow mvdsk(Exec& x) {
   x.set_dom(Hanoi::moves(tp), x.dom(Hanoi::moves(tp)) + 1);
   return Flow::CONTINUE;
 }
+
+// solved when pegs 1 and 2 are empty (all disks on peg 3); the test costs 1
+struct HanoiGoal {
+  static constexpr bool present = true;
+  const Cell *top1, *top2;  // the top pointers of pegs 1 and 2
+  explicit HanoiGoal(const Tape& tp)
+      : top1(tp.cells() + tp.dom0() + Hanoi::top(tp, 1)),
+        top2(tp.cells() + tp.dom0() + Hanoi::top(tp, 2)) {}
+  GoalTest operator()(const Tape&) const { return {top1->v == 0 && top2->v == 0, 1}; }
+};
 
 // swaps ds[dp-4+i] and ds[dp-4+j] (i, j in 1..3 = S, A, D)
 Flow swap_pegs(Exec& x, int i, int j, const char* name) {
@@ -75,9 +86,12 @@ void Hanoi::init(Tape& tp, int64_t n) const {
 }
 
 bool Hanoi::solved(const Tape& tp, Time* cost) const {
-  *cost += 1;
-  return tp.get(tp.dom0() + top(tp, 1)) == 0 && tp.get(tp.dom0() + top(tp, 2)) == 0;
+  const GoalTest g = HanoiGoal(tp)(tp);
+  *cost += g.cost;
+  return g.solved;
 }
+
+Domain::Runner Hanoi::runner() const { return run_loop<HanoiGoal>; }
 
 nlohmann::json Hanoi::results(const Tape& tp) const {
   return {{"moves", tp.get(tp.dom0() + moves(tp))}};

@@ -3,6 +3,7 @@
 #include "domains/symmetry/symmetry.hpp"
 
 #include "machine/exec.hpp"
+#include "machine/interpreter_loop.hpp"
 
 namespace oops {
 
@@ -16,6 +17,33 @@ Flow push_to_D(Exec& x, Value v) {
   x.log.set(x.tape.cells()[Tape::DDP], Dp + 1);
   return Flow::CONTINUE;
 }
+
+// solved when the 2n topmost entries of Ds are n ones then n twos; costs the cells read (at least 1)
+struct SymmetryGoal {
+  static constexpr bool present = true;
+  int64_t n;
+  const Cell *Dp_cell, *Ds;  // Dp, and Ds[0] (Ds[k] is Ds[k].v)
+  explicit SymmetryGoal(const Tape& tp)
+      : n(tp.instance), Dp_cell(tp.cells() + Tape::DDP), Ds(tp.cells() + tp.Ds0()) {}
+  GoalTest operator()(const Tape&) const {
+    const int64_t Dp = Dp_cell->v;
+    // scan from the top: n twos, then n ones; stop at the first mismatch
+    int64_t read = 0;
+    bool ok = true;
+    for (int64_t k = 0; k < 2 * n; ++k) {
+      if (Dp - k < 1) {
+        ok = false;
+        break;
+      }
+      ++read;
+      if (Ds[Dp - k].v != (k < n ? 2 : 1)) {
+        ok = false;
+        break;
+      }
+    }
+    return {ok, read > 0 ? read : 1};
+  }
+};
 
 }  // namespace
 
@@ -41,24 +69,12 @@ void Symmetry::init(Tape& tp, int64_t n) const {
 }
 
 bool Symmetry::solved(const Tape& tp, Time* cost) const {
-  const int64_t n = tp.instance, Dp = tp.Dp();
-  // scan from the top: n twos, then n ones; stop at the first mismatch
-  int64_t read = 0;
-  bool ok = true;
-  for (int64_t k = 0; k < 2 * n; ++k) {
-    if (Dp - k < 1) {
-      ok = false;
-      break;
-    }
-    ++read;
-    if (tp.Ds(Dp - k) != (k < n ? 2 : 1)) {
-      ok = false;
-      break;
-    }
-  }
-  *cost += read > 0 ? read : 1;
-  return ok;
+  const GoalTest g = SymmetryGoal(tp)(tp);
+  *cost += g.cost;
+  return g.solved;
 }
+
+Domain::Runner Symmetry::runner() const { return run_loop<SymmetryGoal>; }
 
 nlohmann::json Symmetry::results(const Tape& tp) const {
   return {{"Ds", tp.Ds_values()}};

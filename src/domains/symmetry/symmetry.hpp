@@ -12,6 +12,7 @@ class Symmetry final : public Domain {
   void check_instance(int64_t n) const override;
   void init(Tape& tp, int64_t n) const override;
   bool solved(const Tape& tp, Time* cost) const override;
+  Runner runner() const override;
   nlohmann::json results(const Tape& tp) const override;
 };
 
