@@ -68,19 +68,21 @@ RunResult run_loop(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Tim
   const Op* const ops = lang.ops();
   const uint64_t max_token = static_cast<uint64_t>(lang.max_token());
   const DomainInstruction* const domain_ops = lang.domain_ops().data();
-  Cell* const c = tp.cells();
+  Cell* const c = tp.cells();  // header cells c[Tape::DP] ...
   const int64_t ds_cap = tp.limits().ds, Ds_cap = tp.limits().Ds, cs_cap = tp.limits().cs,
                 fns_cap = tp.limits().fns, pats_cap = tp.limits().pats;
-  const int64_t ds0 = tp.ds0(), Ds0 = tp.Ds0(), cs0 = tp.cs0(), fns0 = tp.fns0();
+  const int64_t Ds0 = tp.Ds0(), fns0 = tp.fns0();
+  Cell* const ds = c + tp.ds0();  // ds[k] is data stack entry k
+  Cell* const cs = c + tp.cs0();  // frame k is cs[3k .. 3k+2]: ip, base, out
   const Token qot_token = lang.token_of(Op::QOT);
   const Goal goal(tp);
   // = lang.valid(v): 1 <= v <= max_token (one unsigned compare) and not a gap (ops[0] is NONE)
   auto valid = [&](Value v) { return static_cast<uint64_t>(v) <= max_token && ops[v] != Op::NONE; };
 
-  // The time left instead of t (one compare per charge), and the steps counted here; both are
+  // The time left instead of t (one compare per charge), and the steps still allowed; both are
   // written back to t and steps on every exit (label done).
   Time left = limit - t;
-  int64_t ns = 0;
+  int64_t steps_left = max_steps;
   RunResult res{Stop::STEPS};
   // Domain instructions see the time through Exec::t, a separate variable, so that `left` never
   // has its address taken. One Exec serves the whole run.
@@ -92,12 +94,13 @@ RunResult run_loop(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Tim
   // once (SETDP, SETCP, SETIP); the mirror is updated with it, and reloaded (SYNC) after a domain
   // instruction, which may write any cell through Exec.
   Value dp, cp;
-  int64_t fr;
+  Cell* fr;  // cs + 3 cp
   Addr ip;
   bool quoting;
 
 #define V(i) (c[i].v)
 #define SET(i, x) log.set(c[i], (x))
+#define SETC(cell, x) log.set(*(cell), (x))
 #define EXIT(stop)          \
   do {                      \
     res = {stop, nullptr};  \
@@ -118,8 +121,8 @@ RunResult run_loop(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Tim
   if (dp < (k)) HALT("data stack underflow")
 #define ROOM(k) \
   if (dp + (k) > ds_cap) HALT("data stack overflow")
-#define DS(k) V(ds0 + (k))
-#define SETDS(k, x) SET(ds0 + (k), x)
+#define DS(k) (ds[k].v)
+#define SETDS(k, x) log.set(ds[k], (x))
 #define SETDP(x)              \
   do {                        \
     const Value dp_ = (x);    \
@@ -129,7 +132,7 @@ RunResult run_loop(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Tim
 #define SETIP(x)              \
   do {                        \
     const Addr ip_ = (x);     \
-    SET(fr, ip_);             \
+    SETC(fr, ip_);            \
     ip = ip_;                 \
   } while (0)
 // a call writes the new frame's cells before cp; a return pops to the caller's frame
@@ -138,21 +141,21 @@ RunResult run_loop(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Tim
     const Value cp_ = (x);    \
     SET(Tape::CP, cp_);       \
     cp = cp_;                 \
-    fr = cs0 + 3 * cp;        \
-    ip = V(fr);               \
+    fr = cs + 3 * cp;         \
+    ip = fr->v;               \
   } while (0)
 #define SYNC()                          \
   do {                                  \
     dp = V(Tape::DP);                   \
     cp = V(Tape::CP);                   \
-    fr = cs0 + 3 * cp;                  \
-    ip = V(fr);                         \
+    fr = cs + 3 * cp;                   \
+    ip = fr->v;                         \
     quoting = V(Tape::QUOTE) != 0;      \
   } while (0)
-#define BASE_ V(fr + 1)  // the current frame's base
+#define BASE_ (fr[1].v)  // the current frame's base
 
   SYNC();
-  while (ns < max_steps) {
+  while (steps_left > 0) {
     Token z;
     Op op;  // ops[z]
     Addr next;
@@ -176,620 +179,623 @@ RunResult run_loop(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Tim
     }
     if (trace) [[unlikely]] trace->step(m, tp, ip, z);
     SETIP(next);
-    ++ns;
+    --steps_left;
 
-    if (quoting && z != qot_token) [[unlikely]] {
-      // quote mode: the token is pushed as a number instead of being executed
-      ROOM(1);
-      CHARGE(1);
-      SETDS(dp + 1, z);
-      SETDP(dp + 1);
-    } else {
-    dispatch:
-      switch (op) {
-        case Op::NONE:
-          HALT("executed a value that is no instruction");
-
-#define CONST(ID, val) \
-  case Op::ID:         \
-    ROOM(1);           \
-    CHARGE(1);         \
-    SETDS(dp + 1, val); \
-    SETDP(dp + 1);     \
-    break;
-          CONST(C0, 0) CONST(C1, 1) CONST(C2, 2) CONST(C3, 3) CONST(C4, 4) CONST(C5, 5)
-          CONST(C6, 6) CONST(C7, 7) CONST(C8, 8) CONST(C9, 9)
-          CONST(M1, -1) CONST(M2, -2) CONST(M3, -3) CONST(M4, -4) CONST(M5, -5) CONST(M6, -6)
-          CONST(M7, -7) CONST(M8, -8) CONST(M9, -9)
-#undef CONST
-
-#define UNARY(ID, expr)                                  \
-  case Op::ID: {                                         \
-    NEED(1);                                             \
-    const Value x = DS(dp);                              \
-    Value r;                                             \
-    if (!(expr)) HALT("arithmetic overflow");            \
-    CHARGE(1);                                           \
-    SETDS(dp, r);                                        \
-    break;                                               \
-  }
-          UNARY(INC, add_ok(x, 1, &r))
-          UNARY(DEC, sub_ok(x, 1, &r))
-          UNARY(BY2, mul_ok(x, 2, &r))
-          UNARY(NEG, sub_ok(0, x, &r))
-#undef UNARY
-
-#define BINARY(ID, expr)                                 \
-  case Op::ID: {                                         \
-    NEED(2);                                             \
-    const Value x = DS(dp - 1), y = DS(dp);              \
-    Value r;                                             \
-    if (!(expr)) HALT("arithmetic overflow");            \
-    CHARGE(1);                                           \
-    SETDS(dp - 1, r);                                    \
-    SETDP(dp - 1);                                       \
-    break;                                               \
-  }
-          BINARY(ADD, add_ok(x, y, &r))
-          BINARY(SUB, sub_ok(x, y, &r))
-          BINARY(MUL, mul_ok(x, y, &r))
-          BINARY(EQ, (r = x == y, true))
-          BINARY(GEQ, (r = x >= y, true))
-          BINARY(GRT, (r = x > y, true))
-          BINARY(AND, (r = x > 0 && y > 0, true))
-          BINARY(OR, (r = x > 0 || y > 0, true))
-#undef BINARY
-
-        case Op::DIV: {
-          NEED(2);
-          const Value x = DS(dp - 1), y = DS(dp);
-          if (y == 0) HALT("division by zero");
-          if (x == VMIN && y == -1) HALT("arithmetic overflow");
-          CHARGE(1);
-          SETDS(dp - 1, floor_div(x, y));
-          SETDP(dp - 1);
-          break;
-        }
-        case Op::POWR: {
-          NEED(2);
-          const Value x = DS(dp - 1), y = DS(dp);
-          if (y < 0) HALT("powr with a negative exponent");
-          CHARGE(y > 1 ? y : 1);
-          Value r;
-          if (!pow_ok(x, y, &r)) HALT("arithmetic overflow");
-          SETDS(dp - 1, r);
-          SETDP(dp - 1);
-          break;
-        }
-        case Op::NOT: {
-          NEED(1);
-          CHARGE(1);
-          SETDS(dp, DS(dp) <= 0);
-          break;
-        }
-
-#define VEC2(ID, expr1, expr2)                                          \
-  case Op::ID: {                                                        \
-    NEED(4);                                                            \
-    const Value x1 = DS(dp - 3), x2 = DS(dp - 2), y1 = DS(dp - 1), y2 = DS(dp); \
-    Value r1, r2;                                                       \
-    if (!(expr1) || !(expr2)) HALT("arithmetic overflow");              \
-    CHARGE(1);                                                          \
-    SETDS(dp - 3, r1);                                                  \
-    SETDS(dp - 2, r2);                                                  \
-    SETDP(dp - 2);                                                      \
-    break;                                                              \
-  }
-          VEC2(MUL2, mul_ok(x1, x2, &r1), mul_ok(y1, y2, &r2))
-          VEC2(ADD2, add_ok(x1, x2, &r1), add_ok(y1, y2, &r2))
-          VEC2(SUB2, sub_ok(x1, x2, &r1), sub_ok(y1, y2, &r2))
-#undef VEC2
-        case Op::NEG2: {
-          NEED(2);
-          const Value x1 = DS(dp - 1), x2 = DS(dp);
-          if (x1 == VMIN || x2 == VMIN) HALT("arithmetic overflow");
-          CHARGE(1);
-          SETDS(dp - 1, -x1);
-          SETDS(dp, -x2);
-          break;
-        }
-        case Op::PUSHONE2: {
-          ROOM(2);
-          CHARGE(1);
-          SETDS(dp + 1, 1);
-          SETDS(dp + 2, 1);
-          SETDP(dp + 2);
-          break;
-        }
-
-        // pushing code
-        case Op::GETQ: {
-          NEED(1);
-          Program p;
-          if (!m.frozen_program(DS(dp), qp, &p)) HALT("getq: no such program");
-          const Value len = p.end - p.start + 1 > 0 ? p.end - p.start + 1 : 0;
-          const Value d = dp - 1;
-          if (len > ds_cap - d) HALT("data stack overflow");
-          CHARGE(len > 1 ? len : 1);
-          for (Value k = 0; k < len; ++k) SETDS(d + 1 + k, code[p.start + k]);
-          SETDP(d + len);
-          break;
-        }
-        case Op::INSQ: {
-          const Value base = BASE_;
-          NEED(2);
-          Program p;
-          if (!m.frozen_program(DS(dp - 1), qp, &p)) HALT("insq: no such program");
-          const Value d = dp - 2, at = base + DS(dp);
-          if (at < 0 || at > d) HALT("insq: position outside the data stack");
-          const Value len = p.end - p.start + 1 > 0 ? p.end - p.start + 1 : 0;
-          if (len > ds_cap - d) HALT("data stack overflow");
-          const Value cost = len + (d - at);
-          CHARGE(cost > 1 ? cost : 1);
-          for (Value k = d; k > at; --k) SETDS(k + len, DS(k));
-          for (Value k = 0; k < len; ++k) SETDS(at + 1 + k, code[p.start + k]);
-          SETDP(d + len);
-          break;
-        }
-
-        // editing strings
-        case Op::CPN: {
-          NEED(1);
-          const Value cnt = DS(dp), d = dp - 1;
-          if (cnt < 0 || cnt > d) HALT("cpn: count outside the data stack");
-          if (cnt > ds_cap - d) HALT("data stack overflow");
-          CHARGE(cnt > 1 ? cnt : 1);
-          for (Value k = 1; k <= cnt; ++k) SETDS(d + k, DS(d - cnt + k));
-          SETDP(d + cnt);
-          break;
-        }
-        case Op::CPNB: {
-          const Value base = BASE_;
-          NEED(1);
-          const Value cnt = DS(dp), d = dp - 1;
-          if (cnt < 0 || base + cnt > d) HALT("cpnb: count outside the data stack");
-          if (cnt > ds_cap - d) HALT("data stack overflow");
-          CHARGE(cnt > 1 ? cnt : 1);
-          for (Value k = 1; k <= cnt; ++k) SETDS(d + k, DS(base + k));
-          SETDP(d + cnt);
-          break;
-        }
-        case Op::UP: {
-          NEED(1);
-          ROOM(1);
-          CHARGE(1);
-          SETDS(dp + 1, DS(dp));
-          SETDP(dp + 1);
-          break;
-        }
-        case Op::FIND: {
-          NEED(1);
-          const Value x = DS(dp), d = dp - 1;
-          Value k = d;
-          while (k >= 1 && DS(k) != x) --k;
-          const Value inspected = k >= 1 ? d - k + 1 : d;
-          CHARGE(inspected > 1 ? inspected : 1);
-          SETDS(dp, k >= 1 ? d - k + 1 : 0);
-          break;
-        }
-        case Op::MVN: {
-          const Value base = BASE_;
-          NEED(3);
-          const Value a = base + DS(dp - 2), b = base + DS(dp - 1), cnt = DS(dp), d = dp - 3;
-          if (cnt < 0) HALT("mvn: negative count");
-          if (cnt > 0 && (a < 1 || a > d - cnt + 1 || b < 1 || b > d - cnt + 1))
-            HALT("mvn: range outside the data stack");
-          CHARGE(cnt > 1 ? cnt : 1);
-          if (b < a)
-            for (Value k = 0; k < cnt; ++k) SETDS(b + k, DS(a + k));
-          else
-            for (Value k = cnt - 1; k >= 0; --k) SETDS(b + k, DS(a + k));
-          SETDP(d);
-          break;
-        }
-        case Op::DELN: {
-          const Value base = BASE_;
-          NEED(2);
-          const Value s = base + DS(dp - 1), cnt = DS(dp), d = dp - 2;
-          if (cnt < 0) HALT("deln: negative count");
-          if (cnt > 0 && (s < 1 || s > d - cnt + 1)) HALT("deln: range outside the data stack");
-          const Value moved = cnt > 0 ? d - (s + cnt - 1) : 0;
-          CHARGE(moved > 1 ? moved : 1);
-          for (Value k = 0; k < moved; ++k) SETDS(s + k, DS(s + cnt + k));
-          SETDP(d - cnt);
-          break;
-        }
-
-        // simple stack manipulators
-        case Op::DEL:
-          NEED(1);
-          CHARGE(1);
-          SETDP(dp - 1);
-          break;
-        case Op::CLEAR:
-          CHARGE(1);
-          SETDP(0);
-          break;
-        case Op::DP2DS:
-          ROOM(1);
-          CHARGE(1);
-          SETDS(dp + 1, dp + 1);
-          SETDP(dp + 1);
-          break;
-        case Op::SETDP: {
-          NEED(1);
-          const Value x = DS(dp);
-          if (x < 0 || x > ds_cap) HALT("setdp: outside the data stack");
-          CHARGE(1);
-          SETDP(x);
-          break;
-        }
-        case Op::IP2DS:
-          ROOM(1);
-          CHARGE(1);
-          SETDS(dp + 1, ip);  // ip has been advanced: the next instruction
-          SETDP(dp + 1);
-          break;
-        case Op::BASE:
-          ROOM(1);
-          CHARGE(1);
-          SETDS(dp + 1, BASE_);
-          SETDP(dp + 1);
-          break;
-        case Op::FROMD: {
-          const Value Dp = V(Tape::DDP);
-          if (Dp < 1) HALT("Ds is empty");
-          ROOM(1);
-          CHARGE(1);
-          SETDS(dp + 1, V(Ds0 + Dp));
-          SETDP(dp + 1);
-          break;
-        }
-        case Op::TOD: {
-          NEED(1);
-          const Value Dp = V(Tape::DDP);
-          if (Dp >= Ds_cap) HALT("Ds overflow");
-          CHARGE(1);
-          SET(Ds0 + Dp + 1, DS(dp));
-          SET(Tape::DDP, Dp + 1);
-          SETDP(dp - 1);
-          break;
-        }
-        case Op::DELD: {
-          const Value Dp = V(Tape::DDP);
-          if (Dp < 1) HALT("Ds is empty");
-          CHARGE(1);
-          SET(Tape::DDP, Dp - 1);
-          break;
-        }
-        case Op::TOPF:
-          ROOM(1);
-          CHARGE(1);
-          SETDS(dp + 1, V(Tape::FNP));
-          SETDP(dp + 1);
-          break;
-        case Op::INTOPF:
-        case Op::OUTOPF: {
-          const Value fnp = V(Tape::FNP);
-          if (fnp < 1) HALT("no self-made function");
-          ROOM(1);
-          CHARGE(1);
-          const int64_t field = op == Op::INTOPF ? 1 : 2;  // in or out of function fnp
-          SETDS(dp + 1, V(fns0 + 3 * fnp + field));
-          SETDP(dp + 1);
-          break;
-        }
-        case Op::POPF: {
-          const Value fnp = V(Tape::FNP);
-          if (fnp < 1) HALT("no self-made function");
-          ROOM(1);
-          CHARGE(1);
-          SETDS(dp + 1, fnp);
-          SETDP(dp + 1);
-          SET(Tape::FNP, fnp - 1);
-          break;
-        }
-        case Op::XMN: {
-          NEED(2);
-          const Value a = DS(dp - 1), b = DS(dp), d = dp - 2;
-          if (a < 1 || a > d || b < 1 || b > d) HALT("xmn: index outside the data stack");
-          CHARGE(1);
-          const Value va = DS(d - a + 1), vb = DS(d - b + 1);
-          SETDS(d - a + 1, vb);
-          SETDS(d - b + 1, va);
-          SETDP(d);
-          break;
-        }
-        case Op::EX: {
-          NEED(2);
-          CHARGE(1);
-          const Value x = DS(dp - 1), y = DS(dp);
-          SETDS(dp - 1, y);
-          SETDS(dp, x);
-          break;
-        }
-        case Op::XMNB: {
-          const Value base = BASE_;
-          NEED(2);
-          const Value a = base + DS(dp - 1), b = base + DS(dp), d = dp - 2;
-          if (a < 1 || a > d || b < 1 || b > d) HALT("xmnb: index outside the data stack");
-          CHARGE(1);
-          const Value va = DS(a), vb = DS(b);
-          SETDS(a, vb);
-          SETDS(b, va);
-          SETDP(d);
-          break;
-        }
-        case Op::OUTN: {
-          NEED(1);
-          const Value k = DS(dp), d = dp - 1;
-          if (k < 1 || k > d) HALT("outn: index outside the data stack");
-          CHARGE(1);
-          SETDS(dp, DS(d - k + 1));
-          break;
-        }
-        case Op::OUTB: {
-          const Value base = BASE_;
-          NEED(1);
-          const Value i = base + DS(dp), d = dp - 1;
-          if (i < 1 || i > d) HALT("outb: index outside the data stack");
-          CHARGE(1);
-          SETDS(dp, DS(i));
-          break;
-        }
-        case Op::INN: {
-          NEED(1);
-          const Value k = DS(dp), d = dp - 1;
-          if (k < 1 || k > d) HALT("inn: index outside the data stack");
-          CHARGE(1);
-          SETDS(d - k + 1, DS(d));
-          SETDP(d);
-          break;
-        }
-        case Op::INNB: {
-          const Value base = BASE_;
-          NEED(1);
-          const Value i = base + DS(dp), d = dp - 1;
-          if (i < 1 || i > d) HALT("innb: index outside the data stack");
-          CHARGE(1);
-          SETDS(i, DS(d));
-          SETDP(d);
-          break;
-        }
-
-        // control
-        case Op::JMP1: {
-          NEED(2);
-          const Value a = DS(dp - 1), cond = DS(dp);
-          if (cond > 0 && (a < 1 || a > qp + 1)) HALT("jmp1: target outside the code");
-          CHARGE(1);
-          if (cond > 0) SETIP(a);
-          SETDP(dp - 2);
-          break;
-        }
-        case Op::PIP: {
-          NEED(1);
-          const Value a = DS(dp);
-          if (a < 1 || a > qp + 1) HALT("pip: target outside the code");
-          CHARGE(1);
-          SETIP(a);
-          SETDP(dp - 1);
-          break;
-        }
-        case Op::RET:
-        case Op::RT0: {
-          const Value base = BASE_;
-          Value d = dp;
-          if (op == Op::RT0) {
-            NEED(1);
-            d = dp - 1;
-            if (DS(dp) != 0) {
-              CHARGE(1);
-              SETDP(d);
-              break;
-            }
-          }
-          if (cp < 1) HALT("ret in the main program");
-          const Value out = V(fr + 2);
-          if (out >= 0 && d - base < out) HALT("ret: fewer results than the call promised");
-          CHARGE(1);
-          if (out >= 0) {
-            for (Value k = 1; k <= out; ++k) SETDS(base + k, DS(d - out + k));
-            d = base + out;
-          }
-          if (d != dp) SETDP(d);
-          SETCP(cp - 1);
-          break;
-        }
-        case Op::EXEC: {
-          NEED(1);
-          const Value x = DS(dp);
-          if (!valid(x)) HALT("exec: no such instruction");
-          CHARGE(1);
-          SETDP(dp - 1);
-          z = static_cast<Token>(x);
-          op = ops[z];
-          goto dispatch;
-        }
-        case Op::BSF:
-        case Op::BSJMP: {
-          const Value base = BASE_;
-          NEED(1);
-          const Value k = DS(dp), d = dp - 1;
-          const Value cell = base + k + 1;
-          if (k < 0 || cell < 1 || cell > d) HALT("bsf: no code above that entry");
-          if (op == Op::BSF && cp >= cs_cap) HALT("call stack overflow");
-          CHARGE(1);
-          SETDP(d);
-          if (op == Op::BSF) {
-            const int64_t nf = fr + 3;
-            SET(nf, -cell);
-            SET(nf + 1, base);
-            SET(nf + 2, -1);
-            SETCP(cp + 1);
-          } else {
-            SETIP(-cell);
-          }
-          break;
-        }
-        case Op::QOT:
-          CHARGE(1);
-          SET(Tape::QUOTE, quoting ? 0 : 1);
-          quoting = !quoting;
-          break;
-        case Op::DEF: {
-          NEED(2);
-          const Value fnp = V(Tape::FNP);
-          if (fnp >= fns_cap) HALT("too many self-made functions");
-          CHARGE(1);
-          const int64_t f = fns0 + 3 * (fnp + 1);
-          SET(f, next);
-          SET(f + 1, DS(dp - 1));
-          SET(f + 2, DS(dp));
-          SET(Tape::FNP, fnp + 1);
-          SETDP(dp - 2);
-          break;
-        }
-        case Op::DOF: {
-          const Value base = BASE_;
-          NEED(1);
-          const Value f = DS(dp), d = dp - 1;
-          if (f < 1 || f > V(Tape::FNP)) HALT("dof: no such self-made function");
-          const int64_t fi = fns0 + 3 * f;
-          const Value in = V(fi + 1), out = V(fi + 2);
-          if (in > d) HALT("dof: missing inputs");
-          if (cp >= cs_cap) HALT("call stack overflow");
-          CHARGE(1);
-          SETDP(d);
-          const int64_t nf = fr + 3;
-          SET(nf, V(fi));
-          SET(nf + 1, in < 0 ? base : d - in);
-          SET(nf + 2, out < 0 ? -1 : out);
-          SETCP(cp + 1);
-          break;
-        }
-        case Op::OLDQ: {
-          const Value base = BASE_;
-          NEED(1);
-          Program p;
-          if (!m.discovered_program(DS(dp), qp, &p)) HALT("oldq: no such program");
-          if (cp >= cs_cap) HALT("call stack overflow");
-          CHARGE(1);
-          SETDP(dp - 1);
-          const int64_t nf = fr + 3;
-          SET(nf, p.start);
-          SET(nf + 1, base);
-          SET(nf + 2, -1);
-          SETCP(cp + 1);
-          break;
-        }
-        case Op::DECLARED: {
-          const Value base = BASE_;
-          const DeclaredProgram& p = lang.declared()[static_cast<size_t>(tokens[z].aux)];
-          if (p.m > dp) HALT("declared program: missing inputs");
-          if (cp >= cs_cap) HALT("call stack overflow");
-          CHARGE(1);
-          const int64_t nf = fr + 3;
-          SET(nf, p.start);
-          SET(nf + 1, p.m < 0 ? base : dp - p.m);
-          SET(nf + 2, p.n < 0 ? -1 : p.n);
-          SETCP(cp + 1);
-          break;
-        }
-
-        // bias-shifting
-        case Op::INCQ:
-        case Op::DECQ: {
-          NEED(1);
-          const Value i = DS(dp);
-          if (!valid(i)) HALT("incQ/decQ: no such token");
-          const int64_t pat = tp.pat0(V(Tape::CURP));
-          const Value num = V(pat + 1 + i), sum = V(pat), nonzero = V(pat + 1);
-          if (op == Op::INCQ) {
-            if (sum == VMAX) HALT("probability overflow");
-            CHARGE(1);
-            SET(pat + 1 + i, num + 1);
-            SET(pat, sum + 1);
-            if (num == 0) SET(pat + 1, nonzero + 1);
-          } else {
-            if (num < 1) HALT("decQ: probability already zero");
-            if (num == 1 && nonzero <= 2) HALT("decQ: fewer than two tokens would remain");
-            CHARGE(1);
-            SET(pat + 1 + i, num - 1);
-            SET(pat, sum - 1);
-            if (num == 1) SET(pat + 1, nonzero - 1);
-          }
-          break;
-        }
-        case Op::BOOSTQ: {
-          NEED(1);
-          Program p;
-          if (!m.discovered_program(DS(dp), qp, &p)) HALT("boostq: no such program");
-          const Value len = p.end - p.start + 1 > 0 ? p.end - p.start + 1 : 0;
-          const Value nq = lang.n_tokens();
-          const int64_t pat = tp.pat0(V(Tape::CURP));
-          const Value sum = V(pat);
-          if (len > 0 && sum > VMAX - len * nq) HALT("probability overflow");
-          CHARGE(len > 1 ? len : 1);
-          Value nonzero = V(pat + 1);
-          for (Value k = 0; k < len; ++k) {
-            const Token tok = code[p.start + k];
-            const Value num = V(pat + 1 + tok);
-            if (num > VMAX - nq) HALT("probability overflow");  // unreachable: sum bounds num
-            if (num == 0) ++nonzero;
-            SET(pat + 1 + tok, num + nq);
-          }
-          SET(pat, sum + len * nq);
-          SET(pat + 1, nonzero);
-          SETDP(dp - 1);
-          break;
-        }
-        case Op::PUSHPAT: {
-          const Value patp = V(Tape::PATP);
-          if (patp + 1 >= pats_cap) HALT("too many search patterns");
-          const Time cost = lang.n_tokens();
-          CHARGE(cost);
-          const int64_t from = tp.pat0(V(Tape::CURP)), to = tp.pat0(patp + 1);
-          for (int64_t k = 0; k < int64_t{tp.max_token()} + 2; ++k) SET(to + k, V(from + k));
-          SET(Tape::PATP, patp + 1);
-          break;
-        }
-        case Op::POPPAT: {
-          const Value patp = V(Tape::PATP);
-          if (patp < 1 || patp - 1 < V(Tape::CURP)) HALT("poppat: pattern in use or none left");
-          ROOM(1);
-          CHARGE(1);
-          SETDS(dp + 1, patp);
-          SETDP(dp + 1);
-          SET(Tape::PATP, patp - 1);
-          break;
-        }
-        case Op::SETPAT: {
-          NEED(1);
-          const Value x = DS(dp);
-          if (x < 0 || x > V(Tape::PATP)) HALT("setpat: no such pattern");
-          CHARGE(1);
-          SET(Tape::CURP, x);
-          SETDP(dp - 1);
-          break;
-        }
-
-        case Op::DOMAIN: {
-          tx = limit - left;
-          dx.reason = nullptr;
-          const Flow f = domain_ops[tokens[z].aux].handler(dx);
-          left = limit - tx;
-          SYNC();
-          if (f == Flow::HALT) HALT(dx.reason);
-          if (f == Flow::INTERRUPT) EXIT(Stop::INTERRUPT);
-          break;
-        }
-        case Op::COUNT:
-          HALT("executed a value that is no instruction");
+    if (quoting) [[unlikely]] {
+      if (z != qot_token) {
+        // quote mode: the token is pushed as a number instead of being executed
+        ROOM(1);
+        CHARGE(1);
+        SETDS(dp + 1, z);
+        SETDP(dp + 1);
+        goto goal_test;
       }
     }
 
-    // goal test, charged like an instruction
+  dispatch:
+    switch (op) {
+      case Op::NONE:
+        HALT("executed a value that is no instruction");
+
+#define CONST(ID, val) \
+case Op::ID:         \
+  ROOM(1);           \
+  CHARGE(1);         \
+  SETDS(dp + 1, val); \
+  SETDP(dp + 1);     \
+  break;
+        CONST(C0, 0) CONST(C1, 1) CONST(C2, 2) CONST(C3, 3) CONST(C4, 4) CONST(C5, 5)
+        CONST(C6, 6) CONST(C7, 7) CONST(C8, 8) CONST(C9, 9)
+        CONST(M1, -1) CONST(M2, -2) CONST(M3, -3) CONST(M4, -4) CONST(M5, -5) CONST(M6, -6)
+        CONST(M7, -7) CONST(M8, -8) CONST(M9, -9)
+#undef CONST
+
+#define UNARY(ID, expr)                                  \
+case Op::ID: {                                         \
+  NEED(1);                                             \
+  const Value x = DS(dp);                              \
+  Value r;                                             \
+  if (!(expr)) HALT("arithmetic overflow");            \
+  CHARGE(1);                                           \
+  SETDS(dp, r);                                        \
+  break;                                               \
+}
+        UNARY(INC, add_ok(x, 1, &r))
+        UNARY(DEC, sub_ok(x, 1, &r))
+        UNARY(BY2, mul_ok(x, 2, &r))
+        UNARY(NEG, sub_ok(0, x, &r))
+#undef UNARY
+
+#define BINARY(ID, expr)                                 \
+case Op::ID: {                                         \
+  NEED(2);                                             \
+  const Value x = DS(dp - 1), y = DS(dp);              \
+  Value r;                                             \
+  if (!(expr)) HALT("arithmetic overflow");            \
+  CHARGE(1);                                           \
+  SETDS(dp - 1, r);                                    \
+  SETDP(dp - 1);                                       \
+  break;                                               \
+}
+        BINARY(ADD, add_ok(x, y, &r))
+        BINARY(SUB, sub_ok(x, y, &r))
+        BINARY(MUL, mul_ok(x, y, &r))
+        BINARY(EQ, (r = x == y, true))
+        BINARY(GEQ, (r = x >= y, true))
+        BINARY(GRT, (r = x > y, true))
+        BINARY(AND, (r = x > 0 && y > 0, true))
+        BINARY(OR, (r = x > 0 || y > 0, true))
+#undef BINARY
+
+      case Op::DIV: {
+        NEED(2);
+        const Value x = DS(dp - 1), y = DS(dp);
+        if (y == 0) HALT("division by zero");
+        if (x == VMIN && y == -1) HALT("arithmetic overflow");
+        CHARGE(1);
+        SETDS(dp - 1, floor_div(x, y));
+        SETDP(dp - 1);
+        break;
+      }
+      case Op::POWR: {
+        NEED(2);
+        const Value x = DS(dp - 1), y = DS(dp);
+        if (y < 0) HALT("powr with a negative exponent");
+        CHARGE(y > 1 ? y : 1);
+        Value r;
+        if (!pow_ok(x, y, &r)) HALT("arithmetic overflow");
+        SETDS(dp - 1, r);
+        SETDP(dp - 1);
+        break;
+      }
+      case Op::NOT: {
+        NEED(1);
+        CHARGE(1);
+        SETDS(dp, DS(dp) <= 0);
+        break;
+      }
+
+#define VEC2(ID, expr1, expr2)                                          \
+case Op::ID: {                                                        \
+  NEED(4);                                                            \
+  const Value x1 = DS(dp - 3), x2 = DS(dp - 2), y1 = DS(dp - 1), y2 = DS(dp); \
+  Value r1, r2;                                                       \
+  if (!(expr1) || !(expr2)) HALT("arithmetic overflow");              \
+  CHARGE(1);                                                          \
+  SETDS(dp - 3, r1);                                                  \
+  SETDS(dp - 2, r2);                                                  \
+  SETDP(dp - 2);                                                      \
+  break;                                                              \
+}
+        VEC2(MUL2, mul_ok(x1, x2, &r1), mul_ok(y1, y2, &r2))
+        VEC2(ADD2, add_ok(x1, x2, &r1), add_ok(y1, y2, &r2))
+        VEC2(SUB2, sub_ok(x1, x2, &r1), sub_ok(y1, y2, &r2))
+#undef VEC2
+      case Op::NEG2: {
+        NEED(2);
+        const Value x1 = DS(dp - 1), x2 = DS(dp);
+        if (x1 == VMIN || x2 == VMIN) HALT("arithmetic overflow");
+        CHARGE(1);
+        SETDS(dp - 1, -x1);
+        SETDS(dp, -x2);
+        break;
+      }
+      case Op::PUSHONE2: {
+        ROOM(2);
+        CHARGE(1);
+        SETDS(dp + 1, 1);
+        SETDS(dp + 2, 1);
+        SETDP(dp + 2);
+        break;
+      }
+
+      // pushing code
+      case Op::GETQ: {
+        NEED(1);
+        Program p;
+        if (!m.frozen_program(DS(dp), qp, &p)) HALT("getq: no such program");
+        const Value len = p.end - p.start + 1 > 0 ? p.end - p.start + 1 : 0;
+        const Value d = dp - 1;
+        if (len > ds_cap - d) HALT("data stack overflow");
+        CHARGE(len > 1 ? len : 1);
+        for (Value k = 0; k < len; ++k) SETDS(d + 1 + k, code[p.start + k]);
+        SETDP(d + len);
+        break;
+      }
+      case Op::INSQ: {
+        const Value base = BASE_;
+        NEED(2);
+        Program p;
+        if (!m.frozen_program(DS(dp - 1), qp, &p)) HALT("insq: no such program");
+        const Value d = dp - 2, at = base + DS(dp);
+        if (at < 0 || at > d) HALT("insq: position outside the data stack");
+        const Value len = p.end - p.start + 1 > 0 ? p.end - p.start + 1 : 0;
+        if (len > ds_cap - d) HALT("data stack overflow");
+        const Value cost = len + (d - at);
+        CHARGE(cost > 1 ? cost : 1);
+        for (Value k = d; k > at; --k) SETDS(k + len, DS(k));
+        for (Value k = 0; k < len; ++k) SETDS(at + 1 + k, code[p.start + k]);
+        SETDP(d + len);
+        break;
+      }
+
+      // editing strings
+      case Op::CPN: {
+        NEED(1);
+        const Value cnt = DS(dp), d = dp - 1;
+        if (cnt < 0 || cnt > d) HALT("cpn: count outside the data stack");
+        if (cnt > ds_cap - d) HALT("data stack overflow");
+        CHARGE(cnt > 1 ? cnt : 1);
+        for (Value k = 1; k <= cnt; ++k) SETDS(d + k, DS(d - cnt + k));
+        SETDP(d + cnt);
+        break;
+      }
+      case Op::CPNB: {
+        const Value base = BASE_;
+        NEED(1);
+        const Value cnt = DS(dp), d = dp - 1;
+        if (cnt < 0 || base + cnt > d) HALT("cpnb: count outside the data stack");
+        if (cnt > ds_cap - d) HALT("data stack overflow");
+        CHARGE(cnt > 1 ? cnt : 1);
+        for (Value k = 1; k <= cnt; ++k) SETDS(d + k, DS(base + k));
+        SETDP(d + cnt);
+        break;
+      }
+      case Op::UP: {
+        NEED(1);
+        ROOM(1);
+        CHARGE(1);
+        SETDS(dp + 1, DS(dp));
+        SETDP(dp + 1);
+        break;
+      }
+      case Op::FIND: {
+        NEED(1);
+        const Value x = DS(dp), d = dp - 1;
+        Value k = d;
+        while (k >= 1 && DS(k) != x) --k;
+        const Value inspected = k >= 1 ? d - k + 1 : d;
+        CHARGE(inspected > 1 ? inspected : 1);
+        SETDS(dp, k >= 1 ? d - k + 1 : 0);
+        break;
+      }
+      case Op::MVN: {
+        const Value base = BASE_;
+        NEED(3);
+        const Value a = base + DS(dp - 2), b = base + DS(dp - 1), cnt = DS(dp), d = dp - 3;
+        if (cnt < 0) HALT("mvn: negative count");
+        if (cnt > 0 && (a < 1 || a > d - cnt + 1 || b < 1 || b > d - cnt + 1))
+          HALT("mvn: range outside the data stack");
+        CHARGE(cnt > 1 ? cnt : 1);
+        if (b < a)
+          for (Value k = 0; k < cnt; ++k) SETDS(b + k, DS(a + k));
+        else
+          for (Value k = cnt - 1; k >= 0; --k) SETDS(b + k, DS(a + k));
+        SETDP(d);
+        break;
+      }
+      case Op::DELN: {
+        const Value base = BASE_;
+        NEED(2);
+        const Value s = base + DS(dp - 1), cnt = DS(dp), d = dp - 2;
+        if (cnt < 0) HALT("deln: negative count");
+        if (cnt > 0 && (s < 1 || s > d - cnt + 1)) HALT("deln: range outside the data stack");
+        const Value moved = cnt > 0 ? d - (s + cnt - 1) : 0;
+        CHARGE(moved > 1 ? moved : 1);
+        for (Value k = 0; k < moved; ++k) SETDS(s + k, DS(s + cnt + k));
+        SETDP(d - cnt);
+        break;
+      }
+
+      // simple stack manipulators
+      case Op::DEL:
+        NEED(1);
+        CHARGE(1);
+        SETDP(dp - 1);
+        break;
+      case Op::CLEAR:
+        CHARGE(1);
+        SETDP(0);
+        break;
+      case Op::DP2DS:
+        ROOM(1);
+        CHARGE(1);
+        SETDS(dp + 1, dp + 1);
+        SETDP(dp + 1);
+        break;
+      case Op::SETDP: {
+        NEED(1);
+        const Value x = DS(dp);
+        if (x < 0 || x > ds_cap) HALT("setdp: outside the data stack");
+        CHARGE(1);
+        SETDP(x);
+        break;
+      }
+      case Op::IP2DS:
+        ROOM(1);
+        CHARGE(1);
+        SETDS(dp + 1, ip);  // ip has been advanced: the next instruction
+        SETDP(dp + 1);
+        break;
+      case Op::BASE:
+        ROOM(1);
+        CHARGE(1);
+        SETDS(dp + 1, BASE_);
+        SETDP(dp + 1);
+        break;
+      case Op::FROMD: {
+        const Value Dp = V(Tape::DDP);
+        if (Dp < 1) HALT("Ds is empty");
+        ROOM(1);
+        CHARGE(1);
+        SETDS(dp + 1, V(Ds0 + Dp));
+        SETDP(dp + 1);
+        break;
+      }
+      case Op::TOD: {
+        NEED(1);
+        const Value Dp = V(Tape::DDP);
+        if (Dp >= Ds_cap) HALT("Ds overflow");
+        CHARGE(1);
+        SET(Ds0 + Dp + 1, DS(dp));
+        SET(Tape::DDP, Dp + 1);
+        SETDP(dp - 1);
+        break;
+      }
+      case Op::DELD: {
+        const Value Dp = V(Tape::DDP);
+        if (Dp < 1) HALT("Ds is empty");
+        CHARGE(1);
+        SET(Tape::DDP, Dp - 1);
+        break;
+      }
+      case Op::TOPF:
+        ROOM(1);
+        CHARGE(1);
+        SETDS(dp + 1, V(Tape::FNP));
+        SETDP(dp + 1);
+        break;
+      case Op::INTOPF:
+      case Op::OUTOPF: {
+        const Value fnp = V(Tape::FNP);
+        if (fnp < 1) HALT("no self-made function");
+        ROOM(1);
+        CHARGE(1);
+        const int64_t field = op == Op::INTOPF ? 1 : 2;  // in or out of function fnp
+        SETDS(dp + 1, V(fns0 + 3 * fnp + field));
+        SETDP(dp + 1);
+        break;
+      }
+      case Op::POPF: {
+        const Value fnp = V(Tape::FNP);
+        if (fnp < 1) HALT("no self-made function");
+        ROOM(1);
+        CHARGE(1);
+        SETDS(dp + 1, fnp);
+        SETDP(dp + 1);
+        SET(Tape::FNP, fnp - 1);
+        break;
+      }
+      case Op::XMN: {
+        NEED(2);
+        const Value a = DS(dp - 1), b = DS(dp), d = dp - 2;
+        if (a < 1 || a > d || b < 1 || b > d) HALT("xmn: index outside the data stack");
+        CHARGE(1);
+        const Value va = DS(d - a + 1), vb = DS(d - b + 1);
+        SETDS(d - a + 1, vb);
+        SETDS(d - b + 1, va);
+        SETDP(d);
+        break;
+      }
+      case Op::EX: {
+        NEED(2);
+        CHARGE(1);
+        const Value x = DS(dp - 1), y = DS(dp);
+        SETDS(dp - 1, y);
+        SETDS(dp, x);
+        break;
+      }
+      case Op::XMNB: {
+        const Value base = BASE_;
+        NEED(2);
+        const Value a = base + DS(dp - 1), b = base + DS(dp), d = dp - 2;
+        if (a < 1 || a > d || b < 1 || b > d) HALT("xmnb: index outside the data stack");
+        CHARGE(1);
+        const Value va = DS(a), vb = DS(b);
+        SETDS(a, vb);
+        SETDS(b, va);
+        SETDP(d);
+        break;
+      }
+      case Op::OUTN: {
+        NEED(1);
+        const Value k = DS(dp), d = dp - 1;
+        if (k < 1 || k > d) HALT("outn: index outside the data stack");
+        CHARGE(1);
+        SETDS(dp, DS(d - k + 1));
+        break;
+      }
+      case Op::OUTB: {
+        const Value base = BASE_;
+        NEED(1);
+        const Value i = base + DS(dp), d = dp - 1;
+        if (i < 1 || i > d) HALT("outb: index outside the data stack");
+        CHARGE(1);
+        SETDS(dp, DS(i));
+        break;
+      }
+      case Op::INN: {
+        NEED(1);
+        const Value k = DS(dp), d = dp - 1;
+        if (k < 1 || k > d) HALT("inn: index outside the data stack");
+        CHARGE(1);
+        SETDS(d - k + 1, DS(d));
+        SETDP(d);
+        break;
+      }
+      case Op::INNB: {
+        const Value base = BASE_;
+        NEED(1);
+        const Value i = base + DS(dp), d = dp - 1;
+        if (i < 1 || i > d) HALT("innb: index outside the data stack");
+        CHARGE(1);
+        SETDS(i, DS(d));
+        SETDP(d);
+        break;
+      }
+
+      // control
+      case Op::JMP1: {
+        NEED(2);
+        const Value a = DS(dp - 1), cond = DS(dp);
+        if (cond > 0 && (a < 1 || a > qp + 1)) HALT("jmp1: target outside the code");
+        CHARGE(1);
+        if (cond > 0) SETIP(a);
+        SETDP(dp - 2);
+        break;
+      }
+      case Op::PIP: {
+        NEED(1);
+        const Value a = DS(dp);
+        if (a < 1 || a > qp + 1) HALT("pip: target outside the code");
+        CHARGE(1);
+        SETIP(a);
+        SETDP(dp - 1);
+        break;
+      }
+      case Op::RET:
+      case Op::RT0: {
+        const Value base = BASE_;
+        Value d = dp;
+        if (op == Op::RT0) {
+          NEED(1);
+          d = dp - 1;
+          if (DS(dp) != 0) {
+            CHARGE(1);
+            SETDP(d);
+            break;
+          }
+        }
+        if (cp < 1) HALT("ret in the main program");
+        const Value out = fr[2].v;
+        if (out >= 0 && d - base < out) HALT("ret: fewer results than the call promised");
+        CHARGE(1);
+        if (out >= 0) {
+          for (Value k = 1; k <= out; ++k) SETDS(base + k, DS(d - out + k));
+          d = base + out;
+        }
+        if (d != dp) SETDP(d);
+        SETCP(cp - 1);
+        break;
+      }
+      case Op::EXEC: {
+        NEED(1);
+        const Value x = DS(dp);
+        if (!valid(x)) HALT("exec: no such instruction");
+        CHARGE(1);
+        SETDP(dp - 1);
+        z = static_cast<Token>(x);
+        op = ops[z];
+        goto dispatch;
+      }
+      case Op::BSF:
+      case Op::BSJMP: {
+        const Value base = BASE_;
+        NEED(1);
+        const Value k = DS(dp), d = dp - 1;
+        const Value cell = base + k + 1;
+        if (k < 0 || cell < 1 || cell > d) HALT("bsf: no code above that entry");
+        if (op == Op::BSF && cp >= cs_cap) HALT("call stack overflow");
+        CHARGE(1);
+        SETDP(d);
+        if (op == Op::BSF) {
+          Cell* const nf = fr + 3;
+          SETC(nf, -cell);
+          SETC(nf + 1, base);
+          SETC(nf + 2, -1);
+          SETCP(cp + 1);
+        } else {
+          SETIP(-cell);
+        }
+        break;
+      }
+      case Op::QOT:
+        CHARGE(1);
+        SET(Tape::QUOTE, quoting ? 0 : 1);
+        quoting = !quoting;
+        break;
+      case Op::DEF: {
+        NEED(2);
+        const Value fnp = V(Tape::FNP);
+        if (fnp >= fns_cap) HALT("too many self-made functions");
+        CHARGE(1);
+        const int64_t f = fns0 + 3 * (fnp + 1);
+        SET(f, next);
+        SET(f + 1, DS(dp - 1));
+        SET(f + 2, DS(dp));
+        SET(Tape::FNP, fnp + 1);
+        SETDP(dp - 2);
+        break;
+      }
+      case Op::DOF: {
+        const Value base = BASE_;
+        NEED(1);
+        const Value f = DS(dp), d = dp - 1;
+        if (f < 1 || f > V(Tape::FNP)) HALT("dof: no such self-made function");
+        const int64_t fi = fns0 + 3 * f;
+        const Value in = V(fi + 1), out = V(fi + 2);
+        if (in > d) HALT("dof: missing inputs");
+        if (cp >= cs_cap) HALT("call stack overflow");
+        CHARGE(1);
+        SETDP(d);
+        Cell* const nf = fr + 3;
+        SETC(nf, V(fi));
+        SETC(nf + 1, in < 0 ? base : d - in);
+        SETC(nf + 2, out < 0 ? -1 : out);
+        SETCP(cp + 1);
+        break;
+      }
+      case Op::OLDQ: {
+        const Value base = BASE_;
+        NEED(1);
+        Program p;
+        if (!m.discovered_program(DS(dp), qp, &p)) HALT("oldq: no such program");
+        if (cp >= cs_cap) HALT("call stack overflow");
+        CHARGE(1);
+        SETDP(dp - 1);
+        Cell* const nf = fr + 3;
+        SETC(nf, p.start);
+        SETC(nf + 1, base);
+        SETC(nf + 2, -1);
+        SETCP(cp + 1);
+        break;
+      }
+      case Op::DECLARED: {
+        const Value base = BASE_;
+        const DeclaredProgram& p = lang.declared()[static_cast<size_t>(tokens[z].aux)];
+        if (p.m > dp) HALT("declared program: missing inputs");
+        if (cp >= cs_cap) HALT("call stack overflow");
+        CHARGE(1);
+        Cell* const nf = fr + 3;
+        SETC(nf, p.start);
+        SETC(nf + 1, p.m < 0 ? base : dp - p.m);
+        SETC(nf + 2, p.n < 0 ? -1 : p.n);
+        SETCP(cp + 1);
+        break;
+      }
+
+      // bias-shifting
+      case Op::INCQ:
+      case Op::DECQ: {
+        NEED(1);
+        const Value i = DS(dp);
+        if (!valid(i)) HALT("incQ/decQ: no such token");
+        const int64_t pat = tp.pat0(V(Tape::CURP));
+        const Value num = V(pat + 1 + i), sum = V(pat), nonzero = V(pat + 1);
+        if (op == Op::INCQ) {
+          if (sum == VMAX) HALT("probability overflow");
+          CHARGE(1);
+          SET(pat + 1 + i, num + 1);
+          SET(pat, sum + 1);
+          if (num == 0) SET(pat + 1, nonzero + 1);
+        } else {
+          if (num < 1) HALT("decQ: probability already zero");
+          if (num == 1 && nonzero <= 2) HALT("decQ: fewer than two tokens would remain");
+          CHARGE(1);
+          SET(pat + 1 + i, num - 1);
+          SET(pat, sum - 1);
+          if (num == 1) SET(pat + 1, nonzero - 1);
+        }
+        break;
+      }
+      case Op::BOOSTQ: {
+        NEED(1);
+        Program p;
+        if (!m.discovered_program(DS(dp), qp, &p)) HALT("boostq: no such program");
+        const Value len = p.end - p.start + 1 > 0 ? p.end - p.start + 1 : 0;
+        const Value nq = lang.n_tokens();
+        const int64_t pat = tp.pat0(V(Tape::CURP));
+        const Value sum = V(pat);
+        if (len > 0 && sum > VMAX - len * nq) HALT("probability overflow");
+        CHARGE(len > 1 ? len : 1);
+        Value nonzero = V(pat + 1);
+        for (Value k = 0; k < len; ++k) {
+          const Token tok = code[p.start + k];
+          const Value num = V(pat + 1 + tok);
+          if (num > VMAX - nq) HALT("probability overflow");  // unreachable: sum bounds num
+          if (num == 0) ++nonzero;
+          SET(pat + 1 + tok, num + nq);
+        }
+        SET(pat, sum + len * nq);
+        SET(pat + 1, nonzero);
+        SETDP(dp - 1);
+        break;
+      }
+      case Op::PUSHPAT: {
+        const Value patp = V(Tape::PATP);
+        if (patp + 1 >= pats_cap) HALT("too many search patterns");
+        const Time cost = lang.n_tokens();
+        CHARGE(cost);
+        const int64_t from = tp.pat0(V(Tape::CURP)), to = tp.pat0(patp + 1);
+        for (int64_t k = 0; k < int64_t{tp.max_token()} + 2; ++k) SET(to + k, V(from + k));
+        SET(Tape::PATP, patp + 1);
+        break;
+      }
+      case Op::POPPAT: {
+        const Value patp = V(Tape::PATP);
+        if (patp < 1 || patp - 1 < V(Tape::CURP)) HALT("poppat: pattern in use or none left");
+        ROOM(1);
+        CHARGE(1);
+        SETDS(dp + 1, patp);
+        SETDP(dp + 1);
+        SET(Tape::PATP, patp - 1);
+        break;
+      }
+      case Op::SETPAT: {
+        NEED(1);
+        const Value x = DS(dp);
+        if (x < 0 || x > V(Tape::PATP)) HALT("setpat: no such pattern");
+        CHARGE(1);
+        SET(Tape::CURP, x);
+        SETDP(dp - 1);
+        break;
+      }
+
+      case Op::DOMAIN: {
+        tx = limit - left;
+        dx.reason = nullptr;
+        const Flow f = domain_ops[tokens[z].aux].handler(dx);
+        left = limit - tx;
+        SYNC();
+        if (f == Flow::HALT) HALT(dx.reason);
+        if (f == Flow::INTERRUPT) EXIT(Stop::INTERRUPT);
+        break;
+      }
+      case Op::COUNT:
+        HALT("executed a value that is no instruction");
+    }
+
+  goal_test:  // charged like an instruction
     if constexpr (Goal::present) {
       const GoalTest g = goal(tp);
       CHARGE(g.cost);
@@ -799,11 +805,12 @@ RunResult run_loop(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Tim
 
 done:
   t = limit - left;
-  steps += static_cast<uint64_t>(ns);
+  steps += static_cast<uint64_t>(max_steps - steps_left);
   return res;
 
 #undef V
 #undef SET
+#undef SETC
 #undef HALT
 #undef CHARGE
 #undef NEED
