@@ -11,7 +11,8 @@ namespace oops {
 class Exec {
  public:
   Exec(const Model& m, Tape& tp, UndoLog& log, Time& t, Time limit)
-      : model(m), tape(tp), log(log), t(t), limit(limit) {}
+      : model(m), tape(tp), log(log), t(t), limit(limit), cells_(tp.cells()),
+        ds_(tp.cells() + tp.ds0()), dom_(tp.cells() + tp.dom0()) {}
 
   const Model& model;
   Tape& tape;
@@ -20,12 +21,12 @@ class Exec {
   Time limit;
   const char* reason = nullptr;  // why the instruction halted
 
-  Value dp() const { return tape.dp(); }
-  Value ds(int64_t k) const { return tape.ds(k); }
-  void set_ds(int64_t k, Value v) { log.set(tape.cells()[tape.ds0() + k], v); }
-  void set_dp(Value v) { log.set(tape.cells()[Tape::DP], v); }
-  Value dom(int64_t k) const { return tape.get(tape.dom0() + k); }
-  void set_dom(int64_t k, Value v) { log.set(tape.cells()[tape.dom0() + k], v); }
+  Value dp() const { return cells_[Tape::DP].v; }
+  Value ds(int64_t k) const { return ds_[k].v; }
+  void set_ds(int64_t k, Value v) { log.set(ds_[k], v); }
+  void set_dp(Value v) { log.set(cells_[Tape::DP], v); }
+  Value dom(int64_t k) const { return dom_[k].v; }
+  void set_dom(int64_t k, Value v) { log.set(dom_[k], v); }
   Value base() const { return tape.base(); }
   // Pre-charges c units: false (and nothing charged) if that would exceed the prefix's budget.
   bool charge(Time c) {
@@ -38,6 +39,12 @@ class Exec {
     reason = why;
     return Flow::HALT;
   }
+
+ private:
+  // the tape's cells, its ds[0] and its first domain cell (a tape never moves its cells)
+  Cell* const cells_;
+  Cell* const ds_;
+  Cell* const dom_;
 };
 
 }  // namespace oops

@@ -43,8 +43,10 @@ struct HanoiGoal {
   GoalTest operator()(const Tape&) const { return {top1->v == 0 && top2->v == 0, 1}; }
 };
 
-// swaps ds[dp-4+i] and ds[dp-4+j] (i, j in 1..3 = S, A, D)
-Flow swap_pegs(Exec& x, int i, int j, const char* name) {
+// swaps ds[dp-4+i] and ds[dp-4+j] (i, j in 1..3 = S, A, D); a template so that each of xSA and
+// xAD is one function
+template <int i, int j>
+Flow swap_pegs(Exec& x, const char* name) {
   if (!on_hanoi_tape(x)) return x.halt(name);
   const Value dp = x.dp();
   if (dp < 4) return x.halt("xSA/xAD: needs S, A, D and n on ds");
@@ -65,9 +67,9 @@ const Hanoi& Hanoi::instance() {
 std::vector<DomainInstruction> Hanoi::instructions() const {
   return {
       {"mvdsk", mvdsk, 0, 0, "( S A D n -- S A D n ) move the top disk of peg S to peg D"},
-      {"xSA", [](Exec& x) { return swap_pegs(x, 1, 2, "xSA: this task has no pegs"); }, 0, 0,
+      {"xSA", [](Exec& x) { return swap_pegs<1, 2>(x, "xSA: this task has no pegs"); }, 0, 0,
        "( S A D n -- A S D n ) swap the entries for S and A"},
-      {"xAD", [](Exec& x) { return swap_pegs(x, 2, 3, "xAD: this task has no pegs"); }, 0, 0,
+      {"xAD", [](Exec& x) { return swap_pegs<2, 3>(x, "xAD: this task has no pegs"); }, 0, 0,
        "( S A D n -- S D A n ) swap the entries for A and D"},
   };
 }
