@@ -166,7 +166,10 @@ Language::Language(const std::vector<std::string>& names, const std::map<std::st
       op_token_[static_cast<int>(entries[i].op)] = number[i];
   }
   n_tokens_ = static_cast<int>(entries.size());
-  for (const TokenInfo& e : tokens_) ops_.push_back(e.op);
+  for (const TokenInfo& e : tokens_) {
+    ops_.push_back(e.op);
+    quoted_ops_.push_back(e.op == Op::NONE || e.op == Op::QOT ? e.op : Op::QUOTED);
+  }
 
   // declared programs are written consecutively from address 1 (spec §6.10)
   Addr addr = 1;

@@ -22,6 +22,7 @@ enum class Op : uint8_t {
 #undef X
   DECLARED,  // a user-declared program (decl), executed by calling its code in q
   DOMAIN,    // an instruction contributed by a domain plug-in
+  QUOTED,    // (interpreter only) any token but qot fetched in quote mode: pushed, not executed
   COUNT
 };
 
@@ -82,6 +83,8 @@ class Language {
   // The op of every token number 0..max_token() (NONE for 0 and gaps): the interpreter's decode
   // table, one byte a token, so that its validity check and its dispatch read one small array.
   const Op* ops() const { return ops_.data(); }
+  // The decode table in quote mode: QUOTED for every token but qot, NONE where ops() has NONE.
+  const Op* quoted_ops() const { return quoted_ops_.data(); }
   bool valid(Value z) const {
     return z >= 1 && z <= max_token() && tokens_[z].op != Op::NONE;
   }
@@ -100,6 +103,7 @@ class Language {
  private:
   std::vector<TokenInfo> tokens_;  // index = token number; [0] unused
   std::vector<Op> ops_;            // tokens_[z].op for every z
+  std::vector<Op> quoted_ops_;
   std::vector<DeclaredProgram> declared_;
   std::vector<DomainInstruction> domain_ops_;
   std::map<std::string, Token> by_name_;  // lower-case names

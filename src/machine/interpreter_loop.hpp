@@ -66,6 +66,7 @@ RunResult run_loop(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Tim
   const Token* const code = m.code.data();
   const TokenInfo* const tokens = &lang.info(0);
   const Op* const ops = lang.ops();
+  const Op* const quoted_ops = lang.quoted_ops();
   const uint64_t max_token = static_cast<uint64_t>(lang.max_token());
   const DomainInstruction* const domain_ops = lang.domain_ops().data();
   Cell* const c = tp.cells();  // header cells c[Tape::DP] ...
@@ -97,6 +98,9 @@ RunResult run_loop(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Tim
   Cell* fr;  // cs + 3 cp
   Addr ip;
   bool quoting;
+  // The decode table: ops, or quoted_ops in quote mode, where every token but qot decodes to
+  // QUOTED. So quote mode costs nothing per step outside it.
+  const Op* dec;
 
 #define V(i) (c[i].v)
 #define SET(i, x) log.set(c[i], (x))
@@ -151,13 +155,14 @@ RunResult run_loop(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Tim
     fr = cs + 3 * cp;                   \
     ip = fr->v;                         \
     quoting = V(Tape::QUOTE) != 0;      \
+    dec = quoting ? quoted_ops : ops;   \
   } while (0)
 #define BASE_ (fr[1].v)  // the current frame's base
 
   SYNC();
   while (steps_left > 0) {
     Token z;
-    Op op;  // ops[z]
+    Op op;  // dec[z]
     Addr next;
     // fetch
     if (ip > 0) {
@@ -166,36 +171,37 @@ RunResult run_loop(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Tim
         HALT("ip beyond the code");
       }
       z = code[ip];
-      op = ops[z];
+      op = dec[z];
       next = ip + 1;
     } else {
       const int64_t k = -ip;
       if (k < 1 || k > dp) [[unlikely]] HALT("ip outside the data stack");
       const Value v = DS(k);
-      if (!valid(v)) [[unlikely]] HALT("executed a value that is no instruction");
+      // lang.valid(v): 1 <= v <= max_token (one unsigned compare), not a gap (dec[0] is NONE)
+      if (static_cast<uint64_t>(v) > max_token) [[unlikely]]
+        HALT("executed a value that is no instruction");
       z = static_cast<Token>(v);
-      op = ops[z];
+      op = dec[z];
+      if (op == Op::NONE) [[unlikely]] HALT("executed a value that is no instruction");
       next = ip - 1;  // code on ds runs from lower to higher ds index
     }
     if (trace) [[unlikely]] trace->step(m, tp, ip, z);
     SETIP(next);
     --steps_left;
 
-    if (quoting) [[unlikely]] {
-      if (z != qot_token) {
+  dispatch:
+    switch (op) {
+      case Op::NONE:
+        if (quoting && z != qot_token) goto quoted;  // a gap in q is quoted like any token
+        HALT("executed a value that is no instruction");
+      case Op::QUOTED:
+      quoted:
         // quote mode: the token is pushed as a number instead of being executed
         ROOM(1);
         CHARGE(1);
         SETDS(dp + 1, z);
         SETDP(dp + 1);
-        goto goal_test;
-      }
-    }
-
-  dispatch:
-    switch (op) {
-      case Op::NONE:
-        HALT("executed a value that is no instruction");
+        break;
 
 #define CONST(ID, val) \
 case Op::ID:         \
@@ -643,6 +649,7 @@ case Op::ID: {                                                        \
         CHARGE(1);
         SET(Tape::QUOTE, quoting ? 0 : 1);
         quoting = !quoting;
+        dec = quoting ? quoted_ops : ops;
         break;
       case Op::DEF: {
         NEED(2);
@@ -795,7 +802,7 @@ case Op::ID: {                                                        \
         HALT("executed a value that is no instruction");
     }
 
-  goal_test:  // charged like an instruction
+    // goal test, charged like an instruction
     if constexpr (Goal::present) {
       const GoalTest g = goal(tp);
       CHARGE(g.cost);
