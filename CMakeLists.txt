@@ -12,6 +12,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(OOPS_SANITIZE "build with AddressSanitizer and UBSan" OFF)
 option(OOPS_FUZZ "build the libFuzzer targets (needs clang)" OFF)
 option(OOPS_BENCH "build the Google Benchmark targets" ON)
+option(OOPS_SWITCH_DISPATCH "interpreter dispatch by switch instead of computed goto" OFF)
 
 add_compile_options(-Wall -Wextra)
 if(OOPS_SANITIZE)
@@ -35,6 +36,9 @@ add_library(oops_core STATIC
   src/run/exec.cpp
 )
 target_include_directories(oops_core PUBLIC src)
+if(OOPS_SWITCH_DISPATCH)
+  target_compile_definitions(oops_core PUBLIC OOPS_SWITCH_DISPATCH)
+endif()
 target_compile_definitions(oops_core PUBLIC OOPS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_link_libraries(oops_core PUBLIC nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
 

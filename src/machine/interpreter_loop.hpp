@@ -8,6 +8,7 @@
 // advanced ip, and the prefix ends there (Try restores the ip with everything else).
 #pragma once
 
+#include <iterator>
 #include <limits>
 
 #include "machine/exec.hpp"
@@ -159,6 +160,25 @@ RunResult run_loop(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Tim
   } while (0)
 #define BASE_ (fr[1].v)  // the current frame's base
 
+// Dispatch (as in Lua's lvm.c): a switch, or, where the compiler has labels as values (GCC,
+// Clang), a jump to the address of the case's label, taken from a table that expands from the
+// same list as Op: no range check. OOPS_SWITCH_DISPATCH=ON (CMake) selects the switch.
+#if defined(__GNUC__) && !defined(OOPS_SWITCH_DISPATCH)
+  static const void* const jump_table[] = {
+      &&L_NONE,
+#define X(id, name, group, pops, pushes) &&L_##id,
+#include "lang/instructions.def"
+#undef X
+      &&L_DECLARED, &&L_DOMAIN, &&L_QUOTED, &&L_COUNT};
+  static_assert(std::size(jump_table) == static_cast<size_t>(Op::COUNT) + 1);
+#define DISPATCH(o) goto* jump_table[static_cast<int>(o)];
+#define CASE(ID) L_##ID:
+#else
+#define DISPATCH(o) switch (o)
+#define CASE(ID) case Op::ID:
+#endif
+#define NEXT goto next  // done: the goal test
+
   SYNC();
   while (steps_left > 0) {
     Token z;
@@ -190,70 +210,70 @@ RunResult run_loop(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Tim
     --steps_left;
 
   dispatch:
-    switch (op) {
-      case Op::NONE:
+    DISPATCH(op) {
+      CASE(NONE)
         if (quoting && z != qot_token) goto quoted;  // a gap in q is quoted like any token
         HALT("executed a value that is no instruction");
-      case Op::QUOTED:
+      CASE(QUOTED)
       quoted:
         // quote mode: the token is pushed as a number instead of being executed
         ROOM(1);
         CHARGE(1);
         SETDS(dp + 1, z);
         SETDP(dp + 1);
-        break;
+        NEXT;
 
-#define CONST(ID, val) \
-case Op::ID:         \
-  ROOM(1);           \
-  CHARGE(1);         \
-  SETDS(dp + 1, val); \
-  SETDP(dp + 1);     \
-  break;
-        CONST(C0, 0) CONST(C1, 1) CONST(C2, 2) CONST(C3, 3) CONST(C4, 4) CONST(C5, 5)
-        CONST(C6, 6) CONST(C7, 7) CONST(C8, 8) CONST(C9, 9)
-        CONST(M1, -1) CONST(M2, -2) CONST(M3, -3) CONST(M4, -4) CONST(M5, -5) CONST(M6, -6)
-        CONST(M7, -7) CONST(M8, -8) CONST(M9, -9)
+#define CONST(ID, val)  \
+  CASE(ID)              \
+    ROOM(1);            \
+    CHARGE(1);          \
+    SETDS(dp + 1, val); \
+    SETDP(dp + 1);      \
+    NEXT;
+      CONST(C0, 0) CONST(C1, 1) CONST(C2, 2) CONST(C3, 3) CONST(C4, 4) CONST(C5, 5)
+      CONST(C6, 6) CONST(C7, 7) CONST(C8, 8) CONST(C9, 9)
+      CONST(M1, -1) CONST(M2, -2) CONST(M3, -3) CONST(M4, -4) CONST(M5, -5) CONST(M6, -6)
+      CONST(M7, -7) CONST(M8, -8) CONST(M9, -9)
 #undef CONST
 
-#define UNARY(ID, expr)                                  \
-case Op::ID: {                                         \
-  NEED(1);                                             \
-  const Value x = DS(dp);                              \
-  Value r;                                             \
-  if (!(expr)) HALT("arithmetic overflow");            \
-  CHARGE(1);                                           \
-  SETDS(dp, r);                                        \
-  break;                                               \
-}
-        UNARY(INC, add_ok(x, 1, &r))
-        UNARY(DEC, sub_ok(x, 1, &r))
-        UNARY(BY2, mul_ok(x, 2, &r))
-        UNARY(NEG, sub_ok(0, x, &r))
+#define UNARY(ID, expr)                       \
+  CASE(ID) {                                  \
+    NEED(1);                                  \
+    const Value x = DS(dp);                   \
+    Value r;                                  \
+    if (!(expr)) HALT("arithmetic overflow"); \
+    CHARGE(1);                                \
+    SETDS(dp, r);                             \
+    NEXT;                                     \
+  }
+      UNARY(INC, add_ok(x, 1, &r))
+      UNARY(DEC, sub_ok(x, 1, &r))
+      UNARY(BY2, mul_ok(x, 2, &r))
+      UNARY(NEG, sub_ok(0, x, &r))
 #undef UNARY
 
-#define BINARY(ID, expr)                                 \
-case Op::ID: {                                         \
-  NEED(2);                                             \
-  const Value x = DS(dp - 1), y = DS(dp);              \
-  Value r;                                             \
-  if (!(expr)) HALT("arithmetic overflow");            \
-  CHARGE(1);                                           \
-  SETDS(dp - 1, r);                                    \
-  SETDP(dp - 1);                                       \
-  break;                                               \
-}
-        BINARY(ADD, add_ok(x, y, &r))
-        BINARY(SUB, sub_ok(x, y, &r))
-        BINARY(MUL, mul_ok(x, y, &r))
-        BINARY(EQ, (r = x == y, true))
-        BINARY(GEQ, (r = x >= y, true))
-        BINARY(GRT, (r = x > y, true))
-        BINARY(AND, (r = x > 0 && y > 0, true))
-        BINARY(OR, (r = x > 0 || y > 0, true))
+#define BINARY(ID, expr)                      \
+  CASE(ID) {                                  \
+    NEED(2);                                  \
+    const Value x = DS(dp - 1), y = DS(dp);   \
+    Value r;                                  \
+    if (!(expr)) HALT("arithmetic overflow"); \
+    CHARGE(1);                                \
+    SETDS(dp - 1, r);                         \
+    SETDP(dp - 1);                            \
+    NEXT;                                     \
+  }
+      BINARY(ADD, add_ok(x, y, &r))
+      BINARY(SUB, sub_ok(x, y, &r))
+      BINARY(MUL, mul_ok(x, y, &r))
+      BINARY(EQ, (r = x == y, true))
+      BINARY(GEQ, (r = x >= y, true))
+      BINARY(GRT, (r = x > y, true))
+      BINARY(AND, (r = x > 0 && y > 0, true))
+      BINARY(OR, (r = x > 0 || y > 0, true))
 #undef BINARY
 
-      case Op::DIV: {
+      CASE(DIV) {
         NEED(2);
         const Value x = DS(dp - 1), y = DS(dp);
         if (y == 0) HALT("division by zero");
@@ -261,9 +281,9 @@ case Op::ID: {                                         \
         CHARGE(1);
         SETDS(dp - 1, floor_div(x, y));
         SETDP(dp - 1);
-        break;
+        NEXT;
       }
-      case Op::POWR: {
+      CASE(POWR) {
         NEED(2);
         const Value x = DS(dp - 1), y = DS(dp);
         if (y < 0) HALT("powr with a negative exponent");
@@ -272,51 +292,51 @@ case Op::ID: {                                         \
         if (!pow_ok(x, y, &r)) HALT("arithmetic overflow");
         SETDS(dp - 1, r);
         SETDP(dp - 1);
-        break;
+        NEXT;
       }
-      case Op::NOT: {
+      CASE(NOT) {
         NEED(1);
         CHARGE(1);
         SETDS(dp, DS(dp) <= 0);
-        break;
+        NEXT;
       }
 
-#define VEC2(ID, expr1, expr2)                                          \
-case Op::ID: {                                                        \
-  NEED(4);                                                            \
-  const Value x1 = DS(dp - 3), x2 = DS(dp - 2), y1 = DS(dp - 1), y2 = DS(dp); \
-  Value r1, r2;                                                       \
-  if (!(expr1) || !(expr2)) HALT("arithmetic overflow");              \
-  CHARGE(1);                                                          \
-  SETDS(dp - 3, r1);                                                  \
-  SETDS(dp - 2, r2);                                                  \
-  SETDP(dp - 2);                                                      \
-  break;                                                              \
-}
-        VEC2(MUL2, mul_ok(x1, x2, &r1), mul_ok(y1, y2, &r2))
-        VEC2(ADD2, add_ok(x1, x2, &r1), add_ok(y1, y2, &r2))
-        VEC2(SUB2, sub_ok(x1, x2, &r1), sub_ok(y1, y2, &r2))
+#define VEC2(ID, expr1, expr2)                                                  \
+  CASE(ID) {                                                                    \
+    NEED(4);                                                                    \
+    const Value x1 = DS(dp - 3), x2 = DS(dp - 2), y1 = DS(dp - 1), y2 = DS(dp); \
+    Value r1, r2;                                                               \
+    if (!(expr1) || !(expr2)) HALT("arithmetic overflow");                      \
+    CHARGE(1);                                                                  \
+    SETDS(dp - 3, r1);                                                          \
+    SETDS(dp - 2, r2);                                                          \
+    SETDP(dp - 2);                                                              \
+    NEXT;                                                                       \
+  }
+      VEC2(MUL2, mul_ok(x1, x2, &r1), mul_ok(y1, y2, &r2))
+      VEC2(ADD2, add_ok(x1, x2, &r1), add_ok(y1, y2, &r2))
+      VEC2(SUB2, sub_ok(x1, x2, &r1), sub_ok(y1, y2, &r2))
 #undef VEC2
-      case Op::NEG2: {
+      CASE(NEG2) {
         NEED(2);
         const Value x1 = DS(dp - 1), x2 = DS(dp);
         if (x1 == VMIN || x2 == VMIN) HALT("arithmetic overflow");
         CHARGE(1);
         SETDS(dp - 1, -x1);
         SETDS(dp, -x2);
-        break;
+        NEXT;
       }
-      case Op::PUSHONE2: {
+      CASE(PUSHONE2) {
         ROOM(2);
         CHARGE(1);
         SETDS(dp + 1, 1);
         SETDS(dp + 2, 1);
         SETDP(dp + 2);
-        break;
+        NEXT;
       }
 
       // pushing code
-      case Op::GETQ: {
+      CASE(GETQ) {
         NEED(1);
         Program p;
         if (!m.frozen_program(DS(dp), qp, &p)) HALT("getq: no such program");
@@ -326,9 +346,9 @@ case Op::ID: {                                                        \
         CHARGE(len > 1 ? len : 1);
         for (Value k = 0; k < len; ++k) SETDS(d + 1 + k, code[p.start + k]);
         SETDP(d + len);
-        break;
+        NEXT;
       }
-      case Op::INSQ: {
+      CASE(INSQ) {
         const Value base = BASE_;
         NEED(2);
         Program p;
@@ -342,11 +362,11 @@ case Op::ID: {                                                        \
         for (Value k = d; k > at; --k) SETDS(k + len, DS(k));
         for (Value k = 0; k < len; ++k) SETDS(at + 1 + k, code[p.start + k]);
         SETDP(d + len);
-        break;
+        NEXT;
       }
 
       // editing strings
-      case Op::CPN: {
+      CASE(CPN) {
         NEED(1);
         const Value cnt = DS(dp), d = dp - 1;
         if (cnt < 0 || cnt > d) HALT("cpn: count outside the data stack");
@@ -354,9 +374,9 @@ case Op::ID: {                                                        \
         CHARGE(cnt > 1 ? cnt : 1);
         for (Value k = 1; k <= cnt; ++k) SETDS(d + k, DS(d - cnt + k));
         SETDP(d + cnt);
-        break;
+        NEXT;
       }
-      case Op::CPNB: {
+      CASE(CPNB) {
         const Value base = BASE_;
         NEED(1);
         const Value cnt = DS(dp), d = dp - 1;
@@ -365,17 +385,17 @@ case Op::ID: {                                                        \
         CHARGE(cnt > 1 ? cnt : 1);
         for (Value k = 1; k <= cnt; ++k) SETDS(d + k, DS(base + k));
         SETDP(d + cnt);
-        break;
+        NEXT;
       }
-      case Op::UP: {
+      CASE(UP) {
         NEED(1);
         ROOM(1);
         CHARGE(1);
         SETDS(dp + 1, DS(dp));
         SETDP(dp + 1);
-        break;
+        NEXT;
       }
-      case Op::FIND: {
+      CASE(FIND) {
         NEED(1);
         const Value x = DS(dp), d = dp - 1;
         Value k = d;
@@ -383,9 +403,9 @@ case Op::ID: {                                                        \
         const Value inspected = k >= 1 ? d - k + 1 : d;
         CHARGE(inspected > 1 ? inspected : 1);
         SETDS(dp, k >= 1 ? d - k + 1 : 0);
-        break;
+        NEXT;
       }
-      case Op::MVN: {
+      CASE(MVN) {
         const Value base = BASE_;
         NEED(3);
         const Value a = base + DS(dp - 2), b = base + DS(dp - 1), cnt = DS(dp), d = dp - 3;
@@ -398,9 +418,9 @@ case Op::ID: {                                                        \
         else
           for (Value k = cnt - 1; k >= 0; --k) SETDS(b + k, DS(a + k));
         SETDP(d);
-        break;
+        NEXT;
       }
-      case Op::DELN: {
+      CASE(DELN) {
         const Value base = BASE_;
         NEED(2);
         const Value s = base + DS(dp - 1), cnt = DS(dp), d = dp - 2;
@@ -410,55 +430,55 @@ case Op::ID: {                                                        \
         CHARGE(moved > 1 ? moved : 1);
         for (Value k = 0; k < moved; ++k) SETDS(s + k, DS(s + cnt + k));
         SETDP(d - cnt);
-        break;
+        NEXT;
       }
 
       // simple stack manipulators
-      case Op::DEL:
+      CASE(DEL)
         NEED(1);
         CHARGE(1);
         SETDP(dp - 1);
-        break;
-      case Op::CLEAR:
+        NEXT;
+      CASE(CLEAR)
         CHARGE(1);
         SETDP(0);
-        break;
-      case Op::DP2DS:
+        NEXT;
+      CASE(DP2DS)
         ROOM(1);
         CHARGE(1);
         SETDS(dp + 1, dp + 1);
         SETDP(dp + 1);
-        break;
-      case Op::SETDP: {
+        NEXT;
+      CASE(SETDP) {
         NEED(1);
         const Value x = DS(dp);
         if (x < 0 || x > ds_cap) HALT("setdp: outside the data stack");
         CHARGE(1);
         SETDP(x);
-        break;
+        NEXT;
       }
-      case Op::IP2DS:
+      CASE(IP2DS)
         ROOM(1);
         CHARGE(1);
         SETDS(dp + 1, ip);  // ip has been advanced: the next instruction
         SETDP(dp + 1);
-        break;
-      case Op::BASE:
+        NEXT;
+      CASE(BASE)
         ROOM(1);
         CHARGE(1);
         SETDS(dp + 1, BASE_);
         SETDP(dp + 1);
-        break;
-      case Op::FROMD: {
+        NEXT;
+      CASE(FROMD) {
         const Value Dp = V(Tape::DDP);
         if (Dp < 1) HALT("Ds is empty");
         ROOM(1);
         CHARGE(1);
         SETDS(dp + 1, V(Ds0 + Dp));
         SETDP(dp + 1);
-        break;
+        NEXT;
       }
-      case Op::TOD: {
+      CASE(TOD) {
         NEED(1);
         const Value Dp = V(Tape::DDP);
         if (Dp >= Ds_cap) HALT("Ds overflow");
@@ -466,23 +486,23 @@ case Op::ID: {                                                        \
         SET(Ds0 + Dp + 1, DS(dp));
         SET(Tape::DDP, Dp + 1);
         SETDP(dp - 1);
-        break;
+        NEXT;
       }
-      case Op::DELD: {
+      CASE(DELD) {
         const Value Dp = V(Tape::DDP);
         if (Dp < 1) HALT("Ds is empty");
         CHARGE(1);
         SET(Tape::DDP, Dp - 1);
-        break;
+        NEXT;
       }
-      case Op::TOPF:
+      CASE(TOPF)
         ROOM(1);
         CHARGE(1);
         SETDS(dp + 1, V(Tape::FNP));
         SETDP(dp + 1);
-        break;
-      case Op::INTOPF:
-      case Op::OUTOPF: {
+        NEXT;
+      CASE(INTOPF)
+      CASE(OUTOPF) {
         const Value fnp = V(Tape::FNP);
         if (fnp < 1) HALT("no self-made function");
         ROOM(1);
@@ -490,9 +510,9 @@ case Op::ID: {                                                        \
         const int64_t field = op == Op::INTOPF ? 1 : 2;  // in or out of function fnp
         SETDS(dp + 1, V(fns0 + 3 * fnp + field));
         SETDP(dp + 1);
-        break;
+        NEXT;
       }
-      case Op::POPF: {
+      CASE(POPF) {
         const Value fnp = V(Tape::FNP);
         if (fnp < 1) HALT("no self-made function");
         ROOM(1);
@@ -500,9 +520,9 @@ case Op::ID: {                                                        \
         SETDS(dp + 1, fnp);
         SETDP(dp + 1);
         SET(Tape::FNP, fnp - 1);
-        break;
+        NEXT;
       }
-      case Op::XMN: {
+      CASE(XMN) {
         NEED(2);
         const Value a = DS(dp - 1), b = DS(dp), d = dp - 2;
         if (a < 1 || a > d || b < 1 || b > d) HALT("xmn: index outside the data stack");
@@ -511,17 +531,17 @@ case Op::ID: {                                                        \
         SETDS(d - a + 1, vb);
         SETDS(d - b + 1, va);
         SETDP(d);
-        break;
+        NEXT;
       }
-      case Op::EX: {
+      CASE(EX) {
         NEED(2);
         CHARGE(1);
         const Value x = DS(dp - 1), y = DS(dp);
         SETDS(dp - 1, y);
         SETDS(dp, x);
-        break;
+        NEXT;
       }
-      case Op::XMNB: {
+      CASE(XMNB) {
         const Value base = BASE_;
         NEED(2);
         const Value a = base + DS(dp - 1), b = base + DS(dp), d = dp - 2;
@@ -531,35 +551,35 @@ case Op::ID: {                                                        \
         SETDS(a, vb);
         SETDS(b, va);
         SETDP(d);
-        break;
+        NEXT;
       }
-      case Op::OUTN: {
+      CASE(OUTN) {
         NEED(1);
         const Value k = DS(dp), d = dp - 1;
         if (k < 1 || k > d) HALT("outn: index outside the data stack");
         CHARGE(1);
         SETDS(dp, DS(d - k + 1));
-        break;
+        NEXT;
       }
-      case Op::OUTB: {
+      CASE(OUTB) {
         const Value base = BASE_;
         NEED(1);
         const Value i = base + DS(dp), d = dp - 1;
         if (i < 1 || i > d) HALT("outb: index outside the data stack");
         CHARGE(1);
         SETDS(dp, DS(i));
-        break;
+        NEXT;
       }
-      case Op::INN: {
+      CASE(INN) {
         NEED(1);
         const Value k = DS(dp), d = dp - 1;
         if (k < 1 || k > d) HALT("inn: index outside the data stack");
         CHARGE(1);
         SETDS(d - k + 1, DS(d));
         SETDP(d);
-        break;
+        NEXT;
       }
-      case Op::INNB: {
+      CASE(INNB) {
         const Value base = BASE_;
         NEED(1);
         const Value i = base + DS(dp), d = dp - 1;
@@ -567,30 +587,30 @@ case Op::ID: {                                                        \
         CHARGE(1);
         SETDS(i, DS(d));
         SETDP(d);
-        break;
+        NEXT;
       }
 
       // control
-      case Op::JMP1: {
+      CASE(JMP1) {
         NEED(2);
         const Value a = DS(dp - 1), cond = DS(dp);
         if (cond > 0 && (a < 1 || a > qp + 1)) HALT("jmp1: target outside the code");
         CHARGE(1);
         if (cond > 0) SETIP(a);
         SETDP(dp - 2);
-        break;
+        NEXT;
       }
-      case Op::PIP: {
+      CASE(PIP) {
         NEED(1);
         const Value a = DS(dp);
         if (a < 1 || a > qp + 1) HALT("pip: target outside the code");
         CHARGE(1);
         SETIP(a);
         SETDP(dp - 1);
-        break;
+        NEXT;
       }
-      case Op::RET:
-      case Op::RT0: {
+      CASE(RET)
+      CASE(RT0) {
         const Value base = BASE_;
         Value d = dp;
         if (op == Op::RT0) {
@@ -599,7 +619,7 @@ case Op::ID: {                                                        \
           if (DS(dp) != 0) {
             CHARGE(1);
             SETDP(d);
-            break;
+            NEXT;
           }
         }
         if (cp < 1) HALT("ret in the main program");
@@ -612,9 +632,9 @@ case Op::ID: {                                                        \
         }
         if (d != dp) SETDP(d);
         SETCP(cp - 1);
-        break;
+        NEXT;
       }
-      case Op::EXEC: {
+      CASE(EXEC) {
         NEED(1);
         const Value x = DS(dp);
         if (!valid(x)) HALT("exec: no such instruction");
@@ -624,8 +644,8 @@ case Op::ID: {                                                        \
         op = ops[z];
         goto dispatch;
       }
-      case Op::BSF:
-      case Op::BSJMP: {
+      CASE(BSF)
+      CASE(BSJMP) {
         const Value base = BASE_;
         NEED(1);
         const Value k = DS(dp), d = dp - 1;
@@ -643,15 +663,15 @@ case Op::ID: {                                                        \
         } else {
           SETIP(-cell);
         }
-        break;
+        NEXT;
       }
-      case Op::QOT:
+      CASE(QOT)
         CHARGE(1);
         SET(Tape::QUOTE, quoting ? 0 : 1);
         quoting = !quoting;
         dec = quoting ? quoted_ops : ops;
-        break;
-      case Op::DEF: {
+        NEXT;
+      CASE(DEF) {
         NEED(2);
         const Value fnp = V(Tape::FNP);
         if (fnp >= fns_cap) HALT("too many self-made functions");
@@ -662,9 +682,9 @@ case Op::ID: {                                                        \
         SET(f + 2, DS(dp));
         SET(Tape::FNP, fnp + 1);
         SETDP(dp - 2);
-        break;
+        NEXT;
       }
-      case Op::DOF: {
+      CASE(DOF) {
         const Value base = BASE_;
         NEED(1);
         const Value f = DS(dp), d = dp - 1;
@@ -680,9 +700,9 @@ case Op::ID: {                                                        \
         SETC(nf + 1, in < 0 ? base : d - in);
         SETC(nf + 2, out < 0 ? -1 : out);
         SETCP(cp + 1);
-        break;
+        NEXT;
       }
-      case Op::OLDQ: {
+      CASE(OLDQ) {
         const Value base = BASE_;
         NEED(1);
         Program p;
@@ -695,9 +715,9 @@ case Op::ID: {                                                        \
         SETC(nf + 1, base);
         SETC(nf + 2, -1);
         SETCP(cp + 1);
-        break;
+        NEXT;
       }
-      case Op::DECLARED: {
+      CASE(DECLARED) {
         const Value base = BASE_;
         const DeclaredProgram& p = lang.declared()[static_cast<size_t>(tokens[z].aux)];
         if (p.m > dp) HALT("declared program: missing inputs");
@@ -708,12 +728,12 @@ case Op::ID: {                                                        \
         SETC(nf + 1, p.m < 0 ? base : dp - p.m);
         SETC(nf + 2, p.n < 0 ? -1 : p.n);
         SETCP(cp + 1);
-        break;
+        NEXT;
       }
 
       // bias-shifting
-      case Op::INCQ:
-      case Op::DECQ: {
+      CASE(INCQ)
+      CASE(DECQ) {
         NEED(1);
         const Value i = DS(dp);
         if (!valid(i)) HALT("incQ/decQ: no such token");
@@ -733,9 +753,9 @@ case Op::ID: {                                                        \
           SET(pat, sum - 1);
           if (num == 1) SET(pat + 1, nonzero - 1);
         }
-        break;
+        NEXT;
       }
-      case Op::BOOSTQ: {
+      CASE(BOOSTQ) {
         NEED(1);
         Program p;
         if (!m.discovered_program(DS(dp), qp, &p)) HALT("boostq: no such program");
@@ -756,9 +776,9 @@ case Op::ID: {                                                        \
         SET(pat, sum + len * nq);
         SET(pat + 1, nonzero);
         SETDP(dp - 1);
-        break;
+        NEXT;
       }
-      case Op::PUSHPAT: {
+      CASE(PUSHPAT) {
         const Value patp = V(Tape::PATP);
         if (patp + 1 >= pats_cap) HALT("too many search patterns");
         const Time cost = lang.n_tokens();
@@ -766,9 +786,9 @@ case Op::ID: {                                                        \
         const int64_t from = tp.pat0(V(Tape::CURP)), to = tp.pat0(patp + 1);
         for (int64_t k = 0; k < int64_t{tp.max_token()} + 2; ++k) SET(to + k, V(from + k));
         SET(Tape::PATP, patp + 1);
-        break;
+        NEXT;
       }
-      case Op::POPPAT: {
+      CASE(POPPAT) {
         const Value patp = V(Tape::PATP);
         if (patp < 1 || patp - 1 < V(Tape::CURP)) HALT("poppat: pattern in use or none left");
         ROOM(1);
@@ -776,19 +796,19 @@ case Op::ID: {                                                        \
         SETDS(dp + 1, patp);
         SETDP(dp + 1);
         SET(Tape::PATP, patp - 1);
-        break;
+        NEXT;
       }
-      case Op::SETPAT: {
+      CASE(SETPAT) {
         NEED(1);
         const Value x = DS(dp);
         if (x < 0 || x > V(Tape::PATP)) HALT("setpat: no such pattern");
         CHARGE(1);
         SET(Tape::CURP, x);
         SETDP(dp - 1);
-        break;
+        NEXT;
       }
 
-      case Op::DOMAIN: {
+      CASE(DOMAIN) {
         tx = limit - left;
         dx.reason = nullptr;
         const Flow f = domain_ops[tokens[z].aux].handler(dx);
@@ -796,11 +816,12 @@ case Op::ID: {                                                        \
         SYNC();
         if (f == Flow::HALT) HALT(dx.reason);
         if (f == Flow::INTERRUPT) EXIT(Stop::INTERRUPT);
-        break;
+        NEXT;
       }
-      case Op::COUNT:
+      CASE(COUNT)
         HALT("executed a value that is no instruction");
     }
+  next:
 
     // goal test, charged like an instruction
     if constexpr (Goal::present) {
@@ -830,6 +851,9 @@ done:
 #undef SYNC
 #undef BASE_
 #undef EXIT
+#undef DISPATCH
+#undef CASE
+#undef NEXT
 }
 
 }  // namespace oops
