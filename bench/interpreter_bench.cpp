@@ -69,8 +69,10 @@ struct Expected {
   int64_t result;
 };
 
-// Runs `w` once per iteration and undoes it; reports units/s and instructions/s.
-void run_workload(benchmark::State& state, Workload& w, const Expected& e) {
+// Runs `w` once per iteration and undoes it; reports units/s and instructions/s. With
+// `stepwise`, run() executes one instruction per call, as Try does when it interleaves a ring of
+// several tasks (spec §4.6): that measures the cost of entering and leaving the loop.
+void run_workload(benchmark::State& state, Workload& w, const Expected& e, bool stepwise = false) {
   UndoLog log;
   const Time limit = 100000000000;
   auto once = [&](Time& t, uint64_t& steps) {
@@ -78,7 +80,10 @@ void run_workload(benchmark::State& state, Workload& w, const Expected& e) {
     const size_t mark = log.mark();
     t = 0;
     steps = 0;
-    const RunResult r = run(*w.model, w.qp, *w.tape, log, t, limit, INT64_MAX, steps);
+    RunResult r;
+    do {
+      r = run(*w.model, w.qp, *w.tape, log, t, limit, stepwise ? 1 : INT64_MAX, steps);
+    } while (r.stop == Stop::STEPS);
     bool ok = r.stop == Stop::SOLVED && t == e.units && steps == e.steps;
     if (ok && e.result_key) ok = w.domain->results(*w.tape).value(e.result_key, int64_t{-1}) == e.result;
     log.undo_to(mark);
@@ -131,6 +136,13 @@ void BM_Symmetry30(benchmark::State& state) {
   run_workload(state, w, {2597, 399, nullptr, 0});
 }
 BENCHMARK(BM_Symmetry30)->Unit(benchmark::kMicrosecond);
+
+// The same, one instruction per call of run().
+void BM_Symmetry30Stepwise(benchmark::State& state) {
+  static Workload w("symmetry", {SYMMETRY_SOLVER}, 30);
+  run_workload(state, w, {2597, 399, nullptr, 0}, true);
+}
+BENCHMARK(BM_Symmetry30Stepwise)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

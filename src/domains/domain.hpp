@@ -27,15 +27,24 @@ class Domain {
   virtual void init(Tape& tp, int64_t n) const = 0;
   // The goal test, run after every executed instruction; its cost is added to *cost.
   virtual bool solved(const Tape& tp, Time* cost) const = 0;
-  // The interpreter for this domain's tapes, with the contract of run() (machine/interpreter.hpp).
-  // A domain may return run_loop<G> (machine/interpreter_loop.hpp) with G its goal test, the same
-  // as solved(), so that the test is compiled into the loop; nullptr (the default) makes run() use
-  // the loop that calls solved().
-  using Runner = RunResult (*)(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t,
-                               Time limit, int64_t max_steps, uint64_t& steps, TraceSink* trace);
-  virtual Runner runner() const { return nullptr; }
   // What a report shows of a tape after a run (e.g. the number of Hanoi moves).
   virtual nlohmann::json results(const Tape& /*tp*/) const { return nlohmann::json::object(); }
+
+  // The interpreter for this domain's tapes, with the contract of run() (machine/interpreter.hpp),
+  // or nullptr: run() then uses the loop that calls solved(). Not virtual, so that run(), which
+  // Try may call for a single instruction, stays cheap.
+  using Runner = RunResult (*)(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t,
+                               Time limit, int64_t max_steps, uint64_t& steps, TraceSink* trace);
+  Runner runner() const { return runner_; }
+
+ protected:
+  Domain() = default;
+  // A domain whose goal test G (the same test as solved()) should be compiled into the loop
+  // passes run_loop<G> (machine/interpreter_loop.hpp).
+  explicit Domain(Runner runner) : runner_(runner) {}
+
+ private:
+  Runner runner_ = nullptr;
 };
 
 // Every registered domain, and the one called `name` (nullptr if none).

@@ -42,10 +42,10 @@ struct NoGoal {
 
 RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time limit,
               int64_t max_steps, uint64_t& steps, TraceSink* trace) {
-  if (!tp.domain) return run_loop<NoGoal>(m, qp, tp, log, t, limit, max_steps, steps, trace);
-  if (const Domain::Runner r = tp.domain->runner())
-    return r(m, qp, tp, log, t, limit, max_steps, steps, trace);
-  return run_loop<VirtualGoal>(m, qp, tp, log, t, limit, max_steps, steps, trace);
+  const Domain::Runner r = !tp.domain          ? run_loop<NoGoal>
+                           : tp.domain->runner() ? tp.domain->runner()
+                                                 : run_loop<VirtualGoal>;
+  return r(m, qp, tp, log, t, limit, max_steps, steps, trace);
 }
 
 }  // namespace oops

@@ -60,23 +60,20 @@ template <class Goal>
 RunResult run_loop(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time limit,
                    int64_t max_steps, uint64_t& steps, TraceSink* trace) {
   using namespace loop_detail;
-  // Everything the loop reads often lives in locals. Tape cells are int64 like t, steps and the
-  // limits, so anything reached through a reference or a member would have to be reloaded after
-  // every cell write (the compiler cannot rule out aliasing); locals stay in registers.
+  // What the loop reads often lives in locals. Tape cells are int64 like t, steps and the limits,
+  // so anything reached through a reference or a member would have to be reloaded after every
+  // cell write (the compiler cannot rule out aliasing); locals stay in registers. What only a few
+  // cases need is read there, so that entering the loop stays cheap: Try calls run() for a
+  // single instruction when it interleaves a ring of tasks.
   const Language& lang = m.lang;
   const Token* const code = m.code.data();
-  const TokenInfo* const tokens = &lang.info(0);
   const Op* const ops = lang.ops();
-  const Op* const quoted_ops = lang.quoted_ops();
   const uint64_t max_token = static_cast<uint64_t>(lang.max_token());
-  const DomainInstruction* const domain_ops = lang.domain_ops().data();
-  Cell* const c = tp.cells();  // header cells c[Tape::DP] ...
-  const int64_t ds_cap = tp.limits().ds, Ds_cap = tp.limits().Ds, cs_cap = tp.limits().cs,
-                fns_cap = tp.limits().fns, pats_cap = tp.limits().pats;
-  const int64_t Ds0 = tp.Ds0(), fns0 = tp.fns0();
+  Cell* const c = tp.cells();     // header cells c[Tape::DP] ...
   Cell* const ds = c + tp.ds0();  // ds[k] is data stack entry k
   Cell* const cs = c + tp.cs0();  // frame k is cs[3k .. 3k+2]: ip, base, out
-  const Token qot_token = lang.token_of(Op::QOT);
+  const int64_t ds_cap = tp.limits().ds, cs_cap = tp.limits().cs;
+  const int64_t fns0 = tp.fns0();  // function k: code, in, out at c[fns0 + 3k ..]
   const Goal goal(tp);
   // = lang.valid(v): 1 <= v <= max_token (one unsigned compare) and not a gap (ops[0] is NONE)
   auto valid = [&](Value v) { return static_cast<uint64_t>(v) <= max_token && ops[v] != Op::NONE; };
@@ -86,10 +83,6 @@ RunResult run_loop(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Tim
   Time left = limit - t;
   int64_t steps_left = max_steps;
   RunResult res{Stop::STEPS};
-  // Domain instructions see the time through Exec::t, a separate variable, so that `left` never
-  // has its address taken. One Exec serves the whole run.
-  Time tx = 0;
-  Exec dx(m, tp, log, tx, limit);
 
   // Mirrors of the tape cells that every step reads: dp, cp, the current frame fr (cells ip,
   // base, out), its ip, and the quote flag. Every write still goes to the tape through the log at
@@ -156,7 +149,7 @@ RunResult run_loop(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Tim
     fr = cs + 3 * cp;                   \
     ip = fr->v;                         \
     quoting = V(Tape::QUOTE) != 0;      \
-    dec = quoting ? quoted_ops : ops;   \
+    dec = quoting ? lang.quoted_ops() : ops; \
   } while (0)
 #define BASE_ (fr[1].v)  // the current frame's base
 
@@ -212,7 +205,7 @@ RunResult run_loop(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Tim
   dispatch:
     DISPATCH(op) {
       CASE(NONE)
-        if (quoting && z != qot_token) goto quoted;  // a gap in q is quoted like any token
+        if (quoting && z != lang.token_of(Op::QOT)) goto quoted;  // a gap in q is quoted too
         HALT("executed a value that is no instruction");
       CASE(QUOTED)
       quoted:
@@ -474,16 +467,16 @@ RunResult run_loop(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Tim
         if (Dp < 1) HALT("Ds is empty");
         ROOM(1);
         CHARGE(1);
-        SETDS(dp + 1, V(Ds0 + Dp));
+        SETDS(dp + 1, V(tp.Ds0() + Dp));
         SETDP(dp + 1);
         NEXT;
       }
       CASE(TOD) {
         NEED(1);
         const Value Dp = V(Tape::DDP);
-        if (Dp >= Ds_cap) HALT("Ds overflow");
+        if (Dp >= tp.limits().Ds) HALT("Ds overflow");
         CHARGE(1);
-        SET(Ds0 + Dp + 1, DS(dp));
+        SET(tp.Ds0() + Dp + 1, DS(dp));
         SET(Tape::DDP, Dp + 1);
         SETDP(dp - 1);
         NEXT;
@@ -669,12 +662,12 @@ RunResult run_loop(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Tim
         CHARGE(1);
         SET(Tape::QUOTE, quoting ? 0 : 1);
         quoting = !quoting;
-        dec = quoting ? quoted_ops : ops;
+        dec = quoting ? lang.quoted_ops() : ops;
         NEXT;
       CASE(DEF) {
         NEED(2);
         const Value fnp = V(Tape::FNP);
-        if (fnp >= fns_cap) HALT("too many self-made functions");
+        if (fnp >= tp.limits().fns) HALT("too many self-made functions");
         CHARGE(1);
         const int64_t f = fns0 + 3 * (fnp + 1);
         SET(f, next);
@@ -719,7 +712,7 @@ RunResult run_loop(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Tim
       }
       CASE(DECLARED) {
         const Value base = BASE_;
-        const DeclaredProgram& p = lang.declared()[static_cast<size_t>(tokens[z].aux)];
+        const DeclaredProgram& p = lang.declared()[static_cast<size_t>(lang.info(z).aux)];
         if (p.m > dp) HALT("declared program: missing inputs");
         if (cp >= cs_cap) HALT("call stack overflow");
         CHARGE(1);
@@ -780,7 +773,7 @@ RunResult run_loop(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Tim
       }
       CASE(PUSHPAT) {
         const Value patp = V(Tape::PATP);
-        if (patp + 1 >= pats_cap) HALT("too many search patterns");
+        if (patp + 1 >= tp.limits().pats) HALT("too many search patterns");
         const Time cost = lang.n_tokens();
         CHARGE(cost);
         const int64_t from = tp.pat0(V(Tape::CURP)), to = tp.pat0(patp + 1);
@@ -809,9 +802,11 @@ RunResult run_loop(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Tim
       }
 
       CASE(DOMAIN) {
-        tx = limit - left;
-        dx.reason = nullptr;
-        const Flow f = domain_ops[tokens[z].aux].handler(dx);
+        // the time as Exec::t sees it, in a variable of its own so that `left` never has its
+        // address taken
+        Time tx = limit - left;
+        Exec dx(m, tp, log, tx, limit);
+        const Flow f = lang.domain_ops()[static_cast<size_t>(lang.info(z).aux)].handler(dx);
         left = limit - tx;
         SYNC();
         if (f == Flow::HALT) HALT(dx.reason);

@@ -59,6 +59,8 @@ Flow swap_pegs(Exec& x, const char* name) {
 
 }  // namespace
 
+Hanoi::Hanoi() : Domain(run_loop<HanoiGoal>) {}
+
 const Hanoi& Hanoi::instance() {
   static const Hanoi h;
   return h;
@@ -93,7 +95,6 @@ bool Hanoi::solved(const Tape& tp, Time* cost) const {
   return g.solved;
 }
 
-Domain::Runner Hanoi::runner() const { return run_loop<HanoiGoal>; }
 
 nlohmann::json Hanoi::results(const Tape& tp) const {
   return {{"moves", tp.get(tp.dom0() + moves(tp))}};

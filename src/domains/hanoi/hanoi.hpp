@@ -9,13 +9,13 @@ namespace oops {
 class Hanoi final : public Domain {
  public:
   static const Hanoi& instance();
+  Hanoi();
   std::string name() const override { return "hanoi"; }
   std::vector<DomainInstruction> instructions() const override;
   void check_instance(int64_t n) const override;
   int64_t state_cells(int64_t n) const override { return 3 * (n + 1) + 1; }
   void init(Tape& tp, int64_t n) const override;
   bool solved(const Tape& tp, Time* cost) const override;
-  Runner runner() const override;
   nlohmann::json results(const Tape& tp) const override;
 
   // cell of peg p's top pointer (p = 1..3), of its k-th disk slot, and of the move counter

@@ -47,6 +47,8 @@ struct SymmetryGoal {
 
 }  // namespace
 
+Symmetry::Symmetry() : Domain(run_loop<SymmetryGoal>) {}
+
 const Symmetry& Symmetry::instance() {
   static const Symmetry s;
   return s;
@@ -74,7 +76,6 @@ bool Symmetry::solved(const Tape& tp, Time* cost) const {
   return g.solved;
 }
 
-Domain::Runner Symmetry::runner() const { return run_loop<SymmetryGoal>; }
 
 nlohmann::json Symmetry::results(const Tape& tp) const {
   return {{"Ds", tp.Ds_values()}};

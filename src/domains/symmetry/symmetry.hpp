@@ -7,12 +7,12 @@ namespace oops {
 class Symmetry final : public Domain {
  public:
   static const Symmetry& instance();
+  Symmetry();
   std::string name() const override { return "symmetry"; }
   std::vector<DomainInstruction> instructions() const override;
   void check_instance(int64_t n) const override;
   void init(Tape& tp, int64_t n) const override;
   bool solved(const Tape& tp, Time* cost) const override;
-  Runner runner() const override;
   nlohmann::json results(const Tape& tp) const override;
 };
 
