@@ -5,6 +5,7 @@
 #include "domains/hanoi/hanoi.hpp"
 
 #include "machine/exec.hpp"
+#include "machine/interpreter_loop.hpp"
 
 namespace oops {
 
@@ -32,8 +33,20 @@ Flow mvdsk(Exec& x) {
   return Flow::CONTINUE;
 }
 
-// swaps ds[dp-4+i] and ds[dp-4+j] (i, j in 1..3 = S, A, D)
-Flow swap_pegs(Exec& x, int i, int j, const char* name) {
+// solved when pegs 1 and 2 are empty (all disks on peg 3); the test costs 1
+struct HanoiGoal {
+  static constexpr bool present = true;
+  const Cell *top1, *top2;  // the top pointers of pegs 1 and 2
+  explicit HanoiGoal(const Tape& tp)
+      : top1(tp.cells() + tp.dom0() + Hanoi::top(tp, 1)),
+        top2(tp.cells() + tp.dom0() + Hanoi::top(tp, 2)) {}
+  GoalTest operator()(const Tape&) const { return {top1->v == 0 && top2->v == 0, 1}; }
+};
+
+// swaps ds[dp-4+i] and ds[dp-4+j] (i, j in 1..3 = S, A, D); a template so that each of xSA and
+// xAD is one function
+template <int i, int j>
+Flow swap_pegs(Exec& x, const char* name) {
   if (!on_hanoi_tape(x)) return x.halt(name);
   const Value dp = x.dp();
   if (dp < 4) return x.halt("xSA/xAD: needs S, A, D and n on ds");
@@ -46,6 +59,8 @@ Flow swap_pegs(Exec& x, int i, int j, const char* name) {
 
 }  // namespace
 
+Hanoi::Hanoi() : Domain(run_loop<HanoiGoal>) {}
+
 const Hanoi& Hanoi::instance() {
   static const Hanoi h;
   return h;
@@ -54,9 +69,9 @@ const Hanoi& Hanoi::instance() {
 std::vector<DomainInstruction> Hanoi::instructions() const {
   return {
       {"mvdsk", mvdsk, 0, 0, "( S A D n -- S A D n ) move the top disk of peg S to peg D"},
-      {"xSA", [](Exec& x) { return swap_pegs(x, 1, 2, "xSA: this task has no pegs"); }, 0, 0,
+      {"xSA", [](Exec& x) { return swap_pegs<1, 2>(x, "xSA: this task has no pegs"); }, 0, 0,
        "( S A D n -- A S D n ) swap the entries for S and A"},
-      {"xAD", [](Exec& x) { return swap_pegs(x, 2, 3, "xAD: this task has no pegs"); }, 0, 0,
+      {"xAD", [](Exec& x) { return swap_pegs<2, 3>(x, "xAD: this task has no pegs"); }, 0, 0,
        "( S A D n -- S D A n ) swap the entries for A and D"},
   };
 }
@@ -75,9 +90,11 @@ void Hanoi::init(Tape& tp, int64_t n) const {
 }
 
 bool Hanoi::solved(const Tape& tp, Time* cost) const {
-  *cost += 1;
-  return tp.get(tp.dom0() + top(tp, 1)) == 0 && tp.get(tp.dom0() + top(tp, 2)) == 0;
+  const GoalTest g = HanoiGoal(tp)(tp);
+  *cost += g.cost;
+  return g.solved;
 }
+
 
 nlohmann::json Hanoi::results(const Tape& tp) const {
   return {{"moves", tp.get(tp.dom0() + moves(tp))}};

@@ -9,6 +9,7 @@ namespace oops {
 class Hanoi final : public Domain {
  public:
   static const Hanoi& instance();
+  Hanoi();
   std::string name() const override { return "hanoi"; }
   std::vector<DomainInstruction> instructions() const override;
   void check_instance(int64_t n) const override;

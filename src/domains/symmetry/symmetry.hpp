@@ -7,6 +7,7 @@ namespace oops {
 class Symmetry final : public Domain {
  public:
   static const Symmetry& instance();
+  Symmetry();
   std::string name() const override { return "symmetry"; }
   std::vector<DomainInstruction> instructions() const override;
   void check_instance(int64_t n) const override;
