@@ -17,6 +17,8 @@ int cmd_exec(const std::string& experiment, int64_t instance, const std::string&
              const std::string& program, Time max_time, bool trace, bool json) {
   Experiment x = load_experiment(experiment);
   size_t family = x.family_of(domain);
+  // no --instance: the domain's choice (its family's first instance unless it says otherwise)
+  if (instance == 0) instance = x.families[family].domain->default_instance(x.families[family].first);
   TableTrace tracer(stdout);
   if (trace) std::printf("%6s %4s  %-18s %s\n", "IP", "OC", "INSTRUCTION", "DS (top first)");
   ExecOutcome o = execute_programs(x, split_programs(program), family, instance, max_time,
@@ -110,12 +112,14 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
 
   std::string experiment, domain, program;
-  int64_t instance = 1;
+  int64_t instance = 0;  // 0: not given
   Time max_time = 100000000000;
   bool trace = false, json = false;
   CLI::App* exec = app.add_subcommand("exec", "run a program on one task instance");
   exec->add_option("--experiment,-e", experiment, "experiment name or TOML file")->required();
-  exec->add_option("--instance,-n", instance, "instance size (n of 1^n2^n, number of Hanoi disks)")
+  exec->add_option("--instance,-n", instance,
+                   "instance size (n of 1^n2^n, number of Hanoi disks, snake walk in mm; default: the "
+                   "family's first, the snake's 100 m)")
       ->check(CLI::Range(int64_t{1}, int64_t{1} << 40));
   exec->add_option("--domain", domain, "which task family of the experiment (default: its last)");
   exec->add_option("--max-time", max_time, "time limit in units")->check(CLI::Range(Time{1}, INT64_MAX));

@@ -17,6 +17,10 @@ class Domain {
  public:
   virtual ~Domain() = default;
   virtual std::string name() const = 0;
+  // A copy of this domain set up by the `options` table of an experiment's [[tasks]] entry (e.g.
+  // which robot model to load), or nullptr to use this one as it is. Throws Error on an unknown or
+  // bad option. The default accepts no options.
+  virtual std::shared_ptr<const Domain> configure(const nlohmann::json& options) const;
   // Instructions this domain adds to the languages that name them.
   virtual std::vector<DomainInstruction> instructions() const { return {}; }
   // Throws Error if n is not an instance size of this domain.
@@ -36,6 +40,11 @@ class Domain {
   virtual bool solved(const Tape& tp, Time* cost) const = 0;
   // What a report shows of a tape after a run (e.g. the number of Hanoi moves).
   virtual nlohmann::json results(const Tape& /*tp*/) const { return nlohmann::json::object(); }
+  // One line a trace prints after each of this domain's instructions (e.g. the robot's position),
+  // or "" for none.
+  virtual std::string note(const Tape& /*tp*/) const { return {}; }
+  // The instance `oops exec` runs when none is given; `first` is the family's first instance.
+  virtual int64_t default_instance(int64_t first) const { return first; }
 };
 
 // Every registered domain, and the one called `name` (nullptr if none).

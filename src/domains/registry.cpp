@@ -27,6 +27,11 @@ std::vector<DomainInstruction> all_domain_instructions() {
 
 namespace oops {
 
+std::shared_ptr<const Domain> Domain::configure(const nlohmann::json& options) const {
+  if (options.is_null() || options.empty()) return nullptr;
+  throw Error("domain '" + name() + "' takes no options");
+}
+
 Tape make_task_tape(const Limits& limits, int32_t max_token, const Domain* domain, int64_t n) {
   Tape tp(limits, max_token, domain->state_cells(n));
   tp.domain = domain;

@@ -28,6 +28,8 @@ class TraceSink {
  public:
   virtual ~TraceSink() = default;
   virtual void step(const Model& m, const Tape& tp, Addr ip, Token z) = 0;
+  // Called once when the run that step() watched has ended.
+  virtual void finish(const Model& /*m*/, const Tape& /*tp*/) {}
 };
 
 // Runs tape `tp` on code q[1..qp] (and code on its ds) for at most max_steps instructions.

@@ -3,6 +3,8 @@
 #include <cctype>
 #include <cstdio>
 
+#include "domains/domain.hpp"
+
 namespace oops {
 
 std::vector<std::string> split_programs(const std::string& text) {
@@ -43,6 +45,7 @@ ExecOutcome execute_programs(const Experiment& x, const std::vector<std::string>
   out.start = start;
   Time t = 0;
   RunResult r = run(m, qp, tp, log, t, max_time, INT64_MAX, out.steps, trace);
+  if (trace) trace->finish(m, tp);
   out.stop = r.stop;
   if (r.reason) out.reason = r.reason;
   out.time_units = t;
@@ -50,7 +53,17 @@ ExecOutcome execute_programs(const Experiment& x, const std::vector<std::string>
   return out;
 }
 
+void TableTrace::print_note(const Tape& tp) {
+  if (!after_domain_ || !tp.domain) return;
+  after_domain_ = false;
+  const std::string note = tp.domain->note(tp);
+  if (!note.empty()) std::fprintf(out_, "%6s %4s  %-18s -> %s\n", "", "", "", note.c_str());
+}
+
+void TableTrace::finish(const Model& /*m*/, const Tape& tp) { print_note(tp); }
+
 void TableTrace::step(const Model& m, const Tape& tp, Addr ip, Token z) {
+  print_note(tp);
   std::string ds;
   const int64_t shown = 16;
   for (int64_t k = tp.dp(); k >= 1 && k > tp.dp() - shown; --k) {
@@ -63,6 +76,7 @@ void TableTrace::step(const Model& m, const Tape& tp, Addr ip, Token z) {
   for (char& ch : name) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
   if (tp.quoting() && z != m.lang.token_of(Op::QOT)) name += " (quoted)";
   std::fprintf(out_, "%6s %4d  %-18s %s\n", where.c_str(), z, name.c_str(), ds.c_str());
+  after_domain_ = !tp.quoting() && m.lang.info(z).op == Op::DOMAIN;
 }
 
 }  // namespace oops

@@ -28,14 +28,18 @@ ExecOutcome execute_programs(const Experiment& x, const std::vector<std::string>
 // Splits "p1 | p2 | p3" into its programs.
 std::vector<std::string> split_programs(const std::string& text);
 
-// Prints one line per instruction like the paper's Table 1: IP, opcode, name, ds top first.
+// Prints one line per instruction like the paper's Table 1: IP, opcode, name, ds top first; after
+// each domain instruction, the domain's note (Domain::note) on a line of its own.
 class TableTrace : public TraceSink {
  public:
   explicit TableTrace(std::FILE* out) : out_(out) {}
   void step(const Model& m, const Tape& tp, Addr ip, Token z) override;
+  void finish(const Model& m, const Tape& tp) override;
 
  private:
+  void print_note(const Tape& tp);
   std::FILE* out_;
+  bool after_domain_ = false;  // the previous instruction was a domain instruction
 };
 
 }  // namespace oops

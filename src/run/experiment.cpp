@@ -129,12 +129,26 @@ Experiment parse_experiment(const std::string& text, const std::string& source_n
   for (const toml::node& tn : *tasks) {
     const toml::table* t = tn.as_table();
     if (!t) throw Error(w.at(&tn) + ": each [[tasks]] entry must be a table");
-    check_keys(*t, {"domain", "instances", "boost"}, "[[tasks]]", w);
+    check_keys(*t, {"domain", "instances", "boost", "options"}, "[[tasks]]", w);
     TaskFamily f;
     auto dn = (*t)["domain"].value<std::string>();
     if (!dn) throw Error(w.at(t) + ": [[tasks]] needs a string 'domain'");
     f.domain = find_domain(*dn);
     if (!f.domain) throw Error(w.at(t->get("domain")) + ": unknown domain '" + *dn + "'");
+    // a domain's own settings: handed to the domain as JSON
+    if (const toml::node* o = t->get("options")) {
+      const toml::table* ot = o->as_table();
+      if (!ot) throw Error(w.at(o) + ": 'options' must be a table");
+      std::stringstream js;
+      js << toml::json_formatter{*ot};
+      f.options = nlohmann::json::parse(js.str());
+      try {
+        f.configured = f.domain->configure(f.options);
+      } catch (const Error& e) {
+        throw Error(w.at(o) + ": " + e.what());
+      }
+      if (f.configured) f.domain = f.configured.get();
+    }
     const toml::node* in = t->get("instances");
     const toml::array* ia = in ? in->as_array() : nullptr;
     if (!ia || ia->size() != 2)

@@ -3,6 +3,8 @@
 #pragma once
 
 #include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -14,7 +16,9 @@ namespace oops {
 
 // A run of consecutive tasks of one domain: instances first..last, one task each (spec A12).
 struct TaskFamily {
-  const Domain* domain = nullptr;
+  const Domain* domain = nullptr;   // the registered domain, or `configured` if options were given
+  std::shared_ptr<const Domain> configured;  // the domain set up by the family's options
+  nlohmann::json options = nlohmann::json::object();  // the [[tasks]] entry's `options` table
   int64_t first = 1, last = 1;
   std::vector<std::string> boosts;  // tokens whose numerator starts at 1 + nQ (spec §8.4)
 };

@@ -78,6 +78,7 @@ class Recorder : public SearchObserver {
   void frozen(Addr a_frozen, Addr a_last, size_t task) {
     event({{"event", "frozen"}, {"task", task}, {"a_frozen", a_frozen}, {"a_last", a_last}});
   }
+  void set_task_count(size_t n) { n_tasks_ = n; }
   void clear_line() {
     if (opt_.progress && shown_) std::fprintf(stderr, "\r\033[K");
     shown_ = false;
@@ -184,10 +185,11 @@ std::string run_experiment(const Experiment& x, const RunOptions& opt) {
   Searcher s(x, &rec);
   rec.event({{"event", "run_started"}, {"experiment", x.name}, {"tasks", s.task_count()}});
   std::vector<TaskResult> results;
-  const size_t limit = opt.max_tasks ? std::min(opt.max_tasks, s.task_count()) : s.task_count();
-  while (!s.finished() && results.size() < limit) {
+  // an adaptive task sequence grows as it is solved, so the count is read again after each task
+  while (!s.finished() && (opt.max_tasks == 0 || results.size() < opt.max_tasks)) {
     TaskResult r = s.solve_next();
     if (r.solved) rec.frozen(s.model().a_frozen, s.model().a_last, r.index);
+    rec.set_task_count(s.task_count());
     if (!opt.quiet) {
       std::printf("task %2zu  %-14s %s  T=%-6s %-12s tests %-10llu units %-12lld %7.2f s  %s\n", r.index,
                   r.name.c_str(), r.solved ? "solved" : "GIVEN UP", phase_text(r.T).c_str(), r.search.c_str(),
