@@ -22,6 +22,8 @@ endif()
 find_package(nlohmann_json REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
+# MuJoCo 2.2.2 (libmujoco-dev); its CMake config needs libqhull-dev and the OpenGL dev files
+find_package(mujoco REQUIRED)
 
 add_library(oops_core STATIC
   src/lang/language.cpp
@@ -31,6 +33,8 @@ add_library(oops_core STATIC
   src/domains/registry.cpp
   src/domains/symmetry/symmetry.cpp
   src/domains/hanoi/hanoi.cpp
+  src/domains/snake/snake.cpp
+  src/domains/snake/world.cpp
   src/run/experiment.cpp
   src/run/exec.cpp
   src/run/run.cpp
@@ -38,7 +42,8 @@ add_library(oops_core STATIC
 )
 target_include_directories(oops_core PUBLIC src)
 target_compile_definitions(oops_core PUBLIC OOPS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-target_link_libraries(oops_core PUBLIC nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
+target_link_libraries(oops_core PUBLIC nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus
+                                PRIVATE mujoco::mujoco)
 
 add_executable(oops apps/oops/main.cpp)
 target_link_libraries(oops PRIVATE oops_core CLI11::CLI11)

@@ -1,12 +1,14 @@
 // The registered domains: adding a domain is one line here.
 #include "domains/domain.hpp"
 #include "domains/hanoi/hanoi.hpp"
+#include "domains/snake/snake.hpp"
 #include "domains/symmetry/symmetry.hpp"
 
 namespace oops {
 
 const std::vector<const Domain*>& domains() {
-  static const std::vector<const Domain*> all = {&Symmetry::instance(), &Hanoi::instance()};
+  static const std::vector<const Domain*> all = {&Symmetry::instance(), &Hanoi::instance(),
+                                                    &Snake::instance()};
   return all;
 }
 

@@ -1,0 +1,79 @@
+// The snake robot (spec §9, §11-E): a MuJoCo snake that must walk ever farther.
+//
+// Task n's instance is the distance it must walk, in mm: the horizontal distance of the nose tip
+// from where it was after landing must reach it. The sequence is adaptive: the next task requires
+// 2 * (1 m + d_best), d_best being the walk of the solution just found (the longest so far, since
+// each solution walks more than twice the previous one); it ends once a solution has walked
+// stop_m (100 m). The one instruction is ApplyForces; mul2, add2, sub2, neg2, pushone2 and the
+// constants are core primitives (src/lang/instructions.def).
+#pragma once
+
+#include <memory>
+#include <mutex>
+
+#include "domains/domain.hpp"
+#include "domains/snake/world.hpp"
+
+namespace oops {
+
+// What the [[tasks]] options of the snake choose (defaults in brackets).
+struct SnakeConfig {
+  std::string model = "snake3";  // MJCF file: a name in models/ or a path [snake3]
+  // ApplyForces costs 1 + ceil(steps * k / V) units (spec §11-E2): a physics step of 5 ms counts as
+  // k interpreter steps, and the search acts as if the simulation ran V times faster than that.
+  int64_t k = 100;
+  int64_t V = 10000;
+  double stop_m = 100;           // no further task once a solution walked this far [100]
+  snake::Physics physics;        // rest criterion, step cap, tumbling angle
+  // entries of the transposition cache of ApplyForces simulations (0: none); it changes wall time
+  // only, never a result (about 1 KB an entry)
+  int64_t memo = 100000;
+};
+
+class Snake final : public Domain {
+ public:
+  // domain cells
+  static constexpr int64_t STAMP = 0;   // stands for the world in the undo log
+  static constexpr int64_t WALK = 1;    // walk after the last ApplyForces, in um (floor)
+  static constexpr int64_t COUNT = 2;   // ApplyForces simulated on this tape
+  static constexpr int64_t NOSE = 3;    // nose tip x, y, z in um (rounded): cells 3, 4, 5
+  static constexpr int64_t CELLS = 6;
+
+  static const Snake& instance();  // the registered domain, default configuration
+  explicit Snake(SnakeConfig cfg, bool load_now);
+
+  std::string name() const override { return "snake"; }
+  std::shared_ptr<const Domain> configure(const nlohmann::json& options) const override;
+  std::vector<DomainInstruction> instructions() const override;
+  void check_instance(int64_t n) const override;
+  int64_t state_cells(int64_t /*n*/) const override { return CELLS; }
+  std::unique_ptr<Restorable> make_world(int64_t n) const override;
+  bool adaptive() const override { return true; }
+  int64_t next_instance(int64_t previous, const nlohmann::json& results) const override;
+  void init(Tape& tp, int64_t n) const override;
+  bool solved(const Tape& tp, Time* cost) const override;
+  nlohmann::json results(const Tape& tp) const override;
+  std::string note(const Tape& tp) const override;
+  int64_t default_instance(int64_t first) const override;
+
+  const SnakeConfig& config() const { return cfg_; }
+  const snake::Robot& robot() const;
+  const snake::Memo* memo() const { return memo_.get(); }
+  // The physics part of ApplyForces' cost for `steps` steps: ceil(steps * k / V).
+  Time cost(int64_t steps) const;
+  // The most steps whose cost fits into `budget` units.
+  int64_t affordable_steps(Time budget) const;
+
+ private:
+  SnakeConfig cfg_;
+  mutable std::once_flag loaded_;
+  mutable std::shared_ptr<const snake::Robot> robot_;
+  mutable std::once_flag memo_made_;
+  mutable std::shared_ptr<snake::Memo> memo_;  // shared by this configuration's worlds
+};
+
+// Where the snake's model `name` is: the path itself, else models/<name>(.xml) in the working
+// directory or the source tree. Throws Error if none exists.
+std::string find_model(const std::string& name);
+
+}  // namespace oops

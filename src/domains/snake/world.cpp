@@ -1,0 +1,260 @@
+#include "domains/snake/world.hpp"
+
+#include <mujoco/mujoco.h>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <mutex>
+
+#include "core/types.hpp"
+
+namespace oops::snake {
+
+namespace {
+
+// MuJoCo's default error handler prints, waits for Enter and exits; its warning handler prints to
+// stdout and appends to MUJOCO_LOG.TXT. Errors become exceptions (they are bugs or broken models;
+// the search cannot continue). Warnings are silenced here: World counts them in mjData::warning
+// after every step and treats any as a breakdown of the simulation.
+void on_mujoco_error(const char* msg) { throw Error(std::string("MuJoCo error: ") + msg); }
+void on_mujoco_warning(const char* /*msg*/) {}
+
+void install_handlers() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    mju_user_error = on_mujoco_error;
+    mju_user_warning = on_mujoco_warning;
+  });
+}
+
+int64_t warning_count(const mjData* d) {
+  int64_t n = 0;
+  for (int i = 0; i < mjNWARNING; ++i) n += d->warning[i].number;
+  return n;
+}
+
+}  // namespace
+
+std::shared_ptr<const Robot> Robot::load(const std::string& path) {
+  install_handlers();
+  char err[1000] = "";
+  mjModel* m = mj_loadXML(path.c_str(), nullptr, err, sizeof err);
+  if (!m) throw Error(path + ": cannot load the MuJoCo model: " + err);
+  std::shared_ptr<Robot> r(new Robot());
+  r->m_ = m;
+  r->path_ = path;
+  auto fail = [&](const std::string& why) { throw Error(path + ": not a snake robot: " + why); };
+  if (m->njnt < 1 || m->jnt_type[0] != mjJNT_FREE) fail("the first joint must be the root's free joint");
+  r->nose_site_ = mj_name2id(m, mjOBJ_SITE, "nose");
+  if (r->nose_site_ < 0) fail("no site called \"nose\"");
+  if (m->nu < 1) fail("no actuators");
+  for (int k = 0; k < m->nu; ++k) {
+    if (m->actuator_trntype[k] != mjTRN_JOINT || m->jnt_type[m->actuator_trnid[2 * k]] != mjJNT_HINGE)
+      fail("actuator " + std::to_string(k) + " does not drive a hinge");
+    r->hinge_joint_.push_back(m->actuator_trnid[2 * k]);
+    const bool limited = m->actuator_ctrllimited[k];
+    r->ctrl_lo_.push_back(limited ? m->actuator_ctrlrange[2 * k] : -std::numeric_limits<double>::infinity());
+    r->ctrl_hi_.push_back(limited ? m->actuator_ctrlrange[2 * k + 1] : std::numeric_limits<double>::infinity());
+  }
+  if (m->na != 0) fail("actuators with activation state are not supported");
+  return r;
+}
+
+Robot::~Robot() {
+  if (m_) mj_deleteModel(m_);
+}
+
+double Robot::timestep() const { return m_->opt.timestep; }
+
+Memo::Entry* Memo::find(const std::string& key) {
+  auto it = map_.find(key);
+  if (it == map_.end()) return nullptr;
+  return &it->second;
+}
+
+Memo::Entry& Memo::put(const std::string& key) {
+  if (map_.size() >= capacity_ && !map_.count(key)) map_.clear();
+  return map_[key];
+}
+
+World::World(std::shared_ptr<const Robot> robot, const Physics& physics, std::shared_ptr<Memo> memo)
+    : robot_(std::move(robot)), physics_(physics) {
+  const mjModel* m = robot_->m_;
+  d_ = mj_makeData(m);
+  probe_ = mj_makeData(m);
+  if (!d_ || !probe_) throw Error(robot_->path_ + ": cannot allocate MuJoCo data");
+  stride_ = 1 + 3 * static_cast<size_t>(m->nv) + m->nq + m->na + m->nu + 6 * static_cast<size_t>(m->nbody);
+  warnings_ = warning_count(d_);
+
+  // release and land: zero torques until at rest
+  hold(std::vector<double>(static_cast<size_t>(m->nu), 0.0));
+  const End e = simulate(physics_.max_steps);
+  if (e != End::REST || tilt_deg() > physics_.tilt_deg)
+    throw Error(robot_->path_ + ": the robot does not land upright and come to rest after its release " +
+                "(a modelling error)");
+  landed_.resize(stride_);
+  save_into(landed_.data());
+  landed_nose_ = nose();
+  held_steps_ = 0;
+  memo_ = std::move(memo);  // not for the landing
+}
+
+World::~World() {
+  if (d_) mj_deleteData(d_);
+  if (probe_) mj_deleteData(probe_);
+}
+
+// the saved fields, in this order
+void World::save_into(double* out) const {
+  const mjModel* m = robot_->m_;
+  size_t k = 0;
+  auto put = [&](const mjtNum* p, size_t n) {
+    std::memcpy(out + k, p, n * sizeof(double));
+    k += n;
+  };
+  out[k++] = d_->time;
+  put(d_->qpos, m->nq);
+  put(d_->qvel, m->nv);
+  put(d_->act, m->na);
+  put(d_->ctrl, m->nu);
+  put(d_->qacc_warmstart, m->nv);
+  put(d_->qfrc_applied, m->nv);
+  put(d_->xfrc_applied, 6 * static_cast<size_t>(m->nbody));
+}
+
+void World::load_from(const double* in) {
+  const mjModel* m = robot_->m_;
+  size_t k = 0;
+  auto get = [&](mjtNum* p, size_t n) {
+    std::memcpy(p, in + k, n * sizeof(double));
+    k += n;
+  };
+  d_->time = in[k++];
+  get(d_->qpos, m->nq);
+  get(d_->qvel, m->nv);
+  get(d_->act, m->na);
+  get(d_->ctrl, m->nu);
+  get(d_->qacc_warmstart, m->nv);
+  get(d_->qfrc_applied, m->nv);
+  get(d_->xfrc_applied, 6 * static_cast<size_t>(m->nbody));
+}
+
+uint64_t World::snapshot() {
+  const size_t h = snapshots();
+  saved_.resize(saved_.size() + stride_);
+  save_into(saved_.data() + h * stride_);
+  return h;
+}
+
+void World::restore(uint64_t handle) {
+  // undo is LIFO: the handle is the newest snapshot
+  load_from(saved_.data() + handle * stride_);
+  saved_.resize(handle * stride_);
+}
+
+void World::reset() {
+  saved_.clear();
+  load_from(landed_.data());
+  held_steps_ = 0;
+  rest_run_ = 0;
+}
+
+void World::hold(const std::vector<double>& torques) {
+  for (int k = 0; k < robot_->m_->nu; ++k) {
+    double u = k < static_cast<int>(torques.size()) ? torques[k] : 0.0;
+    u = std::fmin(std::fmax(u, robot_->ctrl_lo_[k]), robot_->ctrl_hi_[k]);
+    d_->ctrl[k] = u;
+  }
+  held_steps_ = 0;
+  rest_run_ = 0;
+  entry_ = nullptr;
+  if (memo_) {
+    key_.resize(stride_ * sizeof(double));
+    save_into(reinterpret_cast<double*>(key_.data()));
+    entry_ = memo_->find(key_);
+    ++(entry_ ? memo_->hits : memo_->misses);
+  }
+}
+
+End World::advance(int64_t target, int64_t limit) {
+  if (entry_ && entry_->steps > held_steps_) {
+    if (entry_->steps > limit) {
+      held_steps_ = limit;
+      return End::BUDGET;
+    }
+    load_from(entry_->state.data());
+    held_steps_ = entry_->steps;
+    rest_run_ = entry_->rest_run;
+    if (entry_->end != End::BUDGET) return entry_->end;
+  }
+  const End e = target > held_steps_ ? simulate(target - held_steps_) : End::BUDGET;
+  if (memo_) remember(e);
+  return e;
+}
+
+void World::remember(End e) {
+  if (entry_ && entry_->steps >= held_steps_) return;
+  Memo::Entry& m = memo_->put(key_);
+  m.steps = held_steps_;
+  m.end = e;
+  m.rest_run = rest_run_;
+  m.state.resize(stride_);
+  save_into(m.state.data());
+  entry_ = &m;
+}
+
+End World::simulate(int64_t max_steps) {
+  const mjModel* m = robot_->m_;
+  const double tilt_sin = std::sin(physics_.tilt_deg * M_PI / 180.0);
+  for (int64_t n = 0; n < max_steps; ++n) {
+    mj_step(m, d_);
+    ++held_steps_;
+    ++stepped_;
+    // MuJoCo warns (and resets the data) on bad numbers: the simulation broke down
+    const int64_t w = warning_count(d_);
+    if (w != warnings_) {
+      warnings_ = w;
+      return End::UNSTABLE;
+    }
+    // xaxis is the pose at the start of this step (computed inside mj_step)
+    for (int j : robot_->hinge_joint_)
+      if (std::fabs(d_->xaxis[3 * j + 2]) > tilt_sin) return End::TUMBLED;
+    bool still = true;
+    for (int i = 0; i < m->nv && still; ++i) still = std::fabs(d_->qvel[i]) < physics_.rest_speed;
+    rest_run_ = still ? rest_run_ + 1 : 0;
+    if (rest_run_ >= physics_.rest_steps) return End::REST;
+    if (held_steps_ >= physics_.max_steps) return End::CAP;
+  }
+  return End::BUDGET;
+}
+
+Vec3 World::nose() const {
+  const mjModel* m = robot_->m_;
+  std::memcpy(probe_->qpos, d_->qpos, sizeof(mjtNum) * m->nq);
+  mj_kinematics(m, probe_);
+  const mjtNum* p = probe_->site_xpos + 3 * robot_->nose_site_;
+  return {p[0], p[1], p[2]};
+}
+
+double World::tilt_deg() const {
+  const mjModel* m = robot_->m_;
+  std::memcpy(probe_->qpos, d_->qpos, sizeof(mjtNum) * m->nq);
+  mj_kinematics(m, probe_);
+  double worst = 0;
+  for (int j : robot_->hinge_joint_) worst = std::fmax(worst, std::fabs(probe_->xaxis[3 * j + 2]));
+  return std::asin(std::fmin(worst, 1.0)) * 180.0 / M_PI;
+}
+
+double World::walk() const {
+  const Vec3 p = nose();
+  return std::hypot(p[0] - landed_nose_[0], p[1] - landed_nose_[1]);
+}
+
+std::vector<double> World::state() const {
+  std::vector<double> s(stride_);
+  save_into(s.data());
+  return s;
+}
+
+}  // namespace oops::snake

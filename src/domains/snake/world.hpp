@@ -1,0 +1,160 @@
+// The snake's physics world in MuJoCo 2.2.2 (spec §9.1, §11-E): a loaded robot (the mjModel, read
+// only) and one task's world (an mjData), which is undone as one tape cell through Restorable.
+//
+// Only this folder includes mujoco.h; the types are forward-declared here.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "machine/tape.hpp"
+
+struct mjModel_;
+struct mjData_;
+
+namespace oops::snake {
+
+// The physical side of ApplyForces, fixed per experiment (the [[tasks]] options of the snake).
+struct Physics {
+  double rest_speed = 3e-4;  // at rest: every |qvel| below this (m/s, rad/s) ...
+  int rest_steps = 40;       // ... for this many consecutive steps
+  int64_t max_steps = 4000;  // an ApplyForces ends after this many steps even if still moving (20 s)
+  double tilt_deg = 45;      // tumbled: the hinge axes tilt more than this out of the horizontal
+};
+
+using Vec3 = std::array<double, 3>;
+
+// A robot loaded from MJCF: the mjModel and the ids ApplyForces needs. Immutable once loaded.
+class Robot {
+ public:
+  // Loads `path` and checks that it is a snake: a free root body, one motor per hinge, and a site
+  // called "nose". Throws Error naming the file and the problem.
+  static std::shared_ptr<const Robot> load(const std::string& path);
+  ~Robot();
+  Robot(const Robot&) = delete;
+  Robot& operator=(const Robot&) = delete;
+
+  const mjModel_* model() const { return m_; }
+  const std::string& path() const { return path_; }
+  int hinges() const { return static_cast<int>(hinge_joint_.size()); }  // = ApplyForces' arity
+  double timestep() const;
+
+ private:
+  Robot() = default;
+  friend class World;
+  mjModel_* m_ = nullptr;
+  std::string path_;
+  int nose_site_ = -1;
+  std::vector<int> hinge_joint_;     // joint of motor k
+  std::vector<double> ctrl_lo_, ctrl_hi_;  // clamp of motor k (+-inf if unlimited)
+};
+
+// How a simulation of held torques ended.
+enum class End : uint8_t {
+  REST,      // every |qvel| < rest_speed for rest_steps consecutive steps
+  CAP,       // max_steps simulated without coming to rest
+  TUMBLED,   // the hinge axes tilted beyond tilt_deg
+  UNSTABLE,  // MuJoCo reported bad numbers (and reset its data): the simulation broke down
+  BUDGET,    // the step limit given by the caller was reached first
+};
+
+// A transposition cache of held torques (DESIGN principle 6): the state right after hold() (which
+// includes the torques) determines the whole simulation, so its bytes key what is known about
+// it: the number of steps simulated, how it ended (BUDGET: not yet), the rest counter and the state
+// at that point. A hit replays the simulation exactly; it saves wall time and changes nothing in
+// the search. Shared by the worlds of one robot and physics, used by one thread at a time.
+class Memo {
+ public:
+  struct Entry {
+    int64_t steps = 0;
+    End end = End::BUDGET;
+    int rest_run = 0;
+    std::vector<double> state;
+  };
+  explicit Memo(size_t capacity) : capacity_(capacity) {}
+  Entry* find(const std::string& key);
+  // The entry of `key`, made if new; when the cache is full it is emptied first (so pointers
+  // from earlier calls are invalid).
+  Entry& put(const std::string& key);
+  size_t size() const { return map_.size(); }
+  uint64_t hits = 0, misses = 0;  // statistics (steps replayed vs simulated are in World)
+
+ private:
+  size_t capacity_;
+  std::unordered_map<std::string, Entry> map_;
+};
+
+// One task's world: the live mjData, the stack of saved states (Restorable) and the landed state.
+// The saved state is the complete input of mj_step (time, qpos, qvel, act, ctrl, qacc_warmstart,
+// qfrc_applied, xfrc_applied): restoring it makes the continuation bitwise identical.
+// Nothing here calls mj_forward on the live data (it would touch qpos); measurements run
+// mj_kinematics on a scratch copy.
+class World final : public Restorable {
+ public:
+  // Makes the world and drops the robot: released from its initial pose with zero torques and
+  // simulated until at rest (not charged, spec §11-E7). Throws Error if it tumbles or does not come
+  // to rest while landing: that is a modelling error, not a search result.
+  World(std::shared_ptr<const Robot> robot, const Physics& physics, std::shared_ptr<Memo> memo = nullptr);
+  ~World() override;
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+
+  uint64_t snapshot() override;
+  void restore(uint64_t handle) override;
+
+  // Back to the landed state (task initialisation; no snapshot may be outstanding).
+  void reset();
+
+  // Starts holding `torques` (one per hinge, clamped to the motors' ranges); the rest counter
+  // starts from zero.
+  void hold(const std::vector<double>& torques);
+  // Simulates at most max_steps more steps of the current hold, stopping early when it ends.
+  // Returns how it ended so far (BUDGET if none of the others happened within max_steps).
+  End simulate(int64_t max_steps);
+  // Like simulate(target - held_steps()), but uses and fills the memo: it may go past `target`
+  // (never past `limit`) where the memo knows more. If the memo knows that the hold runs past
+  // `limit` without ending, it sets held_steps() to `limit` and returns BUDGET leaving the state as
+  // it is: the caller's prefix is interrupted there, and Try restores the world anyway.
+  End advance(int64_t target, int64_t limit);
+  int64_t held_steps() const { return held_steps_; }  // steps simulated under the current hold
+  uint64_t stepped() const { return stepped_; }       // mj_step calls made by this world
+
+  // Measurements of the current state (on a scratch copy; never touch the live data).
+  Vec3 nose() const;
+  double tilt_deg() const;  // largest tilt of a hinge axis out of the horizontal
+  const Vec3& landed_nose() const { return landed_nose_; }
+  double walk() const;      // horizontal distance of the nose tip from where it was after landing
+
+  const Robot& robot() const { return *robot_; }
+  const Physics& physics() const { return physics_; }
+  // The saved fields of the current state, and of the landed state, as numbers (for tests).
+  std::vector<double> state() const;
+  size_t snapshots() const { return saved_.size() / stride_; }
+
+ private:
+  void save_into(double* out) const;
+  void load_from(const double* in);
+  void remember(End e);
+
+  std::shared_ptr<const Robot> robot_;
+  Physics physics_;
+  mjData_* d_ = nullptr;      // the live state
+  mjData_* probe_ = nullptr;  // scratch for measurements
+  size_t stride_ = 0;         // numbers in one saved state
+  std::vector<double> saved_; // stack of saved states, stride_ numbers each
+  std::vector<double> landed_;
+  Vec3 landed_nose_{};
+  int64_t held_steps_ = 0;
+  int rest_run_ = 0;
+  int64_t warnings_ = 0;      // MuJoCo warnings seen so far on d_
+  uint64_t stepped_ = 0;
+  std::shared_ptr<Memo> memo_;
+  std::string key_;           // the memo key of the current hold
+  Memo::Entry* entry_ = nullptr;  // what the memo knows about it
+};
+
+}  // namespace oops::snake
