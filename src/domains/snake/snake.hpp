@@ -25,9 +25,9 @@ struct SnakeConfig {
   int64_t V = 10000;
   double stop_m = 100;           // no further task once a solution walked this far [100]
   snake::Physics physics;        // rest criterion, step cap, tumbling angle
-  // entries of the transposition cache of ApplyForces simulations (0: none); it changes wall time
-  // only, never a result (about 1 KB an entry)
-  int64_t memo = 100000;
+  // entries in each of the two generations of the transposition cache of ApplyForces simulations
+  // (0: no cache); it changes wall time only, never a result (about 600 bytes an entry)
+  int64_t memo = 200000;
 };
 
 class Snake final : public Domain {

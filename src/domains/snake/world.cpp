@@ -67,15 +67,25 @@ Robot::~Robot() {
 
 double Robot::timestep() const { return m_->opt.timestep; }
 
+void Memo::make_room() {
+  if (young_.size() < capacity_) return;
+  old_ = std::move(young_);
+  young_ = Map();
+}
+
 Memo::Entry* Memo::find(const std::string& key) {
-  auto it = map_.find(key);
-  if (it == map_.end()) return nullptr;
-  return &it->second;
+  auto it = young_.find(key);
+  if (it != young_.end()) return &it->second;
+  auto node = old_.extract(key);
+  if (node.empty()) return nullptr;
+  make_room();
+  return &young_.insert(std::move(node)).position->second;
 }
 
 Memo::Entry& Memo::put(const std::string& key) {
-  if (map_.size() >= capacity_ && !map_.count(key)) map_.clear();
-  return map_[key];
+  if (Entry* e = find(key)) return *e;
+  make_room();
+  return young_[key];
 }
 
 World::World(std::shared_ptr<const Robot> robot, const Physics& physics, std::shared_ptr<Memo> memo)
@@ -85,6 +95,7 @@ World::World(std::shared_ptr<const Robot> robot, const Physics& physics, std::sh
   probe_ = mj_makeData(m);
   if (!d_ || !probe_) throw Error(robot_->path_ + ": cannot allocate MuJoCo data");
   stride_ = 1 + 3 * static_cast<size_t>(m->nv) + m->nq + m->na + m->nu + 6 * static_cast<size_t>(m->nbody);
+  compact_ = 1 + 2 * static_cast<size_t>(m->nv) + m->nq + m->nu;
   warnings_ = warning_count(d_);
 
   // release and land: zero torques until at rest
@@ -140,6 +151,34 @@ void World::load_from(const double* in) {
   get(d_->xfrc_applied, 6 * static_cast<size_t>(m->nbody));
 }
 
+void World::save_compact(double* out) const {
+  const mjModel* m = robot_->m_;
+  size_t k = 0;
+  auto put = [&](const mjtNum* p, size_t n) {
+    std::memcpy(out + k, p, n * sizeof(double));
+    k += n;
+  };
+  out[k++] = d_->time;
+  put(d_->qpos, m->nq);
+  put(d_->qvel, m->nv);
+  put(d_->ctrl, m->nu);
+  put(d_->qacc_warmstart, m->nv);
+}
+
+void World::load_compact(const double* in) {
+  const mjModel* m = robot_->m_;
+  size_t k = 0;
+  auto get = [&](mjtNum* p, size_t n) {
+    std::memcpy(p, in + k, n * sizeof(double));
+    k += n;
+  };
+  d_->time = in[k++];
+  get(d_->qpos, m->nq);
+  get(d_->qvel, m->nv);
+  get(d_->ctrl, m->nu);
+  get(d_->qacc_warmstart, m->nv);
+}
+
 uint64_t World::snapshot() {
   const size_t h = snapshots();
   saved_.resize(saved_.size() + stride_);
@@ -170,8 +209,8 @@ void World::hold(const std::vector<double>& torques) {
   rest_run_ = 0;
   entry_ = nullptr;
   if (memo_) {
-    key_.resize(stride_ * sizeof(double));
-    save_into(reinterpret_cast<double*>(key_.data()));
+    key_.resize(compact_ * sizeof(double));
+    save_compact(reinterpret_cast<double*>(key_.data()));
     entry_ = memo_->find(key_);
     ++(entry_ ? memo_->hits : memo_->misses);
   }
@@ -183,7 +222,7 @@ End World::advance(int64_t target, int64_t limit) {
       held_steps_ = limit;
       return End::BUDGET;
     }
-    load_from(entry_->state.data());
+    load_compact(entry_->state.data());
     held_steps_ = entry_->steps;
     rest_run_ = entry_->rest_run;
     if (entry_->end != End::BUDGET) return entry_->end;
@@ -199,8 +238,8 @@ void World::remember(End e) {
   m.steps = held_steps_;
   m.end = e;
   m.rest_run = rest_run_;
-  m.state.resize(stride_);
-  save_into(m.state.data());
+  m.state.resize(compact_);
+  save_compact(m.state.data());
   entry_ = &m;
 }
 

@@ -66,7 +66,12 @@ enum class End : uint8_t {
 // includes the torques) determines the whole simulation, so its bytes key what is known about
 // it: the number of steps simulated, how it ended (BUDGET: not yet), the rest counter and the state
 // at that point. A hit replays the simulation exactly; it saves wall time and changes nothing in
-// the search. Shared by the worlds of one robot and physics, used by one thread at a time.
+// the search. Keys and states hold only the fields a simulation changes (time, qpos, qvel, ctrl,
+// qacc_warmstart): act is empty and the applied forces stay zero in every snake world.
+// Two generations of at most `capacity` entries each: when the young one is full it becomes the
+// old one (the previous old one is dropped), and a hit in the old one moves the entry back to the
+// young one, so what is used survives. Shared by the worlds of one snake configuration, used by one
+// thread at a time.
 class Memo {
  public:
   struct Entry {
@@ -76,16 +81,19 @@ class Memo {
     std::vector<double> state;
   };
   explicit Memo(size_t capacity) : capacity_(capacity) {}
+  // What is known about `key`, or nullptr. The pointer stays valid until the next find or put of
+  // another key.
   Entry* find(const std::string& key);
-  // The entry of `key`, made if new; when the cache is full it is emptied first (so pointers
-  // from earlier calls are invalid).
+  // The entry of `key`, made if new.
   Entry& put(const std::string& key);
-  size_t size() const { return map_.size(); }
-  uint64_t hits = 0, misses = 0;  // statistics (steps replayed vs simulated are in World)
+  size_t size() const { return young_.size() + old_.size(); }
+  uint64_t hits = 0, misses = 0;
 
  private:
+  using Map = std::unordered_map<std::string, Entry>;
+  void make_room();
   size_t capacity_;
-  std::unordered_map<std::string, Entry> map_;
+  Map young_, old_;
 };
 
 // One task's world: the live mjData, the stack of saved states (Restorable) and the landed state.
@@ -138,6 +146,8 @@ class World final : public Restorable {
  private:
   void save_into(double* out) const;
   void load_from(const double* in);
+  void save_compact(double* out) const;  // the fields of a memo key or state
+  void load_compact(const double* in);
   void remember(End e);
 
   std::shared_ptr<const Robot> robot_;
@@ -145,6 +155,7 @@ class World final : public Restorable {
   mjData_* d_ = nullptr;      // the live state
   mjData_* probe_ = nullptr;  // scratch for measurements
   size_t stride_ = 0;         // numbers in one saved state
+  size_t compact_ = 0;        // numbers in a memo key or state
   std::vector<double> saved_; // stack of saved states, stride_ numbers each
   std::vector<double> landed_;
   Vec3 landed_nose_{};
