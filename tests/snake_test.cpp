@@ -1,0 +1,348 @@
+// The snake robot domain (spec §9, §11-E): the MuJoCo model, ApplyForces and its time, undo of the
+// world, tumbling, the paper's Table 1 and the first task of the search.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "domains/snake/snake.hpp"
+#include "machine/interpreter.hpp"
+#include "run/exec.hpp"
+#include "run/experiment.hpp"
+#include "run/run.hpp"
+#include "search/search.hpp"
+
+namespace oops {
+namespace {
+
+using snake::End;
+using snake::World;
+
+bool bitwise_equal(const std::vector<double>& a, const std::vector<double>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+
+// The snake experiment, optionally with other domain options (e.g. the memo off).
+Experiment snake_experiment(const nlohmann::json& options = nlohmann::json::object()) {
+  Experiment x = load_experiment("snake");
+  if (!options.empty()) {
+    nlohmann::json o = x.families[0].options;
+    for (auto& [k, v] : options.items()) o[k] = v;
+    x.families[0].configured = Snake::instance().configure(o);
+    x.families[0].domain = x.families[0].configured.get();
+    x.families[0].options = o;
+  }
+  return x;
+}
+
+const Snake& snake_of(const Experiment& x) { return dynamic_cast<const Snake&>(*x.families[0].domain); }
+
+// A model whose code is `program` at a_frozen+1, and a task tape (instance n) holding `inputs` on ds.
+struct Bench {
+  Experiment x;
+  Model m;
+  Addr start, qp;
+  Tape tp;
+  UndoLog log;
+  Bench(const Experiment& ex, const std::string& program, std::vector<Value> inputs, int64_t n = 100000)
+      : x(ex), m(x.language(), x.limits), start(m.a_frozen + 1), qp(0),
+        tp(make_task_tape(m.limits, m.lang.max_token(), x.families[0].domain, n)) {
+    std::vector<Token> code = m.lang.parse(program);
+    for (size_t k = 0; k < code.size(); ++k) m.set_code(start + static_cast<Addr>(k), code[k]);
+    qp = start + static_cast<Addr>(code.size()) - 1;
+    m.running_start = start;
+    init_task_tape(tp, start, x.initial_pattern(m.lang, 0));
+    for (size_t k = 0; k < inputs.size(); ++k) tp.init_set(tp.ds0() + 1 + static_cast<int64_t>(k), inputs[k]);
+    tp.init_set(Tape::DP, static_cast<Value>(inputs.size()));
+  }
+  World& world() { return dynamic_cast<World&>(*tp.world); }
+  RunResult run_until(Time limit, Time* t) {
+    uint64_t steps = 0;
+    return run(m, qp, tp, log, *t, limit, INT64_MAX, steps);
+  }
+};
+
+// Simulates holding `torques` on a fresh world until it ends; returns the end and the steps.
+std::pair<End, int64_t> simulate_fresh(const Snake& s, const std::vector<double>& torques) {
+  World w(std::shared_ptr<const snake::Robot>(&s.robot(), [](const snake::Robot*) {}), s.config().physics);
+  w.hold(torques);
+  const End e = w.simulate(INT64_MAX);
+  return {e, w.held_steps()};
+}
+
+TEST(SnakeModel, LoadsAndLandsUpright) {
+  for (const auto& [name, hinges, nose_x] : {std::tuple{"snake3", 2, 14.0}, std::tuple{"snake4", 3, 19.0}}) {
+    auto robot = snake::Robot::load(find_model(name));
+    EXPECT_EQ(robot->hinges(), hinges) << name;
+    EXPECT_DOUBLE_EQ(robot->timestep(), 0.005);
+    World w(robot, snake::Physics{});
+    // landed: the nose tip on the ground where it was released (x, y), upright, at rest
+    EXPECT_NEAR(w.landed_nose()[0], nose_x, 0.01) << name;
+    EXPECT_NEAR(w.landed_nose()[1], 0.0, 0.01) << name;
+    EXPECT_NEAR(w.landed_nose()[2], 0.15, 0.01) << name;
+    EXPECT_LT(w.tilt_deg(), 1.0) << name;
+    EXPECT_EQ(w.walk(), 0.0);
+  }
+  EXPECT_THROW(find_model("no-such-snake"), Error);
+}
+
+TEST(SnakeModel, ExperimentOptions) {
+  EXPECT_THROW(Snake::instance().configure({{"wings", 2}}), Error);
+  EXPECT_THROW(Snake::instance().configure({{"k", -1}}), Error);
+  EXPECT_THROW(Snake::instance().configure({{"model", "no-such-snake"}}), Error);
+  Experiment x = snake_experiment();
+  const Snake& s = snake_of(x);
+  EXPECT_EQ(s.config().k, 100);
+  EXPECT_EQ(s.config().V, 10000);
+  EXPECT_EQ(s.robot().hinges(), 2);
+  // the 84-token layout with the paper's pinned opcodes
+  Language L = x.language();
+  EXPECT_EQ(L.n_tokens(), 84);
+  EXPECT_EQ(L.max_token(), 85);
+  const std::pair<const char*, Token> pins[] = {{"ApplyForces", 1}, {"intpf", 31}, {"topf", 33}, {"dof", 34},
+                                                {"ret", 37}, {"neg", 39}, {"jmp1", 46}, {"cpn", 49},
+                                                {"c6", 74}, {"qot", 82}, {"calltp", 85}};
+  for (const auto& [name, z] : pins) EXPECT_EQ(L.token(name), z) << name;
+}
+
+// The adaptive task sequence: 2 * (1 m + d_best) in mm, ending once 100 m are passed.
+TEST(SnakeModel, NextTask) {
+  const Snake& s = Snake::instance();
+  EXPECT_EQ(s.next_instance(2000, {{"reached_m", 4.737334}}), 11474);
+  EXPECT_EQ(s.next_instance(2000, {{"reached_m", 2.0}}), 6000);
+  EXPECT_EQ(s.next_instance(62000, {{"reached_m", 99.999999}}), 201998);
+  EXPECT_EQ(s.next_instance(126000, {{"reached_m", 100.0}}), 0);
+}
+
+// ApplyForces holds the torques until the snake is at rest and costs 1 + ceil(steps * k / V).
+TEST(ApplyForces, ComesToRestAndIsChargedAsDocumented) {
+  for (int memo : {0, 1000}) {
+    Experiment x = snake_experiment({{"memo", memo}});
+    const Snake& s = snake_of(x);
+    const auto [end, steps] = simulate_fresh(s, {49, 31});
+    ASSERT_EQ(end, End::REST);
+    EXPECT_GT(steps, 200);
+    EXPECT_LT(steps, 4000);
+    Bench b(x, "ApplyForces", {31, 49});  // 49 on top drives hinge 1
+    Time t = 0;
+    RunResult r = b.run_until(1000, &t);
+    EXPECT_EQ(r.stop, Stop::REQUEST);
+    EXPECT_EQ(t, 1 + (steps * 100 + 9999) / 10000) << "memo " << memo;
+    EXPECT_EQ(b.tp.dp(), 0);
+    // at rest: every velocity below the threshold; the result is recorded in the domain cells
+    std::vector<double> st = b.world().state();
+    const int nq = 9, nv = 8;
+    for (int i = 0; i < nv; ++i) EXPECT_LT(std::fabs(st[1 + nq + i]), 3e-4);
+    nlohmann::json res = s.results(b.tp);
+    EXPECT_EQ(res["applyforces"], 1);
+    EXPECT_NEAR(res["reached_m"].get<double>(), b.world().walk(), 1e-6);
+    EXPECT_GT(res["reached_m"].get<double>(), 2.0);  // both ends rise: the nose tip moves back
+    // both hinges bend concave-up to their limits (positive torque = ends rise)
+    EXPECT_GT(st[1 + 7], 1.5);
+    EXPECT_GT(st[1 + 8], 1.5);
+  }
+}
+
+// With B units left after its token, ApplyForces simulates exactly the steps that fit into B
+// (ceil(steps * k / V) <= B), charges them and interrupts: the prefix's time ends at its limit.
+TEST(ApplyForces, InterruptedExactlyAtTheBudget) {
+  for (int memo : {0, 1000}) {
+    Experiment x = snake_experiment({{"memo", memo}});
+    const auto [end, steps] = simulate_fresh(snake_of(x), {49, 31});
+    const Time full = 1 + (steps * 100 + 9999) / 10000;
+    for (Time limit = 0; limit < full; ++limit) {
+      Bench b(x, "ApplyForces", {31, 49});
+      Time t = 0;
+      RunResult r = b.run_until(limit, &t);
+      EXPECT_EQ(r.stop, Stop::INTERRUPT) << limit;
+      EXPECT_EQ(t, limit) << "memo " << memo;
+      if (limit >= 1) {
+        EXPECT_EQ(b.world().held_steps(), (limit - 1) * 100) << "memo " << memo;
+      }
+    }
+    Bench b(x, "ApplyForces", {31, 49});
+    Time t = 0;
+    EXPECT_EQ(b.run_until(full, &t).stop, Stop::REQUEST);
+    EXPECT_EQ(t, full);
+  }
+}
+
+// The world is one undoable cell: restore brings back the saved state bitwise, and a run that was
+// interrupted and undone continues exactly like one that never was.
+TEST(ApplyForces, WorldRestoreIsBitwise) {
+  for (int memo : {0, 1000}) {
+    Experiment x = snake_experiment({{"memo", memo}});
+    const std::string prog = "ApplyForces ApplyForces";
+    const std::vector<Value> inputs = {33, -34, 31, 49};  // (49, 31) then (-34, 33)
+
+    Bench ref(x, prog, inputs);
+    Time t = 0;
+    ASSERT_EQ(ref.run_until(100000, &t).stop, Stop::REQUEST);
+    const std::vector<double> want = ref.world().state();
+    const Time want_t = t;
+
+    Bench b(x, prog, inputs);
+    const std::vector<double> landed = b.world().state();
+    const uint64_t hash0 = b.tp.hash();
+    for (Time limit : {Time{5}, Time{12}, Time{15}}) {
+      b.log.next_epoch();
+      const size_t mark = b.log.mark();
+      Time ti = 0;
+      EXPECT_EQ(b.run_until(limit, &ti).stop, Stop::INTERRUPT);
+      b.log.undo_to(mark);
+      EXPECT_TRUE(bitwise_equal(b.world().state(), landed)) << limit;
+      EXPECT_EQ(b.tp.hash(), hash0);
+      EXPECT_EQ(b.world().snapshots(), 0u);
+    }
+    b.log.next_epoch();
+    Time tb = 0;
+    ASSERT_EQ(b.run_until(100000, &tb).stop, Stop::REQUEST);
+    EXPECT_TRUE(bitwise_equal(b.world().state(), want)) << "memo " << memo;
+    EXPECT_EQ(tb, want_t);
+    EXPECT_EQ(snake_of(x).results(b.tp), snake_of(x).results(ref.tp));
+  }
+  // and at the level of the world: a detour between snapshot and restore leaves no trace
+  Experiment x = snake_experiment({{"memo", 0}});
+  const Snake& s = snake_of(x);
+  auto robot = std::shared_ptr<const snake::Robot>(&s.robot(), [](const snake::Robot*) {});
+  World a(robot, s.config().physics), c(robot, s.config().physics);
+  a.hold({49, 31});
+  c.hold({49, 31});
+  a.simulate(300);
+  c.simulate(300);
+  const std::vector<double> mid = a.state();
+  const uint64_t h = a.snapshot();
+  a.hold({-100, 70});
+  a.simulate(500);
+  a.restore(h);
+  EXPECT_TRUE(bitwise_equal(a.state(), mid));
+  a.hold({-34, 33});
+  c.hold({-34, 33});
+  EXPECT_EQ(a.simulate(INT64_MAX), c.simulate(INT64_MAX));
+  EXPECT_EQ(a.held_steps(), c.held_steps());
+  EXPECT_TRUE(bitwise_equal(a.state(), c.state()));
+}
+
+// A violent move tips the snake over onto its side: a halt of the prefix.
+TEST(ApplyForces, TumblingHalts) {
+  Experiment x = snake_experiment();
+  Bench b(x, "ApplyForces", {-100, 100});
+  Time t = 0;
+  RunResult r = b.run_until(100000, &t);
+  ASSERT_EQ(r.stop, Stop::HALT);
+  EXPECT_STREQ(r.reason, "ApplyForces: the snake tumbled");
+  EXPECT_GT(b.world().tilt_deg(), 40.0);
+  // torques beyond the motors' range are clamped to it: 1000 acts like 100
+  Bench c(x, "ApplyForces", {-1000, 1000});
+  Time tc = 0;
+  EXPECT_EQ(c.run_until(100000, &tc).stop, Stop::HALT);
+  EXPECT_EQ(tc, t);
+  // one torque per hinge: snake3 needs two values on ds, snake4 three
+  Bench d(x, "ApplyForces", {49});
+  Time td = 0;
+  EXPECT_EQ(d.run_until(100000, &td).stop, Stop::HALT);
+  Experiment x4 = snake_experiment({{"model", "snake4"}});
+  Bench e(x4, "ApplyForces", {0, 31, 49});
+  Time te = 0;
+  EXPECT_EQ(e.run_until(100000, &te).stop, Stop::REQUEST);
+  EXPECT_EQ(e.tp.dp(), 0);
+}
+
+// The paper's Table 1: opcodes and data stacks (top first) of the published program, including
+// the jump 41 -> 34 to the address named by DOF's opcode.
+struct Row {
+  Addr ip;
+  Token oc;
+  std::vector<Value> ds;  // top first
+};
+
+class Recorder : public TraceSink {
+ public:
+  void step(const Model& /*m*/, const Tape& tp, Addr ip, Token z) override {
+    std::vector<Value> ds = tp.ds_values();
+    rows.push_back({ip, z, std::vector<Value>(ds.rbegin(), ds.rend())});
+  }
+  std::vector<Row> rows;
+};
+
+TEST(SnakeTrace, ReproducesTable1) {
+  Experiment x = snake_experiment();
+  const std::vector<Row> table = {
+      {38, 85, {}}, {15, 82, {}}, {16, 33, {}}, {17, 34, {33}}, {18, 31, {34, 33}}, {19, 49, {31, 34, 33}},
+      {20, 82, {49, 31, 34, 33}}, {21, 37, {49, 31, 34, 33}}, {39, 1, {49, 31, 34, 33}}, {40, 74, {34, 33}},
+      {41, 46, {6, 34, 33}}, {34, 85, {33}},
+      // the table's right half
+      {15, 82, {33}}, {16, 33, {33}}, {17, 34, {33, 33}}, {18, 31, {34, 33, 33}}, {19, 49, {31, 34, 33, 33}},
+      {20, 82, {49, 31, 34, 33, 33}}, {21, 37, {49, 31, 34, 33, 33}}, {35, 1, {49, 31, 34, 33, 33}},
+      {36, 39, {34, 33, 33}}, {37, 1, {-34, 33, 33}}, {38, 85, {33}}, {15, 82, {33}}};
+  const std::vector<std::string> programs = split_programs(
+      "calltp ApplyForces neg ApplyForces | calltp ApplyForces c6 jmp1");
+  Recorder rec;
+  ExecOutcome o = execute_programs(x, programs, 0, 100000, 60, &rec);
+  EXPECT_EQ(o.start, 38);
+  ASSERT_GE(rec.rows.size(), table.size());
+  for (size_t k = 0; k < table.size(); ++k) {
+    EXPECT_EQ(rec.rows[k].ip, table[k].ip) << "row " << k;
+    EXPECT_EQ(rec.rows[k].oc, table[k].oc) << "row " << k;
+    EXPECT_EQ(rec.rows[k].ds, table[k].ds) << "row " << k;
+  }
+  // the printed trace shows the nose after each ApplyForces
+  std::FILE* f = std::tmpfile();
+  TableTrace tt(f);
+  execute_programs(x, programs, 0, 100000, 60, &tt);
+  std::rewind(f);
+  char line[512];
+  int applies = 0, notes = 0;
+  bool after_apply = false;
+  while (std::fgets(line, sizeof line, f)) {
+    const bool note = std::strstr(line, "-> nose at (") != nullptr;
+    if (after_apply) {
+      EXPECT_TRUE(note) << line;
+    }
+    notes += note;
+    after_apply = std::strstr(line, "APPLYFORCES") != nullptr;
+    applies += after_apply;
+  }
+  std::fclose(f);
+  EXPECT_GE(applies, 3);
+  EXPECT_EQ(notes, applies);
+}
+
+// The first task of the search (2 m) is solved as in the paper: `calltp ApplyForces` at T = 2^18.
+TEST(SnakeSearch, FirstTaskAsInThePaper) {
+  Experiment x = snake_experiment();
+  Searcher s(x);
+  TaskResult r = s.solve_next();
+  ASSERT_TRUE(r.solved);
+  EXPECT_EQ(r.T, Time{1} << 18);
+  EXPECT_EQ(s.model().lang.format(r.program), "calltp ApplyForces");
+  EXPECT_EQ(r.start, 34);
+  EXPECT_EQ(r.results["required_m"], 2.0);
+  EXPECT_GT(r.results["reached_m"].get<double>(), 2.0);
+  EXPECT_EQ(r.results["applyforces"], 1);
+  // the next task asks for twice (1 m + the walk)
+  ASSERT_EQ(s.task_count(), 2u);
+  EXPECT_FALSE(s.finished());
+}
+
+std::string without_wall_times(nlohmann::json j) {
+  for (auto& t : j["tasks"]) t.erase("wall_s");
+  j["totals"].erase("wall_s");
+  return j.dump();
+}
+
+// Two runs give the same summary, with the transposition cache or without it.
+TEST(SnakeSearch, ReproducibleWithAndWithoutMemo) {
+  std::vector<std::string> sigs;
+  for (int memo : {100000, 100000, 0}) {
+    Experiment x = snake_experiment({{"memo", memo}});
+    Searcher s(x);
+    std::vector<TaskResult> results = {s.solve_next()};
+    sigs.push_back(without_wall_times(make_summary(s, results)));
+  }
+  EXPECT_EQ(sigs[0], sigs[1]);
+  EXPECT_EQ(sigs[0], sigs[2]);
+}
+
+}  // namespace
+}  // namespace oops
