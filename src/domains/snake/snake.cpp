@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 
 #include "machine/exec.hpp"
@@ -32,7 +33,7 @@ Flow apply_forces(Exec& x) {
   if (dp < n) return x.halt("ApplyForces: needs one torque per hinge on ds");
   if (!x.charge(1)) return Flow::INTERRUPT;
 
-  std::vector<double> torques(static_cast<size_t>(n));
+  double torques[snake::kMaxHinges];
   for (int k = 0; k < n; ++k) torques[k] = static_cast<double>(x.ds(dp - k));
   x.log.save_external(x.tape.cells()[x.tape.dom0() + Snake::STAMP], *w);
   x.set_dp(dp - n);
@@ -94,6 +95,13 @@ const Snake& Snake::instance() {
 
 Snake::Snake(SnakeConfig cfg, bool load_now) : cfg_(std::move(cfg)) {
   if (load_now) robot();
+}
+
+Snake::~Snake() {
+  if (memo_ && std::getenv("OOPS_SNAKE_STATS"))
+    std::fprintf(stderr, "snake memo: %llu holds found, %llu simulated (%llu steps), %zu entries\n",
+                 static_cast<unsigned long long>(memo_->hits), static_cast<unsigned long long>(memo_->misses),
+                 static_cast<unsigned long long>(memo_->steps), memo_->size());
 }
 
 const snake::Robot& Snake::robot() const {

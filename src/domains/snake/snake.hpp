@@ -41,6 +41,8 @@ class Snake final : public Domain {
 
   static const Snake& instance();  // the registered domain, default configuration
   explicit Snake(SnakeConfig cfg, bool load_now);
+  // With OOPS_SNAKE_STATS set in the environment, prints the memo's statistics to stderr.
+  ~Snake() override;
 
   std::string name() const override { return "snake"; }
   std::shared_ptr<const Domain> configure(const nlohmann::json& options) const override;

@@ -49,6 +49,7 @@ std::shared_ptr<const Robot> Robot::load(const std::string& path) {
   r->nose_site_ = mj_name2id(m, mjOBJ_SITE, "nose");
   if (r->nose_site_ < 0) fail("no site called \"nose\"");
   if (m->nu < 1) fail("no actuators");
+  if (m->nu > kMaxHinges) fail("more than " + std::to_string(kMaxHinges) + " actuators");
   for (int k = 0; k < m->nu; ++k) {
     if (m->actuator_trntype[k] != mjTRN_JOINT || m->jnt_type[m->actuator_trnid[2 * k]] != mjJNT_HINGE)
       fail("actuator " + std::to_string(k) + " does not drive a hinge");
@@ -136,6 +137,7 @@ void World::save_into(double* out) const {
 
 void World::load_from(const double* in) {
   const mjModel* m = robot_->m_;
+  measured_ = false;
   size_t k = 0;
   auto get = [&](mjtNum* p, size_t n) {
     std::memcpy(p, in + k, n * sizeof(double));
@@ -167,6 +169,7 @@ void World::save_compact(double* out) const {
 
 void World::load_compact(const double* in) {
   const mjModel* m = robot_->m_;
+  measured_ = false;
   size_t k = 0;
   auto get = [&](mjtNum* p, size_t n) {
     std::memcpy(p, in + k, n * sizeof(double));
@@ -200,8 +203,13 @@ void World::reset() {
 }
 
 void World::hold(const std::vector<double>& torques) {
+  if (static_cast<int>(torques.size()) != robot_->hinges()) throw Error("World::hold: one torque per hinge");
+  hold(torques.data());
+}
+
+void World::hold(const double* torques) {
   for (int k = 0; k < robot_->m_->nu; ++k) {
-    double u = k < static_cast<int>(torques.size()) ? torques[k] : 0.0;
+    double u = torques[k];
     u = std::fmin(std::fmax(u, robot_->ctrl_lo_[k]), robot_->ctrl_hi_[k]);
     d_->ctrl[k] = u;
   }
@@ -225,10 +233,19 @@ End World::advance(int64_t target, int64_t limit) {
     load_compact(entry_->state.data());
     held_steps_ = entry_->steps;
     rest_run_ = entry_->rest_run;
+    if (entry_->measured) {
+      measured_ = true;
+      nose_ = entry_->nose;
+      tilt_ = entry_->tilt;
+    }
     if (entry_->end != End::BUDGET) return entry_->end;
   }
+  const uint64_t before = stepped_;
   const End e = target > held_steps_ ? simulate(target - held_steps_) : End::BUDGET;
-  if (memo_) remember(e);
+  if (memo_) {
+    memo_->steps += stepped_ - before;
+    remember(e);
+  }
   return e;
 }
 
@@ -240,12 +257,19 @@ void World::remember(End e) {
   m.rest_run = rest_run_;
   m.state.resize(compact_);
   save_compact(m.state.data());
+  m.measured = e != End::BUDGET;
+  if (m.measured) {
+    measure();
+    m.nose = nose_;
+    m.tilt = tilt_;
+  }
   entry_ = &m;
 }
 
 End World::simulate(int64_t max_steps) {
   const mjModel* m = robot_->m_;
   const double tilt_sin = std::sin(physics_.tilt_deg * M_PI / 180.0);
+  if (max_steps > 0) measured_ = false;
   for (int64_t n = 0; n < max_steps; ++n) {
     mj_step(m, d_);
     ++held_steps_;
@@ -268,21 +292,27 @@ End World::simulate(int64_t max_steps) {
   return End::BUDGET;
 }
 
-Vec3 World::nose() const {
+void World::measure() const {
+  if (measured_) return;
   const mjModel* m = robot_->m_;
   std::memcpy(probe_->qpos, d_->qpos, sizeof(mjtNum) * m->nq);
   mj_kinematics(m, probe_);
   const mjtNum* p = probe_->site_xpos + 3 * robot_->nose_site_;
-  return {p[0], p[1], p[2]};
+  nose_ = {p[0], p[1], p[2]};
+  double worst = 0;
+  for (int j : robot_->hinge_joint_) worst = std::fmax(worst, std::fabs(probe_->xaxis[3 * j + 2]));
+  tilt_ = std::asin(std::fmin(worst, 1.0)) * 180.0 / M_PI;
+  measured_ = true;
+}
+
+Vec3 World::nose() const {
+  measure();
+  return nose_;
 }
 
 double World::tilt_deg() const {
-  const mjModel* m = robot_->m_;
-  std::memcpy(probe_->qpos, d_->qpos, sizeof(mjtNum) * m->nq);
-  mj_kinematics(m, probe_);
-  double worst = 0;
-  for (int j : robot_->hinge_joint_) worst = std::fmax(worst, std::fabs(probe_->xaxis[3 * j + 2]));
-  return std::asin(std::fmin(worst, 1.0)) * 180.0 / M_PI;
+  measure();
+  return tilt_;
 }
 
 double World::walk() const {

@@ -19,6 +19,9 @@ struct mjData_;
 namespace oops::snake {
 
 // The physical side of ApplyForces, fixed per experiment (the [[tasks]] options of the snake).
+using Vec3 = std::array<double, 3>;
+constexpr int kMaxHinges = 16;  // ApplyForces' largest arity
+
 struct Physics {
   double rest_speed = 3e-4;  // at rest: every |qvel| below this (m/s, rad/s) ...
   int rest_steps = 40;       // ... for this many consecutive steps
@@ -26,7 +29,6 @@ struct Physics {
   double tilt_deg = 45;      // tumbled: the hinge axes tilt more than this out of the horizontal
 };
 
-using Vec3 = std::array<double, 3>;
 
 // A robot loaded from MJCF: the mjModel and the ids ApplyForces needs. Immutable once loaded.
 class Robot {
@@ -79,6 +81,9 @@ class Memo {
     End end = End::BUDGET;
     int rest_run = 0;
     std::vector<double> state;
+    bool measured = false;  // nose and tilt of `state` (set once the hold has ended)
+    Vec3 nose{};
+    double tilt = 0;
   };
   explicit Memo(size_t capacity) : capacity_(capacity) {}
   // What is known about `key`, or nullptr. The pointer stays valid until the next find or put of
@@ -87,7 +92,8 @@ class Memo {
   // The entry of `key`, made if new.
   Entry& put(const std::string& key);
   size_t size() const { return young_.size() + old_.size(); }
-  uint64_t hits = 0, misses = 0;
+  uint64_t hits = 0, misses = 0;  // holds found / not found
+  uint64_t steps = 0;             // mj_step calls of the worlds using this memo
 
  private:
   using Map = std::unordered_map<std::string, Entry>;
@@ -117,9 +123,10 @@ class World final : public Restorable {
   // Back to the landed state (task initialisation; no snapshot may be outstanding).
   void reset();
 
-  // Starts holding `torques` (one per hinge, clamped to the motors' ranges); the rest counter
-  // starts from zero.
-  void hold(const std::vector<double>& torques);
+  // Starts holding torques[0..hinges-1] (clamped to the motors' ranges); the rest counter starts
+  // from zero.
+  void hold(const double* torques);
+  void hold(const std::vector<double>& torques);  // one per hinge (throws Error otherwise)
   // Simulates at most max_steps more steps of the current hold, stopping early when it ends.
   // Returns how it ended so far (BUDGET if none of the others happened within max_steps).
   End simulate(int64_t max_steps);
@@ -149,6 +156,7 @@ class World final : public Restorable {
   void save_compact(double* out) const;  // the fields of a memo key or state
   void load_compact(const double* in);
   void remember(End e);
+  void measure() const;  // nose_ and tilt_ of the current state, by kinematics on the probe
 
   std::shared_ptr<const Robot> robot_;
   Physics physics_;
@@ -166,6 +174,10 @@ class World final : public Restorable {
   std::shared_ptr<Memo> memo_;
   std::string key_;           // the memo key of the current hold
   Memo::Entry* entry_ = nullptr;  // what the memo knows about it
+  // the measurements of the current state, valid while measured_ (any change of the state clears it)
+  mutable bool measured_ = false;
+  mutable Vec3 nose_{};
+  mutable double tilt_ = 0;
 };
 
 }  // namespace oops::snake
