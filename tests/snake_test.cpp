@@ -86,6 +86,38 @@ TEST(SnakeModel, LoadsAndLandsUpright) {
   EXPECT_THROW(find_model("no-such-snake"), Error);
 }
 
+// Models that cannot be used are reported, not fatal (MuJoCo's own handler would wait for Enter).
+TEST(SnakeModel, BadModelsAreErrors) {
+  const std::string dir = testing::TempDir();
+  auto write = [&](const std::string& name, const std::string& xml) {
+    const std::string path = dir + "/" + name;
+    std::FILE* f = std::fopen(path.c_str(), "w");
+    std::fputs(xml.c_str(), f);
+    std::fclose(f);
+    return path;
+  };
+  EXPECT_THROW(snake::Robot::load(write("broken.xml", "<mujoco><worldbody><body>")), Error);
+  // no nose site
+  EXPECT_THROW(snake::Robot::load(write("noseless.xml", R"(<mujoco><worldbody><body><freejoint/>
+      <geom type="box" size="1 1 1"/><body pos="2 0 0"><joint name="h" type="hinge"/>
+      <geom type="box" size="1 1 1"/></body></body></worldbody>
+      <actuator><motor joint="h"/></actuator></mujoco>)")),
+               Error);
+  // a snake that cannot land upright: a box standing on its narrow edge topples
+  auto robot = snake::Robot::load(write("topples.xml", R"(<mujoco><option timestep="0.005"/>
+      <worldbody><geom type="plane" size="0 0 1"/>
+      <body pos="0 0 3" euler="80 0 0"><freejoint/><geom type="box" size="2 0.05 2"/>
+      <body pos="2.5 0 0"><joint name="h" type="hinge" axis="0 -1 0"/><geom type="box" size="0.5 0.05 0.5"/>
+      <site name="nose" pos="0.5 0 0"/></body></body></worldbody>
+      <actuator><motor joint="h"/></actuator></mujoco>)"));
+  try {
+    World w(robot, snake::Physics{});
+    ADD_FAILURE() << "landed upright";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("does not land upright"), std::string::npos) << e.what();
+  }
+}
+
 TEST(SnakeModel, ExperimentOptions) {
   EXPECT_THROW(Snake::instance().configure({{"wings", 2}}), Error);
   EXPECT_THROW(Snake::instance().configure({{"k", -1}}), Error);
