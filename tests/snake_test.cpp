@@ -357,9 +357,11 @@ TEST(SnakeSearch, FirstTaskAsInThePaper) {
   EXPECT_FALSE(s.finished());
 }
 
+// The summary without wall times and without the recorded domain options (the memo's size is one).
 std::string without_wall_times(nlohmann::json j) {
   for (auto& t : j["tasks"]) t.erase("wall_s");
   j["totals"].erase("wall_s");
+  j["experiment"].erase("options");
   return j.dump();
 }
 

@@ -160,10 +160,19 @@ nlohmann::json make_summary(const Searcher& s, const std::vector<TaskResult>& re
     code.push_back({{"kind", "discovered"}, {"name", "q^" + std::to_string(k + 1)}, {"start", p.start},
                     {"end", p.end}, {"text", m.lang.format(body)}});
   }
-  return {{"experiment", {{"name", x.name}, {"description", x.description}, {"file", fs::path(x.path).filename().string()},
-                          {"variant", x.search.variant == Variant::UNIVERSAL ? "universal" : "newest"},
-                          {"incremental", x.search.incremental}, {"tokens", m.lang.n_tokens()},
-                          {"task_count", s.task_count()}}},
+  nlohmann::json exp = {{"name", x.name}, {"description", x.description}, {"file", fs::path(x.path).filename().string()},
+                        {"variant", x.search.variant == Variant::UNIVERSAL ? "universal" : "newest"},
+                        {"incremental", x.search.incremental}, {"tokens", m.lang.n_tokens()},
+                        {"task_count", s.task_count()}};
+  // the domains' options (e.g. which robot model), where an experiment gives any
+  nlohmann::json options = nlohmann::json::array();
+  bool any_options = false;
+  for (const TaskFamily& f : x.families) {
+    options.push_back(f.options);
+    any_options = any_options || !f.options.empty();
+  }
+  if (any_options) exp["options"] = options;
+  return {{"experiment", exp},
           {"tasks", tasks},
           {"totals", {{"tasks_solved", s.tasks_done()}, {"tests", total.tests}, {"try_calls", total.try_calls},
                       {"instructions", total.instructions}, {"time_units", total.time_units}, {"wall_s", wall}}},
