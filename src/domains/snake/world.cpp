@@ -94,12 +94,24 @@ World::World(std::shared_ptr<const Robot> robot, const Physics& physics, std::sh
   const mjModel* m = robot_->m_;
   d_ = mj_makeData(m);
   probe_ = mj_makeData(m);
-  if (!d_ || !probe_) throw Error(robot_->path_ + ": cannot allocate MuJoCo data");
-  stride_ = 1 + 3 * static_cast<size_t>(m->nv) + m->nq + m->na + m->nu + 6 * static_cast<size_t>(m->nbody);
-  compact_ = 1 + 2 * static_cast<size_t>(m->nv) + m->nq + m->nu;
-  warnings_ = warning_count(d_);
+  try {
+    if (!d_ || !probe_) throw Error(robot_->path_ + ": cannot allocate MuJoCo data");
+    stride_ = 1 + 3 * static_cast<size_t>(m->nv) + m->nq + m->na + m->nu + 6 * static_cast<size_t>(m->nbody);
+    compact_ = 1 + 2 * static_cast<size_t>(m->nv) + m->nq + m->nu;
+    warnings_ = warning_count(d_);
+    land();
+  } catch (...) {
+    // the destructor does not run for a constructor that throws
+    if (d_) mj_deleteData(d_);
+    if (probe_) mj_deleteData(probe_);
+    throw;
+  }
+  memo_ = std::move(memo);  // not for the landing
+}
 
-  // release and land: zero torques until at rest
+// release and land: zero torques until at rest
+void World::land() {
+  const mjModel* m = robot_->m_;
   hold(std::vector<double>(static_cast<size_t>(m->nu), 0.0));
   const End e = simulate(physics_.max_steps);
   if (e != End::REST || tilt_deg() > physics_.tilt_deg)
@@ -109,7 +121,6 @@ World::World(std::shared_ptr<const Robot> robot, const Physics& physics, std::sh
   save_into(landed_.data());
   landed_nose_ = nose();
   held_steps_ = 0;
-  memo_ = std::move(memo);  // not for the landing
 }
 
 World::~World() {

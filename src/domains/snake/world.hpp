@@ -156,6 +156,7 @@ class World final : public Restorable {
   void save_compact(double* out) const;  // the fields of a memo key or state
   void load_compact(const double* in);
   void remember(End e);
+  void land();
   void measure() const;  // nose_ and tilt_ of the current state, by kinematics on the probe
 
   std::shared_ptr<const Robot> robot_;
