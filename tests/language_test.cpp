@@ -420,7 +420,7 @@ TEST(ExperimentToml, ErrorsNameFileAndLine) {
       {head + "[limits]\nheap = 2\n" + task, 5, "'heap'"},
       {head + "[search]\nspeed = 2\n" + task, 5, "'speed'"},
       // bad domain
-      {head + "[[tasks]]\ndomain = \"snake\"\ninstances = [1, 3]\n", 5, "'snake'"},
+      {head + "[[tasks]]\ndomain = \"nowhere\"\ninstances = [1, 3]\n", 5, "'nowhere'"},
       // bad instances
       {head + "[[tasks]]\ndomain = \"symmetry\"\ninstances = [3, 1]\n", 6, "first > last"},
       {head + "[[tasks]]\ndomain = \"symmetry\"\ninstances = [0, 1]\n", 6, "n = 0"},

@@ -79,6 +79,7 @@ class Recorder : public SearchObserver {
   void frozen(Addr a_frozen, Addr a_last, size_t task) {
     event({{"event", "frozen"}, {"task", task}, {"a_frozen", a_frozen}, {"a_last", a_last}});
   }
+  void set_task_count(size_t n) { n_tasks_ = n; }
   void clear_line() {
     if (opt_.progress && shown_) std::fprintf(stderr, "\r\033[K");
     shown_ = false;
@@ -161,9 +162,19 @@ nlohmann::json make_summary(const Searcher& s, const nlohmann::json& tasks) {
     code.push_back({{"kind", "discovered"}, {"name", "q^" + std::to_string(k + 1)}, {"start", p.start},
                     {"end", p.end}, {"text", m.lang.format(body)}});
   }
-  return {{"experiment", {{"name", x.name}, {"description", x.description}, {"variant", x.search.variant == Variant::UNIVERSAL ? "universal" : "newest"},
-                          {"incremental", x.search.incremental}, {"tokens", m.lang.n_tokens()},
-                          {"task_count", s.task_count()}}},
+  nlohmann::json exp = {{"name", x.name}, {"description", x.description},
+                        {"variant", x.search.variant == Variant::UNIVERSAL ? "universal" : "newest"},
+                        {"incremental", x.search.incremental}, {"tokens", m.lang.n_tokens()},
+                        {"task_count", s.task_count()}};
+  // the domains' options (e.g. which robot model), where an experiment gives any
+  nlohmann::json options = nlohmann::json::array();
+  bool any_options = false;
+  for (const TaskFamily& f : x.families) {
+    options.push_back(f.options);
+    any_options = any_options || !f.options.empty();
+  }
+  if (any_options) exp["options"] = options;
+  return {{"experiment", exp},
           {"tasks", tasks},
           {"totals", {{"tasks_solved", s.tasks_done()}, {"tests", total.tests}, {"try_calls", total.try_calls},
                       {"instructions", total.instructions}, {"time_units", total.time_units}, {"wall_s", wall}}},
@@ -301,6 +312,7 @@ class RunLoop : public Recorder {
       TaskResult r = s_.solve_next();
       if (r.stopped) break;
       if (r.solved) frozen(s_.model().a_frozen, s_.model().a_last, r.index);
+      set_task_count(s_.task_count());  // an adaptive sequence grows as it is solved
       if (!opt_.quiet) {
         std::printf("task %2zu  %-14s %s  T=%-6s %-12s tests %-10llu units %-12lld %7.2f s  %s\n", r.index,
                     r.name.c_str(), r.solved ? "solved" : "GIVEN UP", phase_text(r.T).c_str(), r.search.c_str(),
