@@ -8,12 +8,13 @@
 # Exits non-zero with a message saying what failed.
 set -euo pipefail
 
-# every Debian package the project needs (clang: the libFuzzer build, OOPS_FUZZ=ON)
+# every Debian package the project needs (clang: the libFuzzer build, OOPS_FUZZ=ON; libqhull-dev and
+# libgl-dev: MuJoCo's CMake config names their include directories)
 PACKAGES=(
   build-essential cmake ninja-build g++ clang
   googletest libgtest-dev libbenchmark-dev
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libfmt-dev
-  libmujoco-dev
+  libmujoco-dev libqhull-dev libgl-dev
 )
 
 die() {
