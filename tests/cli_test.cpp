@@ -172,10 +172,18 @@ TEST(Cli, InstructionsListing) {
   // the cost column of the instructions whose cost is not 1 (spec §4.5)
   for (int z = 1; z <= 73; ++z) {
     const std::string name = field(z, 2), cost = field(z, 7);
-    if (name == "powr") EXPECT_EQ(cost, "y");
-    if (name == "cpn") EXPECT_EQ(cost, "n");
-    if (name == "boostq") EXPECT_EQ(cost, "program length");
-    if (name == "add") EXPECT_EQ(cost, "1");
+    if (name == "powr") {
+      EXPECT_EQ(cost, "y");
+    }
+    if (name == "cpn") {
+      EXPECT_EQ(cost, "n");
+    }
+    if (name == "boostq") {
+      EXPECT_EQ(cost, "program length");
+    }
+    if (name == "add") {
+      EXPECT_EQ(cost, "1");
+    }
   }
   // the Hanoi family's boosts (spec §8.4): 74 / 511
   r = oops("instructions hanoi");

@@ -18,7 +18,7 @@ std::vector<uint8_t> encode(uint8_t b0, uint16_t budget, uint8_t b3, const std::
   const Language& lang = *env().lang;
   std::vector<uint8_t> v = {b0, static_cast<uint8_t>(budget & 0xff), static_cast<uint8_t>(budget >> 8), b3,
                             static_cast<uint8_t>(extra.size())};
-  v.insert(v.end(), extra.begin(), extra.end());
+  for (uint8_t b : extra) v.push_back(b);
   for (size_t k = 0; k < segments.size(); ++k) {
     if (k) v.push_back(0xF0);
     for (Token z : lang.parse(segments[k])) v.push_back(static_cast<uint8_t>(z - 1));

@@ -38,9 +38,9 @@ std::vector<Value> body_of(const char* name) {
 Addr first_free() { return L().declared().back().end + 1; }
 
 struct Case {
-  std::string program;           // its first token is the instruction under test
-  std::vector<Value> ds;         // ds before, bottom .. top
-  std::vector<Value> want;       // ds after one instruction
+  std::string program = {};      // its first token is the instruction under test
+  std::vector<Value> ds = {};    // ds before, bottom .. top
+  std::vector<Value> want = {};  // ds after one instruction
   Time cost = 1;                 // t after one instruction (including the goal test, if any)
   std::function<void(Rig&)> setup = nullptr;
   std::function<void(Rig&)> check = nullptr;  // further assertions after the instruction
@@ -74,7 +74,10 @@ std::string first_word(const std::string& s) {
 
 std::string show(const std::vector<Value>& v) {
   std::string s = "[";
-  for (size_t k = 0; k < v.size(); ++k) s += (k ? " " : "") + std::to_string(v[k]);
+  for (size_t k = 0; k < v.size(); ++k) {
+    if (k) s += ' ';
+    s += std::to_string(v[k]);
+  }
   return s + "]";
 }
 
@@ -101,9 +104,9 @@ std::vector<Case> legal_cases() {
   std::vector<Case> v;
   // arithmetic §6.2
   for (int k = 0; k <= 9; ++k)
-    v.push_back({.program = "c" + std::to_string(k), .ds = {7}, .want = {7, k}});
+    v.push_back({.program = std::string(1, 'c') + std::to_string(k), .ds = {7}, .want = {7, k}});
   for (int k = 1; k <= 9; ++k)
-    v.push_back({.program = "m" + std::to_string(k), .ds = {7}, .want = {7, -k}});
+    v.push_back({.program = std::string(1, 'm') + std::to_string(k), .ds = {7}, .want = {7, -k}});
   v.push_back({.program = "c0", .ds = {}, .want = {0}});
   v.push_back({.program = "inc", .ds = {1, 5}, .want = {1, 6}});
   v.push_back({.program = "inc", .ds = {VMAX - 1}, .want = {VMAX}});
@@ -693,7 +696,7 @@ std::vector<Bad> bad_cases() {
       v.push_back({"too few arguments", name, ds});
     }
   }
-  for (int k = 0; k <= 9; ++k) v.push_back({"ds full", "c" + std::to_string(k), {}, full});
+  for (int k = 0; k <= 9; ++k) v.push_back({"ds full", std::string(1, 'c') + std::to_string(k), {}, full});
   v.push_back({"ds full", "up", {}, full});
   v.push_back({"quoted push onto a full ds", "c1", {}, [full](Rig& r) {
                  full(r);
@@ -959,7 +962,9 @@ TEST(Instructions, EveryInstructionHasLegalAndIllegalCases) {
   const std::set<std::string> always_legal = {"clear", "qot", "calltp", "endnp"};
   for (const std::string& n : all) {
     EXPECT_TRUE(legal.count(n)) << n << " has no legal case";
-    if (!always_legal.count(n)) EXPECT_TRUE(illegal.count(n)) << n << " has no illegal case";
+    if (!always_legal.count(n)) {
+      EXPECT_TRUE(illegal.count(n)) << n << " has no illegal case";
+    }
   }
 }
 
@@ -974,7 +979,9 @@ TEST(Instructions, EffectAndCost) {
     if (res.stop != c.stop) continue;
     EXPECT_EQ(r->t, c.cost);
     EXPECT_EQ(r->steps, 1u);
-    if (!c.skip_want) EXPECT_EQ(show(r->ds()), show(c.want));
+    if (!c.skip_want) {
+      EXPECT_EQ(show(r->ds()), show(c.want));
+    }
     if (c.check) c.check(*r);
     r->log.undo_to(0);
     EXPECT_TRUE(r->tp->same_values(before)) << "undo did not restore the tape";
@@ -1036,7 +1043,9 @@ TEST(Instructions, GoalTestCostIsChargedAfterTheInstruction) {
     EXPECT_EQ(res.stop, Stop::INTERRUPT);
     if (res.stop != Stop::INTERRUPT) continue;
     EXPECT_EQ(r->t, c.cost - c.test_cost);
-    if (!c.skip_want) EXPECT_EQ(show(r->ds()), show(c.want));
+    if (!c.skip_want) {
+      EXPECT_EQ(show(r->ds()), show(c.want));
+    }
     r->log.undo_to(0);
     EXPECT_TRUE(r->tp->same_values(before));
   }
@@ -1053,7 +1062,9 @@ TEST(Instructions, IllegalUsesHalt) {
     EXPECT_EQ(res.stop, Stop::HALT);
     if (res.stop != Stop::HALT) continue;
     EXPECT_NE(res.reason, nullptr);
-    if (!b.exec && !b.charged) EXPECT_EQ(r->t, 0);
+    if (!b.exec && !b.charged) {
+      EXPECT_EQ(r->t, 0);
+    }
     if (!b.exec) {
       EXPECT_EQ(first_difference(before, *r->tp, ip_cell), -1) << "a halting instruction wrote the tape";
     }
@@ -1346,6 +1357,20 @@ TEST(GoalTest, HanoiThreeDisksByHand) {
   EXPECT_EQ(r.ds(), (std::vector<Value>{1, 2, 3, 3}));
   r.log.undo_to(0);
   EXPECT_TRUE(r.tp->same_values(before));
+}
+
+}  // namespace
+}  // namespace oops::test
+
+namespace oops::test {
+namespace {
+
+TEST(Instructions, StopNames) {
+  std::set<std::string> names;
+  for (Stop s : {Stop::REQUEST, Stop::HALT, Stop::INTERRUPT, Stop::SOLVED, Stop::STEPS})
+    EXPECT_TRUE(names.insert(stop_name(s)).second) << stop_name(s);
+  EXPECT_STREQ(stop_name(Stop::SOLVED), "solved");
+  EXPECT_STREQ(stop_name(Stop::HALT), "halted");
 }
 
 }  // namespace

@@ -303,7 +303,7 @@ TEST(Language, SymmetryExperimentLayout) {
   EXPECT_EQ(lang.token("calltp"), 72);
   EXPECT_EQ(lang.token("endnp"), 73);
   // c1..c5 point to the five task-specific instructions (spec §6.11)
-  for (int k = 1; k <= 5; ++k) EXPECT_EQ(lang.token("c" + std::to_string(k)), 6 + k);
+  for (int k = 1; k <= 5; ++k) EXPECT_EQ(lang.token(std::string(1, 'c') + std::to_string(k)), 6 + k);
   // the intermediate 1^n2^n programs compare the opcodes of intpf and cpn (spec §11-B1)
   EXPECT_GT(lang.token("intpf"), lang.token("cpn"));
   const auto& d = lang.declared();

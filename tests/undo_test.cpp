@@ -174,7 +174,7 @@ class RandomPrograms {
         add_random(1 + pick(8));
         if (coin(2)) add("ret");
         add("qot");
-        v.push_back(lang_->token("c" + std::to_string(dp0)));
+        v.push_back(lang_->token(std::string(1, 'c') + std::to_string(dp0)));
         add(coin(4) ? "bsjmp" : "bsf");
         add_random(pick(6));
         break;
