@@ -118,7 +118,7 @@ void World::land() {
     throw Error(robot_->path_ + ": the robot does not land upright and come to rest after its release " +
                 "(a modelling error)");
   landed_.resize(stride_);
-  save_into(landed_.data());
+  save_fields(landed_.data(), false);
   landed_nose_ = nose();
   held_steps_ = 0;
 }
@@ -128,87 +128,56 @@ World::~World() {
   if (probe_) mj_deleteData(probe_);
 }
 
-// the saved fields, in this order
-void World::save_into(double* out) const {
+// The saved fields, listed once: all of them for a snapshot, or the compact set of a memo key or
+// state (act and the applied forces are left out there). f(pointer, count) is called per field.
+template <class F>
+void World::for_each_field(bool compact, F&& f) const {
   const mjModel* m = robot_->m_;
+  f(&d_->time, size_t{1});
+  f(d_->qpos, static_cast<size_t>(m->nq));
+  f(d_->qvel, static_cast<size_t>(m->nv));
+  if (!compact) f(d_->act, static_cast<size_t>(m->na));
+  f(d_->ctrl, static_cast<size_t>(m->nu));
+  f(d_->qacc_warmstart, static_cast<size_t>(m->nv));
+  if (!compact) {
+    f(d_->qfrc_applied, static_cast<size_t>(m->nv));
+    f(d_->xfrc_applied, 6 * static_cast<size_t>(m->nbody));
+  }
+}
+
+void World::save_fields(double* out, bool compact) const {
   size_t k = 0;
-  auto put = [&](const mjtNum* p, size_t n) {
+  for_each_field(compact, [&](const mjtNum* p, size_t n) {
     std::memcpy(out + k, p, n * sizeof(double));
     k += n;
-  };
-  out[k++] = d_->time;
-  put(d_->qpos, m->nq);
-  put(d_->qvel, m->nv);
-  put(d_->act, m->na);
-  put(d_->ctrl, m->nu);
-  put(d_->qacc_warmstart, m->nv);
-  put(d_->qfrc_applied, m->nv);
-  put(d_->xfrc_applied, 6 * static_cast<size_t>(m->nbody));
+  });
 }
 
-void World::load_from(const double* in) {
-  const mjModel* m = robot_->m_;
+void World::load_fields(const double* in, bool compact) {
   measured_ = false;
   size_t k = 0;
-  auto get = [&](mjtNum* p, size_t n) {
+  for_each_field(compact, [&](mjtNum* p, size_t n) {
     std::memcpy(p, in + k, n * sizeof(double));
     k += n;
-  };
-  d_->time = in[k++];
-  get(d_->qpos, m->nq);
-  get(d_->qvel, m->nv);
-  get(d_->act, m->na);
-  get(d_->ctrl, m->nu);
-  get(d_->qacc_warmstart, m->nv);
-  get(d_->qfrc_applied, m->nv);
-  get(d_->xfrc_applied, 6 * static_cast<size_t>(m->nbody));
-}
-
-void World::save_compact(double* out) const {
-  const mjModel* m = robot_->m_;
-  size_t k = 0;
-  auto put = [&](const mjtNum* p, size_t n) {
-    std::memcpy(out + k, p, n * sizeof(double));
-    k += n;
-  };
-  out[k++] = d_->time;
-  put(d_->qpos, m->nq);
-  put(d_->qvel, m->nv);
-  put(d_->ctrl, m->nu);
-  put(d_->qacc_warmstart, m->nv);
-}
-
-void World::load_compact(const double* in) {
-  const mjModel* m = robot_->m_;
-  measured_ = false;
-  size_t k = 0;
-  auto get = [&](mjtNum* p, size_t n) {
-    std::memcpy(p, in + k, n * sizeof(double));
-    k += n;
-  };
-  d_->time = in[k++];
-  get(d_->qpos, m->nq);
-  get(d_->qvel, m->nv);
-  get(d_->ctrl, m->nu);
-  get(d_->qacc_warmstart, m->nv);
+  });
 }
 
 uint64_t World::snapshot() {
   const size_t h = snapshots();
   saved_.resize(saved_.size() + stride_);
-  save_into(saved_.data() + h * stride_);
+  save_fields(saved_.data() + h * stride_, false);
   return h;
 }
 
 void World::restore(uint64_t handle) {
   // undo is LIFO: the handle is the newest snapshot
-  load_from(saved_.data() + handle * stride_);
+  load_fields(saved_.data() + handle * stride_, false);
   saved_.resize(handle * stride_);
 }
 
 void World::reset() {
   saved_.clear();
-  load_from(landed_.data());
+  load_fields(landed_.data(), false);
   held_steps_ = 0;
   rest_run_ = 0;
 }
@@ -229,7 +198,7 @@ void World::hold(const double* torques) {
   entry_ = nullptr;
   if (memo_) {
     key_.resize(compact_ * sizeof(double));
-    save_compact(reinterpret_cast<double*>(key_.data()));
+    save_fields(reinterpret_cast<double*>(key_.data()), true);
     entry_ = memo_->find(key_);
     ++(entry_ ? memo_->hits : memo_->misses);
   }
@@ -241,7 +210,7 @@ End World::advance(int64_t target, int64_t limit) {
       held_steps_ = limit;
       return End::BUDGET;
     }
-    load_compact(entry_->state.data());
+    load_fields(entry_->state.data(), true);
     held_steps_ = entry_->steps;
     rest_run_ = entry_->rest_run;
     if (entry_->measured) {
@@ -267,7 +236,7 @@ void World::remember(End e) {
   m.end = e;
   m.rest_run = rest_run_;
   m.state.resize(compact_);
-  save_compact(m.state.data());
+  save_fields(m.state.data(), true);
   m.measured = e != End::BUDGET;
   if (m.measured) {
     measure();
@@ -333,7 +302,7 @@ double World::walk() const {
 
 std::vector<double> World::state() const {
   std::vector<double> s(stride_);
-  save_into(s.data());
+  save_fields(s.data(), false);
   return s;
 }
 

@@ -151,10 +151,11 @@ class World final : public Restorable {
   size_t snapshots() const { return saved_.size() / stride_; }
 
  private:
-  void save_into(double* out) const;
-  void load_from(const double* in);
-  void save_compact(double* out) const;  // the fields of a memo key or state
-  void load_compact(const double* in);
+  // compact: the fields of a memo key or state; else everything a snapshot restores
+  template <class F>
+  void for_each_field(bool compact, F&& f) const;
+  void save_fields(double* out, bool compact) const;
+  void load_fields(const double* in, bool compact);
   void remember(End e);
   void land();
   void measure() const;  // nose_ and tilt_ of the current state, by kinematics on the probe
