@@ -1,7 +1,8 @@
 // The interpreter loop (spec §10.3), one case per instruction of src/lang/instructions.def, as a
 // template on the goal test: run() (interpreter.cpp) instantiates it with the domain's virtual
-// goal test, and a domain may instantiate it with its own goal test inline (Domain::runner), which
-// saves a call per step and leaves every register to the loop. Include this file only there.
+// goal test, and a domain may instantiate it with its own goal test inline (passing run_loop<G> to
+// the Domain constructor), which saves a call per step and leaves every register to the loop.
+// Include this file only in interpreter.cpp and in a domain's .cpp that does so.
 //
 // Every case follows the same order: check legality (reading only), pre-charge the cost, then
 // write. So an instruction that halts or is interrupted leaves the tape untouched except for the
@@ -75,7 +76,7 @@ RunResult run_loop(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Tim
   const int64_t ds_cap = tp.limits().ds, cs_cap = tp.limits().cs;
   const int64_t fns0 = tp.fns0();  // function k: code, in, out at c[fns0 + 3k ..]
   const Goal goal(tp);
-  // = lang.valid(v): 1 <= v <= max_token (one unsigned compare) and not a gap (ops[0] is NONE)
+  // lang.valid(v): 1 <= v <= max_token (one unsigned compare) and not a gap (ops[0] is NONE)
   auto valid = [&](Value v) { return static_cast<uint64_t>(v) <= max_token && ops[v] != Op::NONE; };
 
   // The time left instead of t (one compare per charge), and the steps still allowed; both are
@@ -99,21 +100,21 @@ RunResult run_loop(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Tim
 #define V(i) (c[i].v)
 #define SET(i, x) log.set(c[i], (x))
 #define SETC(cell, x) log.set(*(cell), (x))
-#define EXIT(stop)          \
-  do {                      \
-    res = {stop, nullptr};  \
-    goto done;              \
+#define EXIT(stop)         \
+  do {                     \
+    res = {stop, nullptr}; \
+    goto done;             \
   } while (0)
-#define HALT(why)                \
-  do {                           \
-    res = {Stop::HALT, (why)};   \
-    goto done;                   \
+#define HALT(why)              \
+  do {                         \
+    res = {Stop::HALT, (why)}; \
+    goto done;                 \
   } while (0)
-#define CHARGE(cost)                              \
-  do {                                            \
-    const Time cost_ = (cost);                    \
-    if (cost_ > left) EXIT(Stop::INTERRUPT);      \
-    left -= cost_;                                \
+#define CHARGE(cost)                           \
+  do {                                         \
+    const Time cost_ = (cost);                 \
+    if (cost_ > left) EXIT(Stop::INTERRUPT);   \
+    left -= cost_;                             \
   } while (0)
 #define NEED(k) \
   if (dp < (k)) HALT("data stack underflow")
@@ -121,35 +122,35 @@ RunResult run_loop(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Tim
   if (dp + (k) > ds_cap) HALT("data stack overflow")
 #define DS(k) (ds[k].v)
 #define SETDS(k, x) log.set(ds[k], (x))
-#define SETDP(x)              \
-  do {                        \
-    const Value dp_ = (x);    \
-    SET(Tape::DP, dp_);       \
-    dp = dp_;                 \
+#define SETDP(x)           \
+  do {                     \
+    const Value dp_ = (x); \
+    SET(Tape::DP, dp_);    \
+    dp = dp_;              \
   } while (0)
-#define SETIP(x)              \
-  do {                        \
-    const Addr ip_ = (x);     \
-    SETC(fr, ip_);            \
-    ip = ip_;                 \
+#define SETIP(x)           \
+  do {                     \
+    const Addr ip_ = (x);  \
+    SETC(fr, ip_);         \
+    ip = ip_;              \
   } while (0)
 // a call writes the new frame's cells before cp; a return pops to the caller's frame
-#define SETCP(x)              \
-  do {                        \
-    const Value cp_ = (x);    \
-    SET(Tape::CP, cp_);       \
-    cp = cp_;                 \
-    fr = cs + 3 * cp;         \
-    ip = fr->v;               \
+#define SETCP(x)           \
+  do {                     \
+    const Value cp_ = (x); \
+    SET(Tape::CP, cp_);    \
+    cp = cp_;              \
+    fr = cs + 3 * cp;      \
+    ip = fr->v;            \
   } while (0)
-#define SYNC()                          \
-  do {                                  \
-    dp = V(Tape::DP);                   \
-    cp = V(Tape::CP);                   \
-    fr = cs + 3 * cp;                   \
-    ip = fr->v;                         \
-    quoting = V(Tape::QUOTE) != 0;      \
-    dec = quoting ? lang.quoted_ops() : ops; \
+#define SYNC()                                 \
+  do {                                         \
+    dp = V(Tape::DP);                          \
+    cp = V(Tape::CP);                          \
+    fr = cs + 3 * cp;                          \
+    ip = fr->v;                                \
+    quoting = V(Tape::QUOTE) != 0;             \
+    dec = quoting ? lang.quoted_ops() : ops;   \
   } while (0)
 #define BASE_ (fr[1].v)  // the current frame's base
 
@@ -170,7 +171,7 @@ RunResult run_loop(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Tim
 #define DISPATCH(o) switch (o)
 #define CASE(ID) case Op::ID:
 #endif
-#define NEXT goto next  // done: the goal test
+#define NEXT goto step_done  // the instruction is done: on to the goal test
 
   SYNC();
   while (steps_left > 0) {
@@ -634,7 +635,7 @@ RunResult run_loop(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Tim
         CHARGE(1);
         SETDP(dp - 1);
         z = static_cast<Token>(x);
-        op = ops[z];
+        op = ops[z];  // exec is never quoted, so the quote table does not apply
         goto dispatch;
       }
       CASE(BSF)
@@ -816,9 +817,8 @@ RunResult run_loop(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Tim
       CASE(COUNT)
         HALT("executed a value that is no instruction");
     }
-  next:
 
-    // goal test, charged like an instruction
+  step_done:  // the goal test, charged like an instruction
     if constexpr (Goal::present) {
       const GoalTest g = goal(tp);
       CHARGE(g.cost);
