@@ -3,9 +3,12 @@
 // halt occurs, hashed over everything a run decides: how it stopped and why, the time units, the
 // instruction count, the undo log's length and the whole tape. Then the log must restore the tape.
 //
-// The expected value was computed with the interpreter as first written (commit 06a8306). A
-// change to the interpreter that is meant to change no behaviour must keep it; one that changes
-// behaviour on purpose updates it and says so in its commit message.
+// A change to the interpreter that is meant to change no behaviour must keep the value; one that
+// changes behaviour on purpose updates it and says so in its commit message. History: the
+// interpreter as first written (06a8306) gave 0x957d4616a67e8be7, and every speed-up of the loop
+// was checked against it; main's merge 5533f75 changed behaviour on purpose (the step of an
+// instruction cut off by the pre-charge rule is given back, base-relative indices saturate, bias
+// changes are counted in Tape::BIASED) and gives the value below.
 #include <gtest/gtest.h>
 
 #include <random>
@@ -19,7 +22,7 @@
 namespace oops {
 namespace {
 
-constexpr uint64_t SIGNATURE = 0x957d4616a67e8be7ull;  // see the file comment
+constexpr uint64_t SIGNATURE = 0x203a10100dc2ab3eull;  // see the file comment
 
 // A domain that forwards to another one but compiles no goal test into the loop, so that run()
 // takes its generic path through the virtual solved().
@@ -129,7 +132,7 @@ void sign(const char* experiment, int programs, uint64_t seed, Hash& h) {
   }
 }
 
-TEST(InterpreterSignature, RandomProgramsBehaveAsFirstWritten) {
+TEST(InterpreterSignature, RandomProgramsKeepTheirBehaviour) {
   Hash h;
   sign("hanoi", 3000, 1, h);
   sign("symmetry", 3000, 2, h);

@@ -6,6 +6,8 @@
 
 #include "run/exec.hpp"
 #include "run/experiment.hpp"
+#include "run/run.hpp"
+#include <unistd.h>
 
 using namespace oops;
 
@@ -15,6 +17,8 @@ int cmd_exec(const std::string& experiment, int64_t instance, const std::string&
              const std::string& program, Time max_time, bool trace, bool json) {
   Experiment x = load_experiment(experiment);
   size_t family = x.family_of(domain);
+  // no --instance: the domain's choice (its family's first instance unless it says otherwise)
+  if (instance == 0) instance = x.families[family].domain->default_instance(x.families[family].first);
   TableTrace tracer(stdout);
   if (trace) std::printf("%6s %4s  %-18s %s\n", "IP", "OC", "INSTRUCTION", "DS (top first)");
   ExecOutcome o = execute_programs(x, split_programs(program), family, instance, max_time,
@@ -108,12 +112,14 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
 
   std::string experiment, domain, program;
-  int64_t instance = 1;
+  int64_t instance = 0;  // 0: not given
   Time max_time = 100000000000;
   bool trace = false, json = false;
   CLI::App* exec = app.add_subcommand("exec", "run a program on one task instance");
   exec->add_option("--experiment,-e", experiment, "experiment name or TOML file")->required();
-  exec->add_option("--instance,-n", instance, "instance size (n of 1^n2^n, number of Hanoi disks)")
+  exec->add_option("--instance,-n", instance,
+                   "instance size (n of 1^n2^n, number of Hanoi disks, ...; default: the domain's "
+                   "choice, usually the family's first instance)")
       ->check(CLI::Range(int64_t{1}, int64_t{1} << 40));
   exec->add_option("--domain", domain, "which task family of the experiment (default: its last)");
   exec->add_option("--max-time", max_time, "time limit in units")->check(CLI::Range(Time{1}, INT64_MAX));
@@ -125,10 +131,54 @@ int main(int argc, char** argv) {
   instr->add_option("experiment", experiment, "experiment name or TOML file")->required();
   instr->add_option("--domain", domain, "whose initial probabilities to show");
 
+  std::string out_dir, run_dir;
+  size_t max_tasks = 0;
+  bool lsearch = false, quiet = false;
+  CLI::App* runc = app.add_subcommand("run", "run an experiment's task sequence (OOPS search)");
+  runc->add_option("experiment", experiment, "experiment name (experiments/NAME.toml) or TOML file")->required();
+  runc->add_option("--out", out_dir, "run directory (default: a new directory under runs/)");
+  runc->add_option("--tasks", max_tasks, "stop after N tasks")->check(CLI::PositiveNumber);
+  runc->add_flag("--lsearch", lsearch, "non-incremental LSEARCH baseline: no reuse of solutions");
+  runc->add_flag("--quiet,-q", quiet, "no per-task lines");
+
+  CLI::App* resume = app.add_subcommand("resume", "continue a stopped or killed run from its checkpoint");
+  resume->add_option("dir", run_dir, "run directory")->required();
+  resume->add_option("--tasks", max_tasks, "stop once N tasks are done in all")->check(CLI::PositiveNumber);
+  resume->add_flag("--quiet,-q", quiet, "no per-task lines");
+
+  CLI::App* show = app.add_subcommand("show", "print a run directory's summary as a table");
+  show->add_option("dir", run_dir, "run directory")->required();
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*exec) return cmd_exec(experiment, instance, domain, program, max_time, trace, json);
     if (*instr) return cmd_instructions(experiment, domain);
+    if (*runc) {
+      Experiment x = load_experiment(experiment);
+      if (lsearch) x.search.incremental = false;
+      RunOptions opt;
+      opt.out_dir = out_dir;
+      opt.max_tasks = max_tasks;
+      opt.progress = isatty(2);
+      opt.quiet = quiet;
+      opt.catch_signals = true;
+      std::string dir = run_experiment(x, opt);
+      std::printf("run directory: %s\n", dir.c_str());
+      return 0;
+    }
+    if (*resume) {
+      RunOptions opt;
+      opt.max_tasks = max_tasks;
+      opt.progress = isatty(2);
+      opt.quiet = quiet;
+      opt.catch_signals = true;
+      resume_experiment(run_dir, opt);
+      return 0;
+    }
+    if (*show) {
+      show_run(run_dir, stdout);
+      return 0;
+    }
   } catch (const Error& e) {
     std::fprintf(stderr, "oops: %s\n", e.what());
     return 2;

@@ -3,6 +3,7 @@
 // A new domain is one folder under src/domains/ and one line in src/domains/registry.cpp.
 #pragma once
 
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -17,18 +18,34 @@ class Domain {
  public:
   virtual ~Domain() = default;
   virtual std::string name() const = 0;
+  // A copy of this domain set up by the `options` table of an experiment's [[tasks]] entry (e.g.
+  // which robot model to load), or nullptr to use this one as it is. Throws Error on an unknown or
+  // bad option. The default accepts no options.
+  virtual std::shared_ptr<const Domain> configure(const nlohmann::json& options) const;
   // Instructions this domain adds to the languages that name them.
   virtual std::vector<DomainInstruction> instructions() const { return {}; }
   // Throws Error if n is not an instance size of this domain.
   virtual void check_instance(int64_t n) const = 0;
   // Number of tape cells the domain needs for an instance of size n.
   virtual int64_t state_cells(int64_t /*n*/) const { return 0; }
+  // State beyond cells (a physics world) for a new tape of instance n, or nullptr.
+  virtual std::unique_ptr<Restorable> make_world(int64_t /*n*/) const { return nullptr; }
+  // Adaptive task sequences (the snake's "walk twice as far as before"): the instance of the task
+  // after one whose instance was `previous` and whose solution gave `results`; 0 ends the
+  // sequence. Non-adaptive domains run the instances first..last of their family in order.
+  virtual bool adaptive() const { return false; }
+  virtual int64_t next_instance(int64_t /*previous*/, const nlohmann::json& /*results*/) const { return 0; }
   // Writes the task's inputs (on ds) and domain cells into a freshly reset tape.
   virtual void init(Tape& tp, int64_t n) const = 0;
   // The goal test, run after every executed instruction; its cost is added to *cost.
   virtual bool solved(const Tape& tp, Time* cost) const = 0;
   // What a report shows of a tape after a run (e.g. the number of Hanoi moves).
   virtual nlohmann::json results(const Tape& /*tp*/) const { return nlohmann::json::object(); }
+  // One line a trace prints after each of this domain's instructions (e.g. the robot's position),
+  // or "" for none.
+  virtual std::string note(const Tape& /*tp*/) const { return {}; }
+  // The instance `oops exec` runs when none is given; `first` is the family's first instance.
+  virtual int64_t default_instance(int64_t first) const { return first; }
 
   // The interpreter for this domain's tapes, with the contract of run() (machine/interpreter.hpp),
   // or nullptr: run() then uses the loop that calls solved(). Not virtual, so that run(), which

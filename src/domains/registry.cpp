@@ -1,12 +1,14 @@
 // The registered domains: adding a domain is one line here.
 #include "domains/domain.hpp"
 #include "domains/hanoi/hanoi.hpp"
+#include "domains/snake/snake.hpp"
 #include "domains/symmetry/symmetry.hpp"
 
 namespace oops {
 
 const std::vector<const Domain*>& domains() {
-  static const std::vector<const Domain*> all = {&Symmetry::instance(), &Hanoi::instance()};
+  static const std::vector<const Domain*> all = {&Symmetry::instance(), &Hanoi::instance(),
+                                                    &Snake::instance()};
   return all;
 }
 
@@ -27,10 +29,16 @@ std::vector<DomainInstruction> all_domain_instructions() {
 
 namespace oops {
 
+std::shared_ptr<const Domain> Domain::configure(const nlohmann::json& options) const {
+  if (options.is_null() || options.empty()) return nullptr;
+  throw Error("domain '" + name() + "' takes no options");
+}
+
 Tape make_task_tape(const Limits& limits, int32_t max_token, const Domain* domain, int64_t n) {
   Tape tp(limits, max_token, domain->state_cells(n));
   tp.domain = domain;
   tp.instance = n;
+  tp.world = domain->make_world(n);
   return tp;
 }
 

@@ -49,6 +49,13 @@ inline bool pow_ok(Value x, Value y, Value* r) {
   return true;
 }
 
+// base + x for a base-relative ds index: saturates instead of overflowing, so an index far outside
+// the data stack stays outside it.
+inline Value rel(Value base, Value x) {
+  Value r;
+  return !__builtin_add_overflow(base, x, &r) ? r : (x > 0 ? VMAX : VMIN);
+}
+
 inline Value floor_div(Value x, Value y) {
   Value q = x / y;
   if ((x % y != 0) && ((x < 0) != (y < 0))) --q;
@@ -110,11 +117,16 @@ RunResult run_loop(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Tim
     res = {Stop::HALT, (why)}; \
     goto done;                 \
   } while (0)
-#define CHARGE(cost)                           \
-  do {                                         \
-    const Time cost_ = (cost);                 \
-    if (cost_ > left) EXIT(Stop::INTERRUPT);   \
-    left -= cost_;                             \
+// An instruction counts as executed when it completes or halts by illegal use; one cut off by the
+// pre-charge rule before it charged anything does not (its step is given back).
+#define CHARGE(cost)                         \
+  do {                                       \
+    const Time cost_ = (cost);               \
+    if (cost_ > left) {                      \
+      ++steps_left;                          \
+      EXIT(Stop::INTERRUPT);                 \
+    }                                        \
+    left -= cost_;                           \
   } while (0)
 #define NEED(k) \
   if (dp < (k)) HALT("data stack underflow")
@@ -347,7 +359,7 @@ RunResult run_loop(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Tim
         NEED(2);
         Program p;
         if (!m.frozen_program(DS(dp - 1), qp, &p)) HALT("insq: no such program");
-        const Value d = dp - 2, at = base + DS(dp);
+        const Value d = dp - 2, at = rel(base, DS(dp));
         if (at < 0 || at > d) HALT("insq: position outside the data stack");
         const Value len = p.end - p.start + 1 > 0 ? p.end - p.start + 1 : 0;
         if (len > ds_cap - d) HALT("data stack overflow");
@@ -374,7 +386,7 @@ RunResult run_loop(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Tim
         const Value base = BASE_;
         NEED(1);
         const Value cnt = DS(dp), d = dp - 1;
-        if (cnt < 0 || base + cnt > d) HALT("cpnb: count outside the data stack");
+        if (cnt < 0 || rel(base, cnt) > d) HALT("cpnb: count outside the data stack");
         if (cnt > ds_cap - d) HALT("data stack overflow");
         CHARGE(cnt > 1 ? cnt : 1);
         for (Value k = 1; k <= cnt; ++k) SETDS(d + k, DS(base + k));
@@ -402,7 +414,7 @@ RunResult run_loop(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Tim
       CASE(MVN) {
         const Value base = BASE_;
         NEED(3);
-        const Value a = base + DS(dp - 2), b = base + DS(dp - 1), cnt = DS(dp), d = dp - 3;
+        const Value a = rel(base, DS(dp - 2)), b = rel(base, DS(dp - 1)), cnt = DS(dp), d = dp - 3;
         if (cnt < 0) HALT("mvn: negative count");
         if (cnt > 0 && (a < 1 || a > d - cnt + 1 || b < 1 || b > d - cnt + 1))
           HALT("mvn: range outside the data stack");
@@ -417,7 +429,7 @@ RunResult run_loop(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Tim
       CASE(DELN) {
         const Value base = BASE_;
         NEED(2);
-        const Value s = base + DS(dp - 1), cnt = DS(dp), d = dp - 2;
+        const Value s = rel(base, DS(dp - 1)), cnt = DS(dp), d = dp - 2;
         if (cnt < 0) HALT("deln: negative count");
         if (cnt > 0 && (s < 1 || s > d - cnt + 1)) HALT("deln: range outside the data stack");
         const Value moved = cnt > 0 ? d - (s + cnt - 1) : 0;
@@ -538,7 +550,7 @@ RunResult run_loop(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Tim
       CASE(XMNB) {
         const Value base = BASE_;
         NEED(2);
-        const Value a = base + DS(dp - 1), b = base + DS(dp), d = dp - 2;
+        const Value a = rel(base, DS(dp - 1)), b = rel(base, DS(dp)), d = dp - 2;
         if (a < 1 || a > d || b < 1 || b > d) HALT("xmnb: index outside the data stack");
         CHARGE(1);
         const Value va = DS(a), vb = DS(b);
@@ -558,7 +570,7 @@ RunResult run_loop(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Tim
       CASE(OUTB) {
         const Value base = BASE_;
         NEED(1);
-        const Value i = base + DS(dp), d = dp - 1;
+        const Value i = rel(base, DS(dp)), d = dp - 1;
         if (i < 1 || i > d) HALT("outb: index outside the data stack");
         CHARGE(1);
         SETDS(dp, DS(i));
@@ -576,7 +588,7 @@ RunResult run_loop(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Tim
       CASE(INNB) {
         const Value base = BASE_;
         NEED(1);
-        const Value i = base + DS(dp), d = dp - 1;
+        const Value i = rel(base, DS(dp)), d = dp - 1;
         if (i < 1 || i > d) HALT("innb: index outside the data stack");
         CHARGE(1);
         SETDS(i, DS(d));
@@ -643,7 +655,7 @@ RunResult run_loop(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Tim
         const Value base = BASE_;
         NEED(1);
         const Value k = DS(dp), d = dp - 1;
-        const Value cell = base + k + 1;
+        const Value cell = rel(rel(base, k), 1);
         if (k < 0 || cell < 1 || cell > d) HALT("bsf: no code above that entry");
         if (op == Op::BSF && cp >= cs_cap) HALT("call stack overflow");
         CHARGE(1);
@@ -747,6 +759,7 @@ RunResult run_loop(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Tim
           SET(pat, sum - 1);
           if (num == 1) SET(pat + 1, nonzero - 1);
         }
+        SET(Tape::BIASED, V(Tape::BIASED) + 1);
         NEXT;
       }
       CASE(BOOSTQ) {
@@ -769,6 +782,7 @@ RunResult run_loop(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Tim
         }
         SET(pat, sum + len * nq);
         SET(pat + 1, nonzero);
+        SET(Tape::BIASED, V(Tape::BIASED) + 1);
         SETDP(dp - 1);
         NEXT;
       }
@@ -808,10 +822,14 @@ RunResult run_loop(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Tim
         Time tx = limit - left;
         Exec dx(m, tp, log, tx, limit);
         const Flow f = lang.domain_ops()[static_cast<size_t>(lang.info(z).aux)].handler(dx);
+        const bool charged = limit - tx != left;  // interrupted midway (a long simulation): it ran
         left = limit - tx;
         SYNC();
         if (f == Flow::HALT) HALT(dx.reason);
-        if (f == Flow::INTERRUPT) EXIT(Stop::INTERRUPT);
+        if (f == Flow::INTERRUPT) {
+          if (!charged) ++steps_left;
+          EXIT(Stop::INTERRUPT);
+        }
         NEXT;
       }
       CASE(COUNT)
@@ -821,7 +839,8 @@ RunResult run_loop(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Tim
   step_done:  // the goal test, charged like an instruction
     if constexpr (Goal::present) {
       const GoalTest g = goal(tp);
-      CHARGE(g.cost);
+      if (g.cost > left) EXIT(Stop::INTERRUPT);  // the instruction itself did run
+      left -= g.cost;
       if (g.solved) EXIT(Stop::SOLVED);
     }
   }

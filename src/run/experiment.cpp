@@ -67,6 +67,7 @@ Experiment parse_experiment(const std::string& text, const std::string& source_n
   check_keys(root, {"name", "description", "language", "limits", "search", "tasks"}, "the experiment", w);
   Experiment x;
   x.path = source_name;
+  x.text = text;
   if (auto n = root["name"].value<std::string>()) x.name = *n;
   else throw Error(w.at(&root) + ": missing string key 'name'");
   x.description = root["description"].value_or(std::string());
@@ -105,13 +106,17 @@ Experiment parse_experiment(const std::string& text, const std::string& source_n
   if (const toml::node* s = root.get("search")) {
     const toml::table* st = s->as_table();
     if (!st) throw Error(w.at(s) + ": [search] must be a table");
-    check_keys(*st, {"variant", "max_phase"}, "[search]", w);
+    check_keys(*st, {"variant", "incremental", "max_phase"}, "[search]", w);
     if (const toml::node* v = st->get("variant")) {
       std::string name = v->value_or(std::string());
       if (name == "universal") x.search.variant = Variant::UNIVERSAL;
       else if (name == "newest") x.search.variant = Variant::NEWEST;
-      else if (name == "lsearch") x.search.variant = Variant::LSEARCH;
-      else throw Error(w.at(v) + ": search variant must be \"universal\", \"newest\" or \"lsearch\"");
+      else throw Error(w.at(v) + ": search variant must be \"universal\" or \"newest\"");
+    }
+    if (const toml::node* v = st->get("incremental")) {
+      auto b = v->value<bool>();
+      if (!b || !v->is_boolean()) throw Error(w.at(v) + ": 'incremental' must be true or false");
+      x.search.incremental = *b;
     }
     if (const toml::node* v = st->get("max_phase")) {
       int64_t mp = integer(*v, "max_phase", w);
@@ -120,17 +125,32 @@ Experiment parse_experiment(const std::string& text, const std::string& source_n
     }
   }
 
+  std::vector<const toml::node*> boost_at;  // each family's 'boost' array, for error lines
   const toml::array* tasks = root["tasks"].as_array();
   if (!tasks || tasks->empty()) throw Error(w.at(&root) + ": missing [[tasks]] (at least one task family)");
   for (const toml::node& tn : *tasks) {
     const toml::table* t = tn.as_table();
     if (!t) throw Error(w.at(&tn) + ": each [[tasks]] entry must be a table");
-    check_keys(*t, {"domain", "instances", "boost"}, "[[tasks]]", w);
+    check_keys(*t, {"domain", "instances", "boost", "options"}, "[[tasks]]", w);
     TaskFamily f;
     auto dn = (*t)["domain"].value<std::string>();
     if (!dn) throw Error(w.at(t) + ": [[tasks]] needs a string 'domain'");
     f.domain = find_domain(*dn);
     if (!f.domain) throw Error(w.at(t->get("domain")) + ": unknown domain '" + *dn + "'");
+    // a domain's own settings: handed to the domain as JSON
+    if (const toml::node* o = t->get("options")) {
+      const toml::table* ot = o->as_table();
+      if (!ot) throw Error(w.at(o) + ": 'options' must be a table");
+      std::stringstream js;
+      js << toml::json_formatter{*ot};
+      f.options = nlohmann::json::parse(js.str());
+      try {
+        f.configured = f.domain->configure(f.options);
+      } catch (const Error& e) {
+        throw Error(w.at(o) + ": " + e.what());
+      }
+      if (f.configured) f.domain = f.configured.get();
+    }
     const toml::node* in = t->get("instances");
     const toml::array* ia = in ? in->as_array() : nullptr;
     if (!ia || ia->size() != 2)
@@ -145,18 +165,27 @@ Experiment parse_experiment(const std::string& text, const std::string& source_n
       throw Error(w.at(in) + ": " + e.what());
     }
     f.boosts = string_list(*t, "boost", w, false);
+    if (!x.families.empty() && x.families.back().domain->adaptive())
+      throw Error(w.at(&tn) + ": an adaptive task family (" + x.families.back().domain->name() +
+                  ") must be the last one");
+    boost_at.push_back(t->get("boost"));
     x.families.push_back(f);
   }
 
   // build the language once, so that every naming error is reported at load time
-  try {
-    Language lang = x.language();
-    for (size_t k = 0; k < x.families.size(); ++k)
-      for (const std::string& b : x.families[k].boosts)
-        if (!lang.token(b)) throw Error("boost of '" + b + "', which the language lacks");
-  } catch (const Error& e) {
-    throw Error(source_name + ": " + e.what());
-  }
+  auto language = [&] {
+    try {
+      return x.language();
+    } catch (const Error& e) {
+      throw Error(w.at(lang) + ": " + e.what());
+    }
+  };
+  Language built = language();
+  for (size_t k = 0; k < x.families.size(); ++k)
+    for (size_t j = 0; j < x.families[k].boosts.size(); ++j)
+      if (!built.token(x.families[k].boosts[j]))
+        throw Error(w.at(boost_at[k]->as_array()->get(j)) + ": boost of '" + x.families[k].boosts[j] +
+                    "', which the language lacks");
   return x;
 }
 
@@ -191,8 +220,11 @@ Language Experiment::language() const {
 
 std::vector<Task> Experiment::tasks() const {
   std::vector<Task> out;
-  for (size_t f = 0; f < families.size(); ++f)
-    for (int64_t n = families[f].first; n <= families[f].last; ++n) out.push_back({f, n});
+  for (size_t f = 0; f < families.size(); ++f) {
+    // an adaptive family starts with its first instance; the search appends the others
+    const int64_t last = families[f].domain->adaptive() ? families[f].first : families[f].last;
+    for (int64_t n = families[f].first; n <= last; ++n) out.push_back({f, n});
+  }
   return out;
 }
 

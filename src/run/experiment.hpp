@@ -3,6 +3,8 @@
 #pragma once
 
 #include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -14,7 +16,9 @@ namespace oops {
 
 // A run of consecutive tasks of one domain: instances first..last, one task each (spec A12).
 struct TaskFamily {
-  const Domain* domain = nullptr;
+  const Domain* domain = nullptr;   // the registered domain, or `configured` if options were given
+  std::shared_ptr<const Domain> configured;  // the domain set up by the family's options
+  nlohmann::json options = nlohmann::json::object();  // the [[tasks]] entry's `options` table
   int64_t first = 1, last = 1;
   std::vector<std::string> boosts;  // tokens whose numerator starts at 1 + nQ (spec §8.4)
 };
@@ -27,16 +31,19 @@ struct Task {
 enum class Variant {
   UNIVERSAL,  // fresh programs are tested on every task of the family so far (spec §5.1)
   NEWEST,     // fresh programs are tested on the newest task only (spec §5.3)
-  LSEARCH,    // non-incremental baseline: no reuse of earlier solutions
 };
 
 struct SearchOptions {
   Variant variant = Variant::UNIVERSAL;
-  int max_phase = 62;  // give up on a task once T would exceed 2^max_phase
+  // false: the plain non-incremental LSEARCH baseline: every task is searched from scratch with
+  // the whole budget, fresh programs only, and nothing is frozen (no reuse of solutions)
+  bool incremental = true;
+  int max_phase = 50;  // give up on a task once T would exceed 2^max_phase
 };
 
 struct Experiment {
   std::string name, description, path;
+  std::string text;  // the TOML source, copied into each run directory
   std::vector<std::string> instructions;
   std::map<std::string, Token> pins;
   std::vector<std::string> declarations;

@@ -1,0 +1,152 @@
+// OOPS search (spec §4, §5): Try, the depth-first search over self-delimiting prefixes with exact
+// backtracking, and the incremental driver that gives half of each phase's budget to
+// prolongations of the most recent program and half to fresh programs (Method 4.2), freezing each
+// solution. Everything here is a deterministic function of the experiment: time is virtual.
+#pragma once
+
+#include <chrono>
+#include <csignal>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "machine/interpreter.hpp"
+#include "machine/model.hpp"
+#include "run/experiment.hpp"
+
+namespace oops {
+
+struct SearchStats {
+  uint64_t try_calls = 0;     // Try invocations
+  uint64_t tests = 0;         // Try invocations that executed at least one instruction (§11-A3)
+  uint64_t instructions = 0;  // instructions executed
+  Time time_units = 0;        // virtual time charged, summed over all prefixes
+
+  SearchStats operator-(const SearchStats& o) const {
+    return {try_calls - o.try_calls, tests - o.tests, instructions - o.instructions,
+            time_units - o.time_units};
+  }
+};
+
+struct TaskResult {
+  size_t index = 0;   // 1-based position in the task sequence
+  Task task{};
+  std::string name;   // e.g. "hanoi n=3"
+  bool solved = false;
+  bool stopped = false;  // the search was asked to stop before the task was solved
+  Time T = 0;         // T of the successful phase (or of the last phase tried)
+  std::string search; // "prolongation" or "fresh"
+  Addr start = 0;     // a_last after the task: where the solving program starts
+  std::vector<Token> program;     // the whole solving program, from start to a_frozen
+  std::vector<Token> new_tokens;  // the tokens this task added to the code
+  SearchStats stats;
+  double wall_s = 0;  // reported only, never used by the search
+  nlohmann::json results;  // the domain's results for the task's own tape when it was solved
+};
+
+// Receives what the search does; all calls come from the searching thread.
+class SearchObserver {
+ public:
+  virtual ~SearchObserver() = default;
+  virtual void task_started(const TaskResult& /*r*/) {}
+  // `so_far` counts the current task only.
+  virtual void phase_finished(const TaskResult& /*r*/, Time /*T*/, const SearchStats& /*so_far*/) {}
+  virtual void task_finished(const TaskResult& /*r*/) {}
+  // Called now and then during a phase (every few thousand Try calls).
+  virtual void progress(const TaskResult& /*r*/, Time /*T*/, const SearchStats& /*so_far*/) {}
+};
+
+// Everything a checkpoint needs to continue a search exactly (DESIGN principle 7): the frozen
+// code and program boundaries, the task sequence, the counters, and where the current task's
+// search stands (the next phase to run).
+struct SearchState {
+  std::vector<Token> code;  // q[1..a_frozen]
+  Addr a_frozen = 0, a_last = 0;
+  std::vector<Program> discovered;
+  std::vector<Task> tasks;
+  size_t next = 0;          // index of the task being solved or to solve next
+  SearchStats stats;        // all counters so far
+  bool in_task = false;     // a task's search has begun: resume at next_phase
+  int next_phase = 1;
+  SearchStats task_stats;   // the current task's counters so far
+  double task_wall_s = 0;   // the current task's wall time so far (reported only)
+};
+
+class Searcher {
+ public:
+  explicit Searcher(const Experiment& x, SearchObserver* observer = nullptr);
+  ~Searcher();
+
+  const Experiment& experiment() const { return x_; }
+  const Model& model() const { return m_; }
+  size_t tasks_done() const { return next_; }
+  size_t task_count() const { return tasks_.size(); }
+  bool finished() const { return next_ >= tasks_.size() || failed_; }
+
+  // Solves the next task of the sequence (or gives up at max_phase) and returns its result.
+  // If a stop was requested meanwhile, returns early with `stopped` set; the state() taken at the
+  // last phase boundary then continues the search exactly.
+  TaskResult solve_next();
+  // Asks a running search to stop soon (from a signal handler: it only sets a flag).
+  void request_stop() { stop_requested_ = 1; }
+  bool stopped() const { return stopped_; }
+
+  // The state at the current phase boundary (valid inside SearchObserver calls and between
+  // tasks), and the way back into it. restore() requires a Searcher of the same experiment.
+  SearchState state() const;
+  void restore(const SearchState& st);
+
+  // One Try over prefixes of code[1..qp] (spec Method 4.1) on the tasks `ring` (indices into the
+  // experiment's task list), starting with ring[first], from time t with probability P at phase T.
+  // Public for tests; the tapes must have been initialised.
+  bool try_prefix(Addr qp, const std::vector<size_t>& ring, size_t first, Time t, double P);
+  void set_T(Time T) { T_ = T; }
+  Tape& tape(size_t task);
+  void init_tape(size_t task, Addr ip);
+  const SearchStats& stats() const { return stats_; }
+
+ private:
+  bool try_rec(Addr qp, size_t depth, size_t r, Time t, double P);
+  Time limit_of(double P) const;
+
+  const Experiment& x_;
+  SearchObserver* observer_;
+  Model m_;
+  std::vector<Task> tasks_;
+  std::vector<std::unique_ptr<Tape>> tapes_;  // one per task, made when first needed
+  std::vector<std::vector<Value>> patterns_;  // initial distribution per family
+  // A family's initial distribution by numerator level: level k has the k-th largest distinct
+  // numerator; at_least[k] lists, in ascending token order, the tokens whose numerator is at
+  // least that level's, with their level. Whether a child fits its budget is monotone in its
+  // numerator, so the children that can run are one such list.
+  struct TokenLevels {
+    std::vector<Value> numerator;
+    std::vector<std::vector<std::pair<Token, int>>> at_least;
+  };
+  std::vector<TokenLevels> levels_;
+  static constexpr size_t kMaxLevels = 16;  // more distinct numerators take the general path
+  UndoLog log_;
+  std::vector<std::vector<size_t>> rings_;    // ring of each Try depth (unsolved tasks)
+  Time T_ = 2;
+  SearchStats stats_;
+  size_t next_ = 0;
+  bool failed_ = false;
+  SearchStats task_base_;                     // stats_ when the current task started
+  int phase_ = 1;                             // the phase being run
+  int resume_phase_ = 0;                      // restore(): the phase to resume at, 0 = none
+  double resume_wall_ = 0;
+  double task_wall0_ = 0;
+  volatile sig_atomic_t stop_requested_ = 0;
+  bool stopped_ = false;
+  bool in_task_ = false;                      // between a task's start and its end
+  SearchStats stats_at_phase_;                // stats_ when the current phase began
+  double task_wall_ = 0;                      // the current task's wall time at its last phase end
+  std::vector<size_t> solved_ring_;           // the ring of the successful search
+  std::vector<nlohmann::json> solved_results_;
+  TaskResult* current_ = nullptr;
+  uint64_t progress_tick_ = 0;
+  Addr lsearch_base_ = 0;                     // LSEARCH: a_frozen of the initial code
+};
+
+}  // namespace oops
