@@ -175,7 +175,7 @@ TaskResult Searcher::solve_next() {
   if (resume_phase_ > 0) {
     // restore() set stats_ and task_base_; continue where the checkpoint left the task
     first_phase = resume_phase_;
-    task_wall0_ = resume_wall_;
+    task_wall0_ = task_wall_;  // restore() set it from the checkpoint
     resume_phase_ = 0;
   } else {
     task_base_ = stats_;
@@ -325,7 +325,6 @@ void Searcher::restore(const SearchState& st) {
   if (st.in_task) {
     resume_phase_ = st.next_phase;
     task_base_ = stats_ - st.task_stats;
-    resume_wall_ = st.task_wall_s;
     task_wall_ = st.task_wall_s;
   }
 }

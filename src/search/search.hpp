@@ -135,7 +135,6 @@ class Searcher {
   SearchStats task_base_;                     // stats_ when the current task started
   int phase_ = 1;                             // the phase being run
   int resume_phase_ = 0;                      // restore(): the phase to resume at, 0 = none
-  double resume_wall_ = 0;
   double task_wall0_ = 0;
   volatile sig_atomic_t stop_requested_ = 0;
   bool stopped_ = false;
