@@ -46,7 +46,8 @@ if(OOPS_SWITCH_DISPATCH)
   target_compile_definitions(oops_core PUBLIC OOPS_SWITCH_DISPATCH)
 endif()
 target_compile_definitions(oops_core PUBLIC OOPS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-target_link_libraries(oops_core PUBLIC nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus
+find_package(Threads REQUIRED)
+target_link_libraries(oops_core PUBLIC nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus Threads::Threads
                                 PRIVATE mujoco::mujoco)
 
 add_executable(oops apps/oops/main.cpp)

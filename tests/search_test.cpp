@@ -149,6 +149,32 @@ TEST(Driver, SmallSymmetryRunIsReproducible) {
   }
 }
 
+// The parallel search splits the tree into jobs and merges them into exactly the sequential
+// search's outcome: the same programs, T, and every counter, for any number of threads and any
+// grain (0.3: the root's small children are the jobs; 1/4096: many small jobs at several depths).
+TEST(Parallel, SameResultsAsSequentialForAnyThreadsAndGrain) {
+  Experiment x = parse_experiment(kSmallSymmetry, "small");
+  auto run3 = [&](int threads, double grain, uint64_t* jobs, uint64_t* from_jobs) {
+    Searcher s(x);
+    s.set_threads(threads);
+    s.set_parallel_grain(grain, 0);
+    nlohmann::json entries = nlohmann::json::array();
+    for (int k = 0; k < 3; ++k) entries.push_back(task_json(s.model().lang, s.solve_next()));
+    if (jobs) *jobs = s.jobs_handed_out();
+    if (from_jobs) *from_jobs = s.solutions_from_jobs();
+    return without_wall_times(make_summary(s, entries));
+  };
+  const std::string sequential = run3(1, 1.0 / 4096, nullptr, nullptr);
+  for (int threads : {2, 3}) {
+    for (double grain : {0.3, 1.0 / 16, 1.0 / 4096}) {
+      uint64_t jobs = 0, from_jobs = 0;
+      EXPECT_EQ(run3(threads, grain, &jobs, &from_jobs), sequential) << threads << " threads, grain " << grain;
+      EXPECT_GT(jobs, 100u);
+      EXPECT_GT(from_jobs, 0u) << "no solution was found inside a job";
+    }
+  }
+}
+
 // Each solution is frozen: a later program may not change it, and q^n grows with prolongations.
 TEST(Driver, FreezesSolutionsAndRecordsPrograms) {
   Experiment x = parse_experiment(kSmallSymmetry, "small");

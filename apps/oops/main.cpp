@@ -133,6 +133,7 @@ int main(int argc, char** argv) {
 
   std::string out_dir, run_dir;
   size_t max_tasks = 0;
+  int threads = 1;
   bool lsearch = false, quiet = false;
   CLI::App* runc = app.add_subcommand("run", "run an experiment's task sequence (OOPS search)");
   runc->add_option("experiment", experiment, "experiment name (experiments/NAME.toml) or TOML file")->required();
@@ -140,11 +141,15 @@ int main(int argc, char** argv) {
   runc->add_option("--tasks", max_tasks, "stop after N tasks")->check(CLI::PositiveNumber);
   runc->add_flag("--lsearch", lsearch, "non-incremental LSEARCH baseline: no reuse of solutions");
   runc->add_flag("--quiet,-q", quiet, "no per-task lines");
+  runc->add_option("--threads,-j", threads, "search threads (the results do not depend on it)")
+      ->check(CLI::Range(1, 256));
 
   CLI::App* resume = app.add_subcommand("resume", "continue a stopped or killed run from its checkpoint");
   resume->add_option("dir", run_dir, "run directory")->required();
   resume->add_option("--tasks", max_tasks, "stop once N tasks are done in all")->check(CLI::PositiveNumber);
   resume->add_flag("--quiet,-q", quiet, "no per-task lines");
+  resume->add_option("--threads,-j", threads, "search threads (the results do not depend on it)")
+      ->check(CLI::Range(1, 256));
 
   CLI::App* show = app.add_subcommand("show", "print a run directory's summary as a table");
   show->add_option("dir", run_dir, "run directory")->required();
@@ -162,6 +167,7 @@ int main(int argc, char** argv) {
       opt.progress = isatty(2);
       opt.quiet = quiet;
       opt.catch_signals = true;
+      opt.threads = threads;
       std::string dir = run_experiment(x, opt);
       std::printf("run directory: %s\n", dir.c_str());
       return 0;
@@ -172,6 +178,7 @@ int main(int argc, char** argv) {
       opt.progress = isatty(2);
       opt.quiet = quiet;
       opt.catch_signals = true;
+      opt.threads = threads;
       resume_experiment(run_dir, opt);
       return 0;
     }

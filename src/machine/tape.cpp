@@ -1,9 +1,17 @@
 #include "machine/tape.hpp"
 
+#include <algorithm>
 #include <cstdlib>
 #include <new>
 
 namespace oops {
+
+void UndoLog::grow() {
+  const size_t used = mark();
+  entries_.resize(std::max<size_t>(1024, 2 * entries_.size()));
+  top_ = entries_.data() + used;
+  end_ = entries_.data() + entries_.size();
+}
 
 Tape::Tape(const Limits& limits, int32_t max_token, int64_t domain_cells)
     : limits_(limits), max_token_(max_token), dom_cells_(domain_cells) {

@@ -46,13 +46,19 @@ struct Limits {
 class UndoLog {
  public:
   struct Entry {
-    Cell* cell;
+    Cell* cell;  // nullptr: an external object's snapshot (the newest of external_)
     Value old;
   };
+  UndoLog() { grow(); }
+  UndoLog(const UndoLog&) = delete;
+  UndoLog& operator=(const UndoLog&) = delete;
+
   // Writes v into c, saving the old value if c was not yet saved in the current epoch.
+  // Inline and branch-light: it runs for almost every instruction; growing is out of line.
   void set(Cell& c, Value v) {
     if (c.stamp != epoch_) {
-      entries_.push_back({&c, c.v});
+      if (top_ == end_) [[unlikely]] grow();
+      *top_++ = {&c, c.v};
       c.stamp = epoch_;
     }
     c.v = v;
@@ -62,33 +68,38 @@ class UndoLog {
   void save_external(Cell& stamp, Restorable& obj) {
     if (stamp.stamp == epoch_) return;
     set(stamp, stamp.v + 1);
-    entries_.push_back({nullptr, static_cast<Value>(external_.size())});
+    if (top_ == end_) [[unlikely]] grow();
+    *top_++ = {nullptr, static_cast<Value>(external_.size())};
     external_.push_back({&obj, obj.snapshot()});
   }
-  size_t mark() const { return entries_.size(); }
+  size_t mark() const { return static_cast<size_t>(top_ - entries_.data()); }
   // Starts a new epoch: the next write to any cell is saved again (one epoch per Try invocation).
   void next_epoch() { ++epoch_; }
   // Restores every cell written since `mark`, newest first.
   void undo_to(size_t mark) {
-    while (entries_.size() > mark) {
-      const Entry& e = entries_.back();
-      if (e.cell) {
+    Entry* const stop = entries_.data() + mark;
+    while (top_ > stop) {
+      const Entry& e = *--top_;
+      if (e.cell) [[likely]] {
         e.cell->v = e.old;
       } else {
         external_.back().obj->restore(external_.back().handle);
         external_.pop_back();
       }
-      entries_.pop_back();
     }
   }
-  size_t size() const { return entries_.size(); }
+  size_t size() const { return mark(); }
 
  private:
   struct External {
     Restorable* obj;
     uint64_t handle;
   };
-  std::vector<Entry> entries_;
+  void grow();  // doubles the capacity, keeping the entries
+
+  std::vector<Entry> entries_;  // capacity; [data, top_) are the saved entries
+  Entry* top_ = nullptr;
+  Entry* end_ = nullptr;
   std::vector<External> external_;
   uint64_t epoch_ = 1;
 };

@@ -284,7 +284,9 @@ extern "C" void on_stop_signal(int) {
 class RunLoop : public Recorder {
  public:
   RunLoop(const Experiment& x, const std::string& dir, const RunOptions& opt)
-      : Recorder(dir, opt, x.tasks().size()), x_(x), dir_(dir), opt_(opt), s_(x, this) {}
+      : Recorder(dir, opt, x.tasks().size()), x_(x), dir_(dir), opt_(opt), s_(x, this) {
+    s_.set_threads(opt.threads);
+  }
 
   Searcher& searcher() { return s_; }
   nlohmann::json& tasks() { return tasks_; }

@@ -17,6 +17,7 @@ struct RunOptions {
   size_t max_tasks = 0;  // 0: the whole task sequence
   bool progress = false; // live one-line progress display on stderr
   bool quiet = false;    // no per-task lines on stdout
+  int threads = 1;       // search threads; results do not depend on it
 };
 
 // Runs the experiment's task sequence, writing the run directory (summary.json, events.jsonl,

@@ -1,15 +1,67 @@
 #include "search/search.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <condition_variable>
+#include <deque>
+#include <mutex>
+#include <thread>
 
 #include "domains/domain.hpp"
 
 namespace oops {
 
+// One parallel Try (search_parallel). The coordinator walks the top of the search tree as the
+// sequential search would and hands each subtree whose probability is at most `split` to a job,
+// in depth-first order; workers take jobs in that order. Job i's counters are those of its
+// subtree, `before` the coordinator's counters when it handed the job out, so the sequential
+// search's counters at the end of job i are before_i + the sum of jobs 0..i. The first job (in
+// order) that finds a solution is the sequential search's solution; later jobs are cancelled.
+struct Searcher::Parallel {
+  Addr root = 0;   // the Try's qp
+  Addr start = 0;  // where the program under test starts
+  std::vector<size_t> ring;
+  size_t first = 0;
+  double P = 0, split = 0;
+
+  struct Job {
+    std::vector<Token> path;   // q[root+1 .. qp]: the prefix of the subtrees' parent
+    std::vector<Token> batch;  // the children of that parent whose subtrees are the job
+    SearchStats before;        // the coordinator's counters when the job was handed out
+  };
+  struct Result {
+    bool finished = false, solved = false;
+    SearchStats stats;
+    std::vector<Token> solution;          // q[root+1 .. a_frozen] when solved
+    std::vector<nlohmann::json> results;  // the solved tapes' results, by task
+  };
+  std::mutex mu;
+  std::condition_variable work_cv, done_cv;
+  std::deque<Job> jobs;  // a deque: a worker's reference to a job stays valid while more come
+  std::deque<Result> results;
+  size_t next = 0;        // the next job a worker takes
+  size_t finished = 0;    // jobs with a result
+  bool emitting = true;   // the coordinator may still hand out jobs
+  std::atomic<size_t> first_solved{SIZE_MAX};
+  std::atomic<bool> stop{false};
+  std::string error;      // a worker's exception, rethrown by the coordinator
+};
+
+namespace {
+// how many jobs the coordinator may hand out ahead of the workers
+constexpr size_t kJobsAhead = 256;
+}  // namespace
+
+bool Searcher::job_cancelled(const Parallel& par, size_t index) {
+  return par.stop.load(std::memory_order_relaxed) ||
+         par.first_solved.load(std::memory_order_relaxed) < index;
+}
+
 Searcher::Searcher(const Experiment& x, SearchObserver* observer)
     : x_(x), observer_(observer), m_(x.language(), x.limits), tasks_(x.tasks()) {
   tapes_.resize(tasks_.size());
+  runners_.resize(tasks_.size());
   for (size_t f = 0; f < x.families.size(); ++f) {
     patterns_.push_back(x.initial_pattern(m_.lang, f));
     const std::vector<Value>& p = patterns_.back();
@@ -39,6 +91,8 @@ Tape& Searcher::tape(size_t task) {
     const Task& t = tasks_[task];
     tapes_[task] = std::make_unique<Tape>(
         make_task_tape(m_.limits, m_.lang.max_token(), x_.families[t.family].domain, t.instance));
+    const Domain::Runner r = tapes_[task]->domain->runner();
+    runners_[task] = r ? r : &run;
   }
   return *tapes_[task];
 }
@@ -56,15 +110,16 @@ Time Searcher::limit_of(double P) const {
 bool Searcher::try_prefix(Addr qp, const std::vector<size_t>& ring, size_t first, Time t, double P) {
   for (size_t k : ring) tape(k);
   rings_[0] = ring;
-  return try_rec(qp, 0, first, t, P);
+  return try_rec(qp, 0, rings_[0].data(), ring.size(), first, t, P);
 }
 
-// Method 4.1. The ring of this invocation is rings_[depth]; a child gets a copy in
-// rings_[depth + 1]. Between the loop and the final undo this invocation writes no tape cell
-// (only q[qp+1]), so epoch stamps stand in for the paper's marks (spec §4.3 notes).
-bool Searcher::try_rec(Addr qp, size_t depth, size_t pos, Time t, double P) {
+// Method 4.1. `ring` (n tasks) is the ring of this invocation: the parent's, shared until a task
+// of it is solved, then a copy in rings_[depth]. Between the loop and the final undo this
+// invocation writes no tape cell (only q[qp+1]), so epoch stamps stand in for the paper's marks
+// (spec §4.3 notes).
+bool Searcher::try_rec(Addr qp, size_t depth, const size_t* ring, size_t n, size_t pos, Time t,
+                       double P) {
   if (depth + 1 >= rings_.size()) rings_.resize(rings_.size() * 2);
-  std::vector<size_t>& R = rings_[depth];
   ++stats_.try_calls;
   const size_t mark = log_.mark();
   log_.next_epoch();
@@ -75,24 +130,33 @@ bool Searcher::try_rec(Addr qp, size_t depth, size_t pos, Time t, double P) {
 
   // step 1: run the ring, one instruction per task in turn, until a request, a halt, an
   // interruption, or every task is solved
-  while (!R.empty() && t <= limit) {
-    Tape& tp = *tapes_[R[pos]];
-    const RunResult res =
-        run(m_, qp, tp, log_, t, limit, R.size() > 1 ? 1 : INT64_MAX, stats_.instructions);
+  while (n > 0 && t <= limit) {
+    Tape& tp = *tapes_[ring[pos]];
+    if (n > 1 && tp.ip() == qp + 1) {
+      // its next fetch is the request: run() would return at once (saves the call)
+      request = true;
+      break;
+    }
+    const RunResult res = runners_[ring[pos]](m_, qp, tp, log_, t, limit, n > 1 ? 1 : INT64_MAX,
+                                              stats_.instructions, nullptr);
     if (res.stop == Stop::STEPS) {
-      pos = (pos + 1) % R.size();
+      if (++pos == n) pos = 0;
       continue;
     }
     if (res.stop == Stop::SOLVED) {
-      R.erase(R.begin() + static_cast<std::ptrdiff_t>(pos));
-      if (R.empty()) {
+      if (n == 1) {
         // every task is solved: freeze (the tapes still show the solved states; record them)
         done = true;
         m_.a_frozen = qp;
         for (size_t k : solved_ring_) solved_results_[k] = tapes_[k]->domain->results(*tapes_[k]);
+        n = 0;
         break;
       }
-      if (pos == R.size()) pos = 0;
+      std::vector<size_t>& own = rings_[depth];
+      if (ring != own.data()) own.assign(ring, ring + n);
+      own.erase(own.begin() + static_cast<std::ptrdiff_t>(pos));
+      ring = own.data();
+      if (--n == pos) pos = 0;
       continue;
     }
     request = res.stop == Stop::REQUEST;
@@ -101,20 +165,38 @@ bool Searcher::try_rec(Addr qp, size_t depth, size_t pos, Time t, double P) {
   if (stats_.instructions > steps0) ++stats_.tests;
   stats_.time_units += t - t0;
   if ((++progress_tick_ & 4095) == 0) {
-    if (stop_requested_) stopped_ = true;
+    if (stop_requested_ || (job_par_ && job_cancelled(*job_par_, job_index_))) stopped_ = true;
     if (observer_ && current_) observer_->progress(*current_, T_, stats_ - task_base_);
   }
 
   // step 3: the requesting task prices each token with its own current distribution
   if (stopped_) request = false;  // unwind: every level still restores its tapes
-  const Tape* rt = request ? tapes_[R[pos]].get() : nullptr;  // unwind: every level still restores its tapes
-  if (request && rt->get(Tape::CURP) == 0 && rt->get(Tape::BIASED) == 0 &&
-      levels_[tasks_[R[pos]].family].numerator.size() <= kMaxLevels) {
+  const Tape* rt = request ? tapes_[ring[pos]].get() : nullptr;
+  std::vector<Token> batch;  // coordinator: consecutive children that go to one job
+  if (replay_batch_ && depth <= replay_len_) {
+    // a worker replaying its job: along the path to the job's parent, then the job's children,
+    // each priced as the coordinator did
+    if (!request) {
+      if (!stopped_) throw Error("parallel search: a job's replay did not reach its request");
+    } else if (depth < replay_len_) {
+      const Token z = replay_[depth];
+      m_.set_code(qp + 1, z);
+      done = try_rec(qp + 1, depth + 1, ring, n, pos, t, child_p(*rt, z, P));
+    } else {
+      const SearchStats before = stats_;
+      for (size_t i = 0; i < replay_batch_->size() && !done && !stopped_; ++i) {
+        const Token z = (*replay_batch_)[i];
+        m_.set_code(qp + 1, z);
+        done = try_rec(qp + 1, depth + 1, ring, n, pos, t, child_p(*rt, z, P));
+      }
+      job_stats_ = stats_ - before;
+    }
+  } else if (request && rt->get(Tape::CURP) == 0 && rt->get(Tape::BIASED) == 0 &&
+      levels_[tasks_[ring[pos]].family].numerator.size() <= kMaxLevels) {
     // the requesting task still has its initial distribution: only the precomputed list of
     // tokens whose numerator fits the budget is visited (same children, same order)
-    const Tape& tp = *tapes_[R[pos]];
-    const TokenLevels& tl = levels_[tasks_[R[pos]].family];
-    const double sum = static_cast<double>(tp.denominator());
+    const TokenLevels& tl = levels_[tasks_[ring[pos]].family];
+    const double sum = static_cast<double>(rt->denominator());
     double lp[kMaxLevels];
     int fit = -1;
     for (size_t k = 0; k < tl.numerator.size(); ++k) {
@@ -124,24 +206,20 @@ bool Searcher::try_rec(Addr qp, size_t depth, size_t pos, Time t, double P) {
     }
     if (fit >= 0) {
       const auto& list = tl.at_least[static_cast<size_t>(fit)];
-      for (size_t i = 0; i < list.size() && !done && !stopped_; ++i) {
-        m_.set_code(qp + 1, list[i].first);
-        rings_[depth + 1] = rings_[depth];
-        done = try_rec(qp + 1, depth + 1, pos, t, lp[static_cast<size_t>(list[i].second)]);
-      }
+      for (size_t i = 0; i < list.size() && !done && !stopped_ && !cut_; ++i)
+        done = try_child(qp, list[i].first, depth, ring, n, pos, t, lp[static_cast<size_t>(list[i].second)], batch);
     }
   } else if (request) {
-    const Tape& tp = *tapes_[R[pos]];
-    const double sum = static_cast<double>(tp.denominator());
+    const double sum = static_cast<double>(rt->denominator());
     // most tokens share a numerator, so the child's probability and whether it could execute
     // anything at all (spec A10) are computed once per distinct numerator
     Value last_num = 0;
     double pz = 0;
     bool fits = false;
     // children restore the pattern before they return, so it can be read in place
-    const Cell* numerators = tp.cells() + tp.pat0(tp.get(Tape::CURP)) + 1;
+    const Cell* numerators = rt->cells() + rt->pat0(rt->get(Tape::CURP)) + 1;
     const Token max_token = m_.lang.max_token();
-    for (Token z = 1; z <= max_token && !done && !stopped_; ++z) {
+    for (Token z = 1; z <= max_token && !done && !stopped_ && !cut_; ++z) {
       const Value num = numerators[z].v;
       if (num <= 0) continue;  // also every unused token number
       if (num != last_num) {
@@ -150,15 +228,220 @@ bool Searcher::try_rec(Addr qp, size_t depth, size_t pos, Time t, double P) {
         fits = limit_of(pz) >= t;
       }
       if (!fits) continue;
-      m_.set_code(qp + 1, z);
-      rings_[depth + 1] = rings_[depth];
-      done = try_rec(qp + 1, depth + 1, pos, t, pz);
+      done = try_child(qp, z, depth, ring, n, pos, t, pz, batch);
     }
   }
+  if (!batch.empty() && !done && !stopped_ && !cut_) hand_out(qp, batch);
 
   // step 4: restore everything this invocation changed
   log_.undo_to(mark);
   return done;
+}
+
+bool Searcher::try_child(Addr qp, Token z, size_t depth, const size_t* ring, size_t n, size_t pos,
+                         Time t, double pz, std::vector<Token>& batch) {
+  if (par_) {
+    // coordinator: a small subtree joins the current job; a big one is searched here, after the
+    // job so far (depth-first order)
+    if (pz <= par_->split) {
+      batch.push_back(z);
+      return false;
+    }
+    if (!batch.empty()) {
+      hand_out(qp, batch);
+      batch.clear();
+      if (cut_ || stopped_) return false;
+    }
+  }
+  m_.set_code(qp + 1, z);
+  return try_rec(qp + 1, depth + 1, ring, n, pos, t, pz);
+}
+
+double Searcher::child_p(const Tape& requester, Token z, double P) {
+  return P * (static_cast<double>(requester.numerator(z)) / static_cast<double>(requester.denominator()));
+}
+
+void Searcher::hand_out(Addr qp, const std::vector<Token>& batch) {
+  Parallel& par = *par_;
+  std::unique_lock<std::mutex> lk(par.mu);
+  while (par.jobs.size() - par.next >= kJobsAhead && !par.stop && par.first_solved.load() == SIZE_MAX) {
+    par.done_cv.wait_for(lk, std::chrono::milliseconds(50));
+    if (stop_requested_) {
+      stopped_ = true;
+      par.stop = true;
+    }
+  }
+  if (par.first_solved.load() != SIZE_MAX) cut_ = true;  // no later job can matter
+  if (par.stop || cut_) return;
+  par.jobs.push_back({std::vector<Token>(m_.code.begin() + par.root + 1, m_.code.begin() + qp + 1), batch, stats_});
+  ++jobs_handed_out_;
+  par.results.emplace_back();
+  lk.unlock();
+  par.work_cv.notify_one();
+}
+
+bool Searcher::search_phase(Addr qp, Addr start, const std::vector<size_t>& ring, size_t first, double P) {
+  for (size_t k : ring) init_tape(k, start);
+  m_.running_start = start;
+  solved_ring_ = ring;
+  if (threads_ > 1 && P * static_cast<double>(T_) >= min_parallel_budget_)
+    return search_parallel(qp, start, ring, first, P);
+  return try_prefix(qp, ring, first, 0, P);
+}
+
+void Searcher::adopt(const Searcher& o) {
+  m_.code = o.m_.code;
+  m_.a_frozen = o.m_.a_frozen;
+  m_.a_last = o.m_.a_last;
+  m_.discovered = o.m_.discovered;
+  m_.running_start = o.m_.running_start;
+  bool same_tasks = tasks_.size() <= o.tasks_.size();
+  for (size_t k = 0; same_tasks && k < tasks_.size(); ++k)
+    same_tasks = tasks_[k].family == o.tasks_[k].family && tasks_[k].instance == o.tasks_[k].instance;
+  if (!same_tasks) tapes_.clear();
+  tasks_ = o.tasks_;
+  tapes_.resize(tasks_.size());
+  runners_.resize(tasks_.size());
+  T_ = o.T_;
+  solved_results_.assign(tasks_.size(), nlohmann::json());
+}
+
+void Searcher::run_job(Parallel& par, size_t index) {
+  const Parallel::Job& job = par.jobs[index];  // stays valid: jobs is a deque
+  replay_ = job.path.data();
+  replay_len_ = job.path.size();
+  replay_batch_ = &job.batch;
+  job_par_ = &par;
+  job_index_ = index;
+  job_stats_ = {};
+  stopped_ = false;
+  const Addr frozen = m_.a_frozen;
+  rings_[0] = par.ring;
+  const bool done = try_rec(par.root, 0, rings_[0].data(), par.ring.size(), par.first, 0, par.P);
+  Parallel::Result r;
+  r.finished = !stopped_;
+  r.stats = job_stats_;
+  if (done) {
+    r.solved = true;
+    r.solution.assign(m_.code.begin() + par.root + 1, m_.code.begin() + m_.a_frozen + 1);
+    r.results = solved_results_;
+    m_.a_frozen = frozen;
+    solved_results_.assign(tasks_.size(), nlohmann::json());
+  }
+  replay_ = nullptr;
+  replay_len_ = 0;
+  replay_batch_ = nullptr;
+  job_par_ = nullptr;
+  stopped_ = false;
+  {
+    std::lock_guard<std::mutex> lk(par.mu);
+    par.results[index] = std::move(r);
+    ++par.finished;
+    if (done && index < par.first_solved.load()) par.first_solved.store(index);
+  }
+  par.done_cv.notify_all();
+}
+
+bool Searcher::search_parallel(Addr qp, Addr start, const std::vector<size_t>& ring, size_t first, double P) {
+  Parallel par;
+  par.root = qp;
+  par.start = start;
+  par.ring = ring;
+  par.first = first;
+  par.P = P;
+  par.split = P * split_fraction_;
+  while (workers_.size() < static_cast<size_t>(threads_)) workers_.push_back(std::make_unique<Searcher>(x_));
+  for (auto& w : workers_) {
+    w->adopt(*this);
+    for (size_t k : ring) w->init_tape(k, start);
+    w->m_.running_start = start;
+    w->solved_ring_ = ring;
+  }
+  std::vector<std::thread> threads;
+  for (auto& w : workers_) {
+    Searcher* ws = w.get();
+    threads.emplace_back([ws, &par] {
+      for (;;) {
+        size_t i;
+        {
+          std::unique_lock<std::mutex> lk(par.mu);
+          par.work_cv.wait(lk, [&] { return par.next < par.jobs.size() || !par.emitting || par.stop; });
+          if (par.next >= par.jobs.size() || par.stop) return;
+          i = par.next++;
+        }
+        if (job_cancelled(par, i)) {
+          std::lock_guard<std::mutex> lk(par.mu);
+          ++par.finished;
+          continue;
+        }
+        try {
+          ws->run_job(par, i);
+        } catch (const std::exception& e) {
+          std::lock_guard<std::mutex> lk(par.mu);
+          if (par.error.empty()) par.error = e.what();
+          par.stop = true;
+          ++par.finished;
+        }
+        par.done_cv.notify_all();
+      }
+    });
+  }
+
+  // the top of the tree, here; the subtrees in the workers
+  par_ = &par;
+  cut_ = false;
+  bool own = false;
+  std::string error;
+  try {
+    own = try_prefix(qp, ring, first, 0, P);
+  } catch (const std::exception& e) {
+    error = e.what();
+  }
+  const SearchStats own_end = stats_;
+  par_ = nullptr;
+  cut_ = false;
+  {
+    std::unique_lock<std::mutex> lk(par.mu);
+    par.emitting = false;
+    if (!error.empty() || stopped_) par.stop = true;
+    par.work_cv.notify_all();
+    // wait for the jobs, reporting progress meanwhile
+    while (par.finished < par.jobs.size() && !par.stop) {
+      par.done_cv.wait_for(lk, std::chrono::milliseconds(200));
+      if (stop_requested_) {
+        stopped_ = true;
+        par.stop = true;
+      }
+      if (observer_ && current_ && !par.stop) {
+        SearchStats so_far = own_end;
+        for (const Parallel::Result& r : par.results) so_far = so_far + r.stats;
+        lk.unlock();
+        observer_->progress(*current_, T_, so_far - task_base_);
+        lk.lock();
+      }
+    }
+  }
+  par.work_cv.notify_all();
+  for (std::thread& th : threads) th.join();
+  if (error.empty()) error = par.error;
+  if (!error.empty()) throw Error(error);
+  if (stopped_) return false;
+
+  // merge: the sequential search's outcome and counters
+  const size_t j = par.first_solved.load();
+  SearchStats total = j == SIZE_MAX ? own_end : par.jobs[j].before;
+  for (size_t i = 0; i < par.jobs.size() && i <= j; ++i) {
+    if (!par.results[i].finished) throw Error("parallel search: a job before the solution did not finish");
+    total = total + par.results[i].stats;
+  }
+  stats_ = total;
+  if (j == SIZE_MAX) return own;
+  const Parallel::Result& r = par.results[j];
+  ++solutions_from_jobs_;
+  for (size_t i = 0; i < r.solution.size(); ++i) m_.set_code(qp + 1 + static_cast<Addr>(i), r.solution[i]);
+  m_.a_frozen = qp + static_cast<Addr>(r.solution.size());
+  for (size_t k : ring) solved_results_[k] = r.results[k];
+  return true;
 }
 
 TaskResult Searcher::solve_next() {
@@ -208,10 +491,7 @@ TaskResult Searcher::solve_next() {
     res.T = T_;
     if (incremental) {
       // half of the budget: the most recent program and its prolongations, on the newest task
-      init_tape(newest, m_.a_last);
-      m_.running_start = m_.a_last;
-      solved_ring_ = {newest};
-      if (try_prefix(m_.a_frozen, {newest}, 0, 0, 0.5)) {
+      if (search_phase(m_.a_frozen, m_.a_last, {newest}, 0, 0.5)) {
         res.search = "prolongation";
         solved = true;
         break;
@@ -220,10 +500,7 @@ TaskResult Searcher::solve_next() {
     // the other half: fresh programs, if the ring's tapes can be initialised within T (A6)
     if (static_cast<Time>(ring.size()) <= T_) {
       const Addr a = fresh_qp + 1;
-      for (size_t k : ring) init_tape(k, a);
-      m_.running_start = a;
-      solved_ring_ = ring;
-      if (try_prefix(fresh_qp, ring, ring.size() - 1, 0, incremental ? 0.5 : 1.0)) {
+      if (search_phase(fresh_qp, a, ring, ring.size() - 1, incremental ? 0.5 : 1.0)) {
         res.search = "fresh";
         if (incremental) m_.a_last = a;
         solved = true;
@@ -266,6 +543,7 @@ TaskResult Searcher::solve_next() {
       if (n > 0 && n <= f.last) {
         tasks_.push_back({res.task.family, n});
         tapes_.resize(tasks_.size());
+        runners_.resize(tasks_.size());
       }
     }
   } else {
@@ -317,6 +595,8 @@ void Searcher::restore(const SearchState& st) {
   tasks_ = st.tasks;
   tapes_.clear();
   tapes_.resize(tasks_.size());
+  runners_.assign(tasks_.size(), nullptr);
+  workers_.clear();
   next_ = st.next;
   stats_ = st.stats;
   failed_ = false;

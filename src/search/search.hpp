@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "domains/domain.hpp"
 #include "machine/interpreter.hpp"
 #include "machine/model.hpp"
 #include "run/experiment.hpp"
@@ -23,6 +24,10 @@ struct SearchStats {
   uint64_t instructions = 0;  // instructions executed
   Time time_units = 0;        // virtual time charged, summed over all prefixes
 
+  SearchStats operator+(const SearchStats& o) const {
+    return {try_calls + o.try_calls, tests + o.tests, instructions + o.instructions,
+            time_units + o.time_units};
+  }
   SearchStats operator-(const SearchStats& o) const {
     return {try_calls - o.try_calls, tests - o.tests, instructions - o.instructions,
             time_units - o.time_units};
@@ -97,6 +102,19 @@ class Searcher {
   SearchState state() const;
   void restore(const SearchState& st);
 
+  // Worker threads for the phases' searches (1: search in this thread). The split of the search
+  // tree and the merge make every result and count exactly those of the sequential search.
+  void set_threads(int n) { threads_ = n < 1 ? 1 : n; }
+  int threads() const { return threads_; }
+  // How the tree is split (tests): subtrees below split_fraction of a phase's probability become
+  // jobs, and only phases with a budget P*T of at least min_budget are split.
+  void set_parallel_grain(double split_fraction, double min_budget) {
+    split_fraction_ = split_fraction;
+    min_parallel_budget_ = min_budget;
+  }
+  uint64_t jobs_handed_out() const { return jobs_handed_out_; }   // over all parallel Try calls
+  uint64_t solutions_from_jobs() const { return solutions_from_jobs_; }
+
   // One Try over prefixes of code[1..qp] (spec Method 4.1) on the tasks `ring` (indices into the
   // experiment's task list), starting with ring[first], from time t with probability P at phase T.
   // Public for tests; the tapes must have been initialised.
@@ -107,14 +125,33 @@ class Searcher {
   const SearchStats& stats() const { return stats_; }
 
  private:
-  bool try_rec(Addr qp, size_t depth, size_t r, Time t, double P);
+  bool try_rec(Addr qp, size_t depth, const size_t* ring, size_t n, size_t pos, Time t, double P);
+  // Try's step 3 for one child: the subtree of prefix q[..qp+1] = z with probability pz.
+  // A coordinator collects children whose subtrees are small in `batch` and hands them out as
+  // one job.
+  bool try_child(Addr qp, Token z, size_t depth, const size_t* ring, size_t n, size_t pos, Time t,
+                 double pz, std::vector<Token>& batch);
+  // The probability of the child z of a prefix with probability P that `requester` requested.
+  static double child_p(const Tape& requester, Token z, double P);
+  void hand_out(Addr qp, const std::vector<Token>& batch);
   Time limit_of(double P) const;
+  // A phase's Try from q[qp] on `ring`, its tapes initialised for a program starting at `start`:
+  // sequential, or split over the worker threads when that pays.
+  bool search_phase(Addr qp, Addr start, const std::vector<size_t>& ring, size_t first, double P);
+  bool search_parallel(Addr qp, Addr start, const std::vector<size_t>& ring, size_t first, double P);
+  // Makes this (worker) searcher's frozen code, tasks and phase those of `o`.
+  void adopt(const Searcher& o);
+  // Worker: runs one job of `par` (replays its path, then searches the subtree below it).
+  struct Parallel;
+  void run_job(Parallel& par, size_t index);
+  static bool job_cancelled(const Parallel& par, size_t index);
 
   const Experiment& x_;
   SearchObserver* observer_;
   Model m_;
   std::vector<Task> tasks_;
   std::vector<std::unique_ptr<Tape>> tapes_;  // one per task, made when first needed
+  std::vector<Domain::Runner> runners_;       // the interpreter for each task's tape
   std::vector<std::vector<Value>> patterns_;  // initial distribution per family
   // A family's initial distribution by numerator level: level k has the k-th largest distinct
   // numerator; at_least[k] lists, in ascending token order, the tokens whose numerator is at
@@ -127,7 +164,7 @@ class Searcher {
   std::vector<TokenLevels> levels_;
   static constexpr size_t kMaxLevels = 16;  // more distinct numerators take the general path
   UndoLog log_;
-  std::vector<std::vector<size_t>> rings_;    // ring of each Try depth (unsolved tasks)
+  std::vector<std::vector<size_t>> rings_;    // a Try depth's own ring, once a task of it is solved
   Time T_ = 2;
   SearchStats stats_;
   size_t next_ = 0;
@@ -146,6 +183,23 @@ class Searcher {
   TaskResult* current_ = nullptr;
   uint64_t progress_tick_ = 0;
   Addr lsearch_base_ = 0;                     // LSEARCH: a_frozen of the initial code
+
+  // parallel search (search_parallel): in the coordinating searcher, par_ while it hands out
+  // subtrees; in a worker, the job being replayed and how it is cancelled
+  int threads_ = 1;
+  double split_fraction_ = 1.0 / 4096;  // thousands of jobs per Try, none holding much of the work
+  double min_parallel_budget_ = 1 << 20;  // smaller phases are not worth the threads
+  uint64_t jobs_handed_out_ = 0, solutions_from_jobs_ = 0;
+  std::vector<std::unique_ptr<Searcher>> workers_;
+  Parallel* par_ = nullptr;          // coordinator: subtrees of probability <= par_'s split go to jobs
+  Addr par_root_ = 0;                // coordinator: qp of the phase's root
+  bool cut_ = false;                 // coordinator: a job found a solution, stop handing out more
+  const Token* replay_ = nullptr;    // worker: the job's path q[root+1..], replayed before searching
+  size_t replay_len_ = 0;
+  const std::vector<Token>* replay_batch_ = nullptr;  // worker: the job's children (set while replaying)
+  SearchStats job_stats_;            // worker: counters of the job's subtree
+  Parallel* job_par_ = nullptr;      // worker: the call whose job it runs (for cancellation)
+  size_t job_index_ = 0;
 };
 
 }  // namespace oops
