@@ -71,9 +71,11 @@ const nlohmann::json& reference() {
 
 // Kills (SIGKILL: no chance to clean up, possibly mid-write) or stops (SIGINT) a run after
 // `delay`, resumes it until it finishes, and compares with the uninterrupted run.
-void interrupt_and_resume(const std::string& name, int sig, std::chrono::milliseconds delay) {
+// `run_threads` and `resume_threads` are the --threads of the run and of the resumes.
+void interrupt_and_resume(const std::string& name, int sig, std::chrono::milliseconds delay,
+                          const std::string& run_threads = "1", const std::string& resume_threads = "1") {
   std::string d = dir_for(name);
-  pid_t pid = spawn({OOPS_BINARY, "run", "symmetry", "--tasks", kTasks, "--out", d, "-q"});
+  pid_t pid = spawn({OOPS_BINARY, "run", "symmetry", "--tasks", kTasks, "--out", d, "-q", "--threads", run_threads});
   std::this_thread::sleep_for(delay);
   kill(pid, sig);
   wait_for(pid);
@@ -83,7 +85,7 @@ void interrupt_and_resume(const std::string& name, int sig, std::chrono::millise
       fs::remove_all(d);
       ASSERT_EQ(wait_for(spawn({OOPS_BINARY, "run", "symmetry", "--tasks", kTasks, "--out", d, "-q"})), 0);
     } else {
-      ASSERT_EQ(wait_for(spawn({OOPS_BINARY, "resume", d, "-q"})), 0) << name;
+      ASSERT_EQ(wait_for(spawn({OOPS_BINARY, "resume", d, "-q", "--threads", resume_threads})), 0) << name;
     }
   }
   EXPECT_EQ(summary(d), reference()) << name << " after " << delay.count() << " ms";
@@ -97,6 +99,12 @@ TEST(Resume, AfterSigkillAtManyMoments) {
 
 TEST(Resume, AfterCtrlC) {
   for (int ms : {200, 600}) interrupt_and_resume("int" + std::to_string(ms), SIGINT, std::chrono::milliseconds(ms));
+}
+
+// Stopped while worker threads search a phase, resumed with another number of threads.
+TEST(Resume, AfterCtrlCDuringAParallelPhase) {
+  for (int ms : {400, 900})
+    interrupt_and_resume("intpar" + std::to_string(ms), SIGINT, std::chrono::milliseconds(ms), "2", "3");
 }
 
 TEST(Resume, RefusesDamagedOrForeignCheckpoints) {

@@ -219,7 +219,12 @@ bool Searcher::try_rec(Addr qp, size_t depth, const size_t* ring, size_t n, size
     // children restore the pattern before they return, so it can be read in place
     const Cell* numerators = rt->cells() + rt->pat0(rt->get(Tape::CURP)) + 1;
     const Token max_token = m_.lang.max_token();
-    for (Token z = 1; z <= max_token && !done && !stopped_ && !cut_; ++z) {
+    // whether a child fits is monotone in its numerator: if the largest does not fit (as at most
+    // of the search's leaves), no child does, and one tight pass over the numerators says so
+    Value largest = 0;
+    for (Token z = 1; z <= max_token; ++z) largest = std::max(largest, numerators[z].v);
+    const bool any_fits = largest > 0 && limit_of(P * (static_cast<double>(largest) / sum)) >= t;
+    for (Token z = 1; any_fits && z <= max_token && !done && !stopped_ && !cut_; ++z) {
       const Value num = numerators[z].v;
       if (num <= 0) continue;  // also every unused token number
       if (num != last_num) {
