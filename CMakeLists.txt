@@ -39,6 +39,8 @@ add_library(oops_core STATIC
   src/run/experiment.cpp
   src/run/exec.cpp
   src/run/run.cpp
+  src/run/plot.cpp
+  src/run/report.cpp
   src/search/search.cpp
 )
 target_include_directories(oops_core PUBLIC src)

@@ -9,12 +9,15 @@
 set -euo pipefail
 
 # every Debian package the project needs (clang: the libFuzzer build, OOPS_FUZZ=ON; libqhull-dev and
-# libgl-dev: MuJoCo's CMake config names their include directories)
+# libgl-dev: MuJoCo's CMake config names their include directories; gnuplot-nox: oops plot and
+# oops report draw with it; chromium and libpng-dev: the test that loads a report in a headless
+# browser and reads its screenshot)
 PACKAGES=(
   build-essential cmake ninja-build g++ clang
   googletest libgtest-dev libbenchmark-dev
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libfmt-dev
   libmujoco-dev libqhull-dev libgl-dev
+  gnuplot-nox chromium libpng-dev
 )
 
 die() {

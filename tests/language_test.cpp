@@ -438,11 +438,11 @@ TEST(ExperimentToml, ErrorsNameFileAndLine) {
       {head + "[search]\nvariant = \"greedy\"\n" + task, 5, "variant"},
       {head + "[search]\nmax_phase = 63\n" + task, 5, "max_phase"},
       // the language section
-      {"name = \"t\"\n[language]\ninstructions = [\"c1\", \"bogus\"]\n" + task, 2, "'bogus'"},
+      {"name = \"t\"\n[language]\ninstructions = [\"c1\", \"bogus\"]\n" + task, 3, "'bogus'"},  // its entry's line
       {"name = \"t\"\n[language]\ninstructions = [1]\n" + task, 3, "strings"},
       {"name = \"t\"\n[language]\ninstructions = \"c1\"\n" + task, 3, "array"},
-      {head + "declare = [\"decl(1, x)\"]\n" + task, 2, "decl"},
-      {head + "pins = { c1 = 0 }\n" + task, 2, "out of range"},
+      {head + "declare = [\"decl(1, x)\"]\n" + task, 4, "decl"},
+      {head + "pins = { c1 = 0 }\n" + task, 4, "out of range"},
       {head + "pins = { c1 = \"x\" }\n" + task, 4, "integer"},
       // TOML syntax
       {"name = = \"t\"\n", 1, ""},

@@ -6,6 +6,8 @@
 
 #include "run/exec.hpp"
 #include "run/experiment.hpp"
+#include "run/plot.hpp"
+#include "run/report.hpp"
 #include "run/run.hpp"
 #include <unistd.h>
 
@@ -20,7 +22,7 @@ int cmd_exec(const std::string& experiment, int64_t instance, const std::string&
   // no --instance: the domain's choice (its family's first instance unless it says otherwise)
   if (instance == 0) instance = x.families[family].domain->default_instance(x.families[family].first);
   TableTrace tracer(stdout);
-  if (trace) std::printf("%6s %4s  %-18s %s\n", "IP", "OC", "INSTRUCTION", "DS (top first)");
+  if (trace) std::printf("%s\n", TableTrace::header().c_str());
   ExecOutcome o = execute_programs(x, split_programs(program), family, instance, max_time,
                                    trace ? &tracer : nullptr);
   const char* outcome = o.stop == Stop::SOLVED      ? "solved"
@@ -105,6 +107,46 @@ int cmd_instructions(const std::string& experiment, const std::string& domain) {
   return 0;
 }
 
+int cmd_plot(const std::string& dir) {
+  for (const Plot& p : write_plots(dir)) std::printf("%s\n", p.file.c_str());
+  return 0;
+}
+
+int cmd_report(const std::string& dir, const std::string& out) {
+  std::printf("%s\n", write_report(dir, out).c_str());
+  return 0;
+}
+
+// Every failure is reported as one line (a message can carry a library's newlines, e.g. MuJoCo's).
+void print_error(const std::string& what) {
+  std::string line;
+  bool space = false;
+  for (char c : what) {
+    if (c == '\n' || c == '\r' || c == '\t' || c == ' ') {
+      space = !line.empty();
+      continue;
+    }
+    if (space) line += ' ';
+    space = false;
+    line += c;
+  }
+  std::fprintf(stderr, "oops: error: %s\n", line.c_str());
+}
+
+// --tasks N: a count of at least 1 (CLI11's PositiveNumber names the range in doubles)
+const CLI::Validator kAtLeastOne(
+    [](std::string& s) -> std::string {
+      size_t used = 0;
+      long long v = 0;
+      try {
+        v = std::stoll(s, &used);
+      } catch (const std::exception&) {
+      }
+      if (used != s.size() || v < 1) return "must be a whole number of at least 1, not '" + s + "'";
+      return {};
+    },
+    "N>=1");
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -137,19 +179,54 @@ int main(int argc, char** argv) {
   CLI::App* runc = app.add_subcommand("run", "run an experiment's task sequence (OOPS search)");
   runc->add_option("experiment", experiment, "experiment name (experiments/NAME.toml) or TOML file")->required();
   runc->add_option("--out", out_dir, "run directory (default: a new directory under runs/)");
-  runc->add_option("--tasks", max_tasks, "stop after N tasks")->check(CLI::PositiveNumber);
+  runc->add_option("--tasks", max_tasks, "stop after N tasks")->check(kAtLeastOne);
   runc->add_flag("--lsearch", lsearch, "non-incremental LSEARCH baseline: no reuse of solutions");
   runc->add_flag("--quiet,-q", quiet, "no per-task lines");
 
   CLI::App* resume = app.add_subcommand("resume", "continue a stopped or killed run from its checkpoint");
   resume->add_option("dir", run_dir, "run directory")->required();
-  resume->add_option("--tasks", max_tasks, "stop once N tasks are done in all")->check(CLI::PositiveNumber);
+  resume->add_option("--tasks", max_tasks, "stop once N tasks are done in all")->check(kAtLeastOne);
   resume->add_flag("--quiet,-q", quiet, "no per-task lines");
 
   CLI::App* show = app.add_subcommand("show", "print a run directory's summary as a table");
   show->add_option("dir", run_dir, "run directory")->required();
 
-  CLI11_PARSE(app, argc, argv);
+  CLI::App* plot = app.add_subcommand("plot", "draw a run directory's per-task charts as DIR/plots/*.png (gnuplot)");
+  plot->add_option("dir", run_dir, "run directory")->required();
+
+  std::string report_out;
+  CLI::App* report = app.add_subcommand("report", "write a run directory's report: one self-contained HTML page");
+  report->add_option("dir", run_dir, "run directory")->required();
+  report->add_option("--out", report_out, "the HTML file (default: DIR/report.html)");
+
+  // a mistyped command: say so, not "a subcommand is required"
+  if (argc > 1 && argv[1][0] != '-') {
+    std::string names;
+    bool known = false;
+    for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) {
+      known = known || sub->get_name() == argv[1];
+      names += (names.empty() ? "" : ", ") + sub->get_name();
+    }
+    if (!known) {
+      print_error(std::string("unknown command '") + argv[1] + "' (the commands: " + names + ")");
+      return 2;
+    }
+  }
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::string help = "oops --help";
+    for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; }))
+      if (sub->parsed()) help = "oops " + sub->get_name() + " --help";
+    print_error(std::string(e.what()) + " (see " + help + ")");
+    return 2;
+  }
   try {
     if (*exec) return cmd_exec(experiment, instance, domain, program, max_time, trace, json);
     if (*instr) return cmd_instructions(experiment, domain);
@@ -179,8 +256,14 @@ int main(int argc, char** argv) {
       show_run(run_dir, stdout);
       return 0;
     }
+    if (*plot) return cmd_plot(run_dir);
+    if (*report) return cmd_report(run_dir, report_out);
   } catch (const Error& e) {
-    std::fprintf(stderr, "oops: %s\n", e.what());
+    print_error(e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    // not expected (a file system or JSON failure the code did not foresee): still one line
+    print_error(e.what());
     return 2;
   }
   return 0;

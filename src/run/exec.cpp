@@ -53,11 +53,25 @@ ExecOutcome execute_programs(const Experiment& x, const std::vector<std::string>
   return out;
 }
 
+namespace {
+
+std::string format_line(const char* fmt, const char* a, const char* b, const char* c, const char* d) {
+  char buf[512];
+  std::snprintf(buf, sizeof buf, fmt, a, b, c, d);
+  return buf;
+}
+
+}  // namespace
+
+std::string TableTrace::header() { return format_line("%6s %4s  %-18s %s", "IP", "OC", "INSTRUCTION", "DS (top first)"); }
+
+void TableTrace::emit(const std::string& line) { std::fprintf(out_, "%s\n", line.c_str()); }
+
 void TableTrace::print_note(const Tape& tp) {
   if (!after_domain_ || !tp.domain) return;
   after_domain_ = false;
   const std::string note = tp.domain->note(tp);
-  if (!note.empty()) std::fprintf(out_, "%6s %4s  %-18s -> %s\n", "", "", "", note.c_str());
+  if (!note.empty()) emit(format_line("%6s %4s  %-18s -> %s", "", "", "", note.c_str()));
 }
 
 void TableTrace::finish(const Model& /*m*/, const Tape& tp) { print_note(tp); }
@@ -75,7 +89,7 @@ void TableTrace::step(const Model& m, const Tape& tp, Addr ip, Token z) {
   std::string name = m.lang.name(z);
   for (char& ch : name) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
   if (tp.quoting() && z != m.lang.token_of(Op::QOT)) name += " (quoted)";
-  std::fprintf(out_, "%6s %4d  %-18s %s\n", where.c_str(), z, name.c_str(), ds.c_str());
+  emit(format_line("%6s %4s  %-18s %s", where.c_str(), std::to_string(z).c_str(), name.c_str(), ds.c_str()));
   after_domain_ = !tp.quoting() && m.lang.info(z).op == Op::DOMAIN;
 }
 

@@ -35,6 +35,12 @@ class TableTrace : public TraceSink {
   explicit TableTrace(std::FILE* out) : out_(out) {}
   void step(const Model& m, const Tape& tp, Addr ip, Token z) override;
   void finish(const Model& m, const Tape& tp) override;
+  // The column titles, to print above the lines.
+  static std::string header();
+
+ protected:
+  // Receives each line of the table without its newline; the default prints it to `out`.
+  virtual void emit(const std::string& line);
 
  private:
   void print_note(const Tape& tp);

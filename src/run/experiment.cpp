@@ -1,5 +1,6 @@
 #include "run/experiment.hpp"
 
+#include <cctype>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -51,6 +52,73 @@ void check_keys(const toml::table& t, std::initializer_list<const char*> allowed
     for (const char* a : allowed) ok = ok || k.str() == a;
     if (!ok) throw Error(w.at(&v) + ": unknown key '" + std::string(k.str()) + "' in " + what);
   }
+}
+
+// The names a Language error quotes ('...'), in order.
+std::vector<std::string> quoted_names(const std::string& msg) {
+  std::vector<std::string> out;
+  for (size_t a = msg.find('\''); a != std::string::npos; a = msg.find('\'', a + 1)) {
+    const size_t b = msg.find('\'', a + 1);
+    if (b == std::string::npos) break;
+    out.push_back(msg.substr(a + 1, b - a - 1));
+    a = b;
+  }
+  return out;
+}
+
+std::string lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+// NAME of "decl(m, n, NAME, body)", or "" if the text has no third field
+std::string declared_name(const std::string& decl) {
+  size_t a = decl.find(',');
+  a = a == std::string::npos ? a : decl.find(',', a + 1);
+  const size_t b = a == std::string::npos ? a : decl.find(',', a + 1);
+  if (b == std::string::npos) return {};
+  const std::string field = decl.substr(a + 1, b - a - 1);
+  const size_t first = field.find_first_not_of(' '), last = field.find_last_not_of(' ');
+  return first == std::string::npos ? std::string() : field.substr(first, last - first + 1);
+}
+
+// The entry of [language] that a Language error is about, so that the message gives its line:
+// the pin of a pinned name ("opcode clash" names two; the later one in the file), the declaration
+// of a declared program, else the (last, for "appears twice") entry of the instruction list.
+const toml::node* language_error_node(const toml::table& lang, const std::string& msg) {
+  const std::vector<std::string> names = quoted_names(msg);
+  if (names.empty()) return nullptr;
+  const toml::node* best = nullptr;
+  auto later = [&](const toml::node* n) {
+    if (n && (!best || n->source().begin.line > best->source().begin.line)) best = n;
+  };
+  const bool about_pins = msg.find("pinned") != std::string::npos || msg.find("opcode") != std::string::npos;
+  if (const toml::table* pins = lang["pins"].as_table(); pins && about_pins)
+    for (const auto& [k, v] : *pins)
+      for (const std::string& nm : names)
+        if (lower(std::string(k.str())) == lower(nm)) later(&v);
+  if (best) return best;
+  if (msg.rfind("declaration", 0) == 0) {
+    // "declaration 'TEXT': ..." quotes the whole entry, "declaration of 'NAME': ..." its name
+    if (const toml::array* decls = lang["declare"].as_array())
+      for (const toml::node& d : *decls)
+        if (auto text = d.value<std::string>(); text && (*text == names[0] || declared_name(*text) == names[0]))
+          return &d;
+    return nullptr;
+  }
+  const bool twice = msg.find("twice") != std::string::npos;
+  if (const toml::array* list = lang["instructions"].as_array())
+    for (const toml::node& e : *list)
+      if (auto nm = e.value<std::string>(); nm && lower(*nm) == lower(names[0])) {
+        if (!twice) return &e;
+        best = &e;
+      }
+  if (best) return best;
+  // a declared program whose name is also in the instruction list
+  if (const toml::array* decls = lang["declare"].as_array())
+    for (const toml::node& d : *decls)
+      if (auto text = d.value<std::string>(); text && lower(declared_name(*text)) == lower(names[0])) return &d;
+  return nullptr;
 }
 
 }  // namespace
@@ -177,7 +245,8 @@ Experiment parse_experiment(const std::string& text, const std::string& source_n
     try {
       return x.language();
     } catch (const Error& e) {
-      throw Error(w.at(lang) + ": " + e.what());
+      const toml::node* at = language_error_node(*lang, e.what());
+      throw Error(w.at(at ? at : lang) + ": " + e.what());
     }
   };
   Language built = language();

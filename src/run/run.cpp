@@ -121,6 +121,8 @@ std::string new_run_dir(const std::string& name) {
 nlohmann::json task_json(const Language& lang, const TaskResult& r) {
   nlohmann::json j = {{"index", r.index},
                       {"name", r.name},
+                      {"family", r.task.family},
+                      {"instance", r.task.instance},
                       {"solved", r.solved},
                       {"T", r.T},
                       {"search", r.solved ? nlohmann::json(r.search) : nlohmann::json(nullptr)},
@@ -387,15 +389,26 @@ void resume_experiment(const std::string& dir, const RunOptions& opt) {
   run.loop();
 }
 
-void show_run(const std::string& dir, std::FILE* out) {
-  std::ifstream in(dir + "/summary.json");
-  if (!in) throw Error(dir + "/summary.json: cannot read (not a run directory?)");
+nlohmann::json read_summary(const std::string& dir) {
+  const std::string path = dir + "/summary.json";
+  if (!fs::is_directory(dir)) throw Error(dir + ": no such run directory");
+  std::ifstream in(path);
+  if (!in) throw Error(path + ": cannot read (not a run directory, or no task finished yet?)");
   nlohmann::json j;
   try {
     in >> j;
   } catch (const std::exception& e) {
-    throw Error(dir + "/summary.json: malformed (" + e.what() + ")");
+    throw Error(path + ": malformed (" + e.what() + ")");
   }
+  // the fields every reader relies on; the rest is checked where it is read
+  if (!j.is_object() || !j.contains("experiment") || !j["experiment"].is_object() || !j.contains("tasks") ||
+      !j["tasks"].is_array())
+    throw Error(path + ": incomplete (no 'experiment' object or 'tasks' array)");
+  return j;
+}
+
+void show_run(const std::string& dir, std::FILE* out) {
+  nlohmann::json j = read_summary(dir);
   try {
     std::fprintf(out, "%s: %s\n", j.at("experiment").at("name").get<std::string>().c_str(),
                  j.at("experiment").at("description").get<std::string>().c_str());

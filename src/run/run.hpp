@@ -34,6 +34,9 @@ void resume_experiment(const std::string& dir, const RunOptions& opt);
 nlohmann::json make_summary(const Searcher& s, const nlohmann::json& tasks);
 nlohmann::json task_json(const Language& lang, const TaskResult& r);
 
+// Reads a run directory's summary.json; throws Error naming the file if the directory or the file
+// is missing, unreadable, not JSON, or lacks the experiment or the task list.
+nlohmann::json read_summary(const std::string& dir);
 // Prints a run directory's summary.json as a table; throws Error if it is missing or malformed.
 void show_run(const std::string& dir, std::FILE* out);
 

@@ -85,7 +85,8 @@ std::string find_model(const std::string& name) {
   }
   for (const fs::path& p : tries)
     if (fs::is_regular_file(p)) return p.string();
-  throw Error("no snake model '" + name + "' (not a file, and no models/" + name + ".xml)");
+  const bool xml = name.size() > 4 && name.compare(name.size() - 4, 4, ".xml") == 0;
+  throw Error("no snake model '" + name + "' (not a file, and no models/" + name + (xml ? "" : ".xml") + ")");
 }
 
 const Snake& Snake::instance() {

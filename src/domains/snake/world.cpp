@@ -3,6 +3,7 @@
 #include <mujoco/mujoco.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <limits>
 #include <mutex>
@@ -34,13 +35,32 @@ int64_t warning_count(const mjData* d) {
   return n;
 }
 
+// MuJoCo's load errors span lines and give the XML line in one of three spellings
+// ("Line number=3", "line 3", "line = 3"): one line, and "path:3:" in front where it is known.
+std::string load_error(const std::string& path, const char* err) {
+  std::string text;
+  for (const char* c = err; *c; ++c) {
+    const bool blank = *c == '\n' || *c == '\r' || *c == ' ' || *c == '\t';
+    if (blank && (text.empty() || text.back() == ' ')) continue;
+    text += blank ? ' ' : *c;
+  }
+  while (!text.empty() && text.back() == ' ') text.pop_back();
+  long line = 0;
+  for (const char* key : {"Line number=", "line = ", "line "}) {
+    const size_t at = text.rfind(key);
+    if (at != std::string::npos && line == 0) line = std::strtol(text.c_str() + at + std::strlen(key), nullptr, 10);
+  }
+  return path + (line > 0 ? ":" + std::to_string(line) : std::string()) + ": cannot load the MuJoCo model: " +
+         (text.empty() ? std::string("no reason given") : text);
+}
+
 }  // namespace
 
 std::shared_ptr<const Robot> Robot::load(const std::string& path) {
   install_handlers();
   char err[1000] = "";
   mjModel* m = mj_loadXML(path.c_str(), nullptr, err, sizeof err);
-  if (!m) throw Error(path + ": cannot load the MuJoCo model: " + err);
+  if (!m) throw Error(load_error(path, err));
   std::shared_ptr<Robot> r(new Robot());
   r->m_ = m;
   r->path_ = path;
