@@ -221,6 +221,15 @@ TEST(Errors, UnreadableOrTruncatedRunDirectory) {
   for (const char* cmd : {"show", "plot", "report"})
     expect_error(oops(std::string(cmd) + " " + q(d)), {d + "/summary.json", "incomplete"}, cmd);
   EXPECT_EQ(snapshot(d), before);
+  // a program the experiment cannot read: the report names the task and the token
+  std::string edited = summary;
+  const size_t program = edited.find("\"program\": \"");
+  ASSERT_NE(program, std::string::npos);
+  edited.insert(program + 12, "zork ");
+  write(d + "/summary.json", edited);
+  before = snapshot(d);
+  expect_error(oops("report " + q(d)), {d + "/summary.json", "symmetry n=1", "'zork'"}, "an unknown token in a program");
+  EXPECT_EQ(snapshot(d), before);
   // no summary at all
   fs::remove(d + "/summary.json");
   expect_error(oops("show " + q(d)), {d + "/summary.json", "cannot read"}, "show without summary.json");

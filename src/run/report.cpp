@@ -235,8 +235,12 @@ std::string trace_html(const Experiment& x, const nlohmann::json& summary, const
     if (p.value("kind", "") == "discovered" && p.at("start").get<Addr>() < start)
       programs.push_back(p.at("text").get<std::string>());
   programs.push_back(t.at("program").get<std::string>());
-  const TraceExcerpt e =
-      trace_excerpt(x, programs, family, instance, std::max<Time>(t.at("T").get<Time>(), 1), 40, 12);
+  TraceExcerpt e;
+  try {
+    e = trace_excerpt(x, programs, family, instance, std::max<Time>(t.at("T").get<Time>(), 1), 40, 12);
+  } catch (const Error& err) {
+    throw Error(dir + "/summary.json: task " + t.at("name").get<std::string>() + ": cannot replay its program: " + err.what());
+  }
 
   std::string html = "<pre class=\"trace\">" + escape(TableTrace::header()) + "\n";
   for (const std::string& l : e.head) html += escape(l) + "\n";
@@ -279,6 +283,13 @@ std::string write_report(const std::string& dir, const std::string& out_file) {
   const std::string where = dir + "/summary.json";
   const std::string out = out_file.empty() ? dir + "/report.html" : out_file;
   const Experiment x = load_experiment(dir + "/experiment.toml");
+  // the replays first: a program that no longer runs fails the report before anything is drawn
+  std::vector<std::string> traces;
+  try {
+    for (const auto& t : summary["tasks"]) traces.push_back(t.at("solved").get<bool>() ? trace_html(x, summary, t, dir) : "");
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(where + ": incomplete (" + e.what() + ")");
+  }
   const std::vector<Plot> plots = write_plots(dir);
   const std::vector<Media> media = render_files(dir);
   const nlohmann::json& exp = summary["experiment"];
@@ -341,7 +352,8 @@ std::string write_report(const std::string& dir, const std::string& out_file) {
     for (const TaskFamily& f : x.families) snake = snake || f.domain->name() == "snake";
 
     h << "<h2>Tasks</h2>\n";
-    for (const auto& t : tasks) {
+    for (size_t i = 0; i < tasks.size(); ++i) {
+      const nlohmann::json& t = tasks[i];
       const int64_t k = t.at("index").get<int64_t>();
       h << "<section class=\"task\" id=\"task-" << k << "\">\n<h3>Task " << k << ": "
         << escape(t.at("name").get<std::string>()) << "</h3>\n<p>"
@@ -355,7 +367,7 @@ std::string write_report(const std::string& dir, const std::string& out_file) {
                 : "; the tokens this task added are marked.</p>\n");
       h << "<pre class=\"program\">" << marked_program(t.at("program").get<std::string>(), t.at("new_tokens").get<std::string>())
         << "</pre>\n";
-      if (t.at("solved").get<bool>()) h << "<h4>Trace (like Table 1 of the snake paper)</h4>\n" << trace_html(x, summary, t, dir);
+      if (t.at("solved").get<bool>()) h << "<h4>Trace (like Table 1 of the snake paper)</h4>\n" << traces[i];
       bool pictured = false;
       for (const Media& m : media)
         if (of_task(m, k)) {
