@@ -312,6 +312,7 @@ TEST(Report, LoadsInHeadlessChromium) {
                     " --dump-dom " + q("file://" + d + "/check.html") + " </dev/null >" + q(d + "/dom.html") + " 2>" +
                     q(d + "/chromium.log"));
   ASSERT_EQ(rc, 0) << slurp(d + "/chromium.log");
+  fs::remove_all(d + "/profile");  // Chromium's profile: megabytes nobody reads
   const std::string dom = slurp(d + "/dom.html"), log = slurp(d + "/chromium.log");
   EXPECT_NE(dom.find("data-images-ok=\"3\""), std::string::npos) << dom.substr(0, 2000);
   EXPECT_NE(dom.find("data-images-broken=\"0\""), std::string::npos);
