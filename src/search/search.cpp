@@ -172,7 +172,6 @@ bool Searcher::try_rec(Addr qp, size_t depth, const size_t* ring, size_t n, size
   // step 3: the requesting task prices each token with its own current distribution
   if (stopped_) request = false;  // unwind: every level still restores its tapes
   const Tape* rt = request ? tapes_[ring[pos]].get() : nullptr;
-  std::vector<Token> batch;  // coordinator: consecutive children that go to one job
   if (replay_batch_ && depth <= replay_len_) {
     // a worker replaying its job: along the path to the job's parent, then the job's children,
     // each priced as the coordinator did
@@ -206,8 +205,16 @@ bool Searcher::try_rec(Addr qp, size_t depth, const size_t* ring, size_t n, size
     }
     if (fit >= 0) {
       const auto& list = tl.at_least[static_cast<size_t>(fit)];
-      for (size_t i = 0; i < list.size() && !done && !stopped_ && !cut_; ++i)
-        done = try_child(qp, list[i].first, depth, ring, n, pos, t, lp[static_cast<size_t>(list[i].second)], batch);
+      for (size_t i = 0; i < list.size() && !done && !stopped_ && !cut_; ++i) {
+        const Token z = list[i].first;
+        const double pz = lp[static_cast<size_t>(list[i].second)];
+        if (par_) [[unlikely]] {
+          done = try_child(qp, z, depth, ring, n, pos, t, pz);
+        } else {
+          m_.set_code(qp + 1, z);
+          done = try_rec(qp + 1, depth + 1, ring, n, pos, t, pz);
+        }
+      }
     }
   } else if (request) {
     const double sum = static_cast<double>(rt->denominator());
@@ -233,10 +240,18 @@ bool Searcher::try_rec(Addr qp, size_t depth, const size_t* ring, size_t n, size
         fits = limit_of(pz) >= t;
       }
       if (!fits) continue;
-      done = try_child(qp, z, depth, ring, n, pos, t, pz, batch);
+      if (par_) [[unlikely]] {
+        done = try_child(qp, z, depth, ring, n, pos, t, pz);
+      } else {
+        m_.set_code(qp + 1, z);
+        done = try_rec(qp + 1, depth + 1, ring, n, pos, t, pz);
+      }
     }
   }
-  if (!batch.empty() && !done && !stopped_ && !cut_) hand_out(qp, batch);
+  if (par_ && depth < batches_.size() && !batches_[depth].empty()) {
+    if (!done && !stopped_ && !cut_) hand_out(qp, batches_[depth]);
+    batches_[depth].clear();
+  }
 
   // step 4: restore everything this invocation changed
   log_.undo_to(mark);
@@ -244,19 +259,19 @@ bool Searcher::try_rec(Addr qp, size_t depth, const size_t* ring, size_t n, size
 }
 
 bool Searcher::try_child(Addr qp, Token z, size_t depth, const size_t* ring, size_t n, size_t pos,
-                         Time t, double pz, std::vector<Token>& batch) {
-  if (par_) {
-    // coordinator: a small subtree joins the current job; a big one is searched here, after the
-    // job so far (depth-first order)
-    if (pz <= par_->split) {
-      batch.push_back(z);
-      return false;
-    }
-    if (!batch.empty()) {
-      hand_out(qp, batch);
-      batch.clear();
-      if (cut_ || stopped_) return false;
-    }
+                         Time t, double pz) {
+  if (batches_.size() <= depth) batches_.resize(depth + 1);
+  std::vector<Token>& batch = batches_[depth];
+  // a small subtree joins the current job; a big one is searched here, after the job so far
+  // (depth-first order)
+  if (pz <= par_->split) {
+    batch.push_back(z);
+    return false;
+  }
+  if (!batch.empty()) {
+    hand_out(qp, batch);
+    batches_[depth].clear();
+    if (cut_ || stopped_) return false;
   }
   m_.set_code(qp + 1, z);
   return try_rec(qp + 1, depth + 1, ring, n, pos, t, pz);

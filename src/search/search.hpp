@@ -126,11 +126,10 @@ class Searcher {
 
  private:
   bool try_rec(Addr qp, size_t depth, const size_t* ring, size_t n, size_t pos, Time t, double P);
-  // Try's step 3 for one child: the subtree of prefix q[..qp+1] = z with probability pz.
-  // A coordinator collects children whose subtrees are small in `batch` and hands them out as
-  // one job.
+  // A coordinator's step 3 for one child (prefix q[..qp+1] = z with probability pz): a small
+  // subtree joins `batch`, handed out as one job before the next big subtree and at the end.
   bool try_child(Addr qp, Token z, size_t depth, const size_t* ring, size_t n, size_t pos, Time t,
-                 double pz, std::vector<Token>& batch);
+                 double pz);
   // The probability of the child z of a prefix with probability P that `requester` requested.
   static double child_p(const Tape& requester, Token z, double P);
   void hand_out(Addr qp, const std::vector<Token>& batch);
@@ -194,6 +193,7 @@ class Searcher {
   Parallel* par_ = nullptr;          // coordinator: subtrees of probability <= par_'s split go to jobs
   Addr par_root_ = 0;                // coordinator: qp of the phase's root
   bool cut_ = false;                 // coordinator: a job found a solution, stop handing out more
+  std::vector<std::vector<Token>> batches_;  // coordinator: each depth's children for its next job
   const Token* replay_ = nullptr;    // worker: the job's path q[root+1..], replayed before searching
   size_t replay_len_ = 0;
   const std::vector<Token>* replay_batch_ = nullptr;  // worker: the job's children (set while replaying)
