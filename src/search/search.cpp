@@ -18,6 +18,12 @@ namespace oops {
 // subtree, `before` the coordinator's counters when it handed the job out, so the sequential
 // search's counters at the end of job i are before_i + the sum of jobs 0..i. The first job (in
 // order) that finds a solution is the sequential search's solution; later jobs are cancelled.
+struct Searcher::ParallelJob {
+  std::vector<Token> path;   // q[root+1 .. qp]: the prefix of the subtrees' parent
+  std::vector<Token> batch;  // the children of that parent whose subtrees are the job
+  SearchStats before;        // the coordinator's counters when the job was handed out
+};
+
 struct Searcher::Parallel {
   Addr root = 0;   // the Try's qp
   Addr start = 0;  // where the program under test starts
@@ -25,11 +31,7 @@ struct Searcher::Parallel {
   size_t first = 0;
   double P = 0, split = 0;
 
-  struct Job {
-    std::vector<Token> path;   // q[root+1 .. qp]: the prefix of the subtrees' parent
-    std::vector<Token> batch;  // the children of that parent whose subtrees are the job
-    SearchStats before;        // the coordinator's counters when the job was handed out
-  };
+  using Job = ParallelJob;
   struct Result {
     bool finished = false, solved = false;
     SearchStats stats;
@@ -326,8 +328,7 @@ void Searcher::adopt(const Searcher& o) {
   solved_results_.assign(tasks_.size(), nlohmann::json());
 }
 
-void Searcher::run_job(Parallel& par, size_t index) {
-  const Parallel::Job& job = par.jobs[index];  // stays valid: jobs is a deque
+void Searcher::run_job(Parallel& par, size_t index, const ParallelJob& job) {
   replay_ = job.path.data();
   replay_len_ = job.path.size();
   replay_batch_ = &job.batch;
@@ -383,11 +384,13 @@ bool Searcher::search_parallel(Addr qp, Addr start, const std::vector<size_t>& r
     threads.emplace_back([ws, &par] {
       for (;;) {
         size_t i;
+        const Parallel::Job* job;  // stays valid while more are pushed (a deque), but is looked up under the lock
         {
           std::unique_lock<std::mutex> lk(par.mu);
           par.work_cv.wait(lk, [&] { return par.next < par.jobs.size() || !par.emitting || par.stop; });
           if (par.next >= par.jobs.size() || par.stop) return;
           i = par.next++;
+          job = &par.jobs[i];
         }
         if (job_cancelled(par, i)) {
           std::lock_guard<std::mutex> lk(par.mu);
@@ -395,7 +398,7 @@ bool Searcher::search_parallel(Addr qp, Addr start, const std::vector<size_t>& r
           continue;
         }
         try {
-          ws->run_job(par, i);
+          ws->run_job(par, i, *job);
         } catch (const std::exception& e) {
           std::lock_guard<std::mutex> lk(par.mu);
           if (par.error.empty()) par.error = e.what();

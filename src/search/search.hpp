@@ -142,7 +142,8 @@ class Searcher {
   void adopt(const Searcher& o);
   // Worker: runs one job of `par` (replays its path, then searches the subtree below it).
   struct Parallel;
-  void run_job(Parallel& par, size_t index);
+  struct ParallelJob;
+  void run_job(Parallel& par, size_t index, const ParallelJob& job);
   static bool job_cancelled(const Parallel& par, size_t index);
 
   const Experiment& x_;
