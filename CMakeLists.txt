@@ -25,6 +25,9 @@ find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 # MuJoCo 2.2.2 (libmujoco-dev); its CMake config needs libqhull-dev and the OpenGL dev files
 find_package(mujoco REQUIRED)
+# oops render: MuJoCo's renderer in a headless EGL context (libegl-dev, Mesa), PNG by libpng
+find_package(OpenGL REQUIRED COMPONENTS EGL)
+find_package(PNG REQUIRED)
 
 add_library(oops_core STATIC
   src/lang/language.cpp
@@ -39,6 +42,7 @@ add_library(oops_core STATIC
   src/run/experiment.cpp
   src/run/exec.cpp
   src/run/run.cpp
+  src/run/replay.cpp
   src/search/search.cpp
 )
 target_include_directories(oops_core PUBLIC src)
@@ -49,8 +53,18 @@ target_compile_definitions(oops_core PUBLIC OOPS_SOURCE_DIR="${CMAKE_SOURCE_DIR}
 target_link_libraries(oops_core PUBLIC nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus
                                 PRIVATE mujoco::mujoco)
 
+# pictures and videos of the snake (src/render/)
+add_library(oops_render STATIC
+  src/render/gl_context.cpp
+  src/render/image.cpp
+  src/render/snake_view.cpp
+  src/render/video.cpp
+  src/render/render.cpp
+)
+target_link_libraries(oops_render PUBLIC oops_core PRIVATE mujoco::mujoco OpenGL::EGL PNG::PNG)
+
 add_executable(oops apps/oops/main.cpp)
-target_link_libraries(oops PRIVATE oops_core CLI11::CLI11)
+target_link_libraries(oops PRIVATE oops_core oops_render CLI11::CLI11)
 set_target_properties(oops PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 enable_testing()

@@ -9,12 +9,15 @@
 set -euo pipefail
 
 # every Debian package the project needs (clang: the libFuzzer build, OOPS_FUZZ=ON; libqhull-dev and
-# libgl-dev: MuJoCo's CMake config names their include directories)
+# libgl-dev: MuJoCo's CMake config names their include directories; oops render: libegl-dev and
+# libpng-dev to build, Mesa's EGL and its software OpenGL driver (swrast/llvmpipe, in
+# libgl1-mesa-dri) to draw without a display or GPU, ffmpeg for videos)
 PACKAGES=(
   build-essential cmake ninja-build g++ clang
   googletest libgtest-dev libbenchmark-dev
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libfmt-dev
   libmujoco-dev libqhull-dev libgl-dev
+  libegl-dev libegl-mesa0 libgl1-mesa-dri libpng-dev ffmpeg
 )
 
 die() {

@@ -19,10 +19,10 @@ std::vector<std::string> split_programs(const std::string& text) {
   return out;
 }
 
-ExecOutcome execute_programs(const Experiment& x, const std::vector<std::string>& programs,
-                             size_t family, int64_t n, Time max_time, TraceSink* trace) {
+ProgramSetup setup_programs(const Experiment& x, const std::vector<std::string>& programs) {
   if (programs.empty()) throw Error("no program given");
-  Model m(x.language(), x.limits);
+  ProgramSetup s{Model(x.language(), x.limits)};
+  Model& m = s.m;
   std::vector<std::vector<Token>> parsed;
   for (const std::string& p : programs) parsed.push_back(m.lang.parse(p));
   for (size_t k = 0; k + 1 < parsed.size(); ++k) {
@@ -30,27 +30,38 @@ ExecOutcome execute_programs(const Experiment& x, const std::vector<std::string>
     m.a_last = start;
     m.record_solution(start);
   }
-  const Addr start = m.a_frozen + 1;
-  for (size_t k = 0; k < parsed.back().size(); ++k) m.set_code(start + static_cast<Addr>(k), parsed.back()[k]);
-  const Addr qp = start + static_cast<Addr>(parsed.back().size()) - 1;
-  m.running_start = start;
+  s.start = m.a_frozen + 1;
+  for (size_t k = 0; k < parsed.back().size(); ++k) m.set_code(s.start + static_cast<Addr>(k), parsed.back()[k]);
+  s.qp = s.start + static_cast<Addr>(parsed.back().size()) - 1;
+  m.running_start = s.start;
+  return s;
+}
 
+ExecOutcome execute(const Experiment& x, const ProgramSetup& s, size_t family, int64_t n, Time max_time,
+                    TraceSink* trace, const std::function<void(Tape&)>& prepare) {
+  const Model& m = s.m;
   const TaskFamily& f = x.families.at(family);
   f.domain->check_instance(n);
   Tape tp = make_task_tape(m.limits, m.lang.max_token(), f.domain, n);
-  init_task_tape(tp, start, x.initial_pattern(m.lang, family));
+  init_task_tape(tp, s.start, x.initial_pattern(m.lang, family));
+  if (prepare) prepare(tp);
 
   UndoLog log;
   ExecOutcome out;
-  out.start = start;
+  out.start = s.start;
   Time t = 0;
-  RunResult r = run(m, qp, tp, log, t, max_time, INT64_MAX, out.steps, trace);
+  RunResult r = run(m, s.qp, tp, log, t, max_time, INT64_MAX, out.steps, trace);
   if (trace) trace->finish(m, tp);
   out.stop = r.stop;
   if (r.reason) out.reason = r.reason;
   out.time_units = t;
   out.results = f.domain->results(tp);
   return out;
+}
+
+ExecOutcome execute_programs(const Experiment& x, const std::vector<std::string>& programs,
+                             size_t family, int64_t n, Time max_time, TraceSink* trace) {
+  return execute(x, setup_programs(x, programs), family, n, max_time, trace);
 }
 
 void TableTrace::print_note(const Tape& tp) {

@@ -1,6 +1,7 @@
 // `oops exec`: run given programs on one task instance (no search).
 #pragma once
 
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -19,9 +20,22 @@ struct ExecOutcome {
   nlohmann::json results;  // the domain's results
 };
 
+// A model set up to run one program: code[start..qp] (running_start = start).
+struct ProgramSetup {
+  Model m;
+  Addr start = 0, qp = 0;
+};
+
 // Freezes every program of `programs` but the last one after the initial code, one after another
-// (each becomes a self-discovered program q^1, q^2, ...), places the last one after them and runs
-// it from its start on instance n of `family` for at most max_time units.
+// (each becomes a self-discovered program q^1, q^2, ...), and places the last one after them.
+ProgramSetup setup_programs(const Experiment& x, const std::vector<std::string>& programs);
+
+// Runs the program of `s` from its start on instance n of `family` for at most max_time units.
+// `prepare`, if given, sees the initialised task tape just before the run (e.g. to watch its world).
+ExecOutcome execute(const Experiment& x, const ProgramSetup& s, size_t family, int64_t n, Time max_time,
+                    TraceSink* trace = nullptr, const std::function<void(Tape&)>& prepare = {});
+
+// setup_programs, then execute.
 ExecOutcome execute_programs(const Experiment& x, const std::vector<std::string>& programs,
                              size_t family, int64_t n, Time max_time, TraceSink* trace = nullptr);
 

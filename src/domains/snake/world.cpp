@@ -260,6 +260,7 @@ End World::simulate(int64_t max_steps) {
       warnings_ = w;
       return End::UNSTABLE;
     }
+    if (watcher_) [[unlikely]] watcher_->stepped(m, d_);
     // xaxis is the pose at the start of this step (computed inside mj_step)
     for (int j : robot_->hinge_joint_)
       if (std::fabs(d_->xaxis[3 * j + 2]) > tilt_sin) return End::TUMBLED;
@@ -270,6 +271,14 @@ End World::simulate(int64_t max_steps) {
     if (held_steps_ >= physics_.max_steps) return End::CAP;
   }
   return End::BUDGET;
+}
+
+void World::watch(StepWatcher* w) {
+  watcher_ = w;
+  if (w) {
+    memo_.reset();
+    entry_ = nullptr;
+  }
 }
 
 void World::measure() const {

@@ -1,7 +1,7 @@
 // The snake's physics world in MuJoCo 2.2.2 (spec §9.1, §11-E): a loaded robot (the mjModel, read
 // only) and one task's world (an mjData), which is undone as one tape cell through Restorable.
 //
-// Only this folder includes mujoco.h; the types are forward-declared here.
+// Only this folder and src/render/ include mujoco.h; the types are forward-declared here.
 #pragma once
 
 #include <array>
@@ -102,6 +102,15 @@ class Memo {
   Map young_, old_;
 };
 
+// Sees every physics step of a watched World (src/render/ draws the motion with it). It gets the
+// live data read-only; it must not call the World's measurements (nose(), tilt_deg(), walk()),
+// which cache their result for the state ApplyForces reads next.
+class StepWatcher {
+ public:
+  virtual ~StepWatcher() = default;
+  virtual void stepped(const mjModel_* m, const mjData_* d) = 0;
+};
+
 // One task's world: the live mjData, the stack of saved states (Restorable) and the landed state.
 // The saved state is the complete input of mj_step (time, qpos, qvel, act, ctrl, qacc_warmstart,
 // qfrc_applied, xfrc_applied): restoring it makes the continuation bitwise identical.
@@ -146,6 +155,11 @@ class World final : public Restorable {
 
   const Robot& robot() const { return *robot_; }
   const Physics& physics() const { return physics_; }
+  // The live state, read-only (for drawing it).
+  const mjData_* data() const { return d_; }
+  // Calls `w` after every mj_step from now on (nullptr: nobody). A watched world no longer uses
+  // the memo, whose hits skip the steps: every step is simulated and seen (same results).
+  void watch(StepWatcher* w);
   // The saved fields of the current state, and of the landed state, as numbers (for tests).
   std::vector<double> state() const;
   size_t snapshots() const { return saved_.size() / stride_; }
@@ -174,6 +188,7 @@ class World final : public Restorable {
   int64_t warnings_ = 0;      // MuJoCo warnings seen so far on d_
   uint64_t stepped_ = 0;
   std::shared_ptr<Memo> memo_;
+  StepWatcher* watcher_ = nullptr;  // sees every step; null in the search
   std::string key_;           // the memo key of the current hold
   Memo::Entry* entry_ = nullptr;  // what the memo knows about it
   // the measurements of the current state, valid while measured_ (any change of the state clears it)

@@ -1,0 +1,61 @@
+// Pictures of the snake robot with MuJoCo's own renderer (mjv_* scene, mjr_* OpenGL), offscreen.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "render/image.hpp"
+
+struct mjModel_;
+struct mjData_;
+
+namespace oops::render {
+
+// How a view draws: multisampling (4 in a picture; 0 is far cheaper in software rendering, for
+// video frames) and the shadow map's size in pixels.
+struct ViewQuality {
+  int samples = 4;
+  int shadow = 2048;
+};
+
+// Draws states of one robot model seen from the side, a little obliquely: the camera follows the
+// snake, looking along +y (x to the right), with a line on the ground every metre (every 5 m
+// darker and labelled with its x) so that its progress shows, and a blue line where the nose was
+// after landing. Needs a current OpenGL context (GlContext); several views may share one.
+class SnakeView {
+ public:
+  // `m` is the robot's model (read only; the view draws with a copy); width x height pixels.
+  // Throws Error if MuJoCo cannot draw offscreen in the current context.
+  SnakeView(const mjModel_* m, int width, int height, ViewQuality q = {});
+  ~SnakeView();
+  SnakeView(const SnakeView&) = delete;
+  SnakeView& operator=(const SnakeView&) = delete;
+
+  // Marks where the nose was after landing (x, y; a blue line on the ground).
+  void set_start(const double* nose);
+  // Sets the state to draw: positions `qpos` (nq numbers).
+  void set_state(const double* qpos);
+  // Where the nose tip of that state is (x, y, z in m).
+  const double* nose() const { return nose_; }
+  // The picture of that state; `left` is written at its top left, `right` at its top right
+  // (either may be empty; '\n' breaks lines).
+  Image picture(const std::string& left, const std::string& right);
+
+  int width() const { return width_; }
+  int height() const { return height_; }
+
+ private:
+  void add_decor();
+
+  mjModel_* m_ = nullptr;  // the copy, with the view's visual settings
+  mjData_* d_ = nullptr;
+  struct Scene;            // mjvScene, mjvCamera, mjvOption, mjrContext
+  std::unique_ptr<Scene> s_;
+  int width_, height_;
+  int nose_site_ = -1;
+  double nose_[3] = {0, 0, 0};
+  double start_[2] = {0, 0};
+  bool start_set_ = false;
+};
+
+}  // namespace oops::render
