@@ -4,6 +4,8 @@
 // Rendering needs EGL with Mesa's surfaceless platform (Debian: libegl1, libegl-mesa0,
 // libgl1-mesa-dri; scripts/setup.sh installs them). Where it is missing these tests fail with the
 // reason, they are never skipped.
+#include "render/render.hpp"
+
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -20,7 +22,6 @@
 
 #include "domains/snake/snake.hpp"
 #include "render/image.hpp"
-#include "render/render.hpp"
 #include "run/exec.hpp"
 #include "run/replay.hpp"
 
@@ -31,7 +32,8 @@ namespace fs = std::filesystem;
 using render::Image;
 
 std::string fresh_dir(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("oops-render-" + name + "-" + std::to_string(::getpid()));
+  const fs::path p =
+      fs::temp_directory_path() / ("oops-render-" + name + "-" + std::to_string(::getpid()));
   fs::remove_all(p);
   fs::create_directories(p);
   return p.string();
@@ -164,7 +166,8 @@ TEST(Render, VideoThroughFfmpeg) {
     try {
       r = render::render_snake(x, setup_programs(x, {"calltp ApplyForces"}), 0, 2000, 1000, opt);
     } catch (const Error& e) {
-      FAIL() << "rendering the video failed (needs EGL, Mesa and ffmpeg, see scripts/setup.sh): " << e.what();
+      FAIL() << "rendering the video failed (needs EGL, Mesa and ffmpeg, see scripts/setup.sh): "
+             << e.what();
     }
     // a frame every 0.25 s of the motion (over 1 s), the first, and the last held for 2 frames
     EXPECT_GT(r.video_frames, 4 + 3);
@@ -188,7 +191,9 @@ TEST(Render, WatchedWorldSeesEveryStep) {
   };
   const Experiment x = snake();
   const Snake& s = dynamic_cast<const Snake&>(*x.families[0].domain);
-  auto make = [&] { return std::unique_ptr<snake::World>(static_cast<snake::World*>(s.make_world(2000).release())); };
+  auto make = [&] {
+    return std::unique_ptr<snake::World>(static_cast<snake::World*>(s.make_world(2000).release()));
+  };
   const std::vector<double> torques = {-34, 33};
   // the memo learns this hold
   auto w1 = make();
@@ -270,21 +275,25 @@ TEST(Replay, RunTasksAsTheSearchRanThem) {
 
 struct Result {
   int code = -1;
-  std::string out;
+  std::string out, err;  // stdout, stderr
 };
 
-// Runs the oops binary with `args` (shell-quoted), without a display; captures stdout, or stderr.
-Result oops(const std::string& args, bool stderr_only = false) {
+// Runs the oops binary with `args` (shell-quoted), without a display.
+Result oops(const std::string& args) {
+  const std::string out_file =
+      fs::temp_directory_path() / ("oops-render-stdout-" + std::to_string(::getpid()));
   std::string cmd = std::string("env -u DISPLAY -u WAYLAND_DISPLAY '") + OOPS_BINARY + "' " + args +
-                    (stderr_only ? " 2>&1 >/dev/null" : " 2>/dev/null");
+                    " 2>&1 >'" + out_file + "'";
   Result r;
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return r;
   char buf[4096];
   size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.err.append(buf, n);
   int status = pclose(p);
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = read_text(out_file);
+  fs::remove(out_file);
   return r;
 }
 
@@ -331,12 +340,13 @@ TEST(RenderCli, ErrorsAreOneLineAndKeepTheRun) {
   write_text(sym + "/summary.json", R"({"experiment": {"name": "symmetry", "incremental": true},
     "tasks": [{"name": "symmetry n=1", "solved": true, "T": 1024, "search": "fresh", "start": 34,
                "program": "defnp c1 calltp c2 endnp"}]})");
-  fs::copy_file(fs::path(OOPS_SOURCE_DIR) / "experiments" / "symmetry.toml", sym + "/experiment.toml");
+  fs::copy_file(fs::path(OOPS_SOURCE_DIR) / "experiments" / "symmetry.toml",
+                sym + "/experiment.toml");
   const std::string q = "'" + dir + "'";
   const auto before = snapshot_of(dir);
 
   const std::vector<std::pair<std::string, std::string>> cases = {
-      {"render '" + empty + "' --task 1", "summary.json"},                       // not a run directory
+      {"render '" + empty + "' --task 1", "summary.json"},  // not a run directory
       {"render '" + empty + "/nowhere' --task 1", "no such run directory"},
       {"render '" + bad_json + "' --task 1", "malformed"},
       {"render " + q + " --task 9", "no task 9 (the run has tasks 1..4)"},
@@ -344,11 +354,13 @@ TEST(RenderCli, ErrorsAreOneLineAndKeepTheRun) {
       {"render '" + sym + "' --task 1", "symmetry task; only the snake"},
       {"render -e symmetry -p 'c1' --out /tmp/x.png", "symmetry task; only the snake"},
       {"render -e snake -p 'calltp frobnicate' --out /tmp/x.png", "frobnicate"},
-      {"render " + q + " --task 1 --out /nonexistent-oops-dir/x.png", "/nonexistent-oops-dir/x.png"},
+      {"render " + q + " --task 1 --out /nonexistent-oops-dir/x.png",
+       "/nonexistent-oops-dir/x.png"},
       {"render " + q + " --task 1 --out '" + dir + "'", "cannot write"},  // a directory
       {"render " + q + " --task 1 --video '" + dir + "/x.avi'", "x.avi: unknown video format"},
-      {"render " + q + " --task 1 --video /nonexistent-oops-dir/x.mp4", "/nonexistent-oops-dir/x.mp4"},
-      {"render " + q, "--task"},                                                 // which task?
+      {"render " + q + " --task 1 --video /nonexistent-oops-dir/x.mp4",
+       "/nonexistent-oops-dir/x.mp4"},
+      {"render " + q, "--task"},  // which task?
       {"render " + q + " --task 0", "--task 0 is not in 1.."},
       {"render " + q + " --task 1 --width 5", "--width 5 is not in 16..8192"},
       {"render -e snake --out /tmp/x.png", "--program"},
@@ -357,17 +369,12 @@ TEST(RenderCli, ErrorsAreOneLineAndKeepTheRun) {
       {"render -e snake -p 'calltp ApplyForces' -n 0 --out /tmp/x.png", "instance 0"},
   };
   for (const auto& [args, needle] : cases) {
-    Result r = oops(args, true);
-    EXPECT_NE(r.code, 0) << args;
-    EXPECT_NE(r.code, -1) << args << ": crashed";
-    if (r.out.rfind("oops: ", 0) == 0) {
-      // our own errors: exit code 2 and one line
-      EXPECT_EQ(r.code, 2) << args;
-      EXPECT_EQ(line_count(r.out), 1u) << args << "\n" << r.out;
-    }
-    EXPECT_NE(r.out.find(needle), std::string::npos) << args << "\n" << r.out;
-    EXPECT_EQ(r.out.find("ENTER"), std::string::npos) << args;
-    EXPECT_EQ(oops(args).out, "") << args;  // nothing on stdout
+    Result r = oops(args);
+    EXPECT_EQ(r.code, 2) << args << (r.code == -1 ? ": crashed" : "");
+    EXPECT_EQ(r.err.rfind("oops: ", 0), 0u) << args << "\n" << r.err;
+    EXPECT_EQ(line_count(r.err), 1u) << args << "\n" << r.err;
+    EXPECT_NE(r.err.find(needle), std::string::npos) << args << "\n" << r.err;
+    EXPECT_EQ(r.out, "") << args;
   }
   EXPECT_EQ(snapshot_of(dir), before);
   EXPECT_FALSE(fs::exists("/tmp/x.png"));

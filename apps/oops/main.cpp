@@ -120,17 +120,23 @@ struct RenderArgs {
 };
 
 const char* outcome_text(Stop s) {
-  return s == Stop::SOLVED ? "solved" : s == Stop::HALT ? "halted" : s == Stop::INTERRUPT ? "out of time" : "ended";
+  return s == Stop::SOLVED      ? "solved"
+         : s == Stop::HALT      ? "halted"
+         : s == Stop::INTERRUPT ? "out of time"
+                                : "ended";
 }
 
 // `oops render DIR --task K` or `oops render --experiment E --program P`
 int cmd_render(RenderArgs a) {
   const bool from_run = !a.dir.empty();
   if (from_run == !a.experiment.empty())
-    throw Error("render: give a run directory and --task (oops render DIR --task K), or --experiment and --program");
+    throw Error(
+        "render: give a run directory and --task (oops render DIR --task K), or --experiment and "
+        "--program");
   if (from_run && (!a.program.empty() || a.instance_given || !a.domain.empty()))
     throw Error("render: a run directory takes --task K, not --program, --instance or --domain");
-  if (from_run && !a.task_given) throw Error("render: " + a.dir + ": which task? give --task K (1 = the first)");
+  if (from_run && !a.task_given)
+    throw Error("render: " + a.dir + ": which task? give --task K (1 = the first)");
   if (!from_run && (a.program.empty() || a.task_given))
     throw Error("render: --experiment needs --program (and takes no --task)");
   if (!from_run && a.opt.png.empty() && a.opt.video.empty())
@@ -164,26 +170,35 @@ int cmd_render(RenderArgs a) {
       if (ec) throw Error(out + ": cannot create (" + ec.message() + ")");
       a.opt.png = out + "/task-" + std::to_string(a.task) + ".png";
     }
-    render::RenderResult r = render::render_snake(rt.x, rt.setup, rt.family, rt.instance, rt.T, a.opt);
+    render::RenderResult r =
+        render::render_snake(rt.x, rt.setup, rt.family, rt.instance, rt.T, a.opt);
     const nlohmann::json& res = r.outcome.results;
-    std::printf("task %lld (%s): %s, from address %lld\n", static_cast<long long>(a.task), rt.record.value("name", std::string()).c_str(),
-                rt.record.value("program", std::string()).c_str(), static_cast<long long>(rt.setup.start));
+    std::printf("task %lld (%s): %s, from address %lld\n", static_cast<long long>(a.task),
+                rt.record.value("name", std::string()).c_str(),
+                rt.record.value("program", std::string()).c_str(),
+                static_cast<long long>(rt.setup.start));
     std::printf("%s: %lld ApplyForces, walked %.3f m (required %.3f m), %.1f s simulated\n",
-                outcome_text(r.outcome.stop), static_cast<long long>(res.value("applyforces", int64_t{0})),
+                outcome_text(r.outcome.stop),
+                static_cast<long long>(res.value("applyforces", int64_t{0})),
                 res.value("reached_m", 0.0), res.value("required_m", 0.0), r.simulated_s);
     // the replay is deterministic: anything else than the record means a changed model or code
-    if (r.outcome.stop != Stop::SOLVED || res.value("reached_m", -1.0) != rt.record.value("reached_m", -2.0) ||
+    if (r.outcome.stop != Stop::SOLVED ||
+        res.value("reached_m", -1.0) != rt.record.value("reached_m", -2.0) ||
         res.value("applyforces", -1) != rt.record.value("applyforces", -2))
-      std::fprintf(stderr, "oops: warning: the replay differs from %s/summary.json (walked %.6f m there): "
-                   "was the model or oops changed since the run?\n", a.dir.c_str(), rt.record.value("reached_m", 0.0));
+      std::fprintf(stderr,
+                   "oops: warning: the replay differs from %s/summary.json (walked %.6f m there): "
+                   "was the model or oops changed since the run?\n",
+                   a.dir.c_str(), rt.record.value("reached_m", 0.0));
     std::printf("wrote %s (%zu of %zu snapshots)\n", a.opt.png.c_str(), r.shown, r.snapshots);
-    if (!a.opt.video.empty()) std::printf("wrote %s (%d frames)\n", a.opt.video.c_str(), r.video_frames);
+    if (!a.opt.video.empty())
+      std::printf("wrote %s (%d frames)\n", a.opt.video.c_str(), r.video_frames);
     return 0;
   }
 
   Experiment x = load_experiment(a.experiment);
   const size_t family = x.family_of(a.domain);
-  if (!a.instance_given) a.instance = x.families[family].domain->default_instance(x.families[family].first);
+  if (!a.instance_given)
+    a.instance = x.families[family].domain->default_instance(x.families[family].first);
   std::optional<ProgramSetup> s;
   try {
     s.emplace(setup_programs(x, split_programs(a.program)));
@@ -195,10 +210,13 @@ int cmd_render(RenderArgs a) {
   std::printf("%s", outcome_text(r.outcome.stop));
   if (r.outcome.stop == Stop::HALT) std::printf(": %s", r.outcome.reason.c_str());
   std::printf("\n%lld ApplyForces, walked %.3f m (n = %lld: %.3f m required), %.1f s simulated\n",
-              static_cast<long long>(res.value("applyforces", int64_t{0})), res.value("reached_m", 0.0),
-              static_cast<long long>(a.instance), res.value("required_m", 0.0), r.simulated_s);
-  if (!a.opt.png.empty()) std::printf("wrote %s (%zu of %zu snapshots)\n", a.opt.png.c_str(), r.shown, r.snapshots);
-  if (!a.opt.video.empty()) std::printf("wrote %s (%d frames)\n", a.opt.video.c_str(), r.video_frames);
+              static_cast<long long>(res.value("applyforces", int64_t{0})),
+              res.value("reached_m", 0.0), static_cast<long long>(a.instance),
+              res.value("required_m", 0.0), r.simulated_s);
+  if (!a.opt.png.empty())
+    std::printf("wrote %s (%zu of %zu snapshots)\n", a.opt.png.c_str(), r.shown, r.snapshots);
+  if (!a.opt.video.empty())
+    std::printf("wrote %s (%d frames)\n", a.opt.video.c_str(), r.video_frames);
   return 0;
 }
 
@@ -247,21 +265,29 @@ int main(int argc, char** argv) {
   show->add_option("dir", run_dir, "run directory")->required();
 
   RenderArgs ra;
-  CLI::App* rend = app.add_subcommand("render", "pictures of the snake's gait: a filmstrip PNG, and a video");
+  CLI::App* rend =
+      app.add_subcommand("render", "pictures of the snake's gait: a filmstrip PNG, and a video");
   rend->add_option("dir", ra.dir, "run directory (with --task)");
-  CLI::Option* rend_task = rend->add_option("--task,-k", ra.task, "which task of the run to replay (1 = the first)");
-  rend->add_option("--experiment,-e", ra.experiment, "instead of a run: experiment name or TOML file (with --program)");
-  rend->add_option("--program,-p", ra.program, "program text; 'p1 | p2 | p3' freezes p1, p2 and runs p3 (as oops exec)");
-  CLI::Option* rend_instance =
-      rend->add_option("--instance,-n", ra.instance, "walk required in mm (default: the experiment's stop_m)");
-  rend->add_option("--domain", ra.domain, "which task family of the experiment (default: its last)");
+  CLI::Option* rend_task =
+      rend->add_option("--task,-k", ra.task, "which task of the run to replay (1 = the first)");
+  rend->add_option("--experiment,-e", ra.experiment,
+                   "instead of a run: experiment name or TOML file (with --program)");
+  rend->add_option("--program,-p", ra.program,
+                   "program text; 'p1 | p2 | p3' freezes p1, p2 and runs p3 (as oops exec)");
+  CLI::Option* rend_instance = rend->add_option(
+      "--instance,-n", ra.instance, "walk required in mm (default: the experiment's stop_m)");
+  rend->add_option("--domain", ra.domain,
+                   "which task family of the experiment (default: its last)");
   rend->add_option("--max-time", ra.max_time, "time limit in units for --program [100000]");
-  rend->add_option("--out,-o", ra.opt.png, "the filmstrip PNG (default for a run: DIR/render/task-K.png)");
-  rend->add_option("--video", ra.opt.video, "also a video of the whole motion: FILE.mp4 or FILE.gif (needs ffmpeg)");
+  rend->add_option("--out,-o", ra.opt.png,
+                   "the filmstrip PNG (default for a run: DIR/render/task-K.png)");
+  rend->add_option("--video", ra.opt.video,
+                   "also a video of the whole motion: FILE.mp4 or FILE.gif (needs ffmpeg)");
   rend->add_option("--width", ra.opt.width, "width of one picture in pixels, 16..8192 [480]");
   rend->add_option("--height", ra.opt.height, "height of one picture in pixels, 16..8192 [320]");
   rend->add_option("--columns", ra.opt.columns, "snapshots a row in the filmstrip [5]");
-  rend->add_option("--snapshots", ra.snapshots, "most snapshots in the filmstrip; beyond, the last one replaces the rest [40]");
+  rend->add_option("--snapshots", ra.snapshots,
+                   "most snapshots in the filmstrip; beyond, the last one replaces the rest [40]");
   rend->add_option("--fps", ra.opt.fps, "video frames a second, 1..240 [25]");
   rend->add_option("--speed", ra.opt.speed, "simulated seconds a second of video [1]");
 

@@ -7,8 +7,9 @@ namespace oops::render {
 
 class GlContext {
  public:
-  // Makes a desktop OpenGL context current on this thread. Throws Error saying which EGL step
-  // failed (e.g. no EGL library, no surfaceless platform, no OpenGL driver).
+  // Makes a desktop OpenGL context current on this thread (the display is set up at the first
+  // call and kept for the process). Throws Error saying which EGL step failed (e.g. no
+  // surfaceless platform, no OpenGL driver). One context at a time per thread.
   GlContext();
   ~GlContext();
   GlContext(const GlContext&) = delete;

@@ -40,7 +40,8 @@ void on_png_error(png_structp png, png_const_charp msg) {
 void on_png_warning(png_structp, png_const_charp) {}
 
 const char* encode(std::FILE* f, const Image* img, PngMessage* msg) {
-  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, msg, on_png_error, on_png_warning);
+  png_structp png =
+      png_create_write_struct(PNG_LIBPNG_VER_STRING, msg, on_png_error, on_png_warning);
   if (!png) return "cannot allocate a PNG writer";
   png_infop info = png_create_info_struct(png);
   if (!info) {
@@ -52,8 +53,9 @@ const char* encode(std::FILE* f, const Image* img, PngMessage* msg) {
     return msg->text;
   }
   png_init_io(png, f);
-  png_set_IHDR(png, info, static_cast<png_uint_32>(img->width), static_cast<png_uint_32>(img->height), 8,
-               PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_set_IHDR(png, info, static_cast<png_uint_32>(img->width),
+               static_cast<png_uint_32>(img->height), 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
+               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   png_write_info(png, info);
   for (int y = 0; y < img->height; ++y) png_write_row(png, img->at(0, y));
   png_write_end(png, nullptr);
@@ -61,10 +63,10 @@ const char* encode(std::FILE* f, const Image* img, PngMessage* msg) {
   return nullptr;
 }
 
-// Reads into *img (sized by the caller's vector operations outside the jump region: the rows are
-// read into a buffer allocated before setjmp's second part).
-const char* decode_header(std::FILE* f, png_structp* png, png_infop* info, PngMessage* msg, png_uint_32* w,
-                          png_uint_32* h) {
+// Reading in two parts: the header (size and format), then, once the caller has made the image
+// (outside any jump region), the rows into it.
+const char* decode_header(std::FILE* f, png_structp* png, png_infop* info, PngMessage* msg,
+                          png_uint_32* w, png_uint_32* h) {
   unsigned char sig[8];
   if (std::fread(sig, 1, 8, f) != 8 || png_sig_cmp(sig, 0, 8) != 0) return "not a PNG file";
   *png = png_create_read_struct(PNG_LIBPNG_VER_STRING, msg, on_png_error, on_png_warning);
@@ -96,8 +98,9 @@ std::string why(int err) { return std::strerror(err); }
 }  // namespace
 
 void check_writable(const std::string& path) {
-  struct stat st{};
-  if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) throw Error(path + ": cannot write (it is a directory)");
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode))
+    throw Error(path + ": cannot write (it is a directory)");
   const std::string tmp = path + ".tmp";
   std::FILE* f = std::fopen(tmp.c_str(), "wb");
   if (!f) throw Error(path + ": cannot write (" + why(errno) + ")");

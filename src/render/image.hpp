@@ -13,9 +13,12 @@ struct Image {
   std::vector<uint8_t> rgb;
 
   Image() = default;
-  Image(int w, int h, uint8_t grey = 0) : width(w), height(h), rgb(static_cast<size_t>(w) * h * 3, grey) {}
+  Image(int w, int h, uint8_t grey = 0)
+      : width(w), height(h), rgb(static_cast<size_t>(w) * h * 3, grey) {}
   uint8_t* at(int x, int y) { return rgb.data() + (static_cast<size_t>(y) * width + x) * 3; }
-  const uint8_t* at(int x, int y) const { return rgb.data() + (static_cast<size_t>(y) * width + x) * 3; }
+  const uint8_t* at(int x, int y) const {
+    return rgb.data() + (static_cast<size_t>(y) * width + x) * 3;
+  }
   // Copies `src` with its top left corner at (x, y) (clipped to this image).
   void paste(const Image& src, int x, int y);
 };

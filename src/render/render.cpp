@@ -54,12 +54,21 @@ class Recorder final : public TraceSink, public snake::StepWatcher {
   }
   void finish(const Model& /*m*/, const Tape& tp) override {
     after_applyforces(tp);
+    // beyond the limit the filmstrip's last place shows the last snapshot, drawn only now
+    if (!pending_.qpos.empty()) {
+      shots_->set_state(pending_.qpos.data());
+      kept_.back() = shots_->picture(pending_.left, pending_.right);
+      pending_.qpos.clear();
+    }
     // the video ends on the final state, held for half a second
     if (video_) {
       const int hold = std::max(1, opt_.fps / 2);
       for (int k = 0; k < hold; ++k) frame(world_->data(), true);
     }
+    // the world ends with the task's tape, after the run
+    simulated_ = world_->data()->time - t0_;
     world_->watch(nullptr);
+    world_ = nullptr;
   }
 
   void stepped(const mjModel* /*m*/, const mjData* d) override {
@@ -68,7 +77,7 @@ class Recorder final : public TraceSink, public snake::StepWatcher {
 
   std::vector<Image>& snapshots() { return kept_; }
   size_t taken() const { return taken_; }
-  double simulated() const { return world_ ? world_->data()->time - t0_ : 0; }
+  double simulated() const { return simulated_; }  // seconds of motion (known after the run)
 
  private:
   // an ApplyForces has completed since the last look: picture its result
@@ -77,17 +86,24 @@ class Recorder final : public TraceSink, public snake::StepWatcher {
     if (count == count_) return;
     count_ = count;
     // the walk as the search saw it (the WALK cell, floored to um)
-    snapshot("ip " + address(force_ip_), static_cast<double>(tp.get(tp.dom0() + Snake::WALK)) / 1e6);
+    snapshot("ip " + address(force_ip_),
+             static_cast<double>(tp.get(tp.dom0() + Snake::WALK)) / 1e6);
   }
 
   void snapshot(const std::string& what, double walked) {
     ++taken_;
     if (!shots_) return;
-    shots_->set_state(world_->data()->qpos);
-    Image img = shots_->picture(std::to_string(taken_) + "  " + what, "nose " + metres(walked));
-    // beyond the limit the last place holds the newest picture
-    if (kept_.size() < opt_.max_snapshots) kept_.push_back(std::move(img));
-    else kept_.back() = std::move(img);
+    const mjData* d = world_->data();
+    std::string left = std::to_string(taken_) + "  " + what, right = "nose " + metres(walked);
+    if (kept_.size() < opt_.max_snapshots) {
+      shots_->set_state(d->qpos);
+      kept_.push_back(shots_->picture(left, right));
+    } else {
+      // beyond the limit only the newest one is kept, to be drawn in the last place at the end
+      pending_.qpos.assign(d->qpos, d->qpos + world_->robot().model()->nq);
+      pending_.left = std::move(left);
+      pending_.right = std::move(right);
+    }
   }
 
   void frame(const mjData* d, bool final) {
@@ -96,8 +112,10 @@ class Recorder final : public TraceSink, public snake::StepWatcher {
     const double* p = frames_->nose();
     const double walked = std::hypot(p[0] - landed_[0], p[1] - landed_[1]);
     char left[64], right[64];
-    std::snprintf(left, sizeof left, "ip %s   t %.2f s", force_ip_ ? address(force_ip_).c_str() : "-", d->time - t0_);
-    std::snprintf(right, sizeof right, "%snose %s", final ? "at rest   " : "", metres(walked).c_str());
+    std::snprintf(left, sizeof left, "ip %s   t %.2f s",
+                  force_ip_ ? address(force_ip_).c_str() : "-", d->time - t0_);
+    std::snprintf(right, sizeof right, "%snose %s", final ? "at rest   " : "",
+                  metres(walked).c_str());
     video_->add(frames_->picture(left, right));
     if (!final) {
       const double dt = opt_.speed / opt_.fps;
@@ -111,11 +129,15 @@ class Recorder final : public TraceSink, public snake::StepWatcher {
   Video* video_;
   snake::World* world_ = nullptr;
   snake::Vec3 landed_{};
-  double t0_ = 0, next_frame_ = 0;
+  double t0_ = 0, next_frame_ = 0, simulated_ = 0;
   Value count_ = 0;
   Addr force_ip_ = 0;
   size_t taken_ = 0;
   std::vector<Image> kept_;
+  struct {
+    std::vector<double> qpos;
+    std::string left, right;
+  } pending_;
 };
 
 // The snapshots tiled in rows of `columns`, with a gap between them.
@@ -125,7 +147,8 @@ Image filmstrip(const std::vector<Image>& shots, int columns) {
   const int cols = std::min(columns, n), rows = (n + cols - 1) / cols;
   const int w = shots[0].width, h = shots[0].height;
   Image out(gap + cols * (w + gap), gap + rows * (h + gap), 255);
-  for (int k = 0; k < n; ++k) out.paste(shots[k], gap + (k % cols) * (w + gap), gap + (k / cols) * (h + gap));
+  for (int k = 0; k < n; ++k)
+    out.paste(shots[k], gap + (k % cols) * (w + gap), gap + (k / cols) * (h + gap));
   return out;
 }
 
@@ -136,11 +159,12 @@ void check_outputs(const RenderOptions& opt) {
   if (!opt.video.empty()) Video::check(opt.video);
 }
 
-RenderResult render_snake(const Experiment& x, const ProgramSetup& s, size_t family, int64_t n, Time max_time,
-                          const RenderOptions& opt) {
+RenderResult render_snake(const Experiment& x, const ProgramSetup& s, size_t family, int64_t n,
+                          Time max_time, const RenderOptions& opt) {
   const TaskFamily& f = x.families.at(family);
   const Snake* snake = dynamic_cast<const Snake*>(f.domain);
-  if (!snake) throw Error("render: the task is a " + f.domain->name() + " task; only the snake can be drawn");
+  if (!snake)
+    throw Error("render: the task is a " + f.domain->name() + " task; only the snake can be drawn");
   f.domain->check_instance(n);
   if (opt.png.empty() && opt.video.empty()) throw Error("render: no output asked for");
   if (opt.columns < 1 || opt.max_snapshots < 2 || opt.fps < 1 || opt.fps > 240 || !(opt.speed > 0))
@@ -159,7 +183,8 @@ RenderResult render_snake(const Experiment& x, const ProgramSetup& s, size_t fam
     video.emplace(opt.video, opt.width, opt.height, opt.fps);
   }
 
-  Recorder rec(opt, shots ? &*shots : nullptr, frames ? &*frames : nullptr, video ? &*video : nullptr);
+  Recorder rec(opt, shots ? &*shots : nullptr, frames ? &*frames : nullptr,
+               video ? &*video : nullptr);
   RenderResult r;
   r.outcome = execute(x, s, family, n, max_time, &rec, [&](Tape& tp) { rec.prepare(tp); });
   r.snapshots = rec.taken();

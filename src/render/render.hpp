@@ -12,13 +12,13 @@
 namespace oops::render {
 
 struct RenderOptions {
-  std::string png;           // the filmstrip ("": none)
-  std::string video;         // the video, .mp4 or .gif ("": none)
+  std::string png;                // the filmstrip ("": none)
+  std::string video;              // the video, .mp4 or .gif ("": none)
   int width = 480, height = 320;  // one picture: a snapshot or a video frame
-  int columns = 5;           // snapshots a row in the filmstrip
-  size_t max_snapshots = 40; // more: the filmstrip shows the first max_snapshots - 1 and the last
-  int fps = 25;              // video frames a second
-  double speed = 1;          // simulated seconds a second of video
+  int columns = 5;                // snapshots a row in the filmstrip
+  size_t max_snapshots = 40;  // more: the filmstrip shows the first max_snapshots - 1 and the last
+  int fps = 25;               // video frames a second
+  double speed = 1;           // simulated seconds a second of video
 };
 
 struct RenderResult {
@@ -37,7 +37,7 @@ void check_outputs(const RenderOptions& opt);
 // at most max_time units and writes the pictures `opt` asks for. Checks first that the outputs can
 // be written (and that ffmpeg is there for a video); every failure is an Error naming the file or
 // what is missing, and leaves no partial output file behind.
-RenderResult render_snake(const Experiment& x, const ProgramSetup& s, size_t family, int64_t n, Time max_time,
-                          const RenderOptions& opt);
+RenderResult render_snake(const Experiment& x, const ProgramSetup& s, size_t family, int64_t n,
+                          Time max_time, const RenderOptions& opt);
 
 }  // namespace oops::render

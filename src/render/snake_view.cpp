@@ -38,7 +38,8 @@ void add_box(mjvScene* scn, const double pos[3], const double size[3], const flo
 SnakeView::SnakeView(const mjModel_* model, int width, int height, ViewQuality q)
     : width_(width), height_(height) {
   if (width < 16 || height < 16 || width > 8192 || height > 8192)
-    throw Error("picture size " + std::to_string(width) + "x" + std::to_string(height) + " is not in 16..8192");
+    throw Error("picture size " + std::to_string(width) + "x" + std::to_string(height) +
+                " is not in 16..8192");
   s_ = std::make_unique<Scene>();
   mjv_defaultScene(&s_->scn);
   mjv_defaultCamera(&s_->cam);
@@ -67,9 +68,13 @@ SnakeView::SnakeView(const mjModel_* model, int width, int height, ViewQuality q
         std::memcpy(m_->geom_rgba + 4 * g, floor, sizeof floor);
       }
     mjv_makeScene(m_, &s_->scn, m_->ngeom + kExtraGeoms);
-    mjr_makeContext(m_, &s_->con, width >= 900 ? mjFONTSCALE_200 : width >= 320 ? mjFONTSCALE_150 : mjFONTSCALE_100);
+    mjr_makeContext(m_, &s_->con,
+                    width >= 900   ? mjFONTSCALE_200
+                    : width >= 320 ? mjFONTSCALE_150
+                                   : mjFONTSCALE_100);
     mjr_setBuffer(mjFB_OFFSCREEN, &s_->con);
-    if (s_->con.currentBuffer != mjFB_OFFSCREEN) throw Error("MuJoCo cannot draw offscreen with this OpenGL");
+    if (s_->con.currentBuffer != mjFB_OFFSCREEN)
+      throw Error("MuJoCo cannot draw offscreen with this OpenGL");
     s_->cam.type = mjCAMERA_FREE;
     s_->cam.azimuth = 75;  // along +y, 15 degrees oblique: x to the right, z up
     s_->cam.elevation = -18;
@@ -102,7 +107,8 @@ void SnakeView::add_decor() {
   mjvScene* scn = &s_->scn;
   const double cx = s_->cam.lookat[0], cy = s_->cam.lookat[1];
   const float minor[4] = {0.5f, 0.5f, 0.5f, 1}, major[4] = {0.25f, 0.25f, 0.25f, 1};
-  for (int x = static_cast<int>(std::floor(cx)) - 30; x <= static_cast<int>(std::ceil(cx)) + 30; ++x) {
+  for (int x = static_cast<int>(std::floor(cx)) - 30; x <= static_cast<int>(std::ceil(cx)) + 30;
+       ++x) {
     const bool five = x % 5 == 0;
     const double pos[3] = {static_cast<double>(x), cy, 0.002};
     const double size[3] = {five ? 0.06 : 0.03, five ? 3 : 1.5, 0.002};
@@ -143,15 +149,18 @@ Image SnakeView::picture(const std::string& left, const std::string& right) {
   mjr_setBuffer(mjFB_OFFSCREEN, &s_->con);
   const mjrRect vp = {0, 0, width_, height_};
   mjr_render(vp, &s_->scn, &s_->con);
-  if (!left.empty()) mjr_overlay(mjFONT_SHADOW, mjGRID_TOPLEFT, vp, left.c_str(), nullptr, &s_->con);
-  if (!right.empty()) mjr_overlay(mjFONT_SHADOW, mjGRID_TOPRIGHT, vp, right.c_str(), nullptr, &s_->con);
+  if (!left.empty())
+    mjr_overlay(mjFONT_SHADOW, mjGRID_TOPLEFT, vp, left.c_str(), nullptr, &s_->con);
+  if (!right.empty())
+    mjr_overlay(mjFONT_SHADOW, mjGRID_TOPRIGHT, vp, right.c_str(), nullptr, &s_->con);
   Image img(width_, height_);
   std::vector<uint8_t> rows(img.rgb.size());
   mjr_readPixels(rows.data(), nullptr, vp, &s_->con);
   // OpenGL's rows go from the bottom
   const size_t stride = static_cast<size_t>(width_) * 3;
   for (int y = 0; y < height_; ++y)
-    std::memcpy(img.rgb.data() + y * stride, rows.data() + static_cast<size_t>(height_ - 1 - y) * stride, stride);
+    std::memcpy(img.rgb.data() + y * stride,
+                rows.data() + static_cast<size_t>(height_ - 1 - y) * stride, stride);
   return img;
 }
 

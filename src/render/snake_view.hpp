@@ -49,7 +49,7 @@ class SnakeView {
 
   mjModel_* m_ = nullptr;  // the copy, with the view's visual settings
   mjData_* d_ = nullptr;
-  struct Scene;            // mjvScene, mjvCamera, mjvOption, mjrContext
+  struct Scene;  // mjvScene, mjvCamera, mjvOption, mjrContext
   std::unique_ptr<Scene> s_;
   int width_, height_;
   int nose_site_ = -1;

@@ -23,8 +23,9 @@ std::string find_on_path(const std::string& program) {
   std::string dir;
   while (std::getline(dirs, dir, ':')) {
     const std::string p = (dir.empty() ? std::string(".") : dir) + "/" + program;
-    struct stat st{};
-    if (::stat(p.c_str(), &st) == 0 && S_ISREG(st.st_mode) && ::access(p.c_str(), X_OK) == 0) return p;
+    struct stat st {};
+    if (::stat(p.c_str(), &st) == 0 && S_ISREG(st.st_mode) && ::access(p.c_str(), X_OK) == 0)
+      return p;
   }
   return "";
 }
@@ -34,7 +35,8 @@ std::string Video::format_of(const std::string& path) {
     const size_t n = std::strlen(ext);
     if (path.size() <= n) return false;
     for (size_t k = 0; k < n; ++k)
-      if (std::tolower(static_cast<unsigned char>(path[path.size() - n + k])) != ext[k]) return false;
+      if (std::tolower(static_cast<unsigned char>(path[path.size() - n + k])) != ext[k])
+        return false;
     return true;
   };
   if (ends(".mp4")) return "mp4";
@@ -43,9 +45,12 @@ std::string Video::format_of(const std::string& path) {
 }
 
 void Video::check(const std::string& path) {
-  if (format_of(path).empty()) throw Error(path + ": unknown video format (the name must end in .mp4 or .gif)");
+  if (format_of(path).empty())
+    throw Error(path + ": unknown video format (the name must end in .mp4 or .gif)");
   if (find_on_path("ffmpeg").empty())
-    throw Error(path + ": cannot make the video: ffmpeg is not installed (Debian package ffmpeg) or not on PATH");
+    throw Error(
+        path +
+        ": cannot make the video: ffmpeg is not installed (Debian package ffmpeg) or not on PATH");
   check_writable(path);
 }
 
@@ -58,21 +63,25 @@ Video::Video(const std::string& path, int width, int height, int fps)
   log_ = path + ".ffmpeg-log";
 
   const std::string size = std::to_string(width) + "x" + std::to_string(height);
-  std::vector<std::string> args = {ffmpeg, "-nostdin", "-loglevel", "error", "-y", "-f", "rawvideo",
-                                   "-pix_fmt", "rgb24", "-s", size, "-r", std::to_string(fps), "-i", "pipe:0"};
+  std::vector<std::string> args = {ffmpeg, "-nostdin", "-loglevel",         "error", "-y",
+                                   "-f",   "rawvideo", "-pix_fmt",          "rgb24", "-s",
+                                   size,   "-r",       std::to_string(fps), "-i",    "pipe:0"};
   if (format == "mp4") {
     // H.264 in yuv420p (what players expect) needs even sizes: pad by a pixel where odd
-    for (const char* a : {"-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-c:v", "libx264", "-preset", "veryfast",
-                          "-crf", "20", "-pix_fmt", "yuv420p", "-movflags", "+faststart", "-f", "mp4"})
+    for (const char* a :
+         {"-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-c:v", "libx264", "-preset", "veryfast", "-crf",
+          "20", "-pix_fmt", "yuv420p", "-movflags", "+faststart", "-f", "mp4"})
       args.push_back(a);
   } else {
-    for (const char* a : {"-vf", "split[a][b];[a]palettegen=stats_mode=diff[p];[b][p]paletteuse", "-f", "gif"})
+    for (const char* a :
+         {"-vf", "split[a][b];[a]palettegen=stats_mode=diff[p];[b][p]paletteuse", "-f", "gif"})
       args.push_back(a);
   }
   args.push_back(tmp_);
 
   int pipefd[2];
-  if (::pipe2(pipefd, O_CLOEXEC) != 0) throw Error(path + ": cannot start ffmpeg (" + std::strerror(errno) + ")");
+  if (::pipe2(pipefd, O_CLOEXEC) != 0)
+    throw Error(path + ": cannot start ffmpeg (" + std::strerror(errno) + ")");
   const int logfd = ::open(log_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (logfd < 0) {
     ::close(pipefd[0]);
@@ -136,10 +145,12 @@ std::string Video::ffmpeg_said() const {
 }
 
 void Video::add(const Image& frame) {
-  if (frame.width != width_ || frame.height != height_) throw Error(path_ + ": a video frame of another size");
+  if (frame.width != width_ || frame.height != height_)
+    throw Error(path_ + ": a video frame of another size");
   if (fd_ < 0) throw Error(path_ + ": the video is finished");
   // a dead ffmpeg must give EPIPE, not kill this process
-  struct sigaction ignore{}, old{};
+  struct sigaction ignore {
+  }, old{};
   ignore.sa_handler = SIG_IGN;
   sigemptyset(&ignore.sa_mask);
   sigaction(SIGPIPE, &ignore, &old);
@@ -163,7 +174,8 @@ void Video::add(const Image& frame) {
     const std::string said = ffmpeg_said();
     std::remove(tmp_.c_str());
     std::remove(log_.c_str());
-    throw Error(path_ + ": ffmpeg stopped taking frames (" + (err ? std::strerror(err) : "closed") + "): " + said);
+    throw Error(path_ + ": ffmpeg stopped taking frames (" + (err ? std::strerror(err) : "closed") +
+                "): " + said);
   }
   ++frames_;
 }

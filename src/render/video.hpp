@@ -33,12 +33,12 @@ class Video {
 
  private:
   void close_pipe();
-  int wait_ffmpeg();   // exit status, or -1
+  int wait_ffmpeg();                // exit status, or -1
   std::string ffmpeg_said() const;  // the last line of ffmpeg's stderr
 
   std::string path_, tmp_, log_;
   int width_, height_;
-  int fd_ = -1;       // ffmpeg's stdin
+  int fd_ = -1;  // ffmpeg's stdin
   pid_t pid_ = -1;
   int frames_ = 0;
 };

@@ -31,14 +31,15 @@ ProgramSetup setup_programs(const Experiment& x, const std::vector<std::string>&
     m.record_solution(start);
   }
   s.start = m.a_frozen + 1;
-  for (size_t k = 0; k < parsed.back().size(); ++k) m.set_code(s.start + static_cast<Addr>(k), parsed.back()[k]);
+  for (size_t k = 0; k < parsed.back().size(); ++k)
+    m.set_code(s.start + static_cast<Addr>(k), parsed.back()[k]);
   s.qp = s.start + static_cast<Addr>(parsed.back().size()) - 1;
   m.running_start = s.start;
   return s;
 }
 
-ExecOutcome execute(const Experiment& x, const ProgramSetup& s, size_t family, int64_t n, Time max_time,
-                    TraceSink* trace, const std::function<void(Tape&)>& prepare) {
+ExecOutcome execute(const Experiment& x, const ProgramSetup& s, size_t family, int64_t n,
+                    Time max_time, TraceSink* trace, const std::function<void(Tape&)>& prepare) {
   const Model& m = s.m;
   const TaskFamily& f = x.families.at(family);
   f.domain->check_instance(n);

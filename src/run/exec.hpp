@@ -31,9 +31,11 @@ struct ProgramSetup {
 ProgramSetup setup_programs(const Experiment& x, const std::vector<std::string>& programs);
 
 // Runs the program of `s` from its start on instance n of `family` for at most max_time units.
-// `prepare`, if given, sees the initialised task tape just before the run (e.g. to watch its world).
-ExecOutcome execute(const Experiment& x, const ProgramSetup& s, size_t family, int64_t n, Time max_time,
-                    TraceSink* trace = nullptr, const std::function<void(Tape&)>& prepare = {});
+// `prepare`, if given, sees the initialised task tape just before the run (e.g. to watch its
+// world).
+ExecOutcome execute(const Experiment& x, const ProgramSetup& s, size_t family, int64_t n,
+                    Time max_time, TraceSink* trace = nullptr,
+                    const std::function<void(Tape&)>& prepare = {});
 
 // setup_programs, then execute.
 ExecOutcome execute_programs(const Experiment& x, const std::vector<std::string>& programs,

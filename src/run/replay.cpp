@@ -42,19 +42,22 @@ RunTask load_run_task(const std::string& dir, size_t k) {
     if (!tasks.is_array()) throw Error("'tasks' is not a list");
     if (tasks.empty()) throw Error(dir + ": the run has no finished task yet");
     if (k < 1 || k > tasks.size())
-      throw Error(dir + ": no task " + std::to_string(k) + " (the run has tasks 1.." + std::to_string(tasks.size()) + ")");
+      throw Error(dir + ": no task " + std::to_string(k) + " (the run has tasks 1.." +
+                  std::to_string(tasks.size()) + ")");
     const nlohmann::json& rec = tasks[k - 1];
     record = rec;
     const std::string name = rec.at("name").get<std::string>();
     if (!rec.at("solved").get<bool>())
-      throw Error(dir + ": task " + std::to_string(k) + " (" + name + ") was not solved: there is no solution to replay");
+      throw Error(dir + ": task " + std::to_string(k) + " (" + name +
+                  ") was not solved: there is no solution to replay");
     T = rec.at("T").get<Time>();
     const bool incremental = summary.at("experiment").at("incremental").get<bool>();
 
     // the task's family and instance: its name is "<domain> n=<instance>"; tasks after the
     // experiment's list belong to its last (adaptive) family
     const size_t at = name.rfind(" n=");
-    if (at == std::string::npos) throw Error("task " + std::to_string(k) + ": name '" + name + "' is not '<domain> n=<n>'");
+    if (at == std::string::npos)
+      throw Error("task " + std::to_string(k) + ": name '" + name + "' is not '<domain> n=<n>'");
     try {
       instance = std::stoll(name.substr(at + 3));
     } catch (const std::exception&) {
@@ -63,8 +66,9 @@ RunTask load_run_task(const std::string& dir, size_t k) {
     const std::vector<Task> listed = x.tasks();
     family = k <= listed.size() ? listed[k - 1].family : listed.back().family;
     if (x.families[family].domain->name() != name.substr(0, at))
-      throw Error("task " + std::to_string(k) + " is '" + name + "', but task " + std::to_string(k) + " of " + toml +
-                  " is a " + x.families[family].domain->name() + " task");
+      throw Error("task " + std::to_string(k) + " is '" + name + "', but task " +
+                  std::to_string(k) + " of " + toml + " is a " + x.families[family].domain->name() +
+                  " task");
 
     // the code while task k was searched: the solutions of tasks 1..k-1 frozen where they were
     const Addr base = m.a_frozen;  // the end of the declared code
@@ -85,22 +89,32 @@ RunTask load_run_task(const std::string& dir, size_t k) {
     };
     for (size_t j = incremental ? 1 : k; j <= k; ++j) {
       const nlohmann::json& t = tasks[j - 1];
-      if (!t.at("solved").get<bool>()) throw Error("task " + std::to_string(j) + " is unsolved but later tasks exist");
+      if (!t.at("solved").get<bool>())
+        throw Error("task " + std::to_string(j) + " is unsolved but later tasks exist");
       const std::vector<Token> code = program_of(j);
       const Addr start = t.at("start").get<Addr>();
       const std::string search = t.at("search").get<std::string>();
-      // a prolongation extends the most recent program; a fresh program starts after the frozen code
+      // a prolongation extends the most recent program; a fresh program starts after the frozen
+      // code
       if (search == "prolongation") {
-        if (start != m.a_last) throw Error("task " + std::to_string(j) + ": a prolongation not at a_last");
+        if (start != m.a_last)
+          throw Error("task " + std::to_string(j) + ": a prolongation not at a_last");
         for (Addr a = start; a <= m.a_frozen; ++a)
-          if (static_cast<size_t>(a - start) >= code.size() || code[static_cast<size_t>(a - start)] != m.code[static_cast<size_t>(a)])
-            throw Error("task " + std::to_string(j) + ": the prolongation does not extend the program at " + std::to_string(start));
+          if (static_cast<size_t>(a - start) >= code.size() ||
+              code[static_cast<size_t>(a - start)] != m.code[static_cast<size_t>(a)])
+            throw Error("task " + std::to_string(j) +
+                        ": the prolongation does not extend the program at " +
+                        std::to_string(start));
       } else if (search == "fresh") {
-        if (start != m.a_frozen + 1) throw Error("task " + std::to_string(j) + ": a fresh program not after the frozen code");
+        if (start != m.a_frozen + 1)
+          throw Error("task " + std::to_string(j) + ": a fresh program not after the frozen code");
       } else {
-        throw Error("task " + std::to_string(j) + ": search '" + search + "' is neither prolongation nor fresh");
+        throw Error("task " + std::to_string(j) + ": search '" + search +
+                    "' is neither prolongation nor fresh");
       }
-      if (start <= base) throw Error("task " + std::to_string(j) + ": start " + std::to_string(start) + " is in the declared code");
+      if (start <= base)
+        throw Error("task " + std::to_string(j) + ": start " + std::to_string(start) +
+                    " is in the declared code");
       place(code, start);
       const Addr end = start + static_cast<Addr>(code.size()) - 1;
       if (j < k) {
@@ -122,7 +136,9 @@ RunTask load_run_task(const std::string& dir, size_t k) {
     if (what.rfind(dir, 0) == 0) throw;
     throw Error(summary_path + ": " + what);
   }
-  return RunTask{std::move(x), ProgramSetup{std::move(m), start_k, qp_k}, k, family, instance, T, std::move(record)};
+  return RunTask{
+      std::move(x),     ProgramSetup{std::move(m), start_k, qp_k}, k, family, instance, T,
+      std::move(record)};
 }
 
 }  // namespace oops

@@ -10,9 +10,9 @@
 namespace oops {
 
 struct RunTask {
-  Experiment x;           // the run's experiment.toml
-  ProgramSetup setup;     // the code as it was while task k was searched, and its solution
-  size_t index = 0;       // k, 1-based
+  Experiment x;        // the run's experiment.toml
+  ProgramSetup setup;  // the code as it was while task k was searched, and its solution
+  size_t index = 0;    // k, 1-based
   size_t family = 0;
   int64_t instance = 0;
   Time T = 0;             // the phase that solved it: the replay needs no more time than this
