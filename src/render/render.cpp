@@ -111,12 +111,10 @@ class Recorder final : public TraceSink, public snake::StepWatcher {
     frames_->set_state(d->qpos);
     const double* p = frames_->nose();
     const double walked = std::hypot(p[0] - landed_[0], p[1] - landed_[1]);
-    char left[64], right[64];
-    std::snprintf(left, sizeof left, "ip %s   t %.2f s",
-                  force_ip_ ? address(force_ip_).c_str() : "-", d->time - t0_);
-    std::snprintf(right, sizeof right, "%snose %s", final ? "at rest   " : "",
-                  metres(walked).c_str());
-    video_->add(frames_->picture(left, right));
+    char time[64];
+    std::snprintf(time, sizeof time, "t %.2f s%s", d->time - t0_, final ? ", at rest" : "");
+    video_->add(frames_->picture(force_ip_ ? "ip " + address(force_ip_) : "start",
+                                 "nose " + metres(walked), time));
     if (!final) {
       const double dt = opt_.speed / opt_.fps;
       while (next_frame_ <= d->time + 1e-9) next_frame_ += dt;

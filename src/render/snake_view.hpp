@@ -37,9 +37,9 @@ class SnakeView {
   void set_state(const double* qpos);
   // Where the nose tip of that state is (x, y, z in m).
   const double* nose() const { return nose_; }
-  // The picture of that state; `left` is written at its top left, `right` at its top right
-  // (either may be empty; '\n' breaks lines).
-  Image picture(const std::string& left, const std::string& right);
+  // The picture of that state; `left` is written at its top left, `right` at its top right and
+  // `bottom` at its bottom left (any may be empty; '\n' breaks lines).
+  Image picture(const std::string& left, const std::string& right, const std::string& bottom = "");
 
   int width() const { return width_; }
   int height() const { return height_; }
