@@ -3,7 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
 
 #include "domains/snake/snake.hpp"
 #include "machine/interpreter.hpp"
@@ -56,6 +61,11 @@ struct Bench {
     tp.init_set(Tape::DP, static_cast<Value>(inputs.size()));
   }
   World& world() { return dynamic_cast<World&>(*tp.world); }
+  // Other inputs on ds, between runs (the tape at its initial state otherwise).
+  void set_inputs(const std::vector<Value>& inputs) {
+    for (size_t k = 0; k < inputs.size(); ++k) tp.init_set(tp.ds0() + 1 + static_cast<int64_t>(k), inputs[k]);
+    tp.init_set(Tape::DP, static_cast<Value>(inputs.size()));
+  }
   RunResult run_until(Time limit, Time* t) {
     uint64_t steps = 0;
     return run(m, qp, tp, log, *t, limit, INT64_MAX, steps);
@@ -355,6 +365,253 @@ TEST(SnakeSearch, FirstTaskAsInThePaper) {
   // the next task asks for twice (1 m + the walk)
   ASSERT_EQ(s.task_count(), 2u);
   EXPECT_FALSE(s.finished());
+}
+
+// The outcome of running a Bench's program within `limit` units, then undone as Try undoes it.
+struct Outcome {
+  Stop stop;
+  Time t;
+  uint64_t tape_hash;
+  int64_t held_steps;
+  std::vector<double> state;  // the world's state, unless the memo cut the simulation short
+  bool operator==(const Outcome& o) const {
+    return stop == o.stop && t == o.t && tape_hash == o.tape_hash && held_steps == o.held_steps &&
+           (state.empty() || o.state.empty() || bitwise_equal(state, o.state));
+  }
+};
+
+// The snake experiment with small stacks: tapes that are quick to make and to hash.
+Experiment small_snake(int64_t memo) {
+  Experiment x = snake_experiment({{"memo", memo}});
+  x.limits = {64, 64, 16, 16, 4};
+  return x;
+}
+
+Outcome run_and_undo(Bench& b, Time limit) {
+  b.log.next_epoch();
+  const size_t mark = b.log.mark();
+  const uint64_t before = b.tp.hash();
+  Time t = 0;
+  const RunResult r = b.run_until(limit, &t);
+  Outcome o{r.stop, t, b.tp.hash(), b.world().held_steps(), {}};
+  if (!b.world().cut_short()) o.state = b.world().state();
+  b.log.undo_to(mark);
+  EXPECT_EQ(b.tp.hash(), before);
+  EXPECT_FALSE(b.world().cut_short());
+  return o;
+}
+
+std::string describe(const Outcome& o) {
+  return std::string(stop_name(o.stop)) + " t=" + std::to_string(o.t) + " steps=" + std::to_string(o.held_steps);
+}
+
+// An entry recorded for a hold that its budget cut short is a prefix of the simulation only: a
+// later, larger budget continues it, and a smaller one stops where the uncached simulation stops.
+// Budgets that grow, shrink and alternate meet entries of every kind; each outcome (time, tape,
+// steps, and the world's state bitwise) equals that of the same run without the cache.
+TEST(PhysicsCache, EntriesCutShortByTheBudgetNeverPoisonALargerOne) {
+  Experiment plain = small_snake(0);
+  Experiment cached = small_snake(1000);
+  const std::string prog = "ApplyForces ApplyForces";
+  const std::vector<Value> inputs = {33, -34, 31, 49};  // (49, 31) then (-34, 33)
+  Bench ref(plain, prog, inputs), b(cached, prog, inputs);
+  const Time limits[] = {2, 5, 3, 9, 100000, 4, 12, 7, 100000, 1, 15, 11, 6, 100000, 13};
+  int interrupted = 0, finished = 0;
+  for (Time limit : limits) {
+    const Outcome want = run_and_undo(ref, limit);
+    const Outcome got = run_and_undo(b, limit);
+    EXPECT_TRUE(got == want) << "limit " << limit << ": " << describe(got) << ", uncached " << describe(want);
+    interrupted += want.stop == Stop::INTERRUPT;
+    finished += want.stop == Stop::REQUEST;
+  }
+  EXPECT_GE(interrupted, 10);
+  EXPECT_EQ(finished, 3);
+  // the cache was used: partial entries were continued and finished ones replayed
+  const snake::Memo::Stats st = snake_of(cached).memo()->stats();
+  EXPECT_GT(st.hits, 10u);
+  EXPECT_GT(st.steps_saved, 1000u);
+  EXPECT_EQ(st.entries, 2u);  // one per distinct hold
+}
+
+// A hold that the cache knows to run past the budget is not simulated: held_steps() is the
+// budget's, the state there is unknown, and the world refuses to be used until it is restored.
+TEST(PhysicsCache, AWorldCutShortRefusesToBeReadUntilRestored) {
+  Experiment x = snake_experiment({{"memo", 100}});
+  const Snake& s = snake_of(x);
+  std::unique_ptr<Restorable> r = s.make_world(2000);
+  World& w = dynamic_cast<World&>(*r);
+  const std::vector<double> landed = w.state();
+  const uint64_t h = w.snapshot();
+  w.hold({49, 31});
+  const End e = w.advance(INT64_MAX, INT64_MAX);
+  ASSERT_EQ(e, End::REST);
+  const int64_t steps = w.held_steps();
+  const std::vector<double> rest = w.state();
+  w.restore(h);
+  EXPECT_TRUE(bitwise_equal(w.state(), landed));
+
+  const uint64_t h2 = w.snapshot();
+  w.hold({49, 31});
+  EXPECT_EQ(w.advance(steps / 2, steps / 2), End::BUDGET);
+  EXPECT_EQ(w.held_steps(), steps / 2);
+  EXPECT_TRUE(w.cut_short());
+  EXPECT_THROW(w.nose(), Error);
+  EXPECT_THROW(w.hold({0, 0}), Error);
+  EXPECT_THROW(w.simulate(1), Error);
+  w.restore(h2);
+  EXPECT_FALSE(w.cut_short());
+  w.hold({49, 31});
+  EXPECT_EQ(w.advance(INT64_MAX, INT64_MAX), End::REST);
+  EXPECT_EQ(w.held_steps(), steps);
+  EXPECT_TRUE(bitwise_equal(w.state(), rest));
+}
+
+// The memory bound: at most `capacity` entries, the least recently used evicted first; an entry
+// is replaced only by one that knows more steps.
+TEST(PhysicsCache, LeastRecentlyUsedEvictionAndNoShorterReplacement) {
+  snake::Memo m(3);
+  auto entry = [](int64_t steps) {
+    snake::Memo::Entry e;
+    e.steps = steps;
+    e.state = std::vector<double>(4, static_cast<double>(steps));
+    return e;
+  };
+  m.put("a", entry(10));
+  m.put("b", entry(20));
+  m.put("c", entry(30));
+  snake::Memo::Entry got;
+  ASSERT_TRUE(m.find("a", got));  // a is now the most recently used; b the least
+  m.put("d", entry(40));
+  EXPECT_EQ(m.size(), 3u);
+  EXPECT_FALSE(m.find("b", got));
+  EXPECT_TRUE(m.find("c", got));
+  EXPECT_TRUE(m.find("d", got));
+  ASSERT_TRUE(m.find("a", got));
+  EXPECT_EQ(got.steps, 10);
+  m.put("a", entry(5));  // shorter: kept as it was
+  ASSERT_TRUE(m.find("a", got));
+  EXPECT_EQ(got.steps, 10);
+  m.put("a", entry(15));
+  ASSERT_TRUE(m.find("a", got));
+  EXPECT_EQ(got.steps, 15);
+  EXPECT_EQ(got.state, std::vector<double>(4, 15.0));
+  const snake::Memo::Stats st = m.stats();
+  EXPECT_EQ(st.entries, 3u);
+  EXPECT_EQ(st.evictions, 1u);
+  EXPECT_EQ(st.stores, 5u);
+  EXPECT_GT(st.bytes, 3 * 4 * sizeof(double));
+  EXPECT_EQ(st.capacity, 3u);
+}
+
+// Worlds of one snake configuration on several threads (as parallel searchers make them) share
+// its cache: every outcome equals the single-threaded one without the cache, for a cache large
+// enough to keep everything (16 shards) and for one that evicts all the time (one shard).
+TEST(PhysicsCache, SharedByThreadsWithoutChangingAResult) {
+  Experiment plain = small_snake(0);
+  const std::string prog = "ApplyForces ApplyForces";
+  const Value torques[] = {49, 31, -34, 33, 0, -49, 100};
+  const Time limits[] = {3, 6, 9, 14, 100000};
+  struct Case {
+    std::vector<Value> inputs;
+    Time limit;
+  };
+  std::vector<Case> cases;
+  for (int i = 0; i < 40; ++i)
+    cases.push_back({{torques[i % 7], torques[(i / 7) % 7], torques[(i * 3 + 1) % 7], torques[(i * 5 + 2) % 7]},
+                     limits[i % 5]});
+  // a world is slow to make (MuJoCo allocates, the robot lands): one per thread, the inputs set
+  // before each run
+  std::vector<Outcome> want;
+  Bench ref(plain, prog, cases[0].inputs);
+  for (const Case& c : cases) {
+    ref.set_inputs(c.inputs);
+    want.push_back(run_and_undo(ref, c.limit));
+  }
+  for (int memo : {100000, 24}) {
+    Experiment cached = small_snake(memo);
+    const int threads = 4;
+    std::vector<std::vector<Outcome>> got(threads);
+    std::vector<std::thread> pool;
+    for (int k = 0; k < threads; ++k)
+      pool.emplace_back([&, k] {
+        // each thread runs every case three times, starting at another place
+        Bench b(cached, prog, cases[0].inputs);
+        for (size_t n = 0; n < 3 * cases.size(); ++n) {
+          const size_t i = (n + static_cast<size_t>(k) * 11) % cases.size();
+          b.set_inputs(cases[i].inputs);
+          got[k].push_back(run_and_undo(b, cases[i].limit));
+        }
+      });
+    for (std::thread& t : pool) t.join();
+    for (int k = 0; k < threads; ++k)
+      for (size_t n = 0; n < got[k].size(); ++n) {
+        const size_t i = (n + static_cast<size_t>(k) * 11) % cases.size();
+        EXPECT_TRUE(got[k][n] == want[i]) << "memo " << memo << ", thread " << k << ", case " << i << ": "
+                                          << describe(got[k][n]) << ", uncached " << describe(want[i]);
+      }
+    const snake::Memo::Stats st = snake_of(cached).memo()->stats();
+    EXPECT_GT(st.hits, 0u) << memo;
+    EXPECT_LE(st.entries, static_cast<size_t>(memo));
+    if (memo == 24) {
+      EXPECT_GT(st.evictions, 0u);
+    }
+  }
+}
+
+// Runs the oops binary with `args` and the environment assignments `env` ("" for none); returns
+// its exit status.
+int oops_cli(const std::string& env, const std::string& args) {
+  return std::system((env + " '" + OOPS_BINARY + "' " + args + " >/dev/null 2>&1").c_str());
+}
+
+nlohmann::json read_json(const std::string& path) {
+  std::ifstream in(path);
+  nlohmann::json j;
+  in >> j;
+  return j;
+}
+
+// A short snake run (task 1 solved, task 2 given up at T = 2^19, some 2000 ApplyForces) gives
+// the same summary.json with the cache, without it (OOPS_PHYSICS_CACHE=0) and with a tiny one
+// that evicts all the time, except the wall times and the cache's own statistics.
+TEST(PhysicsCache, CachedAndUncachedRunsWriteTheSameSummary) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(testing::TempDir()) / "oops-physics-cache";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ifstream in(std::string(OOPS_SOURCE_DIR) + "/experiments/snake.toml");
+  std::stringstream toml;
+  toml << in.rdbuf();
+  std::string text = toml.str();
+  const size_t at = text.find("variant = \"newest\"");
+  ASSERT_NE(at, std::string::npos);
+  text.insert(at, "max_phase = 19\n");
+  const std::string exp = (dir / "snake-short.toml").string();
+  std::ofstream(exp) << text;
+
+  std::vector<nlohmann::json> summaries;
+  for (const char* env : {"", "OOPS_PHYSICS_CACHE=0", "OOPS_PHYSICS_CACHE=20"}) {
+    const std::string out = (dir / ("run" + std::to_string(summaries.size()))).string();
+    ASSERT_EQ(oops_cli(env, "run '" + exp + "' -q --out '" + out + "'"), 0) << env;
+    summaries.push_back(read_json(out + "/summary.json"));
+  }
+  const nlohmann::json& cache = summaries[0]["physics_cache"];
+  EXPECT_TRUE(cache["enabled"].get<bool>());
+  EXPECT_GT(cache["hits"].get<uint64_t>(), 100u);
+  EXPECT_GT(cache["steps_saved"].get<uint64_t>(), 0u);
+  EXPECT_GT(cache["bytes"].get<uint64_t>(), 0u);
+  EXPECT_FALSE(summaries[1]["physics_cache"]["enabled"].get<bool>());
+  EXPECT_GT(summaries[2]["physics_cache"]["evictions"].get<uint64_t>(), 0u);
+  for (nlohmann::json& j : summaries) {
+    for (auto& t : j["tasks"]) t.erase("wall_s");
+    j["totals"].erase("wall_s");
+    j.erase("physics_cache");
+  }
+  ASSERT_EQ(summaries[0]["tasks"].size(), 2u);
+  EXPECT_TRUE(summaries[0]["tasks"][0]["solved"].get<bool>());
+  EXPECT_FALSE(summaries[0]["tasks"][1]["solved"].get<bool>());
+  EXPECT_EQ(summaries[0], summaries[1]);
+  EXPECT_EQ(summaries[0], summaries[2]);
 }
 
 // The summary without wall times and without the recorded domain options (the memo's size is one).

@@ -46,6 +46,11 @@ class Domain {
   virtual std::string note(const Tape& /*tp*/) const { return {}; }
   // The instance `oops exec` runs when none is given; `first` is the family's first instance.
   virtual int64_t default_instance(int64_t first) const { return first; }
+  // What this domain does to save wall time (e.g. a cache's hits and size), as an object of named
+  // reports such as {"physics_cache": {...}}, or null. Cumulative since the domain was made; it
+  // changes nothing in a search and may differ between runs, so it is reported beside the results,
+  // never among them. May be called while other threads search.
+  virtual nlohmann::json statistics() const { return nullptr; }
 
   // The interpreter for this domain's tapes, with the contract of run() (machine/interpreter.hpp),
   // or nullptr: run() then uses the loop that calls solved(). Not virtual, so that run(), which

@@ -189,6 +189,47 @@ namespace {
 
 constexpr int kCheckpointVersion = 1;
 
+// The domains' statistics (Domain::statistics: caches and the like), which may differ between
+// runs of the same experiment, beside the summary's deterministic fields. A report name that
+// two families give is suffixed with the later family's number.
+void add_statistics(nlohmann::json& summary, const Experiment& x) {
+  for (size_t f = 0; f < x.families.size(); ++f) {
+    bool seen = false;  // families that share a domain object share its statistics
+    for (size_t g = 0; g < f; ++g) seen = seen || x.families[g].domain == x.families[f].domain;
+    if (seen) continue;
+    const nlohmann::json st = x.families[f].domain->statistics();
+    if (!st.is_object()) continue;
+    for (const auto& [k, v] : st.items())
+      summary[summary.contains(k) ? k + "_" + std::to_string(f + 1) : k] = v;
+  }
+}
+
+// One line per report of add_statistics, e.g. "physics_cache: hits 10, hit_rate 83.3%, ...".
+void print_statistics(const Experiment& x, std::FILE* out) {
+  nlohmann::json reports = nlohmann::json::object();
+  add_statistics(reports, x);
+  for (const auto& [name, report] : reports.items()) {
+    std::string line = name;
+    line += ':';
+    if (!report.is_object()) {
+      line += ' ';
+      line += report.dump();
+    } else
+      for (const auto& [k, v] : report.items()) {
+        line += line.back() == ':' ? " " : ", ";
+        line += k;
+        line += ' ';
+        char buf[32];
+        if (v.is_number_float() && k.ends_with("rate"))
+          std::snprintf(buf, sizeof buf, "%.1f%%", 100 * v.get<double>());
+        else if (v.is_number_float())
+          std::snprintf(buf, sizeof buf, "%g", v.get<double>());
+        line += v.is_number_float() ? std::string(buf) : v.dump();
+      }
+    std::fprintf(out, "%s\n", line.c_str());
+  }
+}
+
 uint64_t fnv1a(const std::string& s) {
   uint64_t h = 1469598103934665603ull;
   for (unsigned char c : s) {
@@ -325,10 +366,13 @@ class RunLoop : public Recorder {
         std::fflush(stdout);
       }
       tasks_.push_back(task_json(s_.model().lang, r));
-      write_file_atomic(dir_ + "/summary.json", make_summary(s_, tasks_).dump(2) + "\n");
+      nlohmann::json summary = make_summary(s_, tasks_);
+      add_statistics(summary, x_);
+      write_file_atomic(dir_ + "/summary.json", summary.dump(2) + "\n");
       checkpoint();
     }
     clear_line();
+    if (!opt_.quiet) print_statistics(x_, stderr);
     if (s_.stopped()) {
       checkpoint();
       event({{"event", "run_stopped"}, {"tasks_solved", s_.tasks_done()}});

@@ -99,10 +99,49 @@ Snake::Snake(SnakeConfig cfg, bool load_now) : cfg_(std::move(cfg)) {
 }
 
 Snake::~Snake() {
-  if (memo_ && std::getenv("OOPS_SNAKE_STATS"))
-    std::fprintf(stderr, "snake memo: %llu holds found, %llu simulated (%llu steps), %zu entries\n",
-                 static_cast<unsigned long long>(memo_->hits), static_cast<unsigned long long>(memo_->misses),
-                 static_cast<unsigned long long>(memo_->steps), memo_->size());
+  if (memo_ && std::getenv("OOPS_SNAKE_STATS")) {
+    const snake::Memo::Stats st = memo_->stats();
+    std::fprintf(stderr, "snake memo: %llu holds found, %llu simulated (%llu steps, %llu saved), %zu entries\n",
+                 static_cast<unsigned long long>(st.hits), static_cast<unsigned long long>(st.misses),
+                 static_cast<unsigned long long>(st.steps_simulated),
+                 static_cast<unsigned long long>(st.steps_saved), st.entries);
+  }
+}
+
+int64_t Snake::memo_capacity() const {
+  const char* env = std::getenv("OOPS_PHYSICS_CACHE");
+  if (!env || !*env) return cfg_.memo;
+  char* end = nullptr;
+  const long long n = std::strtoll(env, &end, 10);
+  if (*end != '\0' || n < 0) throw Error(std::string("OOPS_PHYSICS_CACHE='") + env + "': not a number of entries");
+  return n;
+}
+
+snake::Memo* Snake::memo() const {
+  std::call_once(memo_made_, [this] {
+    const int64_t n = memo_capacity();
+    if (n > 0) memo_ = std::make_shared<snake::Memo>(static_cast<size_t>(n));
+  });
+  return memo_.get();
+}
+
+nlohmann::json Snake::statistics() const {
+  const snake::Memo* m = memo();
+  if (!m) return {{"physics_cache", {{"enabled", false}}}};
+  const snake::Memo::Stats st = m->stats();
+  const uint64_t holds = st.hits + st.misses;
+  return {{"physics_cache",
+           {{"enabled", true},
+            {"hits", st.hits},
+            {"misses", st.misses},
+            {"hit_rate", holds ? static_cast<double>(st.hits) / static_cast<double>(holds) : 0.0},
+            {"entries", st.entries},
+            {"capacity", st.capacity},
+            {"bytes", st.bytes},
+            {"steps_simulated", st.steps_simulated},
+            {"steps_saved", st.steps_saved},
+            {"stores", st.stores},
+            {"evictions", st.evictions}}}};
 }
 
 const snake::Robot& Snake::robot() const {
@@ -158,9 +197,7 @@ void Snake::check_instance(int64_t n) const {
 
 std::unique_ptr<Restorable> Snake::make_world(int64_t /*n*/) const {
   robot();
-  std::call_once(memo_made_, [this] {
-    if (cfg_.memo > 0) memo_ = std::make_shared<snake::Memo>(static_cast<size_t>(cfg_.memo));
-  });
+  memo();
   return std::make_unique<World>(robot_, cfg_.physics, memo_);
 }
 

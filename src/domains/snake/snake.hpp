@@ -25,9 +25,10 @@ struct SnakeConfig {
   int64_t V = 10000;
   double stop_m = 100;           // no further task once a solution walked this far [100]
   snake::Physics physics;        // rest criterion, step cap, tumbling angle
-  // entries in each of the two generations of the transposition cache of ApplyForces simulations
-  // (0: no cache); it changes wall time only, never a result (about 600 bytes an entry)
-  int64_t memo = 200000;
+  // entries of the transposition cache of ApplyForces simulations (0: no cache), about 700 bytes
+  // each; it changes wall time only, never a result. OOPS_PHYSICS_CACHE in the environment
+  // overrides it (0 turns the cache off).
+  int64_t memo = 400000;
 };
 
 class Snake final : public Domain {
@@ -57,10 +58,16 @@ class Snake final : public Domain {
   nlohmann::json results(const Tape& tp) const override;
   std::string note(const Tape& tp) const override;
   int64_t default_instance(int64_t first) const override;
+  // {"physics_cache": {"enabled", "hits", "misses", "hit_rate", "entries", "capacity", "bytes",
+  // "steps_simulated", "steps_saved", "stores", "evictions"}}; only "enabled": false without one.
+  nlohmann::json statistics() const override;
 
   const SnakeConfig& config() const { return cfg_; }
   const snake::Robot& robot() const;
-  const snake::Memo* memo() const { return memo_.get(); }
+  // The transposition cache shared by this configuration's worlds, or nullptr if it is off.
+  snake::Memo* memo() const;
+  // The cache's capacity: the `memo` option, or OOPS_PHYSICS_CACHE if set.
+  int64_t memo_capacity() const;
   // The physics part of ApplyForces' cost for `steps` steps: ceil(steps * k / V).
   Time cost(int64_t steps) const;
   // The most steps whose cost fits into `budget` units.

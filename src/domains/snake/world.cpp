@@ -2,11 +2,14 @@
 
 #include <mujoco/mujoco.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <limits>
+#include <list>
 #include <mutex>
+#include <unordered_map>
 
 #include "core/types.hpp"
 
@@ -88,25 +91,123 @@ Robot::~Robot() {
 
 double Robot::timestep() const { return m_->opt.timestep; }
 
-void Memo::make_room() {
-  if (young_.size() < capacity_) return;
-  old_ = std::move(young_);
-  young_ = Map();
+// One shard of the memo: an LRU list of entries (most recently used first) and an index into it.
+// The index's keys view the key strings of the list nodes, which never move.
+struct Memo::Shard {
+  struct Node {
+    std::string key;
+    Entry entry;
+  };
+  using List = std::list<Node>;
+  struct Key {
+    std::string_view bytes;
+    size_t hash;
+    bool operator==(const Key& o) const { return bytes == o.bytes; }
+  };
+  struct KeyHash {
+    size_t operator()(const Key& k) const noexcept { return k.hash; }
+  };
+
+  std::mutex mu;
+  List lru;
+  std::unordered_map<Key, List::iterator, KeyHash> index;
+  size_t capacity = 0;
+  size_t bytes = 0;
+  uint64_t stores = 0, evictions = 0;
+
+  // the heap an entry takes: its node, key and state, its index node and bucket, and malloc's
+  // bookkeeping of those four blocks (an estimate; glibc adds about 16 bytes a block)
+  static size_t footprint(const Node& n) {
+    return sizeof(Node) + 2 * sizeof(void*) + n.key.capacity() + n.entry.state.capacity() * sizeof(double) +
+           sizeof(std::pair<const Key, List::iterator>) + 2 * sizeof(void*) + 4 * 16;
+  }
+};
+
+Memo::Memo(size_t capacity) : capacity_(capacity) {
+  // a few shards keep threads from waiting on each other; a small memo is one LRU list
+  const size_t n = capacity >= 4096 ? 16 : 1;
+  for (size_t k = 0; k < n; ++k) {
+    shards_.push_back(std::make_unique<Shard>());
+    shards_.back()->capacity = std::max<size_t>(1, capacity / n + (k < capacity % n ? 1 : 0));
+  }
 }
 
-Memo::Entry* Memo::find(const std::string& key) {
-  auto it = young_.find(key);
-  if (it != young_.end()) return &it->second;
-  auto node = old_.extract(key);
-  if (node.empty()) return nullptr;
-  make_room();
-  return &young_.insert(std::move(node)).position->second;
+Memo::~Memo() = default;
+
+Memo::Shard& Memo::shard_of(std::string_view key, size_t* hash) const {
+  *hash = std::hash<std::string_view>()(key);
+  // the index uses the low bits of the hash for its buckets: the shard takes high ones
+  return *shards_[(*hash >> 40) % shards_.size()];
 }
 
-Memo::Entry& Memo::put(const std::string& key) {
-  if (Entry* e = find(key)) return *e;
-  make_room();
-  return young_[key];
+bool Memo::find(std::string_view key, Entry& out) {
+  size_t h;
+  Shard& s = shard_of(key, &h);
+  std::lock_guard<std::mutex> lock(s.mu);
+  auto it = s.index.find({key, h});
+  if (it == s.index.end()) return false;
+  s.lru.splice(s.lru.begin(), s.lru, it->second);
+  out = it->second->entry;
+  return true;
+}
+
+void Memo::put(std::string_view key, const Entry& e) {
+  size_t h;
+  Shard& s = shard_of(key, &h);
+  std::lock_guard<std::mutex> lock(s.mu);
+  auto it = s.index.find({key, h});
+  if (it != s.index.end()) {
+    s.lru.splice(s.lru.begin(), s.lru, it->second);
+    Entry& have = it->second->entry;
+    if (have.steps >= e.steps) return;  // another world got as far already
+    s.bytes -= Shard::footprint(*it->second);
+    have = e;
+    s.bytes += Shard::footprint(*it->second);
+    ++s.stores;
+    return;
+  }
+  if (s.lru.size() >= s.capacity) {
+    const Shard::Node& old = s.lru.back();
+    s.index.erase({old.key, std::hash<std::string_view>()(old.key)});
+    s.bytes -= Shard::footprint(old);
+    s.lru.pop_back();
+    ++s.evictions;
+  }
+  s.lru.push_front({std::string(key), e});
+  s.index.emplace(Shard::Key{s.lru.front().key, h}, s.lru.begin());
+  s.bytes += Shard::footprint(s.lru.front());
+  ++s.stores;
+}
+
+void Memo::count_steps(uint64_t simulated, uint64_t saved) {
+  if (simulated) steps_simulated_.fetch_add(simulated, std::memory_order_relaxed);
+  if (saved) steps_saved_.fetch_add(saved, std::memory_order_relaxed);
+}
+
+size_t Memo::size() const {
+  size_t n = 0;
+  for (const auto& s : shards_) {
+    std::lock_guard<std::mutex> lock(s->mu);
+    n += s->lru.size();
+  }
+  return n;
+}
+
+Memo::Stats Memo::stats() const {
+  Stats st;
+  st.hits = hits_.load(std::memory_order_relaxed);
+  st.misses = misses_.load(std::memory_order_relaxed);
+  st.steps_simulated = steps_simulated_.load(std::memory_order_relaxed);
+  st.steps_saved = steps_saved_.load(std::memory_order_relaxed);
+  st.capacity = capacity_;
+  for (const auto& s : shards_) {
+    std::lock_guard<std::mutex> lock(s->mu);
+    st.entries += s->lru.size();
+    st.bytes += s->bytes;
+    st.stores += s->stores;
+    st.evictions += s->evictions;
+  }
+  return st;
 }
 
 World::World(std::shared_ptr<const Robot> robot, const Physics& physics, std::shared_ptr<Memo> memo)
@@ -193,6 +294,7 @@ void World::restore(uint64_t handle) {
   // undo is LIFO: the handle is the newest snapshot
   load_fields(saved_.data() + handle * stride_, false);
   saved_.resize(handle * stride_);
+  cut_short_ = false;
 }
 
 void World::reset() {
@@ -200,6 +302,13 @@ void World::reset() {
   load_fields(landed_.data(), false);
   held_steps_ = 0;
   rest_run_ = 0;
+  cut_short_ = false;
+}
+
+void World::check_not_cut_short() const {
+  if (cut_short_)
+    throw Error("snake world: the state of a simulation cut short at its budget was not computed "
+                "(restore the world first)");
 }
 
 void World::hold(const std::vector<double>& torques) {
@@ -208,6 +317,7 @@ void World::hold(const std::vector<double>& torques) {
 }
 
 void World::hold(const double* torques) {
+  check_not_cut_short();
   for (int k = 0; k < robot_->m_->nu; ++k) {
     double u = torques[k];
     u = std::fmin(std::fmax(u, robot_->ctrl_lo_[k]), robot_->ctrl_hi_[k]);
@@ -215,58 +325,68 @@ void World::hold(const double* torques) {
   }
   held_steps_ = 0;
   rest_run_ = 0;
-  entry_ = nullptr;
+  have_known_ = false;
   if (memo_) {
     key_.resize(compact_ * sizeof(double));
     save_fields(reinterpret_cast<double*>(key_.data()), true);
-    entry_ = memo_->find(key_);
-    ++(entry_ ? memo_->hits : memo_->misses);
+    have_known_ = memo_->find(key_, known_);
+    memo_->count_hold(have_known_);
   }
 }
 
 End World::advance(int64_t target, int64_t limit) {
-  if (entry_ && entry_->steps > held_steps_) {
-    if (entry_->steps > limit) {
-      held_steps_ = limit;
+  uint64_t saved = 0;
+  if (have_known_ && known_.steps > held_steps_) {
+    if (known_.steps > limit) {
+      // the hold does not end within `limit`: no need to know where the snake is at `limit`
+      if (limit > held_steps_) memo_->count_steps(0, static_cast<uint64_t>(limit - held_steps_));
+      held_steps_ = std::max(held_steps_, limit);
+      cut_short_ = true;
       return End::BUDGET;
     }
-    load_fields(entry_->state.data(), true);
-    held_steps_ = entry_->steps;
-    rest_run_ = entry_->rest_run;
-    if (entry_->measured) {
+    saved = static_cast<uint64_t>(known_.steps - held_steps_);
+    load_fields(known_.state.data(), true);
+    held_steps_ = known_.steps;
+    rest_run_ = known_.rest_run;
+    if (known_.measured) {
       measured_ = true;
-      nose_ = entry_->nose;
-      tilt_ = entry_->tilt;
+      nose_ = known_.nose;
+      tilt_ = known_.tilt;
     }
-    if (entry_->end != End::BUDGET) return entry_->end;
+    if (known_.end != End::BUDGET) {
+      memo_->count_steps(0, saved);
+      return known_.end;
+    }
   }
   const uint64_t before = stepped_;
   const End e = target > held_steps_ ? simulate(target - held_steps_) : End::BUDGET;
   if (memo_) {
-    memo_->steps += stepped_ - before;
+    memo_->count_steps(stepped_ - before, saved);
     remember(e);
   }
   return e;
 }
 
+// Records the current point of the hold in the memo, if it is further than what is known.
 void World::remember(End e) {
-  if (entry_ && entry_->steps >= held_steps_) return;
-  Memo::Entry& m = memo_->put(key_);
-  m.steps = held_steps_;
-  m.end = e;
-  m.rest_run = rest_run_;
-  m.state.resize(compact_);
-  save_fields(m.state.data(), true);
-  m.measured = e != End::BUDGET;
-  if (m.measured) {
+  if (have_known_ && known_.steps >= held_steps_) return;
+  known_.steps = held_steps_;
+  known_.end = e;
+  known_.rest_run = rest_run_;
+  known_.state.resize(compact_);
+  save_fields(known_.state.data(), true);
+  known_.measured = e != End::BUDGET;
+  if (known_.measured) {
     measure();
-    m.nose = nose_;
-    m.tilt = tilt_;
+    known_.nose = nose_;
+    known_.tilt = tilt_;
   }
-  entry_ = &m;
+  have_known_ = true;
+  memo_->put(key_, known_);
 }
 
 End World::simulate(int64_t max_steps) {
+  check_not_cut_short();
   const mjModel* m = robot_->m_;
   const double tilt_sin = std::sin(physics_.tilt_deg * M_PI / 180.0);
   if (max_steps > 0) measured_ = false;
@@ -297,11 +417,12 @@ void World::watch(StepWatcher* w) {
   watcher_ = w;
   if (w) {
     memo_.reset();
-    entry_ = nullptr;
+    have_known_ = false;
   }
 }
 
 void World::measure() const {
+  check_not_cut_short();
   if (measured_) return;
   const mjModel* m = robot_->m_;
   std::memcpy(probe_->qpos, d_->qpos, sizeof(mjtNum) * m->nq);

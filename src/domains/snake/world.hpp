@@ -8,7 +8,8 @@
 #include <cstdint>
 #include <memory>
 #include <string>
-#include <unordered_map>
+#include <atomic>
+#include <string_view>
 #include <vector>
 
 #include "machine/tape.hpp"
@@ -70,36 +71,58 @@ enum class End : uint8_t {
 // at that point. A hit replays the simulation exactly; it saves wall time and changes nothing in
 // the search. Keys and states hold only the fields a simulation changes (time, qpos, qvel, ctrl,
 // qacc_warmstart): act is empty and the applied forces stay zero in every snake world.
-// Two generations of at most `capacity` entries each: when the young one is full it becomes the
-// old one (the previous old one is dropped), and a hit in the old one moves the entry back to the
-// young one, so what is used survives. Shared by the worlds of one snake configuration, used by one
-// thread at a time.
+//
+// An entry whose simulation was cut short by a budget (end BUDGET) is only ever a prefix of the
+// hold: a later, larger budget continues from its state and steps, and the longer result replaces
+// it; an entry is never replaced by a shorter one.
+//
+// At most `capacity` entries, evicted least recently used first. Safe to share between threads
+// (the worlds of one snake configuration, one per searching thread): the entries are split over
+// shards by key, each behind its own mutex, and find() hands out a copy, so a world never holds a
+// reference into the cache. The counters are atomic.
 class Memo {
  public:
   struct Entry {
     int64_t steps = 0;
     End end = End::BUDGET;
     int rest_run = 0;
-    std::vector<double> state;
     bool measured = false;  // nose and tilt of `state` (set once the hold has ended)
     Vec3 nose{};
     double tilt = 0;
+    std::vector<double> state;
   };
-  explicit Memo(size_t capacity) : capacity_(capacity) {}
-  // What is known about `key`, or nullptr. The pointer stays valid until the next find or put of
-  // another key.
-  Entry* find(const std::string& key);
-  // The entry of `key`, made if new.
-  Entry& put(const std::string& key);
-  size_t size() const { return young_.size() + old_.size(); }
-  uint64_t hits = 0, misses = 0;  // holds found / not found
-  uint64_t steps = 0;             // mj_step calls of the worlds using this memo
+  // Reported only (summary.json, oops bench): none of it changes a search.
+  struct Stats {
+    uint64_t hits = 0, misses = 0;  // holds found / not found
+    uint64_t steps_simulated = 0;   // mj_step calls of the worlds using this memo
+    uint64_t steps_saved = 0;       // steps not simulated thanks to the memo (replayed, or cut short)
+    uint64_t stores = 0, evictions = 0;
+    size_t entries = 0, capacity = 0;
+    size_t bytes = 0;               // memory held by the entries (an estimate of the heap used)
+  };
+
+  explicit Memo(size_t capacity);
+  ~Memo();
+  Memo(const Memo&) = delete;
+  Memo& operator=(const Memo&) = delete;
+
+  // Copies what is known about `key` into `out` and marks it as recently used; false if nothing.
+  bool find(std::string_view key, Entry& out);
+  // Records `e` for `key`, unless the entry there already knows at least e.steps steps.
+  void put(std::string_view key, const Entry& e);
+  // Counts one hold (found or not), and steps simulated or replayed.
+  void count_hold(bool found) { (found ? hits_ : misses_).fetch_add(1, std::memory_order_relaxed); }
+  void count_steps(uint64_t simulated, uint64_t saved);
+  size_t size() const;
+  size_t capacity() const { return capacity_; }
+  Stats stats() const;
 
  private:
-  using Map = std::unordered_map<std::string, Entry>;
-  void make_room();
+  struct Shard;
+  Shard& shard_of(std::string_view key, size_t* hash) const;
   size_t capacity_;
-  Map young_, old_;
+  std::vector<std::unique_ptr<Shard>> shards_;
+  std::atomic<uint64_t> hits_{0}, misses_{0}, steps_simulated_{0}, steps_saved_{0};
 };
 
 // Sees every physics step of a watched World (src/render/ draws the motion with it). It gets the
@@ -141,9 +164,12 @@ class World final : public Restorable {
   End simulate(int64_t max_steps);
   // Like simulate(target - held_steps()), but uses and fills the memo: it may go past `target`
   // (never past `limit`) where the memo knows more. If the memo knows that the hold runs past
-  // `limit` without ending, it sets held_steps() to `limit` and returns BUDGET leaving the state as
-  // it is: the caller's prefix is interrupted there, and Try restores the world anyway.
+  // `limit` without ending, it sets held_steps() to `limit` and returns BUDGET without computing
+  // the state there: the caller's prefix is interrupted, and Try restores the world anyway. Until
+  // then (restore() or reset()) the world is cut_short(): hold(), simulate() and the measurements
+  // throw Error, so that the missing state cannot be read by mistake.
   End advance(int64_t target, int64_t limit);
+  bool cut_short() const { return cut_short_; }
   int64_t held_steps() const { return held_steps_; }  // steps simulated under the current hold
   uint64_t stepped() const { return stepped_; }       // mj_step calls made by this world
 
@@ -171,6 +197,7 @@ class World final : public Restorable {
   void save_fields(double* out, bool compact) const;
   void load_fields(const double* in, bool compact);
   void remember(End e);
+  void check_not_cut_short() const;
   void land();
   void measure() const;  // nose_ and tilt_ of the current state, by kinematics on the probe
 
@@ -190,7 +217,9 @@ class World final : public Restorable {
   std::shared_ptr<Memo> memo_;
   StepWatcher* watcher_ = nullptr;  // sees every step; null in the search
   std::string key_;           // the memo key of the current hold
-  Memo::Entry* entry_ = nullptr;  // what the memo knows about it
+  Memo::Entry known_;         // what the memo knew about it at hold(), or recorded since
+  bool have_known_ = false;
+  bool cut_short_ = false;    // see advance()
   // the measurements of the current state, valid while measured_ (any change of the state clears it)
   mutable bool measured_ = false;
   mutable Vec3 nose_{};
