@@ -45,6 +45,7 @@ add_library(oops_core STATIC
   src/run/plot.cpp
   src/run/report.cpp
   src/run/replay.cpp
+  src/run/bench.cpp
   src/search/search.cpp
 )
 target_include_directories(oops_core PUBLIC src)

@@ -11,3 +11,8 @@ gtest_discover_tests(oops_tests DISCOVERY_TIMEOUT 60)
 if(OOPS_FUZZ)
   add_subdirectory(fuzz)
 endif()
+
+# the behaviour signatures of `oops bench` (bench/signatures.json): a change that is meant to make
+# oops only faster must keep every one
+add_test(NAME bench_signatures COMMAND oops bench --check)
+set_tests_properties(bench_signatures PROPERTIES TIMEOUT 600)

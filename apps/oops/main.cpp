@@ -8,6 +8,7 @@
 #include <optional>
 
 #include "render/render.hpp"
+#include "run/bench.hpp"
 #include "run/exec.hpp"
 #include "run/experiment.hpp"
 #include "run/plot.hpp"
@@ -346,6 +347,17 @@ int main(int argc, char** argv) {
   rend->add_option("--fps", ra.opt.fps, "video frames a second, 1..240 [25]");
   rend->add_option("--speed", ra.opt.speed, "simulated seconds a second of video [1]");
 
+  BenchOptions bench_opt;
+  CLI::App* bench = app.add_subcommand(
+      "bench", "run the fixed benchmark workloads: a deterministic signature and the speed of each");
+  bench->add_flag("--json", bench_opt.json, "one JSON object per workload and line");
+  bench->add_option("--filter", bench_opt.filter, "only the workloads whose names contain this (repeatable)");
+  bench->add_option("--repeat", bench_opt.repeat, "run each workload N times; the best wall time counts")
+      ->check(CLI::Range(1, 1000));
+  bench->add_flag("--check", bench_opt.check, "compare the signatures with the recorded ones (exit 1 if any differs)");
+  bench->add_option("--signatures", bench_opt.signatures, "the recorded signatures (default: bench/signatures.json)");
+  bench->add_option("--write", bench_opt.write, "record the signatures of the workloads run in this file");
+
   // a mistyped command: say so, not "a subcommand is required"
   if (argc > 1 && argv[1][0] != '-') {
     std::string names;
@@ -407,6 +419,7 @@ int main(int argc, char** argv) {
       ra.instance_given = rend_instance->count() > 0;
       return cmd_render(ra);
     }
+    if (*bench) return run_bench(bench_opt, stdout);
     if (*show) {
       show_run(run_dir, stdout);
       return 0;

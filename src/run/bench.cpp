@@ -1,0 +1,327 @@
+#include "run/bench.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "domains/domain.hpp"
+#include "run/exec.hpp"
+#include "run/run.hpp"
+#include "search/search.hpp"
+
+namespace oops {
+
+namespace fs = std::filesystem;
+
+const char* const kHanoiP5 =
+    "defnp 2toD grt c2 c2 endnp boostq delD delD bsf 2toD fromD delD delD delD fromD bsf by2 bsf "
+    "by2 fromD delD delD fromD cpnb bsf";
+const char* const kSymmetrySolver = "defnp c1 calltp c2 endnp";
+const char* const kHanoiSolver = "c3 dec boostq defnp c4 calltp c3 c5 calltp endnp";
+
+PreparedProgram::PreparedProgram(const std::string& experiment, const std::vector<std::string>& programs,
+                                 int64_t n)
+    : x(load_experiment(experiment)) {
+  model = std::make_unique<Model>(x.language(), x.limits);
+  Model& m = *model;
+  std::vector<std::vector<Token>> parsed;
+  for (const std::string& p : programs) parsed.push_back(m.lang.parse(p));
+  for (size_t k = 0; k + 1 < parsed.size(); ++k) {
+    const Addr start = m.freeze(parsed[k]);
+    m.a_last = start;
+    m.record_solution(start);
+  }
+  const Addr start = m.a_frozen + 1;
+  for (size_t k = 0; k < parsed.back().size(); ++k) m.set_code(start + static_cast<Addr>(k), parsed.back()[k]);
+  qp = start + static_cast<Addr>(parsed.back().size()) - 1;
+  m.running_start = start;
+  const size_t family = x.families.size() - 1;
+  domain = x.families[family].domain;
+  domain->check_instance(n);
+  tape = std::make_unique<Tape>(make_task_tape(m.limits, m.lang.max_token(), domain, n));
+  init_task_tape(*tape, start, x.initial_pattern(m.lang, family));
+}
+
+RunResult PreparedProgram::run_once(UndoLog& log, Time limit, bool stepwise, Time& t, uint64_t& steps) {
+  t = 0;
+  steps = 0;
+  RunResult r;
+  do {
+    r = run(*model, qp, *tape, log, t, limit, stepwise ? 1 : INT64_MAX, steps);
+  } while (r.stop == Stop::STEPS);
+  return r;
+}
+
+namespace {
+
+uint64_t fnv1a(const std::string& s) {
+  uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : s) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+std::string hex(uint64_t v) {
+  char buf[20];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
+  return buf;
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// A published program run `runs` times on one instance, each run undone through the log.
+BenchResult program_workload(const std::string& experiment, const std::vector<std::string>& programs,
+                             int64_t n, int runs) {
+  PreparedProgram p(experiment, programs, n);
+  UndoLog log;
+  const uint64_t initial = p.tape->hash();
+  BenchResult b;
+  Time t = 0;
+  uint64_t steps = 0;
+  RunResult r{};
+  nlohmann::json results;
+  uint64_t final_hash = 0;
+  double untimed = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int k = 0; k < runs; ++k) {
+    log.next_epoch();  // a fresh epoch, so that every cell written is saved again
+    const size_t mark = log.mark();
+    r = p.run_once(log, 100000000000, false, t, steps);
+    if (k == 0) {
+      // the outcome of the first run, outside the timing
+      const auto u0 = std::chrono::steady_clock::now();
+      results = p.domain->results(*p.tape);
+      final_hash = p.tape->hash();
+      untimed = seconds_since(u0);
+    }
+    log.undo_to(mark);
+    if (k > 0 && (t != b.time_units / k || steps != b.instructions / k))
+      throw Error("bench: run " + std::to_string(k + 1) + " of the same program took other time units");
+    b.time_units += t;
+    b.instructions += steps;
+  }
+  b.wall_s = seconds_since(t0) - untimed;
+  if (p.tape->hash() != initial) throw Error("bench: the undo log did not restore the tape");
+  b.counters = {{"runs", runs},          {"outcome", stop_name(r.stop)},
+                {"run_time_units", t},   {"run_instructions", steps},
+                {"results", results},    {"tape_hash", hex(final_hash)},
+                {"time_units", b.time_units}, {"instructions", b.instructions}};
+  return b;
+}
+
+// The first `tasks` tasks of an experiment, searched as `oops run` does.
+BenchResult search_workload(const std::string& experiment, size_t tasks) {
+  const Experiment x = load_experiment(experiment);
+  Searcher s(x);
+  BenchResult b;
+  nlohmann::json list = nlohmann::json::array();
+  const auto t0 = std::chrono::steady_clock::now();
+  while (list.size() < tasks && !s.finished()) {
+    const TaskResult r = s.solve_next();
+    list.push_back({{"index", r.index},
+                    {"name", r.name},
+                    {"solved", r.solved},
+                    {"T", r.T},
+                    {"search", r.search},
+                    {"start", r.start},
+                    {"program", s.model().lang.format(r.program)},
+                    {"tests", r.stats.tests},
+                    {"try_calls", r.stats.try_calls},
+                    {"instructions", r.stats.instructions},
+                    {"time_units", r.stats.time_units},
+                    {"results", r.results}});
+  }
+  b.wall_s = seconds_since(t0);
+  const SearchStats& st = s.stats();
+  b.time_units = st.time_units;
+  b.try_calls = st.try_calls;
+  b.tests = st.tests;
+  b.instructions = st.instructions;
+  b.counters = {{"tasks", list},           {"try_calls", st.try_calls}, {"tests", st.tests},
+                {"instructions", st.instructions}, {"time_units", st.time_units},
+                {"a_frozen", s.model().a_frozen}, {"a_last", s.model().a_last}};
+  nlohmann::json stats = nlohmann::json::object();
+  for (const TaskFamily& f : x.families) {
+    const nlohmann::json st_f = f.domain->statistics();
+    if (st_f.is_object()) stats.update(st_f);
+  }
+  if (!stats.empty()) b.statistics = stats;
+  return b;
+}
+
+}  // namespace
+
+const std::vector<BenchWorkload>& bench_workloads() {
+  static const std::vector<BenchWorkload> w = {
+      {"hanoi-solver-20", "the published Hanoi solver on 20 disks (2^20 - 1 moves)"},
+      {"symmetry-solver-30", "the published 1^n2^n solver on n = 30, run 20000 times"},
+      {"symmetry-tasks", "the search for tasks 1..5 of experiments/symmetry.toml"},
+      {"snake-task-1", "the search for task 1 of experiments/snake.toml (2 m)"},
+  };
+  return w;
+}
+
+BenchResult run_bench_workload(const std::string& name) {
+  BenchResult b;
+  if (name == "hanoi-solver-20")
+    b = program_workload("hanoi", {kHanoiP5, kSymmetrySolver, kHanoiSolver}, 20, 1);
+  else if (name == "symmetry-solver-30")
+    b = program_workload("symmetry", {kSymmetrySolver}, 30, 20000);
+  else if (name == "symmetry-tasks")
+    b = search_workload("symmetry", 5);
+  else if (name == "snake-task-1")
+    b = search_workload("snake", 1);
+  else
+    throw Error("bench: no workload '" + name + "'");
+  b.name = name;
+  b.signature = hex(fnv1a(b.counters.dump()));
+  return b;
+}
+
+std::string default_signatures_file() {
+  const fs::path here = fs::path("bench") / "signatures.json";
+  if (fs::is_regular_file(here)) return here.string();
+  return (fs::path(OOPS_SOURCE_DIR) / "bench" / "signatures.json").string();
+}
+
+nlohmann::json load_signatures(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw Error(path + ": cannot read the recorded signatures");
+  nlohmann::json j;
+  try {
+    in >> j;
+  } catch (const std::exception& e) {
+    throw Error(path + ": malformed (" + e.what() + ")");
+  }
+  if (!j.is_object() || !j.contains("workloads") || !j["workloads"].is_object())
+    throw Error(path + ": no \"workloads\" object");
+  return j;
+}
+
+namespace {
+
+std::string si(double v) {
+  char buf[32];
+  if (v < 1e4) std::snprintf(buf, sizeof buf, "%.0f", v);
+  else if (v < 1e6) std::snprintf(buf, sizeof buf, "%.1fk", v / 1e3);
+  else if (v < 1e9) std::snprintf(buf, sizeof buf, "%.1fM", v / 1e6);
+  else std::snprintf(buf, sizeof buf, "%.2fG", v / 1e9);
+  return buf;
+}
+
+std::string count(uint64_t v) { return v ? std::to_string(v) : "-"; }
+
+// The counters that differ between two counter objects (top-level keys), for a failed check.
+std::string differences(const nlohmann::json& want, const nlohmann::json& got) {
+  std::string out;
+  for (const auto& [k, v] : want.items())
+    if (!got.contains(k) || got[k] != v) {
+      const std::string g = got.contains(k) ? got[k].dump() : "(none)";
+      out += "    " + k + ": recorded " + (v.dump().size() > 60 ? v.dump().substr(0, 60) + "..." : v.dump()) +
+             ", now " + (g.size() > 60 ? g.substr(0, 60) + "..." : g) + "\n";
+    }
+  for (const auto& [k, v] : got.items())
+    if (!want.contains(k)) out += "    " + k + ": not recorded\n";
+  return out;
+}
+
+}  // namespace
+
+int run_bench(const BenchOptions& opt, std::FILE* out) {
+  std::vector<std::string> names;
+  for (const BenchWorkload& w : bench_workloads()) {
+    bool chosen = opt.filter.empty();
+    for (const std::string& f : opt.filter) chosen = chosen || w.name.find(f) != std::string::npos;
+    if (chosen) names.push_back(w.name);
+  }
+  if (names.empty()) {
+    std::string all;
+    for (const BenchWorkload& w : bench_workloads()) all += " " + w.name;
+    throw Error("bench: the filter selects no workload (workloads:" + all + ")");
+  }
+  const std::string sig_path = opt.signatures.empty() ? default_signatures_file() : opt.signatures;
+  nlohmann::json recorded;
+  if (opt.check) recorded = load_signatures(sig_path)["workloads"];
+
+  if (!opt.json) {
+    std::fprintf(out, "%-20s %-16s %12s %12s %14s %14s %9s %10s%s\n", "workload", "signature", "try calls",
+                 "tests", "instructions", "time units", "wall s", "units/s", opt.check ? "  check" : "");
+    std::fflush(out);
+  }
+  int status = 0;
+  std::string combined, failures;
+  nlohmann::json written = nlohmann::json::object();
+  for (const std::string& name : names) {
+    BenchResult best = run_bench_workload(name);
+    for (int k = 1; k < opt.repeat; ++k) {
+      BenchResult again = run_bench_workload(name);
+      if (again.signature != best.signature) {
+        failures += name + ": repetition " + std::to_string(k + 1) + " gave signature " + again.signature +
+                    ", the first " + best.signature + " (not deterministic)\n";
+        status = 1;
+      }
+      if (again.wall_s < best.wall_s) best = std::move(again);
+    }
+    combined += best.signature;
+    written[name] = {{"signature", best.signature}, {"counters", best.counters}};
+    std::string check;
+    if (opt.check) {
+      if (!recorded.contains(name)) {
+        check = "MISSING";
+        failures += name + ": no recorded signature in " + sig_path + "\n";
+        status = 1;
+      } else if (recorded[name].value("signature", "") != best.signature) {
+        check = "DIFFERS";
+        failures += name + ": signature " + best.signature + ", recorded " +
+                    recorded[name].value("signature", "") + "\n" +
+                    differences(recorded[name].value("counters", nlohmann::json::object()), best.counters);
+        status = 1;
+      } else {
+        check = "ok";
+      }
+    }
+    const double rate = best.wall_s > 0 ? static_cast<double>(best.time_units) / best.wall_s : 0;
+    if (opt.json) {
+      nlohmann::json j = {{"name", name},          {"signature", best.signature}, {"time_units", best.time_units},
+                          {"wall_s", best.wall_s}, {"units_per_s", rate},        {"repeat", opt.repeat},
+                          {"counters", best.counters}};
+      if (!best.statistics.is_null()) j["statistics"] = best.statistics;
+      if (opt.check) j["check"] = check;
+      std::fprintf(out, "%s\n", j.dump().c_str());
+    } else {
+      std::fprintf(out, "%-20s %-16s %12s %12s %14llu %14lld %9.3f %10s%s%s\n", name.c_str(),
+                   best.signature.c_str(), count(best.try_calls).c_str(), count(best.tests).c_str(),
+                   static_cast<unsigned long long>(best.instructions), static_cast<long long>(best.time_units),
+                   best.wall_s, si(rate).c_str(), opt.check ? "  " : "", check.c_str());
+    }
+    std::fflush(out);
+  }
+  if (!opt.json) {
+    std::fprintf(out, "signature of the %zu workload%s: %s", names.size(), names.size() == 1 ? "" : "s",
+                 hex(fnv1a(combined)).c_str());
+    if (opt.repeat > 1) std::fprintf(out, " (wall: best of %d)", opt.repeat);
+    std::fprintf(out, "\n");
+  }
+  if (!failures.empty()) std::fprintf(stderr, "oops bench: check failed\n%s", failures.c_str());
+  else if (opt.check && !opt.json) std::fprintf(out, "check: every signature equals the one in %s\n", sig_path.c_str());
+
+  if (!opt.write.empty()) {
+    // keep the recorded workloads that were not run
+    nlohmann::json file = {{"comment", "oops bench signatures: `oops bench --check` compares; regenerate with "
+                                       "`oops bench --write bench/signatures.json` only for a change of "
+                                       "behaviour, and say so in the commit message"},
+                           {"workloads", nlohmann::json::object()}};
+    if (fs::exists(opt.write)) file["workloads"] = load_signatures(opt.write)["workloads"];
+    for (const auto& [k, v] : written.items()) file["workloads"][k] = v;
+    write_file_atomic(opt.write, file.dump(2) + "\n");
+  }
+  return status;
+}
+
+}  // namespace oops
