@@ -82,5 +82,6 @@ TEST(Bench, CheckFailsOnAChangedSignature) {
   EXPECT_EQ(oops_cli("bench --filter nothing-matches").code, 2);
 }
 
+
 }  // namespace
 }  // namespace oops

@@ -367,6 +367,14 @@ TEST(SnakeSearch, FirstTaskAsInThePaper) {
   EXPECT_FALSE(s.finished());
 }
 
+// The summary without wall times and without the recorded domain options (the memo's size is one).
+std::string without_wall_times(nlohmann::json j) {
+  for (auto& t : j["tasks"]) t.erase("wall_s");
+  j["totals"].erase("wall_s");
+  j["experiment"].erase("options");
+  return j.dump();
+}
+
 // The outcome of running a Bench's program within `limit` units, then undone as Try undoes it.
 struct Outcome {
   Stop stop;
@@ -558,6 +566,29 @@ TEST(PhysicsCache, SharedByThreadsWithoutChangingAResult) {
   }
 }
 
+// The parallel searcher's workers make their own worlds from the experiment's one snake domain and
+// share its cache. With the tree split finely enough that the snake's small phases are searched
+// in parallel too, the summary (task 1 solved, task 2 given up at 2^19) equals the sequential
+// uncached one.
+TEST(PhysicsCache, ParallelSearchSharesTheCacheWithoutChangingAResult) {
+  auto summary = [](int64_t memo, int threads) {
+    Experiment x = snake_experiment({{"memo", memo}});
+    x.search.max_phase = 19;
+    Searcher s(x);
+    s.set_threads(threads);
+    s.set_parallel_grain(1.0 / 1024, 0);
+    nlohmann::json tasks = nlohmann::json::array();
+    while (!s.finished()) tasks.push_back(task_json(s.model().lang, s.solve_next()));
+    if (threads > 1) {
+      EXPECT_GT(s.jobs_handed_out(), 100u);
+    }
+    return without_wall_times(make_summary(s, tasks));
+  };
+  const std::string want = summary(0, 1);
+  EXPECT_EQ(summary(100000, 3), want);
+  EXPECT_EQ(summary(50, 3), want);  // a cache that evicts all the time
+}
+
 // Runs the oops binary with `args` and the environment assignments `env` ("" for none); returns
 // its exit status.
 int oops_cli(const std::string& env, const std::string& args) {
@@ -614,13 +645,6 @@ TEST(PhysicsCache, CachedAndUncachedRunsWriteTheSameSummary) {
   EXPECT_EQ(summaries[0], summaries[2]);
 }
 
-// The summary without wall times and without the recorded domain options (the memo's size is one).
-std::string without_wall_times(nlohmann::json j) {
-  for (auto& t : j["tasks"]) t.erase("wall_s");
-  j["totals"].erase("wall_s");
-  j["experiment"].erase("options");
-  return j.dump();
-}
 
 // Two runs give the same summary, with the transposition cache or without it.
 TEST(SnakeSearch, ReproducibleWithAndWithoutMemo) {

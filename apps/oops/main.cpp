@@ -354,6 +354,8 @@ int main(int argc, char** argv) {
   bench->add_option("--filter", bench_opt.filter, "only the workloads whose names contain this (repeatable)");
   bench->add_option("--repeat", bench_opt.repeat, "run each workload N times; the best wall time counts")
       ->check(CLI::Range(1, 1000));
+  bench->add_option("--threads,-j", bench_opt.threads, "search threads (the signatures do not depend on it)")
+      ->check(CLI::Range(1, 256));
   bench->add_flag("--check", bench_opt.check, "compare the signatures with the recorded ones (exit 1 if any differs)");
   bench->add_option("--signatures", bench_opt.signatures, "the recorded signatures (default: bench/signatures.json)");
   bench->add_option("--write", bench_opt.write, "record the signatures of the workloads run in this file");

@@ -116,9 +116,10 @@ BenchResult program_workload(const std::string& experiment, const std::vector<st
 }
 
 // The first `tasks` tasks of an experiment, searched as `oops run` does.
-BenchResult search_workload(const std::string& experiment, size_t tasks) {
+BenchResult search_workload(const std::string& experiment, size_t tasks, int threads) {
   const Experiment x = load_experiment(experiment);
   Searcher s(x);
+  s.set_threads(threads);
   BenchResult b;
   nlohmann::json list = nlohmann::json::array();
   const auto t0 = std::chrono::steady_clock::now();
@@ -167,16 +168,16 @@ const std::vector<BenchWorkload>& bench_workloads() {
   return w;
 }
 
-BenchResult run_bench_workload(const std::string& name) {
+BenchResult run_bench_workload(const std::string& name, int threads) {
   BenchResult b;
   if (name == "hanoi-solver-20")
     b = program_workload("hanoi", {kHanoiP5, kSymmetrySolver, kHanoiSolver}, 20, 1);
   else if (name == "symmetry-solver-30")
     b = program_workload("symmetry", {kSymmetrySolver}, 30, 20000);
   else if (name == "symmetry-tasks")
-    b = search_workload("symmetry", 5);
+    b = search_workload("symmetry", 5, threads);
   else if (name == "snake-task-1")
-    b = search_workload("snake", 1);
+    b = search_workload("snake", 1, threads);
   else
     throw Error("bench: no workload '" + name + "'");
   b.name = name;
@@ -258,9 +259,9 @@ int run_bench(const BenchOptions& opt, std::FILE* out) {
   std::string combined, failures;
   nlohmann::json written = nlohmann::json::object();
   for (const std::string& name : names) {
-    BenchResult best = run_bench_workload(name);
+    BenchResult best = run_bench_workload(name, opt.threads);
     for (int k = 1; k < opt.repeat; ++k) {
-      BenchResult again = run_bench_workload(name);
+      BenchResult again = run_bench_workload(name, opt.threads);
       if (again.signature != best.signature) {
         failures += name + ": repetition " + std::to_string(k + 1) + " gave signature " + again.signature +
                     ", the first " + best.signature + " (not deterministic)\n";
@@ -290,6 +291,7 @@ int run_bench(const BenchOptions& opt, std::FILE* out) {
     if (opt.json) {
       nlohmann::json j = {{"name", name},          {"signature", best.signature}, {"time_units", best.time_units},
                           {"wall_s", best.wall_s}, {"units_per_s", rate},        {"repeat", opt.repeat},
+                          {"threads", opt.threads},
                           {"counters", best.counters}};
       if (!best.statistics.is_null()) j["statistics"] = best.statistics;
       if (opt.check) j["check"] = check;
@@ -306,6 +308,7 @@ int run_bench(const BenchOptions& opt, std::FILE* out) {
     std::fprintf(out, "signature of the %zu workload%s: %s", names.size(), names.size() == 1 ? "" : "s",
                  hex(fnv1a(combined)).c_str());
     if (opt.repeat > 1) std::fprintf(out, " (wall: best of %d)", opt.repeat);
+    if (opt.threads > 1) std::fprintf(out, " (%d search threads)", opt.threads);
     std::fprintf(out, "\n");
   }
   if (!failures.empty()) std::fprintf(stderr, "oops bench: check failed\n%s", failures.c_str());

@@ -59,8 +59,9 @@ struct BenchWorkload {
 // The workloads, in the order `oops bench` runs them: hanoi-solver-20, symmetry-solver-30,
 // symmetry-tasks, snake-task-1.
 const std::vector<BenchWorkload>& bench_workloads();
-// Runs the workload `name` once. Throws Error for an unknown name or an inexact undo.
-BenchResult run_bench_workload(const std::string& name);
+// Runs the workload `name` once, its searches with `threads` search threads (the signature does
+// not depend on them). Throws Error for an unknown name or an inexact undo.
+BenchResult run_bench_workload(const std::string& name, int threads = 1);
 
 // The recorded signatures: bench/signatures.json in the working directory, else in the source tree.
 std::string default_signatures_file();
@@ -70,6 +71,7 @@ nlohmann::json load_signatures(const std::string& path);
 struct BenchOptions {
   std::vector<std::string> filter;  // run the workloads whose names contain one of these; empty: all
   int repeat = 1;                   // runs of each workload; wall_s is the best
+  int threads = 1;                  // search threads of the search workloads
   bool json = false;                // one JSON object per workload and line instead of the table
   bool check = false;               // compare the signatures with the recorded ones
   std::string signatures;           // the recorded signatures (default: default_signatures_file())
