@@ -2,7 +2,6 @@
 // workload's signature is a deterministic function of its counters. The check of every recorded
 // signature is the ctest `bench_signatures` (tests/CMakeLists.txt): `oops bench --check`.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -12,28 +11,17 @@
 #include <string>
 
 #include "run/bench.hpp"
+#include "shell.hpp"
 
 namespace oops {
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int code = -1;
-  std::string out;
-};
+using Result = oops_test::ShellResult;
 
 Result oops_cli(const std::string& args) {
-  const std::string cmd = std::string("'") + OOPS_BINARY + "' " + args + " 2>/dev/null";
-  Result r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  return oops_test::run_shell(std::string("'") + OOPS_BINARY + "' " + args + " 2>/dev/null");
 }
 
 TEST(Bench, WorkloadsRepeatTheirSignature) {

@@ -1,6 +1,5 @@
 // The oops command line (apps/oops/main.cpp), run as a separate process.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <cstdio>
 #include <nlohmann/json.hpp>
@@ -9,25 +8,16 @@
 #include <string>
 #include <vector>
 
+#include "shell.hpp"
+
 namespace {
 
-struct Result {
-  int code = -1;
-  std::string out;  // stdout, or stderr when asked for
-};
+using Result = oops_test::ShellResult;
 
 // Runs the oops binary with `args` (already shell-quoted); captures stdout, or only stderr.
 Result oops(const std::string& args, bool stderr_only = false) {
-  std::string cmd = std::string("'") + OOPS_BINARY + "' " + args + (stderr_only ? " 2>&1 >/dev/null" : " 2>/dev/null");
-  Result r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  return oops_test::run_shell(std::string("'") + OOPS_BINARY + "' " + args +
+                              (stderr_only ? " 2>&1 >/dev/null" : " 2>/dev/null"));
 }
 
 std::vector<std::string> lines(const std::string& s) {

@@ -7,7 +7,6 @@
 #include "render/render.hpp"
 
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -24,6 +23,7 @@
 #include "render/image.hpp"
 #include "run/exec.hpp"
 #include "run/replay.hpp"
+#include "shell.hpp"
 
 namespace oops {
 namespace {
@@ -284,14 +284,10 @@ Result oops(const std::string& args) {
       fs::temp_directory_path() / ("oops-render-stdout-" + std::to_string(::getpid()));
   std::string cmd = std::string("env -u DISPLAY -u WAYLAND_DISPLAY '") + OOPS_BINARY + "' " + args +
                     " 2>&1 >'" + out_file + "'";
+  const oops_test::ShellResult sh = oops_test::run_shell(cmd);  // its stdout is our stderr
   Result r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.err.append(buf, n);
-  int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.code = sh.code;
+  r.err = sh.out;
   r.out = read_text(out_file);
   fs::remove(out_file);
   return r;

@@ -4,6 +4,8 @@
 #include <cstdlib>
 #include <new>
 
+#include "core/hash.hpp"
+
 namespace oops {
 
 void UndoLog::grow() {
@@ -71,12 +73,12 @@ bool Tape::same_values(const Tape& o) const {
 }
 
 uint64_t Tape::hash() const {
-  uint64_t h = 1469598103934665603ull;
+  uint64_t h = kFnvOffset;
   for (int64_t i = 0; i < size_; ++i) {
     uint64_t v = static_cast<uint64_t>(cells_[i].v);
     for (int b = 0; b < 8; ++b) {
       h ^= (v >> (8 * b)) & 0xff;
-      h *= 1099511628211ull;
+      h *= kFnvPrime;
     }
   }
   return h;

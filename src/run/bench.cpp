@@ -1,3 +1,4 @@
+#include "core/hash.hpp"
 #include "run/bench.hpp"
 
 #include <algorithm>
@@ -56,21 +57,6 @@ RunResult PreparedProgram::run_once(UndoLog& log, Time limit, bool stepwise, Tim
 
 namespace {
 
-uint64_t fnv1a(const std::string& s) {
-  uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : s) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  return h;
-}
-
-std::string hex(uint64_t v) {
-  char buf[20];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
-  return buf;
-}
-
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -110,7 +96,7 @@ BenchResult program_workload(const std::string& experiment, const std::vector<st
   if (p.tape->hash() != initial) throw Error("bench: the undo log did not restore the tape");
   b.counters = {{"runs", runs},          {"outcome", stop_name(r.stop)},
                 {"run_time_units", t},   {"run_instructions", steps},
-                {"results", results},    {"tape_hash", hex(final_hash)},
+                {"results", results},    {"tape_hash", hex64(final_hash)},
                 {"time_units", b.time_units}, {"instructions", b.instructions}};
   return b;
 }
@@ -181,7 +167,7 @@ BenchResult run_bench_workload(const std::string& name, int threads) {
   else
     throw Error("bench: no workload '" + name + "'");
   b.name = name;
-  b.signature = hex(fnv1a(b.counters.dump()));
+  b.signature = hex64(fnv1a(b.counters.dump()));
   return b;
 }
 
@@ -306,7 +292,7 @@ int run_bench(const BenchOptions& opt, std::FILE* out) {
   }
   if (!opt.json) {
     std::fprintf(out, "signature of the %zu workload%s: %s", names.size(), names.size() == 1 ? "" : "s",
-                 hex(fnv1a(combined)).c_str());
+                 hex64(fnv1a(combined)).c_str());
     if (opt.repeat > 1) std::fprintf(out, " (wall: best of %d)", opt.repeat);
     if (opt.threads > 1) std::fprintf(out, " (%d search threads)", opt.threads);
     std::fprintf(out, "\n");

@@ -1,3 +1,4 @@
+#include "core/hash.hpp"
 #include "run/run.hpp"
 
 #include <fcntl.h>
@@ -230,21 +231,6 @@ void print_statistics(const Experiment& x, std::FILE* out) {
   }
 }
 
-uint64_t fnv1a(const std::string& s) {
-  uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : s) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  return h;
-}
-
-std::string hex(uint64_t v) {
-  char buf[20];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
-  return buf;
-}
-
 nlohmann::json stats_json(const SearchStats& s) {
   return {{"try_calls", s.try_calls}, {"tests", s.tests}, {"instructions", s.instructions},
           {"time_units", s.time_units}};
@@ -265,7 +251,7 @@ nlohmann::json checkpoint_json(const Experiment& x, const Searcher& s, const nlo
       {"format", "oops-checkpoint"},
       {"version", kCheckpointVersion},
       {"experiment", x.name},
-      {"experiment_hash", hex(fnv1a(x.text))},
+      {"experiment_hash", hex64(fnv1a(x.text))},
       {"max_tasks", max_tasks},
       {"search",
        {{"code", st.code}, {"a_frozen", st.a_frozen}, {"a_last", st.a_last}, {"discovered", discovered},
@@ -273,7 +259,7 @@ nlohmann::json checkpoint_json(const Experiment& x, const Searcher& s, const nlo
         {"next_phase", st.next_phase}, {"task_stats", stats_json(st.task_stats)},
         {"task_wall_s", st.task_wall_s}}},
       {"results", tasks}};
-  body["checksum"] = hex(fnv1a(body.dump()));
+  body["checksum"] = hex64(fnv1a(body.dump()));
   return body;
 }
 
@@ -291,12 +277,12 @@ nlohmann::json read_checkpoint(const std::string& path, const Experiment& x) {
     throw Error(path + ": corrupted (no checksum)");
   const std::string sum = j["checksum"];
   j.erase("checksum");
-  if (hex(fnv1a(j.dump())) != sum) throw Error(path + ": corrupted (checksum mismatch)");
+  if (hex64(fnv1a(j.dump())) != sum) throw Error(path + ": corrupted (checksum mismatch)");
   if (j.value("format", "") != "oops-checkpoint") throw Error(path + ": not an oops checkpoint");
   if (j.value("version", 0) != kCheckpointVersion)
     throw Error(path + ": checkpoint format version " + std::to_string(j.value("version", 0)) +
                 ", this oops reads version " + std::to_string(kCheckpointVersion));
-  if (j.value("experiment", "") != x.name || j.value("experiment_hash", "") != hex(fnv1a(x.text)))
+  if (j.value("experiment", "") != x.name || j.value("experiment_hash", "") != hex64(fnv1a(x.text)))
     throw Error(path + ": checkpoint of another experiment (" + j.value("experiment", std::string("?")) +
                 ") or of a changed experiment file");
   return j;

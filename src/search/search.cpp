@@ -26,7 +26,6 @@ struct Searcher::ParallelJob {
 
 struct Searcher::Parallel {
   Addr root = 0;   // the Try's qp
-  Addr start = 0;  // where the program under test starts
   std::vector<size_t> ring;
   size_t first = 0;
   double P = 0, split = 0;
@@ -366,7 +365,6 @@ void Searcher::run_job(Parallel& par, size_t index, const ParallelJob& job) {
 bool Searcher::search_parallel(Addr qp, Addr start, const std::vector<size_t>& ring, size_t first, double P) {
   Parallel par;
   par.root = qp;
-  par.start = start;
   par.ring = ring;
   par.first = first;
   par.P = P;
