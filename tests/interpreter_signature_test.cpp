@@ -8,7 +8,10 @@
 // interpreter as first written (06a8306) gave 0x957d4616a67e8be7, and every speed-up of the loop
 // was checked against it; main's merge 5533f75 changed behaviour on purpose (the step of an
 // instruction cut off by the pre-charge rule is given back, base-relative indices saturate, bias
-// changes are counted in Tape::BIASED) and gives the value below.
+// changes are counted in Tape::BIASED) and gave 0x203a10100dc2ab3e; keeping dp and the ip in
+// registers (a cell that a run leaves at its start value is no longer logged: shorter undo logs,
+// identical tapes, times and counts; the hash without the log length, 0x0e250e2f195bfd0a, is
+// unchanged) gives the value below.
 #include <gtest/gtest.h>
 
 #include <random>
@@ -22,7 +25,7 @@
 namespace oops {
 namespace {
 
-constexpr uint64_t SIGNATURE = 0x203a10100dc2ab3eull;  // see the file comment
+constexpr uint64_t SIGNATURE = 0xfb2aef6cd1bf4045ull;  // see the file comment
 
 // A domain that forwards to another one but compiles no goal test into the loop, so that run()
 // takes its generic path through the virtual solved().

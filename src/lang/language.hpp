@@ -42,7 +42,8 @@ const PrimitiveInfo* find_primitive(std::string_view name);
 class Exec;
 enum class Flow : uint8_t { CONTINUE, HALT, INTERRUPT };
 // A domain instruction. It reads and writes the tape only through Exec (so every write is undoable)
-// and charges its own cost with Exec::charge.
+// and charges its own cost with Exec::charge. It changes data (ds, dp, Ds, the domain's cells and
+// world), never the control state (cp, the call frames, the quote flag): the interpreter owns that.
 using DomainHandler = Flow (*)(Exec& x);
 
 struct DomainInstruction {

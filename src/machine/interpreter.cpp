@@ -22,6 +22,7 @@ namespace {
 // the domain's goal test through its virtual solved()
 struct VirtualGoal {
   static constexpr bool present = true;
+  static constexpr bool reads_registers = true;  // a domain's solved() may read anything
   const Domain* domain;
   explicit VirtualGoal(const Tape& tp) : domain(tp.domain) {}
   GoalTest operator()(const Tape& tp) const {
@@ -34,6 +35,7 @@ struct VirtualGoal {
 // a tape without a domain: no goal test, nothing charged
 struct NoGoal {
   static constexpr bool present = false;
+  static constexpr bool reads_registers = false;
   explicit NoGoal(const Tape&) {}
   GoalTest operator()(const Tape&) const { return {false, 0}; }
 };

@@ -9,8 +9,10 @@
 // advanced ip, and the prefix ends there (Try restores the ip with everything else).
 #pragma once
 
+#include <cassert>
 #include <iterator>
 #include <limits>
+#include <optional>
 
 #include "machine/exec.hpp"
 #include "machine/interpreter.hpp"
@@ -25,6 +27,8 @@ struct GoalTest {
 
 // A Goal for run_loop is a class built from the task's tape at the start of each run, with
 //   static constexpr bool present;             // false: there is no goal test at all
+//   static constexpr bool reads_registers;     // whether the test reads dp or the ip (the loop
+//                                              // keeps them in locals; true: flushed first)
 //   GoalTest operator()(const Tape& tp) const;   // the test, on the tape after an instruction
 
 namespace loop_detail {
@@ -64,9 +68,11 @@ inline Value floor_div(Value x, Value y) {
 
 }  // namespace loop_detail
 
-template <class Goal>
-RunResult run_loop(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time limit,
-                   int64_t max_steps, uint64_t& steps, TraceSink* trace) {
+// The loop itself; kTraced: whether it reports every step to a TraceSink (a separate instance,
+// so that the untraced loop does not test for one per step).
+template <class Goal, bool kTraced>
+RunResult run_loop_body(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time limit,
+                        int64_t max_steps, uint64_t& steps, TraceSink* trace) {
   using namespace loop_detail;
   // What the loop reads often lives in locals. Tape cells are int64 like t, steps and the limits,
   // so anything reached through a reference or a member would have to be reloaded after every
@@ -93,8 +99,8 @@ RunResult run_loop(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Tim
   RunResult res{Stop::STEPS};
 
   // Mirrors of the tape cells that every step reads: dp, cp, the current frame fr (cells ip,
-  // base, out), its ip, and the quote flag. Every write still goes to the tape through the log at
-  // once (SETDP, SETCP, SETIP); the mirror is updated with it, and reloaded (SYNC) after a domain
+  // base, out), its ip, and the quote flag. Every write but the ip's goes to the tape through the
+  // log at once (SETDP, SETCP); the mirror is updated with it, and reloaded (SYNC) after a domain
   // instruction, which may write any cell through Exec.
   Value dp, cp;
   Cell* fr;  // cs + 3 cp
@@ -134,22 +140,22 @@ RunResult run_loop(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Tim
   if (dp + (k) > ds_cap) HALT("data stack overflow")
 #define DS(k) (ds[k].v)
 #define SETDS(k, x) log.set(ds[k], (x))
-#define SETDP(x)           \
-  do {                     \
-    const Value dp_ = (x); \
-    SET(Tape::DP, dp_);    \
-    dp = dp_;              \
-  } while (0)
-#define SETIP(x)           \
-  do {                     \
-    const Addr ip_ = (x);  \
-    SETC(fr, ip_);         \
-    ip = ip_;              \
-  } while (0)
+// dp and the ip live in their locals between instructions: they are written to their cells
+// (FLUSH_DP, FLUSH_IP) only where something else may read them: before a call or return switches
+// frames (the ip), before a domain instruction, a trace or a goal test that reads the data stack
+// sees the tape, and on every exit. A cell write per instruction saved; the tape after run() is
+// the same.
+#define SETDP(x) dp = (x)
+#define FLUSH_DP() \
+  if (V(Tape::DP) != dp) SET(Tape::DP, dp)
+#define SETIP(x) ip = (x)
+#define FLUSH_IP() \
+  if (fr->v != ip) SETC(fr, ip)
 // a call writes the new frame's cells before cp; a return pops to the caller's frame
 #define SETCP(x)           \
   do {                     \
     const Value cp_ = (x); \
+    FLUSH_IP();            \
     SET(Tape::CP, cp_);    \
     cp = cp_;              \
     fr = cs + 3 * cp;      \
@@ -163,6 +169,13 @@ RunResult run_loop(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Tim
     ip = fr->v;                                \
     quoting = V(Tape::QUOTE) != 0;             \
     dec = quoting ? lang.quoted_ops() : ops;   \
+  } while (0)
+// after a domain instruction: it changes data (ds, dp, Ds, its own cells), never the control
+// state (cp, the frames, the quote flag; DomainInstruction, domain.hpp), so only dp is reloaded
+#define SYNC_DATA()                                                        \
+  do {                                                                     \
+    dp = V(Tape::DP);                                                      \
+    assert(V(Tape::CP) == cp && fr->v == ip && (V(Tape::QUOTE) != 0) == quoting); \
   } while (0)
 #define BASE_ (fr[1].v)  // the current frame's base
 
@@ -184,6 +197,9 @@ RunResult run_loop(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Tim
 #define CASE(ID) case Op::ID:
 #endif
 #define NEXT goto step_done  // the instruction is done: on to the goal test
+
+  Time tx;
+  std::optional<Exec> exec;
 
   SYNC();
   while (steps_left > 0) {
@@ -211,7 +227,11 @@ RunResult run_loop(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Tim
       if (op == Op::NONE) [[unlikely]] HALT("executed a value that is no instruction");
       next = ip - 1;  // code on ds runs from lower to higher ds index
     }
-    if (trace) [[unlikely]] trace->step(m, tp, ip, z);
+    if constexpr (kTraced) {
+      FLUSH_DP();
+      FLUSH_IP();
+      trace->step(m, tp, ip, z);
+    }
     SETIP(next);
     --steps_left;
 
@@ -817,14 +837,18 @@ RunResult run_loop(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Tim
       }
 
       CASE(DOMAIN) {
-        // the time as Exec::t sees it, in a variable of its own so that `left` never has its
-        // address taken
-        Time tx = limit - left;
-        Exec dx(m, tp, log, tx, limit);
+        // the Exec is built at the first domain instruction of this run (entering run() stays
+        // cheap); tx is the time as Exec::t sees it, so that `left` never has its address taken
+        tx = limit - left;
+        FLUSH_DP();
+        FLUSH_IP();
+        if (!exec) exec.emplace(m, tp, log, tx, limit);
+        Exec& dx = *exec;
+        dx.reason = nullptr;
         const Flow f = lang.domain_ops()[static_cast<size_t>(lang.info(z).aux)].handler(dx);
         const bool charged = limit - tx != left;  // interrupted midway (a long simulation): it ran
         left = limit - tx;
-        SYNC();
+        SYNC_DATA();
         if (f == Flow::HALT) HALT(dx.reason);
         if (f == Flow::INTERRUPT) {
           if (!charged) ++steps_left;
@@ -838,6 +862,10 @@ RunResult run_loop(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Tim
 
   step_done:  // the goal test, charged like an instruction
     if constexpr (Goal::present) {
+      if constexpr (Goal::reads_registers) {
+        FLUSH_DP();
+        FLUSH_IP();
+      }
       const GoalTest g = goal(tp);
       if (g.cost > left) EXIT(Stop::INTERRUPT);  // the instruction itself did run
       left -= g.cost;
@@ -846,6 +874,8 @@ RunResult run_loop(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Tim
   }
 
 done:
+  FLUSH_DP();
+  FLUSH_IP();
   t = limit - left;
   steps += static_cast<uint64_t>(max_steps - steps_left);
   return res;
@@ -861,13 +891,23 @@ done:
 #undef SETDS
 #undef SETDP
 #undef SETIP
+#undef FLUSH_IP
 #undef SETCP
 #undef SYNC
+#undef SYNC_DATA
+#undef FLUSH_DP
 #undef BASE_
 #undef EXIT
 #undef DISPATCH
 #undef CASE
 #undef NEXT
+}
+
+template <class Goal>
+RunResult run_loop(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time limit,
+                   int64_t max_steps, uint64_t& steps, TraceSink* trace) {
+  return trace ? run_loop_body<Goal, true>(m, qp, tp, log, t, limit, max_steps, steps, trace)
+               : run_loop_body<Goal, false>(m, qp, tp, log, t, limit, max_steps, steps, nullptr);
 }
 
 }  // namespace oops

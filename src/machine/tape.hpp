@@ -55,7 +55,7 @@ class UndoLog {
 
   // Writes v into c, saving the old value if c was not yet saved in the current epoch.
   // Inline and branch-light: it runs for almost every instruction; growing is out of line.
-  void set(Cell& c, Value v) {
+  [[gnu::always_inline]] void set(Cell& c, Value v) {
     if (c.stamp != epoch_) {
       if (top_ == end_) [[unlikely]] grow();
       *top_++ = {&c, c.v};

@@ -36,6 +36,7 @@ Flow mvdsk(Exec& x) {
 // solved when pegs 1 and 2 are empty (all disks on peg 3); the test costs 1
 struct HanoiGoal {
   static constexpr bool present = true;
+  static constexpr bool reads_registers = false;  // the pegs only
   const Cell *top1, *top2;  // the top pointers of pegs 1 and 2
   explicit HanoiGoal(const Tape& tp)
       : top1(tp.cells() + tp.dom0() + Hanoi::top(tp, 1)),

@@ -21,6 +21,7 @@ Flow push_to_D(Exec& x, Value v) {
 // solved when the 2n topmost entries of Ds are n ones then n twos; costs the cells read (at least 1)
 struct SymmetryGoal {
   static constexpr bool present = true;
+  static constexpr bool reads_registers = false;  // Ds only
   int64_t n;
   const Cell *Dp_cell, *Ds;  // Dp, and Ds[0] (Ds[k] is Ds[k].v)
   explicit SymmetryGoal(const Tape& tp)
