@@ -9,7 +9,7 @@
 // was checked against it; main's merge 5533f75 changed behaviour on purpose (the step of an
 // instruction cut off by the pre-charge rule is given back, base-relative indices saturate, bias
 // changes are counted in Tape::BIASED) and gave 0x203a10100dc2ab3e; keeping dp and the ip in
-// registers (a cell that a run leaves at its start value is no longer logged: shorter undo logs,
+// registers (dp is logged only if a run changes it, the ip once per run: other undo logs,
 // identical tapes, times and counts; the hash without the log length, 0x0e250e2f195bfd0a, is
 // unchanged) gives the value below.
 #include <gtest/gtest.h>
@@ -25,7 +25,7 @@
 namespace oops {
 namespace {
 
-constexpr uint64_t SIGNATURE = 0xfb2aef6cd1bf4045ull;  // see the file comment
+constexpr uint64_t SIGNATURE = 0x80d9e79237c840f6ull;  // see the file comment
 
 // A domain that forwards to another one but compiles no goal test into the loop, so that run()
 // takes its generic path through the virtual solved().

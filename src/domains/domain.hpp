@@ -53,20 +53,18 @@ class Domain {
   virtual nlohmann::json statistics() const { return nullptr; }
 
   // The interpreter for this domain's tapes, with the contract of run() (machine/interpreter.hpp),
-  // or nullptr: run() then uses the loop that calls solved(). Not virtual, so that run(), which
+  // or nullptrs: run() then uses the loop that calls solved(). Not virtual, so that run(), which
   // Try may call for a single instruction, stays cheap.
-  using Runner = RunResult (*)(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t,
-                               Time limit, int64_t max_steps, uint64_t& steps, TraceSink* trace);
-  Runner runner() const { return runner_; }
+  const Runners& runners() const { return runners_; }
 
  protected:
   Domain() = default;
   // A domain whose goal test G (the same test as solved()) should be compiled into the loop
   // passes run_loop<G> (machine/interpreter_loop.hpp).
-  explicit Domain(Runner runner) : runner_(runner) {}
+  explicit Domain(Runners runners) : runners_(runners) {}
 
  private:
-  Runner runner_ = nullptr;
+  Runners runners_;
 };
 
 // Every registered domain, and the one called `name` (nullptr if none).

@@ -44,10 +44,10 @@ struct NoGoal {
 
 RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time limit,
               int64_t max_steps, uint64_t& steps, TraceSink* trace) {
-  const Domain::Runner r = !tp.domain          ? run_loop<NoGoal>
-                           : tp.domain->runner() ? tp.domain->runner()
-                                                 : run_loop<VirtualGoal>;
-  return r(m, qp, tp, log, t, limit, max_steps, steps, trace);
+  const Runners& r = !tp.domain                      ? run_loop<NoGoal>
+                     : tp.domain->runners().untraced ? tp.domain->runners()
+                                                     : run_loop<VirtualGoal>;
+  return (trace ? r.traced : r.untraced)(m, qp, tp, log, t, limit, max_steps, steps, trace);
 }
 
 }  // namespace oops

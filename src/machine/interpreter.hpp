@@ -33,6 +33,16 @@ class TraceSink {
   virtual void finish(const Model& /*m*/, const Tape& /*tp*/) {}
 };
 
+// An instance of the interpreter loop with run()'s contract, for the tapes of one domain.
+using Runner = RunResult (*)(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time limit,
+                             int64_t max_steps, uint64_t& steps, TraceSink* trace);
+// The loop compiled for one goal test, twice: `untraced` requires trace == nullptr (so that it
+// tests for none, per step or per call), `traced` reports every step.
+struct Runners {
+  Runner untraced = nullptr;
+  Runner traced = nullptr;
+};
+
 // Runs tape `tp` on code q[1..qp] (and code on its ds) for at most max_steps instructions.
 // t is the prefix's time so far and grows by each instruction's and goal test's cost; it never
 // exceeds `limit`. Every tape write goes through `log`. `steps` counts executed instructions.

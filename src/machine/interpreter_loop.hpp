@@ -12,7 +12,6 @@
 #include <cassert>
 #include <iterator>
 #include <limits>
-#include <optional>
 
 #include "machine/exec.hpp"
 #include "machine/interpreter.hpp"
@@ -68,11 +67,11 @@ inline Value floor_div(Value x, Value y) {
 
 }  // namespace loop_detail
 
-// The loop itself; kTraced: whether it reports every step to a TraceSink (a separate instance,
-// so that the untraced loop does not test for one per step).
+// The loop itself; kTraced: whether it reports every step to `trace` (without, trace is unused:
+// the instances are separate so that the untraced loop never tests for one).
 template <class Goal, bool kTraced>
 RunResult run_loop_body(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time limit,
-                        int64_t max_steps, uint64_t& steps, TraceSink* trace) {
+                        int64_t max_steps, uint64_t& steps, [[maybe_unused]] TraceSink* trace) {
   using namespace loop_detail;
   // What the loop reads often lives in locals. Tape cells are int64 like t, steps and the limits,
   // so anything reached through a reference or a member would have to be reloaded after every
@@ -149,8 +148,7 @@ RunResult run_loop_body(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t
 #define FLUSH_DP() \
   if (V(Tape::DP) != dp) SET(Tape::DP, dp)
 #define SETIP(x) ip = (x)
-#define FLUSH_IP() \
-  if (fr->v != ip) SETC(fr, ip)
+#define FLUSH_IP() SETC(fr, ip)
 // a call writes the new frame's cells before cp; a return pops to the caller's frame
 #define SETCP(x)           \
   do {                     \
@@ -197,9 +195,6 @@ RunResult run_loop_body(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t
 #define CASE(ID) case Op::ID:
 #endif
 #define NEXT goto step_done  // the instruction is done: on to the goal test
-
-  Time tx;
-  std::optional<Exec> exec;
 
   SYNC();
   while (steps_left > 0) {
@@ -837,14 +832,12 @@ RunResult run_loop_body(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t
       }
 
       CASE(DOMAIN) {
-        // the Exec is built at the first domain instruction of this run (entering run() stays
-        // cheap); tx is the time as Exec::t sees it, so that `left` never has its address taken
-        tx = limit - left;
+        // the time as Exec::t sees it, in a variable of its own so that `left` never has its
+        // address taken
+        Time tx = limit - left;
         FLUSH_DP();
         FLUSH_IP();
-        if (!exec) exec.emplace(m, tp, log, tx, limit);
-        Exec& dx = *exec;
-        dx.reason = nullptr;
+        Exec dx(m, tp, log, tx, limit);
         const Flow f = lang.domain_ops()[static_cast<size_t>(lang.info(z).aux)].handler(dx);
         const bool charged = limit - tx != left;  // interrupted midway (a long simulation): it ran
         left = limit - tx;
@@ -903,11 +896,8 @@ done:
 #undef NEXT
 }
 
+// The loop for goal test Goal, as the Runners a Domain is built with.
 template <class Goal>
-RunResult run_loop(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time limit,
-                   int64_t max_steps, uint64_t& steps, TraceSink* trace) {
-  return trace ? run_loop_body<Goal, true>(m, qp, tp, log, t, limit, max_steps, steps, trace)
-               : run_loop_body<Goal, false>(m, qp, tp, log, t, limit, max_steps, steps, nullptr);
-}
+inline constexpr Runners run_loop = {&run_loop_body<Goal, false>, &run_loop_body<Goal, true>};
 
 }  // namespace oops

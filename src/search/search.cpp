@@ -92,7 +92,7 @@ Tape& Searcher::tape(size_t task) {
     const Task& t = tasks_[task];
     tapes_[task] = std::make_unique<Tape>(
         make_task_tape(m_.limits, m_.lang.max_token(), x_.families[t.family].domain, t.instance));
-    const Domain::Runner r = tapes_[task]->domain->runner();
+    const Runner r = tapes_[task]->domain->runners().untraced;
     runners_[task] = r ? r : &run;
   }
   return *tapes_[task];
