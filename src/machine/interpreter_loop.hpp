@@ -98,9 +98,10 @@ RunResult run_loop_body(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t
   RunResult res{Stop::STEPS};
 
   // Mirrors of the tape cells that every step reads: dp, cp, the current frame fr (cells ip,
-  // base, out), its ip, and the quote flag. Every write but the ip's goes to the tape through the
-  // log at once (SETDP, SETCP); the mirror is updated with it, and reloaded (SYNC) after a domain
-  // instruction, which may write any cell through Exec.
+  // base, out), its ip, and the quote flag. dp and the ip are written to their cells only when
+  // something else may read them (FLUSH_DP, FLUSH_IP below); every other write goes to the tape
+  // through the log at once (SETCP) and updates the mirror with it. dp is reloaded after a domain
+  // instruction (SYNC_DATA), which may change it through Exec.
   Value dp, cp;
   Cell* fr;  // cs + 3 cp
   Addr ip;
@@ -141,9 +142,9 @@ RunResult run_loop_body(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t
 #define SETDS(k, x) log.set(ds[k], (x))
 // dp and the ip live in their locals between instructions: they are written to their cells
 // (FLUSH_DP, FLUSH_IP) only where something else may read them: before a call or return switches
-// frames (the ip), before a domain instruction, a trace or a goal test that reads the data stack
-// sees the tape, and on every exit. A cell write per instruction saved; the tape after run() is
-// the same.
+// frames (the ip), before a domain instruction, a trace or a goal test that reads_registers sees
+// the tape, and on every exit. One or two logged cell writes per instruction saved; the tape after
+// run() is the same.
 #define SETDP(x) dp = (x)
 #define FLUSH_DP() \
   if (V(Tape::DP) != dp) SET(Tape::DP, dp)
