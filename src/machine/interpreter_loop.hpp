@@ -146,10 +146,17 @@ RunResult run_loop_body(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t
 // the tape, and on every exit. One or two logged cell writes per instruction saved; the tape after
 // run() is the same.
 #define SETDP(x) dp = (x)
-#define FLUSH_DP() \
-  if (V(Tape::DP) != dp) SET(Tape::DP, dp)
+#define FLUSH_DP()                          \
+  do {                                      \
+    if (V(Tape::DP) != dp) SET(Tape::DP, dp); \
+  } while (0)
 #define SETIP(x) ip = (x)
 #define FLUSH_IP() SETC(fr, ip)
+#define FLUSH_REGISTERS() \
+  do {                    \
+    FLUSH_DP();           \
+    FLUSH_IP();           \
+  } while (0)
 // a call writes the new frame's cells before cp; a return pops to the caller's frame
 #define SETCP(x)           \
   do {                     \
@@ -170,7 +177,7 @@ RunResult run_loop_body(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t
     dec = quoting ? lang.quoted_ops() : ops;   \
   } while (0)
 // after a domain instruction: it changes data (ds, dp, Ds, its own cells), never the control
-// state (cp, the frames, the quote flag; DomainInstruction, domain.hpp), so only dp is reloaded
+// state (cp, the frames, the quote flag; DomainHandler, lang/language.hpp), so only dp is reloaded
 #define SYNC_DATA()                                                        \
   do {                                                                     \
     dp = V(Tape::DP);                                                      \
@@ -224,8 +231,7 @@ RunResult run_loop_body(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t
       next = ip - 1;  // code on ds runs from lower to higher ds index
     }
     if constexpr (kTraced) {
-      FLUSH_DP();
-      FLUSH_IP();
+      FLUSH_REGISTERS();
       trace->step(m, tp, ip, z);
     }
     SETIP(next);
@@ -836,8 +842,7 @@ RunResult run_loop_body(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t
         // the time as Exec::t sees it, in a variable of its own so that `left` never has its
         // address taken
         Time tx = limit - left;
-        FLUSH_DP();
-        FLUSH_IP();
+        FLUSH_REGISTERS();
         Exec dx(m, tp, log, tx, limit);
         const Flow f = lang.domain_ops()[static_cast<size_t>(lang.info(z).aux)].handler(dx);
         const bool charged = limit - tx != left;  // interrupted midway (a long simulation): it ran
@@ -856,10 +861,7 @@ RunResult run_loop_body(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t
 
   step_done:  // the goal test, charged like an instruction
     if constexpr (Goal::present) {
-      if constexpr (Goal::reads_registers) {
-        FLUSH_DP();
-        FLUSH_IP();
-      }
+      if constexpr (Goal::reads_registers) FLUSH_REGISTERS();
       const GoalTest g = goal(tp);
       if (g.cost > left) EXIT(Stop::INTERRUPT);  // the instruction itself did run
       left -= g.cost;
@@ -868,8 +870,7 @@ RunResult run_loop_body(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t
   }
 
 done:
-  FLUSH_DP();
-  FLUSH_IP();
+  FLUSH_REGISTERS();
   t = limit - left;
   steps += static_cast<uint64_t>(max_steps - steps_left);
   return res;
@@ -890,6 +891,7 @@ done:
 #undef SYNC
 #undef SYNC_DATA
 #undef FLUSH_DP
+#undef FLUSH_REGISTERS
 #undef BASE_
 #undef EXIT
 #undef DISPATCH

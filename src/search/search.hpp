@@ -151,7 +151,7 @@ class Searcher {
   Model m_;
   std::vector<Task> tasks_;
   std::vector<std::unique_ptr<Tape>> tapes_;  // one per task, made when first needed
-  std::vector<Runner> runners_;                 // the interpreter for each task's tape
+  std::vector<Runner> runners_;               // the interpreter for each task's tape
   std::vector<std::vector<Value>> patterns_;  // initial distribution per family
   // A family's initial distribution by numerator level: level k has the k-th largest distinct
   // numerator; at_least[k] lists, in ascending token order, the tokens whose numerator is at
