@@ -11,7 +11,8 @@
 // changes are counted in Tape::BIASED) and gave 0x203a10100dc2ab3e; keeping dp and the ip in
 // registers (dp is logged only if a run changes it, the ip once per run: other undo logs,
 // identical tapes, times and counts; the hash without the log length, 0x0e250e2f195bfd0a, is
-// unchanged) gives the value below.
+// unchanged) gave 0x80d9e79237c840f6; the symmetry experiment's boosts c2, defnp, calltp, endnp
+// (instead of c1, c2; its initial distribution is part of every tape hashed) give the value below.
 #include <gtest/gtest.h>
 
 #include <random>
@@ -25,7 +26,7 @@
 namespace oops {
 namespace {
 
-constexpr uint64_t SIGNATURE = 0x80d9e79237c840f6ull;  // see the file comment
+constexpr uint64_t SIGNATURE = 0xe9fd4095fbff334dull;  // see the file comment
 
 // A domain that forwards to another one but compiles no goal test into the loop, so that run()
 // takes its generic path through the virtual solved().

@@ -108,14 +108,16 @@ Picture read_png(const std::string& path) {
 // An experiment whose name needs escaping in HTML and in gnuplot: the symmetry tasks.
 const char* kOddName = "it's <b>&</b>";
 
-// Two solved 1^n2^n tasks (about a second), made once.
+// The first solved 1^n2^n tasks (well under a second; task 4 is the first fresh program after
+// task 1, so the search chart has both kinds of point), made once.
+constexpr size_t kRunTasks = 4;
 const std::string& symmetry_run() {
   static const std::string dir = [] {
     const std::string d = scratch("symmetry");
     std::string toml = slurp(std::string(OOPS_SOURCE_DIR) + "/experiments/symmetry.toml");
     toml = std::regex_replace(toml, std::regex("\nname = \"symmetry\""), std::string("\nname = \"") + kOddName + "\"");
     write(d + "/odd.toml", toml);
-    EXPECT_EQ(oops("run " + q(d + "/odd.toml") + " --tasks 2 -q --out " + q(d + "/run")), 0);
+    EXPECT_EQ(oops("run " + q(d + "/odd.toml") + " --tasks " + std::to_string(kRunTasks) + " -q --out " + q(d + "/run")), 0);
     return d + "/run";
   }();
   return dir;
@@ -151,8 +153,8 @@ TEST(Plot, DrawsTheRunsCharts) {
   // the data gnuplot drew: one row per task, T as in summary.json
   const nlohmann::json summary = nlohmann::json::parse(slurp(d + "/summary.json"));
   std::vector<std::string> rows = lines_of(slurp(d + "/plots/tasks.tsv"));
-  ASSERT_EQ(rows.size(), 3u);  // a header and two tasks
-  for (size_t k = 0; k < 2; ++k) {
+  ASSERT_EQ(rows.size(), kRunTasks + 1);  // a header and the tasks
+  for (size_t k = 0; k < kRunTasks; ++k) {
     std::istringstream row(rows[k + 1]);
     int64_t index = 0, T = 0;
     row >> index >> T;
@@ -238,7 +240,7 @@ const std::string& symmetry_report() {
 TEST(Report, PageIsSelfContainedAndComplete) {
   const std::string html = slurp(symmetry_report());
   ASSERT_FALSE(html.empty());
-  EXPECT_EQ(count(html, "<tr class=\"task"), 2u);
+  EXPECT_EQ(count(html, "<tr class=\"task"), kRunTasks);
   EXPECT_EQ(count(html, "<img "), 3u);  // two plots and task 1's filmstrip
   EXPECT_EQ(count(html, "src=\"data:image/png;base64,"), 3u);
   // nothing outside the page
@@ -249,10 +251,10 @@ TEST(Report, PageIsSelfContainedAndComplete) {
   EXPECT_NE(html.find("it&#39;s &lt;b&gt;&amp;&lt;/b&gt;"), std::string::npos);
   EXPECT_EQ(html.find(kOddName), std::string::npos);
   // each task: its program with the added tokens marked, a trace that replays to a solution
-  EXPECT_EQ(count(html, "<section class=\"task\""), 2u);
+  EXPECT_EQ(count(html, "<section class=\"task\""), kRunTasks);
   EXPECT_GE(count(html, "<mark>"), 2u);
-  EXPECT_EQ(count(html, "IP   OC  INSTRUCTION"), 2u);
-  EXPECT_EQ(count(html, "solved after"), 2u);
+  EXPECT_EQ(count(html, "IP   OC  INSTRUCTION"), kRunTasks);
+  EXPECT_EQ(count(html, "solved after"), kRunTasks);
   EXPECT_EQ(html.find("The replay began at"), std::string::npos) << "a replay started elsewhere than the run";
   // task 1's filmstrip sits in task 1's section
   const size_t t1 = html.find("id=\"task-1\""), t2 = html.find("id=\"task-2\""), strip = html.find("render/task-1.png");
@@ -316,7 +318,7 @@ TEST(Report, LoadsInHeadlessChromium) {
   const std::string dom = slurp(d + "/dom.html"), log = slurp(d + "/chromium.log");
   EXPECT_NE(dom.find("data-images-ok=\"3\""), std::string::npos) << dom.substr(0, 2000);
   EXPECT_NE(dom.find("data-images-broken=\"0\""), std::string::npos);
-  EXPECT_EQ(count(dom, "<tr class=\"task"), 2u);
+  EXPECT_EQ(count(dom, "<tr class=\"task"), kRunTasks);
   EXPECT_NE(dom.find("<table id=\"summary\">"), std::string::npos);
   // the page's own errors (console messages, failed loads), not Chromium's about the machine
   EXPECT_EQ(log.find(":CONSOLE"), std::string::npos) << log;

@@ -80,7 +80,7 @@ TEST(Driver, ToyTaskSolvedAtPredictedPhase) {
   TaskResult r = s.solve_next();
   ASSERT_TRUE(r.solved);
   EXPECT_EQ(r.T, 64);
-  EXPECT_EQ(r.search, "prolongation");
+  EXPECT_EQ(r.search, "fresh");  // no program to prolong yet
   EXPECT_EQ(s.model().lang.format(r.program), "1toD 2toD");
   EXPECT_EQ(r.start, 1);
   // n = 2: the prolongation `1toD 1toD 2toD 2toD` leaves 1 1 2 2 on top of Ds. It runs 6
@@ -135,7 +135,7 @@ TEST(Driver, SmallSymmetryRunIsReproducible) {
       const Language& L = s.model().lang;
       EXPECT_EQ(L.format(results[0].program), "c1 c1 c2 pip");
       EXPECT_EQ(results[0].T, Time{1} << 18);
-      EXPECT_EQ(results[0].stats.tests, 12807u);
+      EXPECT_EQ(results[0].stats.tests, 6621u);  // the fresh half only (first_task = "fresh")
       EXPECT_EQ(L.format(results[1].program), "c1 c1 c2 c2 c1 bsf");
       EXPECT_EQ(results[1].search, "fresh");
       EXPECT_EQ(results[1].stats.tests, 71696u);

@@ -142,6 +142,46 @@ BenchResult search_workload(const std::string& experiment, size_t tasks, int thr
   return b;
 }
 
+// The fresh half of phase T = 2^phase of Hanoi n = 3 as `oops run hanoi` meets it: Try on the
+// ring of Hanoi n = 1..3 after the 1^n2^n programs and the Hanoi n <= 2 program are frozen (as the
+// run froze them). The search's hot path: every prefix runs on three tapes in turn.
+BenchResult hanoi_ring_workload(int phase, int threads) {
+  const Experiment x = load_experiment("hanoi");
+  Searcher s(x);
+  s.set_threads(threads);
+  const size_t family = x.family_of("hanoi");
+  SearchState st;
+  st.tasks = x.tasks();
+  const Model& m = s.model();
+  st.code.assign(m.code.begin() + 1, m.code.begin() + m.a_frozen + 1);
+  for (const char* p : {"defnp 2toD div c2 c2 endnp delD endnp 2toD", kSymmetrySolver,
+                        "mvdsk c3 boostq dec c3 dec c3 mvdsk c3 mvdsk c3 mvdsk"}) {
+    const Addr start = static_cast<Addr>(st.code.size()) + 1;
+    for (Token z : m.lang.parse(p)) st.code.push_back(z);
+    st.discovered.push_back({start, static_cast<Addr>(st.code.size())});
+  }
+  st.a_frozen = static_cast<Addr>(st.code.size());
+  st.a_last = st.discovered.back().start;
+  std::vector<size_t> ring;
+  for (size_t k = 0; k < st.tasks.size() && ring.size() < 3; ++k)
+    if (st.tasks[k].family == family) ring.push_back(k);
+  st.next = ring.back();
+  s.restore(st);
+  s.set_T(Time{1} << phase);
+  BenchResult b;
+  const auto t0 = std::chrono::steady_clock::now();
+  const bool solved = s.search_phase(st.a_frozen, st.a_frozen + 1, ring, ring.size() - 1, 0.5);
+  b.wall_s = seconds_since(t0);
+  const SearchStats& ss = s.stats();
+  b.time_units = ss.time_units;
+  b.try_calls = ss.try_calls;
+  b.tests = ss.tests;
+  b.instructions = ss.instructions;
+  b.counters = {{"phase", phase},         {"solved", solved},         {"try_calls", ss.try_calls},
+                {"tests", ss.tests},      {"instructions", ss.instructions}, {"time_units", ss.time_units}};
+  return b;
+}
+
 }  // namespace
 
 const std::vector<BenchWorkload>& bench_workloads() {
@@ -150,6 +190,7 @@ const std::vector<BenchWorkload>& bench_workloads() {
       {"symmetry-solver-30", "the published 1^n2^n solver on n = 30, run 20000 times"},
       {"symmetry-tasks", "the search for tasks 1..5 of experiments/symmetry.toml"},
       {"snake-task-1", "the search for task 1 of experiments/snake.toml (2 m)"},
+      {"hanoi-ring-34", "the fresh half of phase 2^34 of Hanoi n = 3 (a ring of three tapes)"},
   };
   return w;
 }
@@ -164,6 +205,8 @@ BenchResult run_bench_workload(const std::string& name, int threads) {
     b = search_workload("symmetry", 5, threads);
   else if (name == "snake-task-1")
     b = search_workload("snake", 1, threads);
+  else if (name == "hanoi-ring-34")
+    b = hanoi_ring_workload(34, threads);
   else
     throw Error("bench: no workload '" + name + "'");
   b.name = name;

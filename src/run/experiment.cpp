@@ -121,6 +121,42 @@ const toml::node* language_error_node(const toml::table& lang, const std::string
   return nullptr;
 }
 
+// One free choice of the reconstruction: a key of [semantics], its values (the first is the
+// default) and what each value sets.
+struct Choice {
+  const char* key;
+  std::vector<const char*> values;
+  void (*set)(Experiment& x, size_t value);
+};
+
+const std::vector<Choice>& choices() {
+  static const std::vector<Choice> c = {
+      {"first_task", {"fresh", "both halves"},
+       [](Experiment& x, size_t v) { x.search.prolong_before_first = v == 1; }},
+  };
+  return c;
+}
+
+void parse_semantics(const toml::node* n, const Where& w, Experiment* x) {
+  const toml::table* t = n->as_table();
+  if (!t) throw Error(w.at(n) + ": [semantics] must be a table");
+  for (const auto& [k, v] : *t) {
+    const Choice* c = nullptr;
+    for (const Choice& ch : choices()) c = std::string(k.str()) == ch.key ? &ch : c;
+    std::string known;
+    for (const Choice& ch : choices()) known += std::string(known.empty() ? "" : ", ") + ch.key;
+    if (!c) throw Error(w.at(&v) + ": unknown key '" + std::string(k.str()) + "' in [semantics] (known: " + known + ")");
+    auto value = v.value<std::string>();
+    std::string allowed;
+    for (const char* a : c->values) allowed += std::string(allowed.empty() ? "\"" : ", \"") + a + "\"";
+    size_t i = 0;
+    while (value && i < c->values.size() && *value != c->values[i]) ++i;
+    if (!value || !v.is_string() || i == c->values.size())
+      throw Error(w.at(&v) + ": [semantics] " + c->key + " must be one of " + allowed);
+    c->set(*x, i);
+  }
+}
+
 }  // namespace
 
 Experiment parse_experiment(const std::string& text, const std::string& source_name) {
@@ -132,7 +168,7 @@ Experiment parse_experiment(const std::string& text, const std::string& source_n
     throw Error(source_name + ":" + std::to_string(e.source().begin.line) + ": " +
                 std::string(e.description()));
   }
-  check_keys(root, {"name", "description", "language", "limits", "search", "tasks"}, "the experiment", w);
+  check_keys(root, {"name", "description", "language", "limits", "search", "semantics", "tasks"}, "the experiment", w);
   Experiment x;
   x.path = source_name;
   x.text = text;
@@ -192,6 +228,8 @@ Experiment parse_experiment(const std::string& text, const std::string& source_n
       x.search.max_phase = static_cast<int>(mp);
     }
   }
+
+  if (const toml::node* s = root.get("semantics")) parse_semantics(s, w, &x);
 
   std::vector<const toml::node*> boost_at;  // each family's 'boost' array, for error lines
   const toml::array* tasks = root["tasks"].as_array();

@@ -39,6 +39,10 @@ struct SearchOptions {
   // the whole budget, fresh programs only, and nothing is frozen (no reuse of solutions)
   bool incremental = true;
   int max_phase = 50;  // give up on a task once T would exceed 2^max_phase
+  // Before any program is found there is no most recent one to prolong: false runs only the
+  // fresh half (the first solution is fresh); true runs the prolongation half too, from the first
+  // free address, where it coincides with the fresh half ([semantics] first_task).
+  bool prolong_before_first = false;
 };
 
 struct Experiment {

@@ -510,7 +510,7 @@ TaskResult Searcher::solve_next() {
     stats_at_phase_ = stats_;
     T_ = Time{1} << phase;
     res.T = T_;
-    if (incremental) {
+    if (incremental && (!m_.discovered.empty() || x_.search.prolong_before_first)) {
       // half of the budget: the most recent program and its prolongations, on the newest task
       if (search_phase(m_.a_frozen, m_.a_last, {newest}, 0, 0.5)) {
         res.search = "prolongation";

@@ -119,6 +119,9 @@ class Searcher {
   // experiment's task list), starting with ring[first], from time t with probability P at phase T.
   // Public for tests; the tapes must have been initialised.
   bool try_prefix(Addr qp, const std::vector<size_t>& ring, size_t first, Time t, double P);
+  // One half of a phase as solve_next() runs it (bench, tests): Try from q[qp] on `ring`, its tapes
+  // initialised for a program starting at `start`, with probability P at the phase set_T() set.
+  bool search_phase(Addr qp, Addr start, const std::vector<size_t>& ring, size_t first, double P);
   void set_T(Time T) { T_ = T; }
   Tape& tape(size_t task);
   void init_tape(size_t task, Addr ip);
@@ -134,9 +137,7 @@ class Searcher {
   static double child_p(const Tape& requester, Token z, double P);
   void hand_out(Addr qp, const std::vector<Token>& batch);
   Time limit_of(double P) const;
-  // A phase's Try from q[qp] on `ring`, its tapes initialised for a program starting at `start`:
-  // sequential, or split over the worker threads when that pays.
-  bool search_phase(Addr qp, Addr start, const std::vector<size_t>& ring, size_t first, double P);
+  // search_phase split over the worker threads (when that pays)
   bool search_parallel(Addr qp, Addr start, const std::vector<size_t>& ring, size_t first, double P);
   // Makes this (worker) searcher's frozen code, tasks and phase those of `o`.
   void adopt(const Searcher& o);
