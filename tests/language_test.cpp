@@ -437,6 +437,11 @@ TEST(ExperimentToml, ErrorsNameFileAndLine) {
       {head + "[limits]\ncs = \"many\"\n" + task, 5, "'cs'"},
       {head + "[search]\nvariant = \"greedy\"\n" + task, 5, "variant"},
       {head + "[search]\nmax_phase = 63\n" + task, 5, "max_phase"},
+      {head + "[semantics]\nrt0 = \"negative\"\n" + task, 5, "\"zero\", \"nonpositive\""},
+      {head + "[semantics]\noperands = 2\n" + task, 5, "operands"},
+      {head + "[semantics]\ncall_cost = 3\n" + task, 5, "\"1\", \"0\""},
+      {head + "[semantics]\ncolour = \"red\"\n" + task, 5, "'colour'"},
+      {"name = \"t\"\nsemantics = 1\n[language]\ninstructions = [\"c1\"]\n" + task, 2, "[semantics]"},
       // the language section
       {"name = \"t\"\n[language]\ninstructions = [\"c1\", \"bogus\"]\n" + task, 3, "'bogus'"},  // its entry's line
       {"name = \"t\"\n[language]\ninstructions = [1]\n" + task, 3, "strings"},
@@ -454,7 +459,7 @@ TEST(ExperimentToml, ErrorsNameFileAndLine) {
     std::smatch mt;
     ASSERT_TRUE(std::regex_search(e, mt, prefix)) << "no file:line in '" << e << "' for\n" << b.text;
     EXPECT_EQ(std::stoi(mt[1]), b.line) << e << "\nfor\n" << b.text;
-    EXPECT_NE(e.find(b.needle), std::string::npos) << e;
+    EXPECT_NE(e.find(b.needle), std::string::npos) << e << " lacks " << b.needle;
   }
 }
 

@@ -96,8 +96,8 @@ ParsedDecl parse_decl(const std::string& text) {
 
 Language::Language(const std::vector<std::string>& names, const std::map<std::string, Token>& pins,
                    const std::vector<std::string>& declarations,
-                   const std::vector<DomainInstruction>& domain_ops)
-    : domain_ops_(domain_ops), op_token_(static_cast<int>(Op::COUNT), 0) {
+                   const std::vector<DomainInstruction>& domain_ops, const Semantics& semantics)
+    : domain_ops_(domain_ops), op_token_(static_cast<int>(Op::COUNT), 0), semantics_(semantics) {
   // what each name means, in layout order
   std::vector<TokenInfo> entries;
   for (const std::string& nm : names) {

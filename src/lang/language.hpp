@@ -68,6 +68,20 @@ struct DeclaredProgram {
   std::vector<Token> body;
 };
 
+// The reconstruction's free choices about what instructions do, where the paper's text is lost
+// or silent (docs/fidelity.md): each field is one alternative reading; the defaults are the
+// calibrated ones. An experiment sets them in its [semantics] table.
+struct Semantics {
+  // sub, div, powr, geq, grt: x - y with y, the last argument, on top (false), or x on top (true)
+  bool first_operand_on_top = false;
+  bool rt0_nonpositive = false;    // rt0 returns if x <= 0 (true) or only if x = 0 (false)
+  bool jumps_own_program = false;  // jmp1 and pip may target only the program under test
+  bool ds_code_returns = false;    // code on ds that runs past the top returns (as ret) instead of halting
+  Time call_cost = 1;              // the units of a declared program's call token (its body costs its own)
+  bool program_zero = true;        // getq, insq, boostq, oldq index 0 names the program under test
+  bool free_goal_tests = false;    // goal tests cost nothing (instead of the domain's cost)
+};
+
 class Language {
  public:
   // Builds the layout: `names` in opcode order starting at 1, except those in `pins`, which take
@@ -76,7 +90,9 @@ class Language {
   // unknown name, a duplicate, a pin clash or a malformed declaration.
   Language(const std::vector<std::string>& names, const std::map<std::string, Token>& pins,
            const std::vector<std::string>& declarations,
-           const std::vector<DomainInstruction>& domain_ops);
+           const std::vector<DomainInstruction>& domain_ops, const Semantics& semantics = {});
+
+  const Semantics& semantics() const { return semantics_; }
 
   Token max_token() const { return static_cast<Token>(tokens_.size()) - 1; }
   int n_tokens() const { return n_tokens_; }  // nQ: the number of real tokens (boost increment)
@@ -110,6 +126,7 @@ class Language {
   std::map<std::string, Token> by_name_;  // lower-case names
   std::vector<Token> op_token_;           // Op -> token (0 if the experiment does not use it)
   int n_tokens_ = 0;
+  Semantics semantics_;
 };
 
 std::string lower(std::string_view s);

@@ -88,6 +88,9 @@ RunResult run_loop_body(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t
   const int64_t ds_cap = tp.limits().ds, cs_cap = tp.limits().cs;
   const int64_t fns0 = tp.fns0();  // function k: code, in, out at c[fns0 + 3k ..]
   const Goal goal(tp);
+  const bool free_goal_tests = lang.semantics().free_goal_tests;
+  // jmp1 and pip targets: any code address, or only the program under test's (docs/fidelity.md)
+  const Addr lowest_target = lang.semantics().jumps_own_program ? m.running_start : 1;
   // lang.valid(v): 1 <= v <= max_token (one unsigned compare) and not a gap (ops[0] is NONE)
   auto valid = [&](Value v) { return static_cast<uint64_t>(v) <= max_token && ops[v] != Op::NONE; };
 
@@ -220,15 +223,22 @@ RunResult run_loop_body(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t
       next = ip + 1;
     } else {
       const int64_t k = -ip;
-      if (k < 1 || k > dp) [[unlikely]] HALT("ip outside the data stack");
-      const Value v = DS(k);
-      // lang.valid(v): 1 <= v <= max_token (one unsigned compare), not a gap (dec[0] is NONE)
-      if (static_cast<uint64_t>(v) > max_token) [[unlikely]]
-        HALT("executed a value that is no instruction");
-      z = static_cast<Token>(v);
-      op = dec[z];
-      if (op == Op::NONE) [[unlikely]] HALT("executed a value that is no instruction");
-      next = ip - 1;  // code on ds runs from lower to higher ds index
+      if (k == dp + 1 && lang.semantics().ds_code_returns && lang.token_of(Op::RET)) [[unlikely]] {
+        // code on ds that runs past the top: as if a ret token stood there
+        z = lang.token_of(Op::RET);
+        op = dec[z];
+        next = ip;
+      } else {
+        if (k < 1 || k > dp) [[unlikely]] HALT("ip outside the data stack");
+        const Value v = DS(k);
+        // lang.valid(v): 1 <= v <= max_token (one unsigned compare), not a gap (dec[0] is NONE)
+        if (static_cast<uint64_t>(v) > max_token) [[unlikely]]
+          HALT("executed a value that is no instruction");
+        z = static_cast<Token>(v);
+        op = dec[z];
+        if (op == Op::NONE) [[unlikely]] HALT("executed a value that is no instruction");
+        next = ip - 1;  // code on ds runs from lower to higher ds index
+      }
     }
     if constexpr (kTraced) {
       FLUSH_REGISTERS();
@@ -292,18 +302,33 @@ RunResult run_loop_body(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t
     NEXT;                                     \
   }
       BINARY(ADD, add_ok(x, y, &r))
-      BINARY(SUB, sub_ok(x, y, &r))
       BINARY(MUL, mul_ok(x, y, &r))
       BINARY(EQ, (r = x == y, true))
-      BINARY(GEQ, (r = x >= y, true))
-      BINARY(GRT, (r = x > y, true))
       BINARY(AND, (r = x > 0 && y > 0, true))
       BINARY(OR, (r = x > 0 || y > 0, true))
 #undef BINARY
+// x op y where the operands' order matters: y is the top unless the semantics put x there
+#define ORDERED_BINARY(ID, expr)                                                \
+  CASE(ID) {                                                                    \
+    NEED(2);                                                                    \
+    const bool swap_ = lang.semantics().first_operand_on_top;                   \
+    const Value x = DS(swap_ ? dp : dp - 1), y = DS(swap_ ? dp - 1 : dp);       \
+    Value r;                                                                    \
+    if (!(expr)) HALT("arithmetic overflow");                                   \
+    CHARGE(1);                                                                  \
+    SETDS(dp - 1, r);                                                           \
+    SETDP(dp - 1);                                                              \
+    NEXT;                                                                       \
+  }
+      ORDERED_BINARY(SUB, sub_ok(x, y, &r))
+      ORDERED_BINARY(GEQ, (r = x >= y, true))
+      ORDERED_BINARY(GRT, (r = x > y, true))
+#undef ORDERED_BINARY
 
       CASE(DIV) {
         NEED(2);
-        const Value x = DS(dp - 1), y = DS(dp);
+        const bool swap_ = lang.semantics().first_operand_on_top;
+        const Value x = DS(swap_ ? dp : dp - 1), y = DS(swap_ ? dp - 1 : dp);
         if (y == 0) HALT("division by zero");
         if (x == VMIN && y == -1) HALT("arithmetic overflow");
         CHARGE(1);
@@ -313,7 +338,8 @@ RunResult run_loop_body(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t
       }
       CASE(POWR) {
         NEED(2);
-        const Value x = DS(dp - 1), y = DS(dp);
+        const bool swap_ = lang.semantics().first_operand_on_top;
+        const Value x = DS(swap_ ? dp : dp - 1), y = DS(swap_ ? dp - 1 : dp);
         if (y < 0) HALT("powr with a negative exponent");
         CHARGE(y > 1 ? y : 1);
         Value r;
@@ -622,7 +648,7 @@ RunResult run_loop_body(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t
       CASE(JMP1) {
         NEED(2);
         const Value a = DS(dp - 1), cond = DS(dp);
-        if (cond > 0 && (a < 1 || a > qp + 1)) HALT("jmp1: target outside the code");
+        if (cond > 0 && (a < lowest_target || a > qp + 1)) HALT("jmp1: target outside the code");
         CHARGE(1);
         if (cond > 0) SETIP(a);
         SETDP(dp - 2);
@@ -631,7 +657,7 @@ RunResult run_loop_body(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t
       CASE(PIP) {
         NEED(1);
         const Value a = DS(dp);
-        if (a < 1 || a > qp + 1) HALT("pip: target outside the code");
+        if (a < lowest_target || a > qp + 1) HALT("pip: target outside the code");
         CHARGE(1);
         SETIP(a);
         SETDP(dp - 1);
@@ -644,7 +670,7 @@ RunResult run_loop_body(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t
         if (op == Op::RT0) {
           NEED(1);
           d = dp - 1;
-          if (DS(dp) != 0) {
+          if (lang.semantics().rt0_nonpositive ? DS(dp) > 0 : DS(dp) != 0) {
             CHARGE(1);
             SETDP(d);
             NEXT;
@@ -750,7 +776,7 @@ RunResult run_loop_body(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t
         const DeclaredProgram& p = lang.declared()[static_cast<size_t>(lang.info(z).aux)];
         if (p.m > dp) HALT("declared program: missing inputs");
         if (cp >= cs_cap) HALT("call stack overflow");
-        CHARGE(1);
+        CHARGE(lang.semantics().call_cost);
         Cell* const nf = fr + 3;
         SETC(nf, p.start);
         SETC(nf + 1, p.m < 0 ? base : dp - p.m);
@@ -863,8 +889,9 @@ RunResult run_loop_body(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t
     if constexpr (Goal::present) {
       if constexpr (Goal::reads_registers) FLUSH_REGISTERS();
       const GoalTest g = goal(tp);
-      if (g.cost > left) EXIT(Stop::INTERRUPT);  // the instruction itself did run
-      left -= g.cost;
+      const Time test_cost = free_goal_tests ? 0 : g.cost;
+      if (test_cost > left) EXIT(Stop::INTERRUPT);  // the instruction itself did run
+      left -= test_cost;
       if (g.solved) EXIT(Stop::SOLVED);
     }
   }

@@ -21,7 +21,7 @@ Addr Model::freeze(const std::vector<Token>& tokens) {
 
 bool Model::frozen_program(Value k, Addr qp, Program* p) const {
   const auto& d = lang.declared();
-  if (k == 0) {
+  if (k == 0 && lang.semantics().program_zero) {
     *p = {running_start, qp};
     return true;
   }
@@ -34,7 +34,7 @@ bool Model::frozen_program(Value k, Addr qp, Program* p) const {
 }
 
 bool Model::discovered_program(Value k, Addr qp, Program* p) const {
-  if (k == 0) {
+  if (k == 0 && lang.semantics().program_zero) {
     *p = {running_start, qp};
     return true;
   }

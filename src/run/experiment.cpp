@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <toml++/toml.h>
 
@@ -133,6 +134,16 @@ const std::vector<Choice>& choices() {
   static const std::vector<Choice> c = {
       {"first_task", {"fresh", "both halves"},
        [](Experiment& x, size_t v) { x.search.prolong_before_first = v == 1; }},
+      {"operands", {"last on top", "first on top"},
+       [](Experiment& x, size_t v) { x.semantics.first_operand_on_top = v == 1; }},
+      {"rt0", {"zero", "nonpositive"}, [](Experiment& x, size_t v) { x.semantics.rt0_nonpositive = v == 1; }},
+      {"jumps", {"any code", "own program"},
+       [](Experiment& x, size_t v) { x.semantics.jumps_own_program = v == 1; }},
+      {"ds_code_end", {"halt", "return"}, [](Experiment& x, size_t v) { x.semantics.ds_code_returns = v == 1; }},
+      {"call_cost", {"1", "0"}, [](Experiment& x, size_t v) { x.semantics.call_cost = v == 1 ? 0 : 1; }},
+      {"program_zero", {"running program", "none"},
+       [](Experiment& x, size_t v) { x.semantics.program_zero = v == 0; }},
+      {"goal_tests", {"charged", "free"}, [](Experiment& x, size_t v) { x.semantics.free_goal_tests = v == 1; }},
   };
   return c;
 }
@@ -146,12 +157,13 @@ void parse_semantics(const toml::node* n, const Where& w, Experiment* x) {
     std::string known;
     for (const Choice& ch : choices()) known += std::string(known.empty() ? "" : ", ") + ch.key;
     if (!c) throw Error(w.at(&v) + ": unknown key '" + std::string(k.str()) + "' in [semantics] (known: " + known + ")");
-    auto value = v.value<std::string>();
+    // a number-valued choice may be written as a number
+    auto value = v.is_integer() ? std::optional<std::string>(std::to_string(*v.value<int64_t>())) : v.value<std::string>();
     std::string allowed;
     for (const char* a : c->values) allowed += std::string(allowed.empty() ? "\"" : ", \"") + a + "\"";
     size_t i = 0;
     while (value && i < c->values.size() && *value != c->values[i]) ++i;
-    if (!value || !v.is_string() || i == c->values.size())
+    if (!value || !(v.is_string() || v.is_integer()) || i == c->values.size())
       throw Error(w.at(&v) + ": [semantics] " + c->key + " must be one of " + allowed);
     c->set(*x, i);
   }
@@ -322,7 +334,7 @@ Experiment load_experiment(const std::string& name_or_path) {
 }
 
 Language Experiment::language() const {
-  return Language(instructions, pins, declarations, all_domain_instructions());
+  return Language(instructions, pins, declarations, all_domain_instructions(), semantics);
 }
 
 std::vector<Task> Experiment::tasks() const {

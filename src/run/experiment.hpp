@@ -52,6 +52,7 @@ struct Experiment {
   std::map<std::string, Token> pins;
   std::vector<std::string> declarations;
   Limits limits;
+  Semantics semantics;  // [semantics]: the reconstruction's choices about instructions
   SearchOptions search;
   std::vector<TaskFamily> families;
 
