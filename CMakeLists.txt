@@ -46,6 +46,7 @@ add_library(oops_core STATIC
   src/run/report.cpp
   src/run/replay.cpp
   src/run/bench.cpp
+  src/run/sweep.cpp
   src/search/search.cpp
 )
 target_include_directories(oops_core PUBLIC src)

@@ -9,6 +9,7 @@
 
 #include "render/render.hpp"
 #include "run/bench.hpp"
+#include "run/sweep.hpp"
 #include "run/exec.hpp"
 #include "run/experiment.hpp"
 #include "run/plot.hpp"
@@ -360,6 +361,21 @@ int main(int argc, char** argv) {
   bench->add_option("--signatures", bench_opt.signatures, "the recorded signatures (default: bench/signatures.json)");
   bench->add_option("--write", bench_opt.write, "record the signatures of the workloads run in this file");
 
+  SweepOptions sweep_opt;
+  std::vector<std::string> sweep_axes;
+  CLI::App* sweep = app.add_subcommand(
+      "sweep", "search a grid of variants of an experiment and tabulate how each solved its tasks");
+  sweep->add_option("experiment", sweep_opt.experiment, "experiment name or TOML file")->required();
+  sweep->add_option("--axis,-a", sweep_axes,
+                    "KEY=V1;V2;...: the experiment key (a dotted path, e.g. semantics.operands, tasks.1.boost, "
+                    "language.instructions) and its values (repeatable; every combination is a variant)");
+  sweep->add_option("--tasks", sweep_opt.tasks, "search the first N tasks of each variant")->check(kAtLeastOne);
+  sweep->add_option("--max-phase", sweep_opt.max_phase, "give a task up once T would pass 2^N")
+      ->check(CLI::Range(1, 62));
+  sweep->add_option("--threads,-j", sweep_opt.threads, "search threads (the results do not depend on it)")
+      ->check(CLI::Range(1, 256));
+  sweep->add_flag("--json", sweep_opt.json, "one JSON object per variant and line instead of the table");
+
   // a mistyped command: say so, not "a subcommand is required"
   if (argc > 1 && argv[1][0] != '-') {
     std::string names;
@@ -422,6 +438,11 @@ int main(int argc, char** argv) {
       return cmd_render(ra);
     }
     if (*bench) return run_bench(bench_opt, stdout);
+    if (*sweep) {
+      for (const std::string& a : sweep_axes) sweep_opt.axes.push_back(parse_axis(a));
+      run_sweep(sweep_opt, stdout);
+      return 0;
+    }
     if (*show) {
       show_run(run_dir, stdout);
       return 0;

@@ -154,7 +154,7 @@ BenchResult hanoi_ring_workload(int phase, int threads) {
   st.tasks = x.tasks();
   const Model& m = s.model();
   st.code.assign(m.code.begin() + 1, m.code.begin() + m.a_frozen + 1);
-  for (const char* p : {"defnp 2toD div c2 c2 endnp delD endnp 2toD", kSymmetrySolver,
+  for (const char* p : {"defnp 2toD grt c2 c2 endnp delD endnp 2toD", kSymmetrySolver,
                         "mvdsk c3 boostq dec c3 dec c3 mvdsk c3 mvdsk c3 mvdsk"}) {
     const Addr start = static_cast<Addr>(st.code.size()) + 1;
     for (Token z : m.lang.parse(p)) st.code.push_back(z);
