@@ -225,7 +225,7 @@ void run_sweep(const SweepOptions& opt, std::FILE* out) {
   if (opt.json) return;
 
   // one markdown table: the axes' values, then each task (F fresh, P prolongation, its phase T,
-  // and the program or the tokens it added), then the frozen programs
+  // and the program or the tokens it added), then the frozen programs and the time units spent
   std::string head = "|", rule = "|";
   for (const SweepAxis& a : opt.axes) {
     head += " " + a.key + " |";
@@ -235,8 +235,8 @@ void run_sweep(const SweepOptions& opt, std::FILE* out) {
     head += " task " + std::to_string(k) + " |";
     rule += "---|";
   }
-  head += " frozen | wall s |";
-  rule += "---|---|";
+  head += " frozen | time units | wall s |";
+  rule += "---|---|---|";
   std::fprintf(out, "%s\n%s\n", head.c_str(), rule.c_str());
   for (size_t v = 0; v < results.size(); ++v) {
     const VariantResult& r = results[v];
@@ -247,9 +247,11 @@ void run_sweep(const SweepOptions& opt, std::FILE* out) {
     std::string frozen;
     for (size_t k = 0; k < r.frozen.size(); ++k)
       frozen += (k ? "; " : "") + std::string("q^") + std::to_string(k + 1) + " " + r.frozen[k];
+    Time units = 0;
+    for (const TaskResult& t : r.tasks) units += t.stats.time_units;
     char wall[32];
     std::snprintf(wall, sizeof wall, "%.1f", r.wall_s);
-    row += " " + frozen + " | " + wall + " |";
+    row += " " + frozen + " | " + std::to_string(units) + " | " + wall + " |";
     std::fprintf(out, "%s\n", row.c_str());
   }
 }
