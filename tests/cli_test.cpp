@@ -154,9 +154,9 @@ TEST(Cli, InstructionsListing) {
   EXPECT_EQ(field(5, 2), "xSA");
   EXPECT_EQ(field(7, 2), "c1");
   EXPECT_EQ(field(8, 2), "c2");
-  EXPECT_EQ(field(8, 6), "0.202740");  // 74 / 365 (c2 boosted by nQ, as are defnp, calltp, endnp)
-  EXPECT_EQ(field(7, 6), "0.002740");  // 1 / 365
-  EXPECT_EQ(field(72, 6), "0.202740");  // calltp
+  EXPECT_EQ(field(8, 6), "0.168950");  // 74 / 438 (c2 boosted by nQ, as are defnp, calltp, endnp, boostq)
+  EXPECT_EQ(field(7, 6), "0.002283");  // 1 / 438
+  EXPECT_EQ(field(72, 6), "0.168950");  // calltp
   EXPECT_EQ(field(71, 2), "defnp");
   EXPECT_EQ(field(71, 3), "declared");
   EXPECT_EQ(field(73, 2), "endnp");

@@ -13,7 +13,8 @@
 // identical tapes, times and counts; the hash without the log length, 0x0e250e2f195bfd0a, is
 // unchanged) gave 0x80d9e79237c840f6; the symmetry experiment's boosts c2, defnp, calltp, endnp
 // (instead of c1, c2; its initial distribution is part of every tape hashed) gave
-// 0xe9fd4095fbff334d; grt before div in the symmetry and hanoi opcode orders gives the value below.
+// 0xe9fd4095fbff334d; grt before div in the symmetry and hanoi opcode orders gave
+// 0xdecbe1cbd8e6c202; boostq boosted too in symmetry's distribution gives the value below.
 #include <gtest/gtest.h>
 
 #include <random>
@@ -27,7 +28,7 @@
 namespace oops {
 namespace {
 
-constexpr uint64_t SIGNATURE = 0xdecbe1cbd8e6c202ull;  // see the file comment
+constexpr uint64_t SIGNATURE = 0x08e686865555baf8ull;  // see the file comment
 
 // A domain that forwards to another one but compiles no goal test into the loop, so that run()
 // takes its generic path through the virtual solved().

@@ -162,14 +162,14 @@ TEST(Published, HanoiPrefixBoostsTheSymmetrySolver) {
 }
 
 TEST(Published, SymmetryInitialBoosts) {
-  // c2 and the declared programs start at 1 + nQ, the others at 1: sum = 73 + 4 * 73
+  // c2, the declared programs and boostq start at 1 + nQ, the others at 1: sum = 73 + 5 * 73
   Experiment x = load_experiment("symmetry");
   Language lang = x.language();
   std::vector<Value> p = x.initial_pattern(lang, 0);
   Value sum = 0;
   for (Value v : p) sum += v;
-  EXPECT_EQ(sum, 73 * 5);
-  for (const char* b : {"c2", "defnp", "calltp", "endnp"}) EXPECT_EQ(p[lang.token(b)], 74) << b;
+  EXPECT_EQ(sum, 73 * 6);
+  for (const char* b : {"c2", "defnp", "calltp", "endnp", "boostq"}) EXPECT_EQ(p[lang.token(b)], 74) << b;
   EXPECT_EQ(p[lang.token("c1")], 1);
   EXPECT_EQ(p[lang.token("c3")], 1);
   EXPECT_EQ(p[0], 0);
