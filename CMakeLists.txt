@@ -44,6 +44,7 @@ add_library(oops_core STATIC
   src/run/run.cpp
   src/run/plot.cpp
   src/run/report.cpp
+  src/run/scorecard.cpp
   src/run/replay.cpp
   src/run/bench.cpp
   src/search/search.cpp

@@ -138,6 +138,46 @@ TEST(Errors, OpcodeClashNamesBothInstructionsAndTheLine) {
   expect_error(oops("run " + q(d + "/lacks.toml")), {"lacks.toml:6:", "'c9'"}, "a pin of a missing instruction");
 }
 
+TEST(Errors, PaperFactsNameTheirLine) {
+  const std::string d = scratch("paper");
+  // lines 1-6: a two-task experiment; line 7 on: the [[paper]] entry
+  const std::string head = std::string("name = \"x\"\n[language]\ninstructions = [\"c1\", \"c2\"]\n") + kTail;
+  const std::string fact = "[[paper]]\nfact = \"f\"\nsource = \"s\"\n";
+  struct Case {
+    const char* what;
+    std::string paper;
+    std::vector<std::string> mentions;
+  };
+  const std::vector<Case> cases = {
+      {"an unknown key", fact + "task = 1\nsearh = \"fresh\"\n", {"x.toml:11:", "'searh'", "[[paper]]"}},
+      {"a wrong type", fact + "task = 1\nT = \"2^18\"\n", {"x.toml:11:", "'T'", "integer"}},
+      {"no phase", fact + "task = 1\nT = 100\n", {"x.toml:11:", "'f'", "100", "phase"}},
+      {"a task outside", fact + "task = 3\nsearch = \"fresh\"\n", {"x.toml:10:", "task 3", "1..2"}},
+      {"a range from 0", fact + "tasks = [0, 2]\nsearch = \"fresh\"\n", {"x.toml:10:", "task 0"}},
+      {"a range backwards", fact + "tasks = [2, 1]\nsearch = \"fresh\"\n", {"x.toml:10:", "first > last"}},
+      {"both task and tasks", fact + "task = 1\ntasks = [1, 2]\nsearch = \"fresh\"\n", {"x.toml:11:", "both"}},
+      {"no task", fact + "search = \"fresh\"\n", {"x.toml:7:", "'f'", "task = K"}},
+      {"no source", "[[paper]]\nfact = \"f\"\ntask = 1\nsearch = \"fresh\"\n", {"x.toml:7:", "'source'"}},
+      {"a label that is no string", "[[paper]]\nfact = 1\n", {"x.toml:8:", "'fact'", "string"}},
+      {"an unknown token", fact + "task = 1\nprogram = \"c1 zork\"\n", {"x.toml:11:", "'program'", "'zork'"}},
+      {"an unknown new token", fact + "task = 1\nnew_tokens = \"frob\"\n", {"x.toml:11:", "'new_tokens'", "'frob'"}},
+      {"an empty program", fact + "task = 1\nprogram = \" \"\n", {"x.toml:11:", "empty"}},
+      {"an unknown search", fact + "task = 1\nsearch = \"new\"\n", {"x.toml:11:", "\"fresh\" or \"prolongation\""}},
+      {"a bad program name", fact + "task = 1\nfrozen_as = \"q2\"\n", {"x.toml:11:", "q^1"}},
+      {"a negative figure", fact + "task = 1\nabout_tests = -3\n", {"x.toml:11:", "'about_tests'", "positive"}},
+      {"a list as a result", fact + "task = 1\nresults = { moves = [1] }\n", {"x.toml:11:", "'results.moves'"}},
+      {"a string as a bound", fact + "task = 1\nmin_results = { reached_m = \"far\" }\n", {"x.toml:11:", "'min_results.reached_m'", "number"}},
+      {"nothing to check", fact + "task = 1\nnote = \"n\"\n", {"x.toml:7:", "checks nothing"}},
+  };
+  for (const Case& c : cases) {
+    write(d + "/x.toml", head + c.paper);
+    expect_error(oops("run " + q(d + "/x.toml") + " --out " + q(d + "/run")), c.mentions, c.what);
+    EXPECT_FALSE(fs::exists(d + "/run")) << c.what;
+  }
+  write(d + "/x.toml", "name = \"x\"\npaper = \"the OOPS paper\"\n" + head.substr(head.find('\n') + 1));
+  expect_error(oops("run " + q(d + "/x.toml") + " --out " + q(d + "/run")), {"x.toml:2:", "[[paper]]"}, "no array of tables");
+}
+
 // an experiment on the snake robot of `model`
 std::string snake_experiment(const std::string& model) {
   return "name = \"s\"\n[language]\ninstructions = [\"ApplyForces\", \"c1\"]\n[[tasks]]\ndomain = \"snake\"\n"
@@ -259,6 +299,16 @@ TEST(Errors, UnreadableOrTruncatedRunDirectory) {
   write(d + "/experiment.toml", "name = \"symmetry\"\n[language\n");
   expect_error(oops("resume " + q(d)), {d + "/experiment.toml:2:"}, "resume with a broken experiment.toml");
   fs::remove(d + "/experiment.toml");
+  EXPECT_EQ(snapshot(d), before);
+
+  // a published fact the experiment copy cannot hold: show and report name its line
+  d = copy_of_run("paper");
+  {
+    std::ofstream(d + "/experiment.toml", std::ios::app) << "\n[[paper]]\nfact = \"f\"\nsource = \"s\"\ntask = 99\nT = 4\n";
+  }
+  before = snapshot(d);
+  for (const char* cmd : {"show", "report"})
+    expect_error(oops(std::string(cmd) + " " + q(d)), {d + "/experiment.toml:", "task 99"}, std::string(cmd) + ": a bad [[paper]]");
   EXPECT_EQ(snapshot(d), before);
 
   // a file where the run directory should be

@@ -1,5 +1,6 @@
 #include "run/experiment.hpp"
 
+#include <algorithm>
 #include <cctype>
 #include <cstdlib>
 #include <filesystem>
@@ -157,6 +158,121 @@ void parse_semantics(const toml::node* n, const Where& w, Experiment* x) {
   }
 }
 
+// [[paper]]: the published facts, each checked against the tasks of this experiment.
+void parse_paper(const toml::node& n, const Where& w, const Language& lang, Experiment& x) {
+  const toml::array* facts = n.as_array();
+  if (!facts || !facts->is_array_of_tables())
+    throw Error(w.at(&n) + ": 'paper' must be an array of tables, one [[paper]] per published fact");
+  // an adaptive family grows the sequence as it is solved: any task from 1 on may exist
+  const bool open_ended = x.families.back().domain->adaptive();
+  const int64_t n_tasks = static_cast<int64_t>(x.tasks().size());
+  for (const toml::node& e : *facts) {
+    const toml::table& t = *e.as_table();
+    check_keys(t, {"fact", "source", "note", "task", "tasks", "program", "new_tokens", "search", "frozen_as", "T",
+                   "max_time_units", "about_time_units", "about_tests", "results", "min_results"},
+               "[[paper]]", w);
+    PaperFact f;
+    std::string what = "[[paper]]";  // names the fact in messages once its label is known
+    auto text = [&](const char* key, bool required) -> std::optional<std::string> {
+      const toml::node* v = t.get(key);
+      if (!v && required) throw Error(w.at(&t) + ": " + what + " needs a string '" + key + "'");
+      if (!v) return std::nullopt;
+      if (!v->is_string()) throw Error(w.at(v) + ": " + what + ": '" + key + "' must be a string");
+      return v->value<std::string>();
+    };
+    f.fact = *text("fact", true);
+    what = "[[paper]] '" + f.fact + "'";
+    f.source = *text("source", true);
+    f.note = text("note", false).value_or("");
+
+    const toml::node* one = t.get("task");
+    const toml::node* range = t.get("tasks");
+    if (one && range) throw Error(w.at(range) + ": " + what + " gives both 'task' and 'tasks'");
+    if (!one && !range) throw Error(w.at(&t) + ": " + what + " needs 'task = K' or 'tasks = [first, last]'");
+    if (one) {
+      f.first = f.last = integer(*one, "task", w);
+    } else {
+      const toml::array* a = range->as_array();
+      if (!a || a->size() != 2) throw Error(w.at(range) + ": " + what + ": 'tasks' must be [first, last]");
+      f.first = integer(*a->get(0), "tasks", w);
+      f.last = integer(*a->get(1), "tasks", w);
+      if (f.first > f.last) throw Error(w.at(range) + ": " + what + ": 'tasks' first > last");
+    }
+    if (f.first < 1 || (!open_ended && f.last > n_tasks))
+      throw Error(w.at(one ? one : range) + ": " + what + ": task " + std::to_string(f.first < 1 ? f.first : f.last) +
+                  " is not a task of this experiment (" +
+                  (open_ended ? "tasks count from 1" : "it has tasks 1.." + std::to_string(n_tasks)) + ")");
+
+    // token texts in the form summary.json writes them
+    auto tokens = [&](const char* key) -> std::optional<std::string> {
+      std::optional<std::string> s = text(key, false);
+      if (!s) return s;
+      try {
+        return lang.format(lang.parse(*s));
+      } catch (const Error& err) {
+        throw Error(w.at(t.get(key)) + ": " + what + ": '" + key + "': " + err.what());
+      }
+    };
+    f.program = tokens("program");
+    if (f.program && f.program->empty()) throw Error(w.at(t.get("program")) + ": " + what + ": 'program' is empty");
+    f.new_tokens = tokens("new_tokens");
+    f.search = text("search", false);
+    if (f.search && *f.search != "fresh" && *f.search != "prolongation")
+      throw Error(w.at(t.get("search")) + ": " + what + ": 'search' must be \"fresh\" or \"prolongation\"");
+    f.frozen_as = text("frozen_as", false);
+    if (f.frozen_as) {
+      const std::string& q = *f.frozen_as;
+      const bool ok = q.size() > 2 && q.rfind("q^", 0) == 0 && q[2] != '0' &&
+                      std::all_of(q.begin() + 2, q.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)); });
+      if (!ok) throw Error(w.at(t.get("frozen_as")) + ": " + what + ": 'frozen_as' must name a discovered program, q^1, q^2, ...");
+    }
+    if (const toml::node* v = t.get("T")) {
+      f.T = integer(*v, "T", w);
+      if (*f.T < 2 || (*f.T & (*f.T - 1)) != 0)
+        throw Error(w.at(v) + ": " + what + ": 'T' = " + std::to_string(*f.T) + " is not a phase (2, 4, 8, ...)");
+    }
+    if (const toml::node* v = t.get("max_time_units")) {
+      f.max_time_units = integer(*v, "max_time_units", w);
+      if (*f.max_time_units < 1) throw Error(w.at(v) + ": " + what + ": 'max_time_units' must be at least 1");
+    }
+    auto positive = [&](const char* key) -> std::optional<double> {
+      const toml::node* v = t.get(key);
+      if (!v) return std::nullopt;
+      if (!v->is_number() || !(v->value<double>().value_or(0) > 0))
+        throw Error(w.at(v) + ": " + what + ": '" + key + "' must be a positive number");
+      return v->value<double>();
+    };
+    f.about_time_units = positive("about_time_units");
+    f.about_tests = positive("about_tests");
+    // the domain's results: key = value (exact) or key = bound (min_results)
+    auto results = [&](const char* key, bool numbers_only) {
+      nlohmann::json out = nlohmann::json::object();
+      const toml::node* v = t.get(key);
+      if (!v) return out;
+      const toml::table* rt = v->as_table();
+      if (!rt) throw Error(w.at(v) + ": " + what + ": '" + key + "' must be a table of result = value");
+      for (const auto& [k, r] : *rt) {
+        const std::string name(k.str());
+        if (r.is_integer()) out[name] = *r.value<int64_t>();
+        else if (r.is_floating_point()) out[name] = *r.value<double>();
+        else if (r.is_string() && !numbers_only) out[name] = *r.value<std::string>();
+        else if (r.is_boolean() && !numbers_only) out[name] = *r.value<bool>();
+        else
+          throw Error(w.at(&r) + ": " + what + ": '" + key + "." + name + "' must be a number" +
+                      (numbers_only ? "" : ", a string or a boolean"));
+      }
+      return out;
+    };
+    f.results = results("results", false);
+    f.min_results = results("min_results", true);
+    if (!f.program && !f.new_tokens && !f.search && !f.frozen_as && !f.T && !f.max_time_units && !f.about_time_units &&
+        !f.about_tests && f.results.empty() && f.min_results.empty())
+      throw Error(w.at(&t) + ": " + what + " checks nothing (give program, new_tokens, search, frozen_as, T, " +
+                  "max_time_units, about_time_units, about_tests, results or min_results)");
+    x.paper.push_back(std::move(f));
+  }
+}
+
 }  // namespace
 
 Experiment parse_experiment(const std::string& text, const std::string& source_name) {
@@ -168,7 +284,8 @@ Experiment parse_experiment(const std::string& text, const std::string& source_n
     throw Error(source_name + ":" + std::to_string(e.source().begin.line) + ": " +
                 std::string(e.description()));
   }
-  check_keys(root, {"name", "description", "language", "limits", "search", "semantics", "tasks"}, "the experiment", w);
+  check_keys(root, {"name", "description", "language", "limits", "search", "semantics", "tasks", "paper"},
+             "the experiment", w);
   Experiment x;
   x.path = source_name;
   x.text = text;
@@ -293,6 +410,7 @@ Experiment parse_experiment(const std::string& text, const std::string& source_n
       if (!built.token(x.families[k].boosts[j]))
         throw Error(w.at(boost_at[k]->as_array()->get(j)) + ": boost of '" + x.families[k].boosts[j] +
                     "', which the language lacks");
+  if (const toml::node* p = root.get("paper")) parse_paper(*p, w, built, x);
   return x;
 }
 

@@ -1,5 +1,5 @@
 // An experiment file (TOML, experiments/*.toml): the language (instruction list, opcode layout,
-// declared programs), capacities, search options and the task sequence.
+// declared programs), capacities, search options, the task sequence and the published facts.
 #pragma once
 
 #include <map>
@@ -11,6 +11,7 @@
 #include "domains/domain.hpp"
 #include "lang/language.hpp"
 #include "machine/model.hpp"
+#include "run/scorecard.hpp"
 
 namespace oops {
 
@@ -54,6 +55,7 @@ struct Experiment {
   Limits limits;
   SearchOptions search;
   std::vector<TaskFamily> families;
+  std::vector<PaperFact> paper;  // what the papers published about these tasks ([[paper]])
 
   Language language() const;
   std::vector<Task> tasks() const;

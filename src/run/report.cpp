@@ -10,6 +10,7 @@
 #include "run/exec.hpp"
 #include "run/plot.hpp"
 #include "run/run.hpp"
+#include "run/scorecard.hpp"
 
 namespace oops {
 
@@ -159,6 +160,10 @@ th, td { border: 1px solid #ccc; padding: 3px 7px; text-align: right; white-spac
 .wide { overflow-x: auto; } td.code { text-align: left; white-space: normal; }
 th { background: #f0f0f0; text-align: center; } td.text { text-align: left; }
 tr.given-up td { background: #fde8e8; }
+#paper td { vertical-align: top; } #paper .note { font-size: 12px; white-space: normal; max-width: 28em; }
+#paper .check { color: #666; } #paper .differs { background: #fde8e8; }
+tr.reproduced td.verdict { background: #e3f4e1; } tr.partly td.verdict { background: #fff3cd; }
+tr.not-reproduced td.verdict { background: #fde8e8; } tr.not-reached td.verdict { color: #888; }
 pre { background: #f7f7f7; border: 1px solid #ddd; padding: 0.6em; overflow-x: auto; font-size: 12.5px; }
 pre.program { white-space: pre-wrap; }
 mark { background: #ffe066; padding: 0 2px; }
@@ -261,6 +266,38 @@ std::string trace_html(const Experiment& x, const nlohmann::json& summary, const
   return html;
 }
 
+// "Paper and this run": per fact of the experiment's [[paper]], the published values beside this
+// run's, one check a line, the lines that differ marked.
+std::string paper_html(const std::vector<FactScore>& scores) {
+  if (scores.empty()) return "";
+  std::ostringstream h;
+  h << "<h2>Paper and this run</h2>\n<p>What the papers published about these tasks (the experiment's "
+       "<code>[[paper]]</code> facts) beside what this run did. A fact is reproduced when every check holds; "
+       "approximate figures (&ldquo;about&rdquo;) hold within a factor of 2.</p>\n"
+       "<div class=\"wide\"><table id=\"paper\">\n<thead><tr><th>fact</th><th>source</th><th>task</th>"
+       "<th>the paper</th><th>this run</th><th>verdict</th></tr></thead>\n<tbody>\n";
+  for (const FactScore& s : scores) {
+    std::string paper, run;
+    for (const CheckResult& c : s.checks) {
+      const std::string name = "<span class=\"check\">" + escape(c.name) + "</span> ";
+      paper += (paper.empty() ? "" : "<br>") + name + escape(c.paper);
+      const bool differs = !c.holds && s.verdict != Verdict::NOT_REACHED;
+      run += (run.empty() ? "" : "<br>") + (differs ? "<span class=\"differs\">" : std::string("<span>")) + name +
+             escape(c.run) + "</span>";
+    }
+    const std::string verdict = verdict_text(s.verdict);
+    std::string css = verdict;
+    std::replace(css.begin(), css.end(), ' ', '-');
+    h << "<tr class=\"fact " << css << "\"><td class=\"text\">" << escape(s.fact.fact);
+    if (!s.fact.note.empty()) h << "<div class=\"note\">" << escape(s.fact.note) << "</div>";
+    h << "</td><td class=\"text\">" << escape(s.fact.source) << "</td><td class=\"text\">"
+      << escape(place_text(s.fact)) << "</td><td class=\"code\">" << paper << "</td><td class=\"code\">" << run
+      << "</td><td class=\"text verdict\">" << verdict << "</td></tr>\n";
+  }
+  h << "</tbody>\n</table></div>\n";
+  return h.str();
+}
+
 }  // namespace
 
 TraceExcerpt trace_excerpt(const Experiment& x, const std::vector<std::string>& programs, size_t family,
@@ -338,6 +375,7 @@ std::string write_report(const std::string& dir, const std::string& out_file) {
       h << "<td class=\"text\"><code>" << escape(t.at("new_tokens").get<std::string>()) << "</code></td></tr>\n";
     }
     h << "</tbody>\n</table></div>\n";
+    h << paper_html(score_run(x.paper, summary));
 
     h << "<h2>Plots</h2>\n";
     for (const Plot& p : plots)

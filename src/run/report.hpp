@@ -25,10 +25,11 @@ TraceExcerpt trace_excerpt(const Experiment& x, const std::vector<std::string>& 
                            int64_t n, Time max_time, size_t head, size_t tail);
 
 // Writes the report of run directory `dir` to `out` (empty: dir/report.html) and returns its path.
-// The page holds the experiment, the summary table, every task's program with the tokens that task
-// added marked, a trace excerpt of the program replayed on its task, the plots of write_plots()
-// and whatever pictures and videos dir/render/ holds, all embedded (data: URIs, inline CSS): it
-// refers to nothing outside itself. Throws Error naming the file of any problem; the page is
+// The page holds the experiment, the summary table, the paper's facts beside the run's
+// (scorecard.hpp), every task's program with the tokens that task added marked, a trace excerpt
+// of the program replayed on its task, the plots of write_plots() and whatever pictures and
+// videos dir/render/ holds, all embedded (data: URIs, inline CSS): it refers to nothing outside
+// itself. Throws Error naming the file of any problem; the page is
 // written atomically, so a failure leaves an earlier report as it was.
 std::string write_report(const std::string& dir, const std::string& out);
 

@@ -1,5 +1,6 @@
 #include "core/hash.hpp"
 #include "run/run.hpp"
+#include "run/scorecard.hpp"
 
 #include <fcntl.h>
 #include <signal.h>
@@ -358,6 +359,10 @@ class RunLoop : public Recorder {
       checkpoint();
     }
     clear_line();
+    if (!opt_.quiet && !x_.paper.empty()) {
+      std::printf("%s", scorecard_text(score_run(x_.paper, make_summary(s_, tasks_))).c_str());
+      std::fflush(stdout);
+    }
     if (!opt_.quiet) print_statistics(x_, stderr);
     if (s_.stopped()) {
       checkpoint();
@@ -441,7 +446,13 @@ nlohmann::json read_summary(const std::string& dir) {
 
 void show_run(const std::string& dir, std::FILE* out) {
   nlohmann::json j = read_summary(dir);
+  // the published facts from the run's own copy of its experiment, read before anything is
+  // printed, so that a broken copy prints nothing but its error
+  const std::string copy = dir + "/experiment.toml";
+  const bool has_copy = fs::exists(copy);
+  const std::vector<PaperFact> facts = has_copy ? load_experiment(copy).paper : std::vector<PaperFact>{};
   try {
+    const std::string scorecard = scorecard_text(score_run(facts, j));
     std::fprintf(out, "%s: %s\n", j.at("experiment").at("name").get<std::string>().c_str(),
                  j.at("experiment").at("description").get<std::string>().c_str());
     std::fprintf(out, "%3s  %-14s %-6s %-6s %-12s %5s %12s %14s %9s  %s\n", "#", "task", "solved", "T",
@@ -464,6 +475,8 @@ void show_run(const std::string& dir, std::FILE* out) {
       std::fprintf(out, "  %-8s %3lld-%-3lld %s\n", p.at("name").get<std::string>().c_str(),
                    static_cast<long long>(p.at("start").get<Addr>()), static_cast<long long>(p.at("end").get<Addr>()),
                    p.at("text").get<std::string>().c_str());
+    if (!has_copy) std::fprintf(out, "(no %s: nothing to compare with the paper)\n", copy.c_str());
+    std::fprintf(out, "%s", scorecard.c_str());
   } catch (const nlohmann::json::exception& e) {
     throw Error(dir + "/summary.json: incomplete (" + e.what() + ")");
   }

@@ -1,0 +1,62 @@
+// The scorecard of a run: what the papers published about an experiment (its [[paper]] facts)
+// beside what a run did (its summary.json), with a verdict per fact. A function of the two files
+// every run directory holds, so `oops show`, `oops report` and the end of `oops run` agree.
+#pragma once
+
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace oops {
+
+// One [[paper]] entry of an experiment file. Every optional field given is one check.
+struct PaperFact {
+  std::string fact, source, note;
+  // the tasks (1-based) the paper places it at: task = k, or tasks = [first, last]
+  int64_t first = 1, last = 1;
+  // Where the paper says this whole program (as summary.json's "program") was found: the fact is
+  // judged at the first task that the program solved, which must lie in first..last.
+  std::optional<std::string> program;
+  std::optional<std::string> new_tokens;  // "" = none
+  std::optional<std::string> search;      // "fresh" or "prolongation"
+  std::optional<std::string> frozen_as;   // "q^k": the discovered program that holds the solution
+  std::optional<int64_t> T;               // the phase that solved each task
+  std::optional<int64_t> max_time_units;  // an upper bound on the tasks' time units, summed
+  std::optional<double> about_time_units, about_tests;    // approximate sums: within a factor of 2
+  nlohmann::json results = nlohmann::json::object();      // domain result = exact value, per task
+  nlohmann::json min_results = nlohmann::json::object();  // domain result = lower bound, per task
+};
+
+enum class Verdict { REPRODUCED, PARTLY, NOT_REPRODUCED, NOT_REACHED };
+
+struct CheckResult {
+  // "program", "found at", "search", "new tokens", "T", "time units", a result key, ...
+  std::string name;
+  std::string paper;  // the published value, as text ("about 890", "2^18", ...)
+  std::string run;    // this run's value, as text; "-" if it has no task to judge it on
+  bool holds = false;
+};
+
+struct FactScore {
+  PaperFact fact;
+  Verdict verdict = Verdict::NOT_REACHED;
+  // every check of the fact; this run's value is "-" where it has no task to judge it on
+  std::vector<CheckResult> checks;
+};
+
+// Judges every fact against a summary.json (as read_summary() returns it). A fact is "not reached"
+// while the run has not got to its last task (unless its program was found already), and is
+// judged "not reproduced" there if the run ended before it.
+std::vector<FactScore> score_run(const std::vector<PaperFact>& facts,
+                                 const nlohmann::json& summary);
+
+const char* verdict_text(Verdict v);                // "reproduced", "partly", ...
+std::string place_text(const PaperFact& f);         // "task 6" or "tasks 7-30"
+std::string difference_text(const CheckResult& c);  // "T 2^28 (paper: 2^29)"
+// The scorecard as `oops show` and `oops run` print it: a heading with the counts, then one line
+// per fact (label, tasks, verdict and the checks that differ). "" if there are no facts.
+std::string scorecard_text(const std::vector<FactScore>& scores);
+
+}  // namespace oops
