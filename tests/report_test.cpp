@@ -116,6 +116,7 @@ const std::string& symmetry_run() {
     const std::string d = scratch("symmetry");
     std::string toml = slurp(std::string(OOPS_SOURCE_DIR) + "/experiments/symmetry.toml");
     toml = std::regex_replace(toml, std::regex("\nname = \"symmetry\""), std::string("\nname = \"") + kOddName + "\"");
+    toml += std::string("\n[[paper]]\nfact = \"") + kOddName + "\"\nsource = \"<i>a</i> paper\"\ntask = 1\nsearch = \"fresh\"\n";
     write(d + "/odd.toml", toml);
     EXPECT_EQ(oops("run " + q(d + "/odd.toml") + " --tasks " + std::to_string(kRunTasks) + " -q --out " + q(d + "/run")), 0);
     return d + "/run";
@@ -256,6 +257,21 @@ TEST(Report, PageIsSelfContainedAndComplete) {
   EXPECT_EQ(count(html, "IP   OC  INSTRUCTION"), kRunTasks);
   EXPECT_EQ(count(html, "solved after"), kRunTasks);
   EXPECT_EQ(html.find("The replay began at"), std::string::npos) << "a replay started elsewhere than the run";
+  // the paper beside the run: one row per [[paper]] fact (symmetry.toml's and the odd one), each
+  // with its verdict, escaped like the rest
+  const size_t paper = html.find("<h2>Paper and this run</h2>");
+  ASSERT_NE(paper, std::string::npos);
+  EXPECT_LT(html.find("<table id=\"summary\">"), paper);
+  const std::string section = html.substr(paper, html.find("<h2>Plots</h2>") - paper);
+  const size_t facts = count(section, "<tr class=\"fact ");
+  EXPECT_GE(facts, 2u);
+  EXPECT_EQ(count(section, "<td class=\"text verdict\">"), facts);
+  EXPECT_NE(section.find("<tr class=\"fact reproduced\"><td class=\"text\">it&#39;s &lt;b&gt;&amp;&lt;/b&gt;</td>"
+                         "<td class=\"text\">&lt;i&gt;a&lt;/i&gt; paper</td>"),
+            std::string::npos)
+      << section;
+  EXPECT_NE(section.find("<tr class=\"fact not-reached\">"), std::string::npos) << "a 4-task run does not reach task 30";
+  EXPECT_NE(section.find("<span class=\"differs\">"), std::string::npos) << "the checks that differ are marked";
   // task 1's filmstrip sits in task 1's section
   const size_t t1 = html.find("id=\"task-1\""), t2 = html.find("id=\"task-2\""), strip = html.find("render/task-1.png");
   EXPECT_TRUE(t1 < strip && strip < t2);
@@ -309,8 +325,9 @@ TEST(Report, LoadsInHeadlessChromium) {
               " document.body.setAttribute('data-images-ok', ok); document.body.setAttribute('data-images-broken', bad); });"
               "</script>");
   write(d + "/check.html", html);
+  // the window reaches past the summary, the paper's facts and the plots to the first task's program
   const int rc = sh("timeout 90 chromium --headless --no-sandbox --disable-gpu --user-data-dir=" + q(d + "/profile") +
-                    " --enable-logging=stderr --v=0 --window-size=1200,1800 --screenshot=" + q(d + "/shot.png") +
+                    " --enable-logging=stderr --v=0 --window-size=1200,2600 --screenshot=" + q(d + "/shot.png") +
                     " --dump-dom " + q("file://" + d + "/check.html") + " </dev/null >" + q(d + "/dom.html") + " 2>" +
                     q(d + "/chromium.log"));
   ASSERT_EQ(rc, 0) << slurp(d + "/chromium.log");

@@ -1,5 +1,6 @@
 // The scorecard (src/run/scorecard.hpp): [[paper]] facts judged against hand-made summaries, one
-// test per kind of check and verdict.
+// test per kind of check and verdict; then the facts of experiments/symmetry.toml and snake.toml
+// against real runs, so that a change which loses a reproduced fact fails here.
 #include "run/scorecard.hpp"
 
 #include <gtest/gtest.h>
@@ -305,6 +306,109 @@ TEST(Scorecard, TextHasAHeadingAndOneLinePerFact) {
             "paper and this run: 2 facts, 1 reproduced, 0 partly, 0 not reproduced, 1 not reached\n"
             "  one             task 1     reproduced\n"
             "  a longer label  tasks 2-6  not reached\n");
+}
+
+// --- the experiments' facts against real runs
+
+std::string scratch(const std::string& name) {
+  const fs::path d =
+      fs::temp_directory_path() / ("oops-scorecard-" + name + "-" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d.string();
+}
+
+int oops_cli(const std::string& args, const std::string& out = "/dev/null") {
+  const int status = std::system(
+      ("timeout 300 '" + std::string(OOPS_BINARY) + "' " + args + " </dev/null >'" + out + "' 2>&1")
+          .c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// fact label -> its score, from a run directory's two files
+std::map<std::string, FactScore> scores_of(const std::string& dir) {
+  std::map<std::string, FactScore> out;
+  for (FactScore& s : score_run(load_experiment(dir + "/experiment.toml").paper, read_summary(dir)))
+    out[s.fact.fact] = std::move(s);
+  return out;
+}
+
+// the names of the checks that differ
+std::vector<std::string> differing(const FactScore& s) {
+  std::vector<std::string> out;
+  for (const CheckResult& c : s.checks)
+    if (!c.holds) out.push_back(c.name);
+  return out;
+}
+
+using Names = std::vector<std::string>;
+
+TEST(ScorecardOfRuns, SymmetryKeepsWhatItReproduces) {
+  const std::string d = scratch("symmetry");
+  ASSERT_EQ(oops_cli("run symmetry --tasks 4 -q --out '" + d + "/four'"), 0);
+  std::map<std::string, FactScore> s = scores_of(d + "/four");
+  ASSERT_EQ(s.size(), 8u);
+  // the paper's first program, fresh at task 1 and well within its 480,000 steps
+  EXPECT_EQ(s["first program"].verdict, Verdict::REPRODUCED);
+  // tasks 2 and 3 are prolongations as in the paper, by other tokens
+  EXPECT_EQ(s["n = 2 by prolongation"].verdict, Verdict::PARTLY);
+  EXPECT_EQ(differing(s["n = 2 by prolongation"]), Names{"new tokens"});
+  EXPECT_EQ(s["n = 3 by prolongation"].verdict, Verdict::PARTLY);
+  EXPECT_EQ(differing(s["n = 3 by prolongation"]), Names{"new tokens"});
+  // this run's task 4 is no prolongation: the general solver comes two tasks early ...
+  EXPECT_EQ(s["n = 4 by prolongation"].verdict, Verdict::NOT_REPRODUCED);
+  // ... fresh and as q^2, as the Hanoi solver's boostq needs; only its place differs
+  EXPECT_EQ(s["general 1^n2^n solver"].verdict, Verdict::PARTLY);
+  EXPECT_EQ(differing(s["general 1^n2^n solver"]), Names{"found at"});
+  EXPECT_EQ(s["general 1^n2^n solver"].checks.at(1).run, "task 4");
+  for (const char* later : {"n = 5 by prolongation", "n = 7..30 by the solver", "1^n2^n time"})
+    EXPECT_EQ(s[later].verdict, Verdict::NOT_REACHED) << later;
+
+  // the whole experiment (well under a second more: the solver solves n = 5..30 at small T)
+  ASSERT_EQ(oops_cli("run symmetry -q --out '" + d + "/all'"), 0);
+  s = scores_of(d + "/all");
+  EXPECT_EQ(s["first program"].verdict, Verdict::REPRODUCED);
+  EXPECT_EQ(differing(s["general 1^n2^n solver"]), Names{"found at"});
+  // task 5 is a prolongation, by no tokens at all: the solver solves it as it is
+  EXPECT_EQ(differing(s["n = 5 by prolongation"]), Names{"new tokens"});
+  // and so it solves every later task, as the paper's did
+  EXPECT_EQ(s["n = 7..30 by the solver"].verdict, Verdict::REPRODUCED);
+  // the time this reconstruction spends is far below the paper's 2.6e10 steps (no factor of 2)
+  EXPECT_EQ(s["1^n2^n time"].verdict, Verdict::NOT_REPRODUCED);
+}
+
+TEST(ScorecardOfRuns, SnakeFirstTaskAndHowTheCommandsShowIt) {
+  const std::string d = scratch("snake") + "/run";
+  const std::string printed = d + ".txt";
+  ASSERT_EQ(oops_cli("run snake --tasks 1 --out '" + d + "'", printed), 0);
+  std::map<std::string, FactScore> s = scores_of(d);
+  // the paper's first program at the paper's phase 2^18, after many more tests than its 890
+  EXPECT_EQ(s["walk 2 m"].verdict, Verdict::PARTLY);
+  EXPECT_EQ(differing(s["walk 2 m"]), Names{"tests"});
+  for (const auto& [label, score] : s) {
+    if (label != "walk 2 m") {
+      EXPECT_EQ(score.verdict, Verdict::NOT_REACHED) << label;
+    }
+  }
+  // oops run ends with the scorecard, oops show ends with the same
+  const std::string card =
+      scorecard_text(score_run(load_experiment(d + "/experiment.toml").paper, read_summary(d)));
+  EXPECT_NE(card.find("  walk 2 m "), std::string::npos) << card;
+  EXPECT_NE(slurp(printed).find(card), std::string::npos) << slurp(printed);
+  ASSERT_EQ(oops_cli("show '" + d + "'", printed), 0);
+  const std::string shown = slurp(printed);
+  ASSERT_GE(shown.size(), card.size());
+  EXPECT_EQ(shown.substr(shown.size() - card.size()), card);
+  // -q keeps a run quiet
+  ASSERT_EQ(oops_cli("run snake --tasks 1 -q --out '" + d + "-quiet'", printed), 0);
+  EXPECT_EQ(slurp(printed), "run directory: " + d + "-quiet\n");
 }
 
 }  // namespace
