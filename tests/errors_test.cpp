@@ -296,6 +296,9 @@ TEST(Errors, UnreadableOrTruncatedRunDirectory) {
   before = snapshot(d);
   expect_error(oops("resume " + q(d)), {d + "/experiment.toml"}, "resume without experiment.toml");
   expect_error(oops("report " + q(d)), {d + "/experiment.toml"}, "report without experiment.toml");
+  const Outcome shown = oops("show " + q(d));  // the table is still there to show, the scorecard not
+  EXPECT_EQ(shown.code, 0) << shown.err;
+  EXPECT_NE(shown.out.find("experiment.toml: nothing to compare with the paper"), std::string::npos) << shown.out;
   write(d + "/experiment.toml", "name = \"symmetry\"\n[language\n");
   expect_error(oops("resume " + q(d)), {d + "/experiment.toml:2:"}, "resume with a broken experiment.toml");
   fs::remove(d + "/experiment.toml");
