@@ -108,5 +108,21 @@ TEST(Sweep, EveryCombinationIsSearchedAndTabulated) {
   EXPECT_EQ(n, 4);
 }
 
+TEST(Sweep, JudgesThePublishedFacts) {
+  // symmetry's first two tasks reproduce the paper's first two programs (docs/fidelity.md)
+  SweepOptions opt;
+  opt.experiment = "symmetry";
+  opt.tasks = 2;
+  opt.axes = {parse_axis("semantics.goal_tests=charged")};
+  const std::string table = sweep_output(opt);
+  EXPECT_NE(table.find("| paper | wall s |"), std::string::npos) << table;
+  EXPECT_NE(table.find("| R R - - - - - - (2/8) |"), std::string::npos) << table;
+  opt.json = true;
+  const nlohmann::json j = nlohmann::json::parse(sweep_output(opt));
+  ASSERT_EQ(j["paper"].size(), 8u);
+  EXPECT_EQ(j["paper"][1]["verdict"], "reproduced");
+  EXPECT_EQ(j["paper"][7]["verdict"], "not reached");
+}
+
 }  // namespace
 }  // namespace oops

@@ -7,6 +7,8 @@
 #include <toml++/toml.h>
 
 #include "run/experiment.hpp"
+#include "run/run.hpp"
+#include "run/scorecard.hpp"
 #include "search/search.hpp"
 
 namespace oops {
@@ -93,7 +95,24 @@ struct VariantResult {
   std::vector<std::string> frozen;  // q^1, q^2, ... as text
   double wall_s = 0;
   bool gave_up = false;
+  std::vector<FactScore> scores;  // the experiment's [[paper]] facts judged on these tasks
 };
+
+// One letter per published fact (R reproduced, p partly, n not reproduced, - not reached) and the
+// number reproduced, e.g. "R R p p - - - - (2/8)".
+std::string scorecard_cell(const std::vector<FactScore>& scores) {
+  if (scores.empty()) return "";
+  std::string c;
+  size_t reproduced = 0;
+  for (const FactScore& f : scores) {
+    const char* letter = f.verdict == Verdict::REPRODUCED ? "R" : f.verdict == Verdict::PARTLY ? "p"
+                         : f.verdict == Verdict::NOT_REPRODUCED                                 ? "n"
+                                                                                                : "-";
+    c += (c.empty() ? "" : " ") + std::string(letter);
+    reproduced += f.verdict == Verdict::REPRODUCED;
+  }
+  return c + " (" + std::to_string(reproduced) + "/" + std::to_string(scores.size()) + ")";
+}
 
 std::string cell(const Language& lang, const TaskResult& r) {
   if (!r.solved) return "given up after " + phase(r.T);
@@ -205,12 +224,16 @@ void run_sweep(const SweepOptions& opt, std::FILE* out) {
     }
     r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const Model& m = s.model();
+    nlohmann::json entries = nlohmann::json::array();
+    for (const TaskResult& t : r.tasks) entries.push_back(task_json(m.lang, t));
+    r.scores = score_run(x.paper, make_summary(s, entries));
     for (const Program& p : m.discovered)
       r.frozen.push_back(m.lang.format(std::vector<Token>(m.code.begin() + p.start, m.code.begin() + p.end + 1)));
     columns = std::max(columns, r.tasks.size());
     if (opt.json) {
       nlohmann::json j = {{"variant", nlohmann::json::object()}, {"tasks", nlohmann::json::array()},
-                          {"frozen", r.frozen}, {"wall_s", r.wall_s}};
+                          {"frozen", r.frozen}, {"wall_s", r.wall_s}, {"paper", nlohmann::json::array()}};
+      for (const FactScore& f : r.scores) j["paper"].push_back({{"fact", f.fact.fact}, {"verdict", verdict_text(f.verdict)}});
       for (size_t i = 0; i < opt.axes.size(); ++i) j["variant"][opt.axes[i].key] = r.values[i];
       for (const TaskResult& t : r.tasks)
         j["tasks"].push_back({{"index", t.index}, {"solved", t.solved}, {"search", t.search}, {"T", t.T},
@@ -225,7 +248,8 @@ void run_sweep(const SweepOptions& opt, std::FILE* out) {
   if (opt.json) return;
 
   // one markdown table: the axes' values, then each task (F fresh, P prolongation, its phase T,
-  // and the program or the tokens it added), then the frozen programs and the time units spent
+  // and the program or the tokens it added), then the frozen programs, the time units spent and the
+  // published facts' verdicts
   std::string head = "|", rule = "|";
   for (const SweepAxis& a : opt.axes) {
     head += " " + a.key + " |";
@@ -235,8 +259,8 @@ void run_sweep(const SweepOptions& opt, std::FILE* out) {
     head += " task " + std::to_string(k) + " |";
     rule += "---|";
   }
-  head += " frozen | time units | wall s |";
-  rule += "---|---|---|";
+  head += " frozen | time units | paper | wall s |";
+  rule += "---|---|---|---|";
   std::fprintf(out, "%s\n%s\n", head.c_str(), rule.c_str());
   for (size_t v = 0; v < results.size(); ++v) {
     const VariantResult& r = results[v];
@@ -251,7 +275,7 @@ void run_sweep(const SweepOptions& opt, std::FILE* out) {
     for (const TaskResult& t : r.tasks) units += t.stats.time_units;
     char wall[32];
     std::snprintf(wall, sizeof wall, "%.1f", r.wall_s);
-    row += " " + frozen + " | " + std::to_string(units) + " | " + wall + " |";
+    row += " " + frozen + " | " + std::to_string(units) + " | " + scorecard_cell(r.scores) + " | " + wall + " |";
     std::fprintf(out, "%s\n", row.c_str());
   }
 }
