@@ -28,8 +28,8 @@ struct Expected {
 };
 
 // Runs `w` once per iteration and undoes it; reports units/s and instructions/s. With
-// `stepwise`, run() executes one instruction per call, as Try does when it interleaves a ring of
-// several tasks (spec §4.6): that measures the cost of entering and leaving the loop.
+// `stepwise`, run() executes one instruction per call: that measures the cost of entering and
+// leaving the loop (Try's ring runner switches tapes inside it instead).
 void run_workload(benchmark::State& state, PreparedProgram& w, const Expected& e, bool stepwise = false) {
   UndoLog log;
   const Time limit = 100000000000;

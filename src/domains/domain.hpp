@@ -52,9 +52,9 @@ class Domain {
   // never among them. May be called while other threads search.
   virtual nlohmann::json statistics() const { return nullptr; }
 
-  // The interpreter for this domain's tapes, with the contract of run() (machine/interpreter.hpp),
-  // or nullptrs: run() then uses the loop that calls solved(). Not virtual, so that run(), which
-  // Try may call for a single instruction, stays cheap.
+  // The interpreter for this domain's tapes, with the contract of Runner (machine/interpreter.hpp),
+  // or nullptrs: run() and ring_runner() then use the loop that calls solved(). Not virtual, so
+  // that run() stays cheap to enter.
   const Runners& runners() const { return runners_; }
 
  protected:

@@ -32,6 +32,19 @@ struct VirtualGoal {
   }
 };
 
+// a ring whose tapes have different domains (or some none): each tape's own test, none costing 0
+struct MixedGoal {
+  static constexpr bool present = true;
+  static constexpr bool reads_registers = true;
+  const Domain* domain;
+  explicit MixedGoal(const Tape& tp) : domain(tp.domain) {}
+  GoalTest operator()(const Tape& tp) const {
+    Time cost = 0;
+    const bool ok = domain && domain->solved(tp, &cost);
+    return {ok, cost};
+  }
+};
+
 // a tape without a domain: no goal test, nothing charged
 struct NoGoal {
   static constexpr bool present = false;
@@ -47,7 +60,21 @@ RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time lim
   const Runners& r = !tp.domain                      ? run_loop<NoGoal>
                      : tp.domain->runners().untraced ? tp.domain->runners()
                                                      : run_loop<VirtualGoal>;
-  return (trace ? r.traced : r.untraced)(m, qp, tp, log, t, limit, max_steps, steps, trace);
+  Tape* const tapes[] = {&tp};
+  const size_t ring[] = {0};
+  size_t pos = 0;
+  return (trace ? r.traced : r.untraced)(m, qp, log, t, limit, tapes, ring, 1, pos, max_steps, steps,
+                                         trace);
+}
+
+Runner ring_runner(Tape* const* tapes, const size_t* ring, size_t n) {
+  auto own = [](const Domain* d) {
+    return !d ? run_loop<NoGoal>.ring : d->runners().ring ? d->runners().ring : run_loop<VirtualGoal>.ring;
+  };
+  const Runner r = own(n > 0 ? tapes[ring[0]]->domain : nullptr);
+  for (size_t k = 1; k < n; ++k)
+    if (own(tapes[ring[k]]->domain) != r) return run_loop<MixedGoal>.ring;
+  return r;
 }
 
 }  // namespace oops

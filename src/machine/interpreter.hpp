@@ -33,14 +33,24 @@ class TraceSink {
   virtual void finish(const Model& /*m*/, const Tape& /*tp*/) {}
 };
 
-// An instance of the interpreter loop with run()'s contract, for the tapes of one domain.
-using Runner = RunResult (*)(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time limit,
+// An instance of the interpreter loop: runs the ring of tapes tapes[ring[0..n-1]] on code q[1..qp]
+// from ring position `pos`, the tapes taking turns of one instruction each while n > 1, as Try
+// interleaves a ring of tasks. Before each turn of a ring of n > 1, a tape whose ip is qp+1 stops
+// it with REQUEST (its next fetch would be the request); a halt, an interruption or a solved goal
+// test stops it too, so a ring of n > 1 never returns STEPS. A ring of one is run()'s single tape,
+// for at most max_steps instructions (n > 1 ignores max_steps). On return `pos` is the position of
+// the tape that stopped the ring; t and steps are those of all turns together, as run() counts
+// them per call, and every tape's state is in its cells.
+using Runner = RunResult (*)(const Model& m, Addr qp, UndoLog& log, Time& t, Time limit,
+                             Tape* const* tapes, const size_t* ring, size_t n, size_t& pos,
                              int64_t max_steps, uint64_t& steps, TraceSink* trace);
-// The loop compiled for one goal test, twice: `untraced` requires trace == nullptr (so that it
-// tests for none, per step or per call), `traced` reports every step.
+// The loop compiled for one goal test: `untraced` and `traced` run a ring of one (run()), the
+// first with trace == nullptr (so that it tests for none, per step or per call), the second
+// reporting every step; `ring` runs rings of any size, untraced (Try).
 struct Runners {
   Runner untraced = nullptr;
   Runner traced = nullptr;
+  Runner ring = nullptr;
 };
 
 // Runs tape `tp` on code q[1..qp] (and code on its ds) for at most max_steps instructions.
@@ -48,5 +58,10 @@ struct Runners {
 // exceeds `limit`. Every tape write goes through `log`. `steps` counts executed instructions.
 RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time limit,
               int64_t max_steps, uint64_t& steps, TraceSink* trace = nullptr);
+
+// The ring Runner for the ring tapes[ring[0..n-1]] and for every ring of some of its tapes: the
+// loop with the goal test compiled for their domain if they share one, else one that asks each
+// tape's domain.
+Runner ring_runner(Tape* const* tapes, const size_t* ring, size_t n);
 
 }  // namespace oops

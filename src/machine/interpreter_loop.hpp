@@ -67,35 +67,55 @@ inline Value floor_div(Value x, Value y) {
 
 }  // namespace loop_detail
 
-// The loop itself; kTraced: whether it reports every step to `trace` (without, trace is unused:
-// the instances are separate so that the untraced loop never tests for one).
-template <class Goal, bool kTraced>
-RunResult run_loop_body(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time limit,
+// The loop itself (Runner's contract, interpreter.hpp): a ring of tapes taken round-robin, a
+// ring of one being run()'s single tape. In a ring of n > 1 tapes each tape's turn is one
+// instruction, as Try interleaves them: the single-tape loop with max_steps = 1, so that both share
+// every case. kTraced: whether it reports every step to `trace`; kRing: whether n may exceed 1.
+// Without, trace is unused and n is 1: the instances are separate so that the untraced loop never
+// tests for a trace and run()'s loop keeps its registers for one tape.
+template <class Goal, bool kTraced, bool kRing>
+RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time limit,
+                        Tape* const* tapes, const size_t* ring, size_t n, size_t& pos,
                         int64_t max_steps, uint64_t& steps, [[maybe_unused]] TraceSink* trace) {
   using namespace loop_detail;
+  static_assert(!(kTraced && kRing), "a ring is not traced");
+  if constexpr (!kRing) n = 1;
   // What the loop reads often lives in locals. Tape cells are int64 like t, steps and the limits,
   // so anything reached through a reference or a member would have to be reloaded after every
   // cell write (the compiler cannot rule out aliasing); locals stay in registers. What only a few
-  // cases need is read there, so that entering the loop stays cheap: Try calls run() for a
-  // single instruction when it interleaves a ring of tasks.
+  // cases need is read there, so that a tape's turn starts cheaply: a ring of n > 1 tapes
+  // switches tapes after every instruction.
   const Language& lang = m.lang;
   const Token* const code = m.code.data();
   const Op* const ops = lang.ops();
   const uint64_t max_token = static_cast<uint64_t>(lang.max_token());
+
+  // The time left instead of t (one compare per charge), shared by the ring's tapes, and the
+  // instructions of earlier turns; both are written back to t and steps on every exit.
+  Time left = limit - t;
+  [[maybe_unused]] uint64_t executed = 0;
+  const int64_t turn_steps = n > 1 ? 1 : max_steps;
+  size_t at = kRing ? pos : 0;  // the ring position whose turn it is (a local: pos may alias a cell)
+  RunResult res{Stop::STEPS};
+
+[[maybe_unused]] turn:  // a tape's turn (a ring of one has one); the tape's state is read afresh
+  Tape& tp = kRing ? *tapes[ring[at]] : **tapes;
   Cell* const c = tp.cells();     // header cells c[Tape::DP] ...
-  Cell* const ds = c + tp.ds0();  // ds[k] is data stack entry k
   Cell* const cs = c + tp.cs0();  // frame k is cs[3k .. 3k+2]: ip, base, out
+  // its next fetch is the request, found before the turn (a ring of one finds it by fetching)
+  if (kRing && n > 1 && cs[3 * c[Tape::CP].v].v == qp + 1) {
+    t = limit - left;
+    steps += executed;
+    pos = at;
+    return {Stop::REQUEST, nullptr};
+  }
+  Cell* const ds = c + tp.ds0();  // ds[k] is data stack entry k
   const int64_t ds_cap = tp.limits().ds, cs_cap = tp.limits().cs;
   const int64_t fns0 = tp.fns0();  // function k: code, in, out at c[fns0 + 3k ..]
   const Goal goal(tp);
   // lang.valid(v): 1 <= v <= max_token (one unsigned compare) and not a gap (ops[0] is NONE)
   auto valid = [&](Value v) { return static_cast<uint64_t>(v) <= max_token && ops[v] != Op::NONE; };
-
-  // The time left instead of t (one compare per charge), and the steps still allowed; both are
-  // written back to t and steps on every exit (label done).
-  Time left = limit - t;
-  int64_t steps_left = max_steps;
-  RunResult res{Stop::STEPS};
+  int64_t steps_left = turn_steps;
 
   // Mirrors of the tape cells that every step reads: dp, cp, the current frame fr (cells ip,
   // base, out), its ip, and the quote flag. dp and the ip are written to their cells only when
@@ -869,10 +889,25 @@ RunResult run_loop_body(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t
     }
   }
 
+  if constexpr (kRing) {
+    if (n > 1) {
+      // the turn's instruction is done (no request, halt, interruption or solution): next tape
+      FLUSH_REGISTERS();
+      ++executed;
+      if (++at == n) at = 0;
+      goto turn;
+    }
+  }
+
 done:
   FLUSH_REGISTERS();
   t = limit - left;
-  steps += static_cast<uint64_t>(max_steps - steps_left);
+  if constexpr (kRing) {
+    steps += executed + static_cast<uint64_t>(turn_steps - steps_left);
+    pos = at;
+  } else {
+    steps += static_cast<uint64_t>(max_steps - steps_left);
+  }
   return res;
 
 #undef V
@@ -901,6 +936,7 @@ done:
 
 // The loop for goal test Goal, as the Runners a Domain is built with.
 template <class Goal>
-inline constexpr Runners run_loop = {&run_loop_body<Goal, false>, &run_loop_body<Goal, true>};
+inline constexpr Runners run_loop = {&run_loop_body<Goal, false, false>, &run_loop_body<Goal, true, false>,
+                                     &run_loop_body<Goal, false, true>};
 
 }  // namespace oops

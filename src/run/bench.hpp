@@ -29,7 +29,7 @@ extern const char* const kHanoiSolver;
 struct PreparedProgram {
   PreparedProgram(const std::string& experiment, const std::vector<std::string>& programs, int64_t n);
   // Runs the program from its start within `limit` units; t and steps count from zero. With
-  // `stepwise`, run() executes one instruction per call (as Try does in a ring of several tasks).
+  // `stepwise`, run() executes one instruction per call (the cost of entering and leaving the loop).
   RunResult run_once(UndoLog& log, Time limit, bool stepwise, Time& t, uint64_t& steps);
 
   Experiment x;

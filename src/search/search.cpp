@@ -62,7 +62,6 @@ bool Searcher::job_cancelled(const Parallel& par, size_t index) {
 Searcher::Searcher(const Experiment& x, SearchObserver* observer)
     : x_(x), observer_(observer), m_(x.language(), x.limits), tasks_(x.tasks()) {
   tapes_.resize(tasks_.size());
-  runners_.resize(tasks_.size());
   for (size_t f = 0; f < x.families.size(); ++f) {
     patterns_.push_back(x.initial_pattern(m_.lang, f));
     const std::vector<Value>& p = patterns_.back();
@@ -92,8 +91,6 @@ Tape& Searcher::tape(size_t task) {
     const Task& t = tasks_[task];
     tapes_[task] = std::make_unique<Tape>(
         make_task_tape(m_.limits, m_.lang.max_token(), x_.families[t.family].domain, t.instance));
-    const Runner r = tapes_[task]->domain->runners().untraced;
-    runners_[task] = r ? r : &run;
   }
   return *tapes_[task];
 }
@@ -108,8 +105,15 @@ Time Searcher::limit_of(double P) const {
   return static_cast<Time>(budget);  // floor: t <= P*T  <=>  t <= floor(P*T) for integer t
 }
 
-bool Searcher::try_prefix(Addr qp, const std::vector<size_t>& ring, size_t first, Time t, double P) {
+void Searcher::prepare_ring(const std::vector<size_t>& ring) {
   for (size_t k : ring) tape(k);
+  tape_ptrs_.resize(tapes_.size());
+  for (size_t k = 0; k < tapes_.size(); ++k) tape_ptrs_[k] = tapes_[k].get();
+  ring_runner_ = ring_runner(tape_ptrs_.data(), ring.data(), ring.size());
+}
+
+bool Searcher::try_prefix(Addr qp, const std::vector<size_t>& ring, size_t first, Time t, double P) {
+  prepare_ring(ring);
   rings_[0] = ring;
   return try_rec(qp, 0, rings_[0].data(), ring.size(), first, t, P);
 }
@@ -130,20 +134,11 @@ bool Searcher::try_rec(Addr qp, size_t depth, const size_t* ring, size_t n, size
   bool done = false, request = false;
 
   // step 1: run the ring, one instruction per task in turn, until a request, a halt, an
-  // interruption, or every task is solved
+  // interruption, or every task is solved (the ring runner takes the turns and stops at the first
+  // of these but a solved task of several, with ring[pos] the task it stopped at)
   while (n > 0 && t <= limit) {
-    Tape& tp = *tapes_[ring[pos]];
-    if (n > 1 && tp.ip() == qp + 1) {
-      // its next fetch is the request: run() would return at once (saves the call)
-      request = true;
-      break;
-    }
-    const RunResult res = runners_[ring[pos]](m_, qp, tp, log_, t, limit, n > 1 ? 1 : INT64_MAX,
-                                              stats_.instructions, nullptr);
-    if (res.stop == Stop::STEPS) {
-      if (++pos == n) pos = 0;
-      continue;
-    }
+    const RunResult res = ring_runner_(m_, qp, log_, t, limit, tape_ptrs_.data(), ring, n, pos,
+                                       INT64_MAX, stats_.instructions, nullptr);
     if (res.stop == Stop::SOLVED) {
       if (n == 1) {
         // every task is solved: freeze (the tapes still show the solved states; record them)
@@ -322,7 +317,6 @@ void Searcher::adopt(const Searcher& o) {
   if (!same_tasks) tapes_.clear();
   tasks_ = o.tasks_;
   tapes_.resize(tasks_.size());
-  runners_.resize(tasks_.size());
   T_ = o.T_;
   solved_results_.assign(tasks_.size(), nlohmann::json());
 }
@@ -336,6 +330,7 @@ void Searcher::run_job(Parallel& par, size_t index, const ParallelJob& job) {
   job_stats_ = {};
   stopped_ = false;
   const Addr frozen = m_.a_frozen;
+  prepare_ring(par.ring);
   rings_[0] = par.ring;
   const bool done = try_rec(par.root, 0, rings_[0].data(), par.ring.size(), par.first, 0, par.P);
   Parallel::Result r;
@@ -564,7 +559,6 @@ TaskResult Searcher::solve_next() {
       if (n > 0 && n <= f.last) {
         tasks_.push_back({res.task.family, n});
         tapes_.resize(tasks_.size());
-        runners_.resize(tasks_.size());
       }
     }
   } else {
@@ -616,7 +610,6 @@ void Searcher::restore(const SearchState& st) {
   tasks_ = st.tasks;
   tapes_.clear();
   tapes_.resize(tasks_.size());
-  runners_.assign(tasks_.size(), nullptr);
   workers_.clear();
   next_ = st.next;
   stats_ = st.stats;

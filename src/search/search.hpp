@@ -129,6 +129,8 @@ class Searcher {
 
  private:
   bool try_rec(Addr qp, size_t depth, const size_t* ring, size_t n, size_t pos, Time t, double P);
+  // Makes the tapes of `ring` and chooses the ring runner for the Try over it and its sub-rings.
+  void prepare_ring(const std::vector<size_t>& ring);
   // A coordinator's step 3 for one child (prefix q[..qp+1] = z with probability pz): a small
   // subtree joins `batch`, handed out as one job before the next big subtree and at the end.
   bool try_child(Addr qp, Token z, size_t depth, const size_t* ring, size_t n, size_t pos, Time t,
@@ -152,7 +154,8 @@ class Searcher {
   Model m_;
   std::vector<Task> tasks_;
   std::vector<std::unique_ptr<Tape>> tapes_;  // one per task, made when first needed
-  std::vector<Runner> runners_;               // the interpreter for each task's tape
+  std::vector<Tape*> tape_ptrs_;              // tapes_ as the ring runner reads them (prepare_ring)
+  Runner ring_runner_ = nullptr;              // the interpreter of the Try's ring (prepare_ring)
   std::vector<std::vector<Value>> patterns_;  // initial distribution per family
   // A family's initial distribution by numerator level: level k has the k-th largest distinct
   // numerator; at_least[k] lists, in ascending token order, the tokens whose numerator is at
