@@ -75,6 +75,8 @@ class UndoLog {
   size_t mark() const { return static_cast<size_t>(top_ - entries_.data()); }
   // Starts a new epoch: the next write to any cell is saved again (one epoch per Try invocation).
   void next_epoch() { ++epoch_; }
+  // The current epoch: never repeats, so it also names the Try invocation that started it.
+  uint64_t epoch() const { return epoch_; }
   // Restores every cell written since `mark`, newest first.
   void undo_to(size_t mark) {
     Entry* const stop = entries_.data() + mark;

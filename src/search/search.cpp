@@ -81,6 +81,7 @@ Searcher::Searcher(const Experiment& x, SearchObserver* observer)
     levels_.push_back(std::move(tl));
   }
   rings_.resize(64);
+  path_epochs_.resize(rings_.size());
   lsearch_base_ = m_.a_frozen;
 }
 
@@ -109,6 +110,7 @@ void Searcher::prepare_ring(const std::vector<size_t>& ring) {
   for (size_t k : ring) tape(k);
   tape_ptrs_.resize(tapes_.size());
   for (size_t k = 0; k < tapes_.size(); ++k) tape_ptrs_[k] = tapes_[k].get();
+  largest_seen_.resize(tapes_.size());
   ring_runner_ = ring_runner(tape_ptrs_.data(), ring.data(), ring.size());
 }
 
@@ -124,10 +126,14 @@ bool Searcher::try_prefix(Addr qp, const std::vector<size_t>& ring, size_t first
 // (spec §4.3 notes).
 bool Searcher::try_rec(Addr qp, size_t depth, const size_t* ring, size_t n, size_t pos, Time t,
                        double P) {
-  if (depth + 1 >= rings_.size()) rings_.resize(rings_.size() * 2);
+  if (depth + 1 >= rings_.size()) {
+    rings_.resize(rings_.size() * 2);
+    path_epochs_.resize(rings_.size());
+  }
   ++stats_.try_calls;
   const size_t mark = log_.mark();
   log_.next_epoch();
+  path_epochs_[depth] = log_.epoch();
   const Time limit = limit_of(P);
   const Time t0 = t;
   const uint64_t steps0 = stats_.instructions;
@@ -213,34 +219,34 @@ bool Searcher::try_rec(Addr qp, size_t depth, const size_t* ring, size_t n, size
       }
     }
   } else if (request) {
+    // a changed distribution: the children whose numerator is at least the smallest that fits
     const double sum = static_cast<double>(rt->denominator());
-    // most tokens share a numerator, so the child's probability and whether it could execute
-    // anything at all (spec A10) are computed once per distinct numerator
-    Value last_num = 0;
-    double pz = 0;
-    bool fits = false;
+    auto fits = [&](Value num) { return limit_of(P * (static_cast<double>(num) / sum)) >= t; };
     // children restore the pattern before they return, so it can be read in place
     const Cell* numerators = rt->cells() + rt->pat0(rt->get(Tape::CURP)) + 1;
     const Token max_token = m_.lang.max_token();
     // whether a child fits is monotone in its numerator: if the largest does not fit (as at most
-    // of the search's leaves), no child does, and one tight pass over the numerators says so
-    Value largest = 0;
-    for (Token z = 1; z <= max_token; ++z) largest = std::max(largest, numerators[z].v);
-    const bool any_fits = largest > 0 && limit_of(P * (static_cast<double>(largest) / sum)) >= t;
-    for (Token z = 1; any_fits && z <= max_token && !done && !stopped_ && !cut_; ++z) {
-      const Value num = numerators[z].v;
-      if (num <= 0) continue;  // also every unused token number
-      if (num != last_num) {
-        last_num = num;
-        pz = P * (static_cast<double>(num) / sum);
-        fits = limit_of(pz) >= t;
-      }
-      if (!fits) continue;
-      if (par_) [[unlikely]] {
-        done = try_child(qp, z, depth, ring, n, pos, t, pz);
-      } else {
-        m_.set_code(qp + 1, z);
-        done = try_rec(qp + 1, depth + 1, ring, n, pos, t, pz);
+    // of the search's leaves), no child does
+    const Value largest = largest_numerator(ring[pos], *rt, depth);
+    if (largest > 0 && fits(largest)) {
+      const Value least = least_fitting(largest, fits, t, sum, P);
+      // most tokens share a numerator, so a child's probability is computed once per run of them
+      Value last_num = 0;
+      double pz = 0;
+      for (Token z = 1; z <= max_token; ++z) {
+        const Value num = numerators[z].v;
+        if (num < least) continue;  // also every unused token number (least >= 1)
+        if (done || stopped_ || cut_) break;
+        if (num != last_num) {
+          last_num = num;
+          pz = P * (static_cast<double>(num) / sum);
+        }
+        if (par_) [[unlikely]] {
+          done = try_child(qp, z, depth, ring, n, pos, t, pz);
+        } else {
+          m_.set_code(qp + 1, z);
+          done = try_rec(qp + 1, depth + 1, ring, n, pos, t, pz);
+        }
       }
     }
   }
@@ -252,6 +258,46 @@ bool Searcher::try_rec(Addr qp, size_t depth, const size_t* ring, size_t n, size
   // step 4: restore everything this invocation changed
   log_.undo_to(mark);
   return done;
+}
+
+Value Searcher::largest_numerator(size_t task, const Tape& tp, size_t depth) {
+  const Cell* numerators = tp.cells() + tp.pat0(tp.get(Tape::CURP)) + 1;
+  auto scan = [&] {
+    Value largest = 0;
+    for (Token z = 1; z <= m_.lang.max_token(); ++z) largest = std::max(largest, numerators[z].v);
+    return largest;
+  };
+  // Pattern 0 changes only by a bias instruction while it is current, which counts itself in
+  // BIASED, and along one path of the search tree BIASED only grows: pattern 0 is the one an
+  // invocation on the path saw if BIASED is what it was then.
+  if (tp.get(Tape::CURP) != 0) return scan();
+  const Value biased = tp.get(Tape::BIASED);
+  std::vector<LargestNumerator>& seen = largest_seen_[task];
+  // entries of invocations that are no longer on the path are on top (they came later)
+  while (!seen.empty() && (seen.back().depth > depth || path_epochs_[seen.back().depth] != seen.back().epoch))
+    seen.pop_back();
+  if (!seen.empty() && seen.back().biased == biased) return seen.back().largest;
+  const Value largest = scan();
+  seen.push_back({path_epochs_[depth], depth, biased, largest});
+  return largest;
+}
+
+template <class Fits>
+Value Searcher::least_fitting(Value largest, const Fits& fits, Time t, double sum, double P) const {
+  // fits(largest) holds and fits is monotone: first a guess from the budget rule (t <= P num/sum T),
+  // taken if it is the exact boundary, else a binary search; both only ask fits()
+  const double guess = std::ceil(static_cast<double>(t) * sum / (P * static_cast<double>(T_)));
+  if (guess >= 1 && guess <= static_cast<double>(largest)) {
+    const Value g = static_cast<Value>(guess);
+    if (fits(g) && (g == 1 || !fits(g - 1))) return g;
+  }
+  if (fits(1)) return 1;
+  Value lo = 1, hi = largest;  // !fits(lo), fits(hi)
+  while (hi - lo > 1) {
+    const Value mid = lo + (hi - lo) / 2;
+    (fits(mid) ? hi : lo) = mid;
+  }
+  return hi;
 }
 
 bool Searcher::try_child(Addr qp, Token z, size_t depth, const size_t* ring, size_t n, size_t pos,
@@ -300,6 +346,7 @@ bool Searcher::search_phase(Addr qp, Addr start, const std::vector<size_t>& ring
   for (size_t k : ring) init_tape(k, start);
   m_.running_start = start;
   solved_ring_ = ring;
+  solved_results_.resize(tasks_.size());  // called on its own (bench, tests), no task has set it
   if (threads_ > 1 && P * static_cast<double>(T_) >= min_parallel_budget_)
     return search_parallel(qp, start, ring, first, P);
   return try_prefix(qp, ring, first, 0, P);

@@ -129,6 +129,12 @@ class Searcher {
 
  private:
   bool try_rec(Addr qp, size_t depth, const size_t* ring, size_t n, size_t pos, Time t, double P);
+  // The largest numerator of the distribution that `tp` (task `task`) requests a token with, at
+  // the Try invocation of depth `depth`; remembered along the search path while it stays valid.
+  Value largest_numerator(size_t task, const Tape& tp, size_t depth);
+  // The smallest numerator in 1..largest whose child fits its budget, given that `largest` fits.
+  template <class Fits>
+  Value least_fitting(Value largest, const Fits& fits, Time t, double sum, double P) const;
   // Makes the tapes of `ring` and chooses the ring runner for the Try over it and its sub-rings.
   void prepare_ring(const std::vector<size_t>& ring);
   // A coordinator's step 3 for one child (prefix q[..qp+1] = z with probability pz): a small
@@ -169,6 +175,15 @@ class Searcher {
   static constexpr size_t kMaxLevels = 16;  // more distinct numerators take the general path
   UndoLog log_;
   std::vector<std::vector<size_t>> rings_;    // a Try depth's own ring, once a task of it is solved
+  std::vector<uint64_t> path_epochs_;         // the epoch of the Try invocation at each depth of the path
+  // largest_numerator(): per task, the largest numerator of pattern 0 as invocations on the path
+  // (named by depth and epoch) found it, with the task's BIASED count then; newest last
+  struct LargestNumerator {
+    uint64_t epoch;
+    size_t depth;
+    Value biased, largest;
+  };
+  std::vector<std::vector<LargestNumerator>> largest_seen_;
   Time T_ = 2;
   SearchStats stats_;
   size_t next_ = 0;
