@@ -55,8 +55,13 @@ nlohmann::json summary(const std::string& dir) {
   std::ifstream in(dir + "/summary.json");
   nlohmann::json j;
   in >> j;
-  for (auto& t : j["tasks"]) t.erase("wall_s");
+  // what may differ after a resume (docs/runs.md): wall times, and the work actually executed
+  for (auto& t : j["tasks"]) {
+    t.erase("wall_s");
+    t.erase("work");
+  }
   j["totals"].erase("wall_s");
+  j["totals"].erase("work");
   return j;
 }
 

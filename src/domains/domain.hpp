@@ -30,6 +30,10 @@ class Domain {
   virtual int64_t state_cells(int64_t /*n*/) const { return 0; }
   // State beyond cells (a physics world) for a new tape of instance n, or nullptr.
   virtual std::unique_ptr<Restorable> make_world(int64_t /*n*/) const { return nullptr; }
+  // Whether a run on this domain's tapes may be continued from a copy of the cells it wrote
+  // (the search continues long root runs across phases): so unless an instruction reads the
+  // budget left (Exec::budget_left) or the domain keeps state beyond cells.
+  virtual bool continuable() const { return true; }
   // Adaptive task sequences (the snake's "walk twice as far as before"): the instance of the task
   // after one whose instance was `previous` and whose solution gave `results`; 0 ends the
   // sequence. Non-adaptive domains run the instances first..last of their family in order.

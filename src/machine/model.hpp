@@ -11,6 +11,7 @@ namespace oops {
 
 struct Program {
   Addr start = 0, end = 0;  // inclusive; end < start is the empty program
+  bool operator==(const Program&) const = default;
 };
 
 struct Model {

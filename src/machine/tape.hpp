@@ -73,6 +73,9 @@ class UndoLog {
     external_.push_back({&obj, obj.snapshot()});
   }
   size_t mark() const { return static_cast<size_t>(top_ - entries_.data()); }
+  // The entries saved since `mark`, oldest first: [since(mark), top()).
+  const Entry* since(size_t mark) const { return entries_.data() + mark; }
+  const Entry* top() const { return top_; }
   // Starts a new epoch: the next write to any cell is saved again (one epoch per Try invocation).
   void next_epoch() { ++epoch_; }
   // The current epoch: never repeats, so it also names the Try invocation that started it.

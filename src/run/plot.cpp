@@ -27,7 +27,7 @@ namespace {
 // the fields every task entry of summary.json has; the others are the domain's results
 const char* const kCommonFields[] = {"index", "name",  "family",   "instance", "solved", "T",
                                      "search", "start", "program", "new_tokens", "tests", "try_calls",
-                                     "instructions", "time_units", "wall_s"};
+                                     "instructions", "time_units", "work", "wall_s"};
 
 bool common_field(const std::string& key) {
   for (const char* k : kCommonFields)

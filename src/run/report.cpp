@@ -143,7 +143,7 @@ std::string cell(const nlohmann::json& v) {
 }
 
 const char* kCommon[] = {"index", "name", "family", "instance", "solved", "T", "search", "start", "program",
-                         "new_tokens", "tests", "try_calls", "instructions", "time_units", "wall_s"};
+                         "new_tokens", "tests", "try_calls", "instructions", "time_units", "work", "wall_s"};
 
 bool is_common(const std::string& key) {
   return std::find_if(std::begin(kCommon), std::end(kCommon), [&](const char* k) { return key == k; }) !=

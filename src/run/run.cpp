@@ -134,6 +134,7 @@ nlohmann::json task_json(const Language& lang, const TaskResult& r) {
                       {"try_calls", r.stats.try_calls},
                       {"instructions", r.stats.instructions},
                       {"time_units", r.stats.time_units},
+                      {"work", {{"instructions", r.work.instructions}, {"time_units", r.work.time_units}}},
                       {"wall_s", r.wall_s}};
   // the domain's results (moves, distances, ...) sit beside the common fields
   if (r.results.is_object())
@@ -146,12 +147,17 @@ nlohmann::json make_summary(const Searcher& s, const nlohmann::json& tasks) {
   const Experiment& x = s.experiment();
   const Model& m = s.model();
   SearchStats total;
+  Work work;
   double wall = 0;
   for (const auto& t : tasks) {
     total.tests += t.at("tests").get<uint64_t>();
     total.try_calls += t.at("try_calls").get<uint64_t>();
     total.instructions += t.at("instructions").get<uint64_t>();
     total.time_units += t.at("time_units").get<Time>();
+    // a summary written before `work` was reported: the work is what was counted
+    work.instructions += t.contains("work") ? t["work"].at("instructions").get<uint64_t>()
+                                            : t.at("instructions").get<uint64_t>();
+    work.time_units += t.contains("work") ? t["work"].at("time_units").get<Time>() : t.at("time_units").get<Time>();
     wall += t.at("wall_s").get<double>();
   }
   // the frozen code, program by program
@@ -180,7 +186,9 @@ nlohmann::json make_summary(const Searcher& s, const nlohmann::json& tasks) {
   return {{"experiment", exp},
           {"tasks", tasks},
           {"totals", {{"tasks_solved", s.tasks_done()}, {"tests", total.tests}, {"try_calls", total.try_calls},
-                      {"instructions", total.instructions}, {"time_units", total.time_units}, {"wall_s", wall}}},
+                      {"instructions", total.instructions}, {"time_units", total.time_units},
+                      {"work", {{"instructions", work.instructions}, {"time_units", work.time_units}}},
+                      {"wall_s", wall}}},
           {"a_frozen", m.a_frozen},
           {"a_last", m.a_last},
           {"frozen_code", code}};
@@ -257,6 +265,7 @@ nlohmann::json checkpoint_json(const Experiment& x, const Searcher& s, const nlo
        {{"code", st.code}, {"a_frozen", st.a_frozen}, {"a_last", st.a_last}, {"discovered", discovered},
         {"tasks", task_list}, {"next", st.next}, {"stats", stats_json(st.stats)}, {"in_task", st.in_task},
         {"next_phase", st.next_phase}, {"task_stats", stats_json(st.task_stats)},
+        {"task_work", {{"instructions", st.task_work.instructions}, {"time_units", st.task_work.time_units}}},
         {"task_wall_s", st.task_wall_s}}},
       {"results", tasks}};
   body["checksum"] = hex64(fnv1a(body.dump()));
@@ -300,6 +309,10 @@ SearchState state_from(const nlohmann::json& j) {
   st.in_task = j.at("in_task").get<bool>();
   st.next_phase = j.at("next_phase").get<int>();
   st.task_stats = stats_from(j.at("task_stats"));
+  // a checkpoint written before `work` was reported: the work is what was counted
+  st.task_work = {st.task_stats.instructions, st.task_stats.time_units};
+  if (j.contains("task_work"))
+    st.task_work = {j["task_work"].at("instructions").get<uint64_t>(), j["task_work"].at("time_units").get<Time>()};
   st.task_wall_s = j.at("task_wall_s").get<double>();
   return st;
 }

@@ -52,6 +52,8 @@ struct Searcher::Parallel {
 namespace {
 // how many jobs the coordinator may hand out ahead of the workers
 constexpr size_t kJobsAhead = 256;
+// a root run goes in chunks of at least this many instructions (continue_root)
+constexpr int64_t kRootChunk = int64_t{1} << 16;
 }  // namespace
 
 bool Searcher::job_cancelled(const Parallel& par, size_t index) {
@@ -141,10 +143,13 @@ bool Searcher::try_rec(Addr qp, size_t depth, const size_t* ring, size_t n, size
 
   // step 1: run the ring, one instruction per task in turn, until a request, a halt, an
   // interruption, or every task is solved (the ring runner takes the turns and stops at the first
-  // of these but a solved task of several, with ring[pos] the task it stopped at)
+  // of these but a solved task of several, with ring[pos] the task it stopped at); the root of a
+  // single task may continue where the previous phase's root run stopped
+  const bool root_run = depth == 0 && n == 1 && root_continuable(ring[0]);
   while (n > 0 && t <= limit) {
-    const RunResult res = ring_runner_(m_, qp, log_, t, limit, tape_ptrs_.data(), ring, n, pos,
-                                       INT64_MAX, stats_.instructions, nullptr);
+    const RunResult res = root_run ? run_root(qp, ring[0], t, t0, limit, mark, steps0)
+                                   : ring_runner_(m_, qp, log_, t, limit, tape_ptrs_.data(), ring, n, pos,
+                                                  INT64_MAX, stats_.instructions, nullptr);
     if (res.stop == Stop::SOLVED) {
       if (n == 1) {
         // every task is solved: freeze (the tapes still show the solved states; record them)
@@ -260,6 +265,70 @@ bool Searcher::try_rec(Addr qp, size_t depth, const size_t* ring, size_t n, size
   return done;
 }
 
+// continue_root. In the prolongation half the root prefix is the most recent program, frozen,
+// run on the newest task; a universal solver may run for many phases before T/2 covers it, and
+// each phase would run it again from the start until the budget interrupts it. Execution is
+// deterministic and, on a tape whose domain keeps nothing outside its cells and reads no budget
+// (Domain::continuable), does not depend on the limit except where it stops. So the root runs in
+// chunks of instructions (the loop stops a chunk at an instruction boundary: the instruction and
+// its goal test done), the cells the run wrote (all logged since the root's mark) are kept with their
+// values, the time and the instruction count at the last boundary, and the next root run of the
+// same task, start, code and programs writes them back through the log and goes on from there if
+// its limit covers that time. At most one chunk is run again. What the root decides and every
+// counter as the paper counts them (tests, Try calls, instructions, time units) are those of the
+// run from the start; skipped_ counts what was not executed (TaskResult::work).
+bool Searcher::root_continuable(size_t task) const {
+  const Tape& tp = *tape_ptrs_[task];
+  return continue_root_ && root_fresh_ && !tp.world && tp.domain && tp.domain->continuable();
+}
+
+RunResult Searcher::run_root(Addr qp, size_t task, Time& t, Time t0, Time limit, size_t mark,
+                             uint64_t steps0) {
+  Tape& tp = *tape_ptrs_[task];
+  RootSnapshot& r = root_;
+  bool same_run = r.valid && r.task == task && r.which.family == tasks_[task].family &&
+                  r.which.instance == tasks_[task].instance && r.qp == qp && r.start == m_.running_start &&
+                  r.discovered == m_.discovered &&
+                  std::equal(r.code.begin(), r.code.end(), m_.code.begin() + 1, m_.code.begin() + qp + 1);
+  if (same_run && r.t <= limit - t0) {
+    for (const auto& [i, v] : r.cells) log_.set(tp.cells()[i], v);
+    t = t0 + r.t;
+    stats_.instructions += r.instructions;
+    skipped_.instructions += r.instructions;
+    skipped_.time_units += r.t;
+  }
+  const size_t ring[] = {task};
+  size_t pos = 0;
+  for (;;) {
+    // chunks grow with the cells written, so that keeping them costs little beside running them
+    const int64_t chunk = std::max(kRootChunk, 4 * static_cast<int64_t>(log_.mark() - mark));
+    const RunResult res = ring_runner_(m_, qp, log_, t, limit, tape_ptrs_.data(), ring, 1, pos, chunk,
+                                       stats_.instructions, nullptr);
+    if (res.stop != Stop::STEPS) return res;
+    r.valid = false;
+    if (!same_run) {
+      r.task = task;
+      r.which = tasks_[task];
+      r.qp = qp;
+      r.start = m_.running_start;
+      r.code.assign(m_.code.begin() + 1, m_.code.begin() + qp + 1);
+      r.discovered = m_.discovered;
+      same_run = true;
+    }
+    r.t = t - t0;
+    r.instructions = stats_.instructions - steps0;
+    r.cells.clear();
+    for (const UndoLog::Entry* e = log_.since(mark); e < log_.top(); ++e)
+      r.cells.push_back({e->cell - tp.cells(), e->cell->v});
+    r.valid = true;
+    // a long run checks for a stop between chunks too
+    if (stop_requested_ || (job_par_ && job_cancelled(*job_par_, job_index_))) {
+      stopped_ = true;
+      return {Stop::INTERRUPT, nullptr};
+    }
+  }
+}
+
 Value Searcher::largest_numerator(size_t task, const Tape& tp, size_t depth) {
   const Cell* numerators = tp.cells() + tp.pat0(tp.get(Tape::CURP)) + 1;
   auto scan = [&] {
@@ -347,9 +416,12 @@ bool Searcher::search_phase(Addr qp, Addr start, const std::vector<size_t>& ring
   m_.running_start = start;
   solved_ring_ = ring;
   solved_results_.resize(tasks_.size());  // called on its own (bench, tests), no task has set it
-  if (threads_ > 1 && P * static_cast<double>(T_) >= min_parallel_budget_)
-    return search_parallel(qp, start, ring, first, P);
-  return try_prefix(qp, ring, first, 0, P);
+  root_fresh_ = true;
+  const bool solved = threads_ > 1 && P * static_cast<double>(T_) >= min_parallel_budget_
+                          ? search_parallel(qp, start, ring, first, P)
+                          : try_prefix(qp, ring, first, 0, P);
+  root_fresh_ = false;
+  return solved;
 }
 
 void Searcher::adopt(const Searcher& o) {
@@ -417,6 +489,8 @@ bool Searcher::search_parallel(Addr qp, Addr start, const std::vector<size_t>& r
     for (size_t k : ring) w->init_tape(k, start);
     w->m_.running_start = start;
     w->solved_ring_ = ring;
+    w->continue_root_ = continue_root_;
+    w->root_fresh_ = true;  // every job undoes all it did: its root starts on the initial tapes
   }
   std::vector<std::thread> threads;
   for (auto& w : workers_) {
@@ -525,6 +599,7 @@ TaskResult Searcher::solve_next() {
     resume_phase_ = 0;
   } else {
     task_base_ = stats_;
+    task_skipped_base_ = skipped_;
     task_wall0_ = 0;
     phase_ = 1;
     if (observer_) observer_->task_started(res);
@@ -550,6 +625,7 @@ TaskResult Searcher::solve_next() {
   for (int phase = first_phase; phase <= x_.search.max_phase && !solved && !stopped_; ++phase) {
     phase_ = phase;
     stats_at_phase_ = stats_;
+    skipped_at_phase_ = skipped_;
     T_ = Time{1} << phase;
     res.T = T_;
     if (incremental && (!m_.discovered.empty() || x_.search.prolong_before_first)) {
@@ -581,6 +657,7 @@ TaskResult Searcher::solve_next() {
     // nothing of the unfinished phase is kept: state() still describes its start
     res.stopped = true;
     stats_ = stats_at_phase_;
+    skipped_ = skipped_at_phase_;
     current_ = nullptr;
     return res;
   }
@@ -612,6 +689,7 @@ TaskResult Searcher::solve_next() {
     failed_ = true;
   }
   res.stats = stats_ - task_base_;
+  res.work = task_work();
   res.wall_s = wall_now();
   current_ = nullptr;
   in_task_ = false;
@@ -622,6 +700,12 @@ TaskResult Searcher::solve_next() {
 }  // namespace oops
 
 namespace oops {
+
+Work Searcher::task_work() const {
+  const SearchStats counted = stats_ - task_base_;
+  return {counted.instructions - (skipped_.instructions - task_skipped_base_.instructions),
+          counted.time_units - (skipped_.time_units - task_skipped_base_.time_units)};
+}
 
 SearchState Searcher::state() const {
   SearchState st;
@@ -636,6 +720,7 @@ SearchState Searcher::state() const {
   if (in_task_) {
     st.next_phase = phase_;
     st.task_stats = stats_ - task_base_;
+    st.task_work = task_work();
     st.task_wall_s = task_wall_;
   }
   return st;
@@ -660,12 +745,17 @@ void Searcher::restore(const SearchState& st) {
   workers_.clear();
   next_ = st.next;
   stats_ = st.stats;
+  root_ = {};
   failed_ = false;
   stopped_ = false;
   resume_phase_ = 0;
   if (st.in_task) {
     resume_phase_ = st.next_phase;
     task_base_ = stats_ - st.task_stats;
+    // the task's work so far stands as what it skipped (a resumed root run starts afresh)
+    skipped_ = {st.task_stats.instructions - st.task_work.instructions,
+                st.task_stats.time_units - st.task_work.time_units};
+    task_skipped_base_ = {};
     task_wall_ = st.task_wall_s;
   }
 }

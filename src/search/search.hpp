@@ -34,6 +34,14 @@ struct SearchStats {
   }
 };
 
+// What the search actually executed, beside what the paper counts (SearchStats): continuing a
+// long root run from the previous phase's snapshot counts its instructions and time units as
+// executed again, as the paper's search would, but skips them (continue_root in search.cpp).
+struct Work {
+  uint64_t instructions = 0;
+  Time time_units = 0;
+};
+
 struct TaskResult {
   size_t index = 0;   // 1-based position in the task sequence
   Task task{};
@@ -46,6 +54,7 @@ struct TaskResult {
   std::vector<Token> program;     // the whole solving program, from start to a_frozen
   std::vector<Token> new_tokens;  // the tokens this task added to the code
   SearchStats stats;
+  Work work;          // reported only: may differ after a resume, like wall_s
   double wall_s = 0;  // reported only, never used by the search
   nlohmann::json results;  // the domain's results for the task's own tape when it was solved
 };
@@ -75,6 +84,7 @@ struct SearchState {
   bool in_task = false;     // a task's search has begun: resume at next_phase
   int next_phase = 1;
   SearchStats task_stats;   // the current task's counters so far
+  Work task_work;           // the current task's work so far (reported only)
   double task_wall_s = 0;   // the current task's wall time so far (reported only)
 };
 
@@ -123,6 +133,11 @@ class Searcher {
   // initialised for a program starting at `start`, with probability P at the phase set_T() set.
   bool search_phase(Addr qp, Addr start, const std::vector<size_t>& ring, size_t first, double P);
   void set_T(Time T) { T_ = T; }
+  // Whether a phase's root run of one task continues from where the previous phase's left it
+  // (on by default; off for tests that compare).
+  void set_continue_root(bool on) { continue_root_ = on; }
+  // The instructions and time units counted in stats() but skipped by continuing root runs.
+  const Work& skipped() const { return skipped_; }
   Tape& tape(size_t task);
   void init_tape(size_t task, Addr ip);
   const SearchStats& stats() const { return stats_; }
@@ -135,6 +150,14 @@ class Searcher {
   // The smallest numerator in 1..largest whose child fits its budget, given that `largest` fits.
   template <class Fits>
   Value least_fitting(Value largest, const Fits& fits, Time t, double sum, double P) const;
+  // Step 1 of the root Try invocation on one task's freshly initialised tape, from `t0` within
+  // `limit`: run() in chunks, the state at the last chunk boundary kept (root_), and a root run
+  // of the same program on the same task restarted from there (continue_root in search.cpp).
+  RunResult run_root(Addr qp, size_t task, Time& t, Time t0, Time limit, size_t mark, uint64_t steps0);
+  // Whether the root run on `task` may be continued (its domain allows it, the tapes are fresh).
+  bool root_continuable(size_t task) const;
+  // The current task's work so far: its counters less what continue_root skipped.
+  Work task_work() const;
   // Makes the tapes of `ring` and chooses the ring runner for the Try over it and its sub-rings.
   void prepare_ring(const std::vector<size_t>& ring);
   // A coordinator's step 3 for one child (prefix q[..qp+1] = z with probability pz): a small
@@ -174,6 +197,25 @@ class Searcher {
   std::vector<TokenLevels> levels_;
   static constexpr size_t kMaxLevels = 16;  // more distinct numerators take the general path
   UndoLog log_;
+  // continue_root: the state of the last root run at its last chunk boundary, and what identifies
+  // the run (the same task, start, code and programs give the same run)
+  struct RootSnapshot {
+    bool valid = false;
+    size_t task = 0;
+    Task which{};
+    Addr qp = 0, start = 0;
+    std::vector<Token> code;  // q[1..qp]
+    std::vector<Program> discovered;
+    Time t = 0;                 // time since the root began
+    uint64_t instructions = 0;  // instructions since the root began
+    std::vector<std::pair<int64_t, Value>> cells;  // the cells the run wrote: index, value
+  };
+  RootSnapshot root_;
+  bool continue_root_ = true;
+  bool root_fresh_ = false;   // search_phase(): the root Try starts on freshly initialised tapes
+  Work skipped_;              // instructions and time units counted but skipped by continue_root
+  Work skipped_at_phase_;     // skipped_ when the current phase began
+  Work task_skipped_base_;    // skipped_ when the current task started
   std::vector<std::vector<size_t>> rings_;    // a Try depth's own ring, once a task of it is solved
   std::vector<uint64_t> path_epochs_;         // the epoch of the Try invocation at each depth of the path
   // largest_numerator(): per task, the largest numerator of pattern 0 as invocations on the path

@@ -51,6 +51,7 @@ class Snake final : public Domain {
   void check_instance(int64_t n) const override;
   int64_t state_cells(int64_t /*n*/) const override { return CELLS; }
   std::unique_ptr<Restorable> make_world(int64_t n) const override;
+  bool continuable() const override { return false; }  // a world, and ApplyForces reads the budget
   bool adaptive() const override { return true; }
   int64_t next_instance(int64_t previous, const nlohmann::json& results) const override;
   void init(Tape& tp, int64_t n) const override;
