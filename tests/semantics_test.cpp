@@ -170,7 +170,8 @@ TEST(Semantics, ExperimentFileSetsEveryChoice) {
       "ds_code_end = \"return\"\ncall_cost = 0\nprogram_zero = \"none\"\ngoal_tests = \"free\"\n"
       "[[tasks]]\ndomain = \"symmetry\"\ninstances = [1, 1]\n";
   const Experiment x = parse_experiment(text, "inline");
-  const Semantics& s = x.language().semantics();
+  const Language lang = x.language();
+  const Semantics& s = lang.semantics();
   EXPECT_TRUE(s.first_operand_on_top);
   EXPECT_TRUE(s.rt0_nonpositive);
   EXPECT_TRUE(s.jumps_own_program);
@@ -179,13 +180,10 @@ TEST(Semantics, ExperimentFileSetsEveryChoice) {
   EXPECT_FALSE(s.program_zero);
   EXPECT_TRUE(s.free_goal_tests);
   // the string spelling of a number works too
-  EXPECT_EQ(parse_experiment(text.substr(0, text.find("call_cost")) + "call_cost = \"1\"\n" +
-                                 text.substr(text.find("program_zero")),
-                             "inline")
-                .language()
-                .semantics()
-                .call_cost,
-            1);
+  const Experiment spelled = parse_experiment(
+      text.substr(0, text.find("call_cost")) + "call_cost = \"1\"\n" + text.substr(text.find("program_zero")),
+      "inline");
+  EXPECT_EQ(spelled.language().semantics().call_cost, 1);
 }
 
 }  // namespace

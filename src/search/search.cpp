@@ -52,6 +52,8 @@ struct Searcher::Parallel {
 namespace {
 // how many jobs the coordinator may hand out ahead of the workers
 constexpr size_t kJobsAhead = 256;
+// a root run goes in chunks of at least this many instructions (continue_root)
+constexpr int64_t kRootChunk = int64_t{1} << 16;
 }  // namespace
 
 bool Searcher::job_cancelled(const Parallel& par, size_t index) {
@@ -62,7 +64,6 @@ bool Searcher::job_cancelled(const Parallel& par, size_t index) {
 Searcher::Searcher(const Experiment& x, SearchObserver* observer)
     : x_(x), observer_(observer), m_(x.language(), x.limits), tasks_(x.tasks()) {
   tapes_.resize(tasks_.size());
-  runners_.resize(tasks_.size());
   for (size_t f = 0; f < x.families.size(); ++f) {
     patterns_.push_back(x.initial_pattern(m_.lang, f));
     const std::vector<Value>& p = patterns_.back();
@@ -82,6 +83,7 @@ Searcher::Searcher(const Experiment& x, SearchObserver* observer)
     levels_.push_back(std::move(tl));
   }
   rings_.resize(64);
+  path_epochs_.resize(rings_.size());
   lsearch_base_ = m_.a_frozen;
 }
 
@@ -92,8 +94,6 @@ Tape& Searcher::tape(size_t task) {
     const Task& t = tasks_[task];
     tapes_[task] = std::make_unique<Tape>(
         make_task_tape(m_.limits, m_.lang.max_token(), x_.families[t.family].domain, t.instance));
-    const Runner r = tapes_[task]->domain->runners().untraced;
-    runners_[task] = r ? r : &run;
   }
   return *tapes_[task];
 }
@@ -108,8 +108,16 @@ Time Searcher::limit_of(double P) const {
   return static_cast<Time>(budget);  // floor: t <= P*T  <=>  t <= floor(P*T) for integer t
 }
 
-bool Searcher::try_prefix(Addr qp, const std::vector<size_t>& ring, size_t first, Time t, double P) {
+void Searcher::prepare_ring(const std::vector<size_t>& ring) {
   for (size_t k : ring) tape(k);
+  tape_ptrs_.resize(tapes_.size());
+  for (size_t k = 0; k < tapes_.size(); ++k) tape_ptrs_[k] = tapes_[k].get();
+  largest_seen_.resize(tapes_.size());
+  ring_runner_ = ring_runner(tape_ptrs_.data(), ring.data(), ring.size());
+}
+
+bool Searcher::try_prefix(Addr qp, const std::vector<size_t>& ring, size_t first, Time t, double P) {
+  prepare_ring(ring);
   rings_[0] = ring;
   return try_rec(qp, 0, rings_[0].data(), ring.size(), first, t, P);
 }
@@ -120,30 +128,28 @@ bool Searcher::try_prefix(Addr qp, const std::vector<size_t>& ring, size_t first
 // (spec §4.3 notes).
 bool Searcher::try_rec(Addr qp, size_t depth, const size_t* ring, size_t n, size_t pos, Time t,
                        double P) {
-  if (depth + 1 >= rings_.size()) rings_.resize(rings_.size() * 2);
+  if (depth + 1 >= rings_.size()) {
+    rings_.resize(rings_.size() * 2);
+    path_epochs_.resize(rings_.size());
+  }
   ++stats_.try_calls;
   const size_t mark = log_.mark();
   log_.next_epoch();
+  path_epochs_[depth] = log_.epoch();
   const Time limit = limit_of(P);
   const Time t0 = t;
   const uint64_t steps0 = stats_.instructions;
   bool done = false, request = false;
 
   // step 1: run the ring, one instruction per task in turn, until a request, a halt, an
-  // interruption, or every task is solved
+  // interruption, or every task is solved (the ring runner takes the turns and stops at the first
+  // of these but a solved task of several, with ring[pos] the task it stopped at); the root of a
+  // single task may continue where the previous phase's root run stopped
+  const bool root_run = depth == 0 && n == 1 && root_continuable(ring[0]);
   while (n > 0 && t <= limit) {
-    Tape& tp = *tapes_[ring[pos]];
-    if (n > 1 && tp.ip() == qp + 1) {
-      // its next fetch is the request: run() would return at once (saves the call)
-      request = true;
-      break;
-    }
-    const RunResult res = runners_[ring[pos]](m_, qp, tp, log_, t, limit, n > 1 ? 1 : INT64_MAX,
-                                              stats_.instructions, nullptr);
-    if (res.stop == Stop::STEPS) {
-      if (++pos == n) pos = 0;
-      continue;
-    }
+    const RunResult res = root_run ? run_root(qp, ring[0], t, t0, limit, mark, steps0)
+                                   : ring_runner_(m_, qp, log_, t, limit, tape_ptrs_.data(), ring, n, pos,
+                                                  INT64_MAX, stats_.instructions, nullptr);
     if (res.stop == Stop::SOLVED) {
       if (n == 1) {
         // every task is solved: freeze (the tapes still show the solved states; record them)
@@ -218,34 +224,34 @@ bool Searcher::try_rec(Addr qp, size_t depth, const size_t* ring, size_t n, size
       }
     }
   } else if (request) {
+    // a changed distribution: the children whose numerator is at least the smallest that fits
     const double sum = static_cast<double>(rt->denominator());
-    // most tokens share a numerator, so the child's probability and whether it could execute
-    // anything at all (spec A10) are computed once per distinct numerator
-    Value last_num = 0;
-    double pz = 0;
-    bool fits = false;
+    auto fits = [&](Value num) { return limit_of(P * (static_cast<double>(num) / sum)) >= t; };
     // children restore the pattern before they return, so it can be read in place
     const Cell* numerators = rt->cells() + rt->pat0(rt->get(Tape::CURP)) + 1;
     const Token max_token = m_.lang.max_token();
     // whether a child fits is monotone in its numerator: if the largest does not fit (as at most
-    // of the search's leaves), no child does, and one tight pass over the numerators says so
-    Value largest = 0;
-    for (Token z = 1; z <= max_token; ++z) largest = std::max(largest, numerators[z].v);
-    const bool any_fits = largest > 0 && limit_of(P * (static_cast<double>(largest) / sum)) >= t;
-    for (Token z = 1; any_fits && z <= max_token && !done && !stopped_ && !cut_; ++z) {
-      const Value num = numerators[z].v;
-      if (num <= 0) continue;  // also every unused token number
-      if (num != last_num) {
-        last_num = num;
-        pz = P * (static_cast<double>(num) / sum);
-        fits = limit_of(pz) >= t;
-      }
-      if (!fits) continue;
-      if (par_) [[unlikely]] {
-        done = try_child(qp, z, depth, ring, n, pos, t, pz);
-      } else {
-        m_.set_code(qp + 1, z);
-        done = try_rec(qp + 1, depth + 1, ring, n, pos, t, pz);
+    // of the search's leaves), no child does
+    const Value largest = largest_numerator(ring[pos], *rt, depth);
+    if (largest > 0 && fits(largest)) {
+      const Value least = least_fitting(largest, fits, t, sum, P);
+      // most tokens share a numerator, so a child's probability is computed once per run of them
+      Value last_num = 0;
+      double pz = 0;
+      for (Token z = 1; z <= max_token; ++z) {
+        const Value num = numerators[z].v;
+        if (num < least) continue;  // also every unused token number (least >= 1)
+        if (done || stopped_ || cut_) break;
+        if (num != last_num) {
+          last_num = num;
+          pz = P * (static_cast<double>(num) / sum);
+        }
+        if (par_) [[unlikely]] {
+          done = try_child(qp, z, depth, ring, n, pos, t, pz);
+        } else {
+          m_.set_code(qp + 1, z);
+          done = try_rec(qp + 1, depth + 1, ring, n, pos, t, pz);
+        }
       }
     }
   }
@@ -257,6 +263,110 @@ bool Searcher::try_rec(Addr qp, size_t depth, const size_t* ring, size_t n, size
   // step 4: restore everything this invocation changed
   log_.undo_to(mark);
   return done;
+}
+
+// continue_root. In the prolongation half the root prefix is the most recent program, frozen,
+// run on the newest task; a universal solver may run for many phases before T/2 covers it, and
+// each phase would run it again from the start until the budget interrupts it. Execution is
+// deterministic and, on a tape whose domain keeps nothing outside its cells and reads no budget
+// (Domain::continuable), does not depend on the limit except where it stops. So the root runs in
+// chunks of instructions (the loop stops a chunk at an instruction boundary: the instruction and
+// its goal test done), the cells the run wrote (all logged since the root's mark) are kept with their
+// values, the time and the instruction count at the last boundary, and the next root run of the
+// same task, start, code and programs writes them back through the log and goes on from there if
+// its limit covers that time. At most one chunk is run again. What the root decides and every
+// counter as the paper counts them (tests, Try calls, instructions, time units) are those of the
+// run from the start; skipped_ counts what was not executed (TaskResult::work).
+bool Searcher::root_continuable(size_t task) const {
+  const Tape& tp = *tape_ptrs_[task];
+  return continue_root_ && root_fresh_ && !tp.world && tp.domain && tp.domain->continuable();
+}
+
+RunResult Searcher::run_root(Addr qp, size_t task, Time& t, Time t0, Time limit, size_t mark,
+                             uint64_t steps0) {
+  Tape& tp = *tape_ptrs_[task];
+  RootSnapshot& r = root_;
+  bool same_run = r.valid && r.task == task && r.which.family == tasks_[task].family &&
+                  r.which.instance == tasks_[task].instance && r.qp == qp && r.start == m_.running_start &&
+                  r.discovered == m_.discovered &&
+                  std::equal(r.code.begin(), r.code.end(), m_.code.begin() + 1, m_.code.begin() + qp + 1);
+  if (same_run && r.t <= limit - t0) {
+    for (const auto& [i, v] : r.cells) log_.set(tp.cells()[i], v);
+    t = t0 + r.t;
+    stats_.instructions += r.instructions;
+    skipped_.instructions += r.instructions;
+    skipped_.time_units += r.t;
+  }
+  const size_t ring[] = {task};
+  size_t pos = 0;
+  for (;;) {
+    // chunks grow with the cells written, so that keeping them costs little beside running them
+    const int64_t chunk = std::max(kRootChunk, 4 * static_cast<int64_t>(log_.mark() - mark));
+    const RunResult res = ring_runner_(m_, qp, log_, t, limit, tape_ptrs_.data(), ring, 1, pos, chunk,
+                                       stats_.instructions, nullptr);
+    if (res.stop != Stop::STEPS) return res;
+    r.valid = false;
+    if (!same_run) {
+      r.task = task;
+      r.which = tasks_[task];
+      r.qp = qp;
+      r.start = m_.running_start;
+      r.code.assign(m_.code.begin() + 1, m_.code.begin() + qp + 1);
+      r.discovered = m_.discovered;
+      same_run = true;
+    }
+    r.t = t - t0;
+    r.instructions = stats_.instructions - steps0;
+    r.cells.clear();
+    for (const UndoLog::Entry* e = log_.since(mark); e < log_.top(); ++e)
+      r.cells.push_back({e->cell - tp.cells(), e->cell->v});
+    r.valid = true;
+    // a long run checks for a stop between chunks too
+    if (stop_requested_ || (job_par_ && job_cancelled(*job_par_, job_index_))) {
+      stopped_ = true;
+      return {Stop::INTERRUPT, nullptr};
+    }
+  }
+}
+
+Value Searcher::largest_numerator(size_t task, const Tape& tp, size_t depth) {
+  const Cell* numerators = tp.cells() + tp.pat0(tp.get(Tape::CURP)) + 1;
+  auto scan = [&] {
+    Value largest = 0;
+    for (Token z = 1; z <= m_.lang.max_token(); ++z) largest = std::max(largest, numerators[z].v);
+    return largest;
+  };
+  // Pattern 0 changes only by a bias instruction while it is current, which counts itself in
+  // BIASED, and along one path of the search tree BIASED only grows: pattern 0 is the one an
+  // invocation on the path saw if BIASED is what it was then.
+  if (tp.get(Tape::CURP) != 0) return scan();
+  const Value biased = tp.get(Tape::BIASED);
+  std::vector<LargestNumerator>& seen = largest_seen_[task];
+  // entries of invocations that are no longer on the path are on top (they came later)
+  while (!seen.empty() && (seen.back().depth > depth || path_epochs_[seen.back().depth] != seen.back().epoch))
+    seen.pop_back();
+  if (!seen.empty() && seen.back().biased == biased) return seen.back().largest;
+  const Value largest = scan();
+  seen.push_back({path_epochs_[depth], depth, biased, largest});
+  return largest;
+}
+
+template <class Fits>
+Value Searcher::least_fitting(Value largest, const Fits& fits, Time t, double sum, double P) const {
+  // fits(largest) holds and fits is monotone: first a guess from the budget rule (t <= P num/sum T),
+  // taken if it is the exact boundary, else a binary search; both only ask fits()
+  const double guess = std::ceil(static_cast<double>(t) * sum / (P * static_cast<double>(T_)));
+  if (guess >= 1 && guess <= static_cast<double>(largest)) {
+    const Value g = static_cast<Value>(guess);
+    if (fits(g) && (g == 1 || !fits(g - 1))) return g;
+  }
+  if (fits(1)) return 1;
+  Value lo = 1, hi = largest;  // !fits(lo), fits(hi)
+  while (hi - lo > 1) {
+    const Value mid = lo + (hi - lo) / 2;
+    (fits(mid) ? hi : lo) = mid;
+  }
+  return hi;
 }
 
 bool Searcher::try_child(Addr qp, Token z, size_t depth, const size_t* ring, size_t n, size_t pos,
@@ -305,9 +415,13 @@ bool Searcher::search_phase(Addr qp, Addr start, const std::vector<size_t>& ring
   for (size_t k : ring) init_tape(k, start);
   m_.running_start = start;
   solved_ring_ = ring;
-  if (threads_ > 1 && P * static_cast<double>(T_) >= min_parallel_budget_)
-    return search_parallel(qp, start, ring, first, P);
-  return try_prefix(qp, ring, first, 0, P);
+  solved_results_.resize(tasks_.size());  // called on its own (bench, tests), no task has set it
+  root_fresh_ = true;
+  const bool solved = threads_ > 1 && P * static_cast<double>(T_) >= min_parallel_budget_
+                          ? search_parallel(qp, start, ring, first, P)
+                          : try_prefix(qp, ring, first, 0, P);
+  root_fresh_ = false;
+  return solved;
 }
 
 void Searcher::adopt(const Searcher& o) {
@@ -322,7 +436,6 @@ void Searcher::adopt(const Searcher& o) {
   if (!same_tasks) tapes_.clear();
   tasks_ = o.tasks_;
   tapes_.resize(tasks_.size());
-  runners_.resize(tasks_.size());
   T_ = o.T_;
   solved_results_.assign(tasks_.size(), nlohmann::json());
 }
@@ -336,6 +449,7 @@ void Searcher::run_job(Parallel& par, size_t index, const ParallelJob& job) {
   job_stats_ = {};
   stopped_ = false;
   const Addr frozen = m_.a_frozen;
+  prepare_ring(par.ring);
   rings_[0] = par.ring;
   const bool done = try_rec(par.root, 0, rings_[0].data(), par.ring.size(), par.first, 0, par.P);
   Parallel::Result r;
@@ -375,6 +489,8 @@ bool Searcher::search_parallel(Addr qp, Addr start, const std::vector<size_t>& r
     for (size_t k : ring) w->init_tape(k, start);
     w->m_.running_start = start;
     w->solved_ring_ = ring;
+    w->continue_root_ = continue_root_;
+    w->root_fresh_ = true;  // every job undoes all it did: its root starts on the initial tapes
   }
   std::vector<std::thread> threads;
   for (auto& w : workers_) {
@@ -483,6 +599,7 @@ TaskResult Searcher::solve_next() {
     resume_phase_ = 0;
   } else {
     task_base_ = stats_;
+    task_skipped_base_ = skipped_;
     task_wall0_ = 0;
     phase_ = 1;
     if (observer_) observer_->task_started(res);
@@ -508,6 +625,7 @@ TaskResult Searcher::solve_next() {
   for (int phase = first_phase; phase <= x_.search.max_phase && !solved && !stopped_; ++phase) {
     phase_ = phase;
     stats_at_phase_ = stats_;
+    skipped_at_phase_ = skipped_;
     T_ = Time{1} << phase;
     res.T = T_;
     if (incremental && (!m_.discovered.empty() || x_.search.prolong_before_first)) {
@@ -539,6 +657,7 @@ TaskResult Searcher::solve_next() {
     // nothing of the unfinished phase is kept: state() still describes its start
     res.stopped = true;
     stats_ = stats_at_phase_;
+    skipped_ = skipped_at_phase_;
     current_ = nullptr;
     return res;
   }
@@ -564,13 +683,13 @@ TaskResult Searcher::solve_next() {
       if (n > 0 && n <= f.last) {
         tasks_.push_back({res.task.family, n});
         tapes_.resize(tasks_.size());
-        runners_.resize(tasks_.size());
       }
     }
   } else {
     failed_ = true;
   }
   res.stats = stats_ - task_base_;
+  res.work = task_work();
   res.wall_s = wall_now();
   current_ = nullptr;
   in_task_ = false;
@@ -581,6 +700,12 @@ TaskResult Searcher::solve_next() {
 }  // namespace oops
 
 namespace oops {
+
+Work Searcher::task_work() const {
+  const SearchStats counted = stats_ - task_base_;
+  return {counted.instructions - (skipped_.instructions - task_skipped_base_.instructions),
+          counted.time_units - (skipped_.time_units - task_skipped_base_.time_units)};
+}
 
 SearchState Searcher::state() const {
   SearchState st;
@@ -595,6 +720,7 @@ SearchState Searcher::state() const {
   if (in_task_) {
     st.next_phase = phase_;
     st.task_stats = stats_ - task_base_;
+    st.task_work = task_work();
     st.task_wall_s = task_wall_;
   }
   return st;
@@ -616,16 +742,20 @@ void Searcher::restore(const SearchState& st) {
   tasks_ = st.tasks;
   tapes_.clear();
   tapes_.resize(tasks_.size());
-  runners_.assign(tasks_.size(), nullptr);
   workers_.clear();
   next_ = st.next;
   stats_ = st.stats;
+  root_ = {};
   failed_ = false;
   stopped_ = false;
   resume_phase_ = 0;
   if (st.in_task) {
     resume_phase_ = st.next_phase;
     task_base_ = stats_ - st.task_stats;
+    // the task's work so far stands as what it skipped (a resumed root run starts afresh)
+    skipped_ = {st.task_stats.instructions - st.task_work.instructions,
+                st.task_stats.time_units - st.task_work.time_units};
+    task_skipped_base_ = {};
     task_wall_ = st.task_wall_s;
   }
 }
