@@ -11,6 +11,8 @@ Model::Model(Language language, Limits lim) : lang(std::move(language)), limits(
   running_start = a_last;
 }
 
+void Model::grow_code(Addr a) { code.resize(static_cast<size_t>(a) + 1, 0); }
+
 Addr Model::freeze(const std::vector<Token>& tokens) {
   Addr start = a_frozen + 1;
   code.resize(static_cast<size_t>(start));

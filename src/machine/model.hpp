@@ -26,11 +26,13 @@ struct Model {
   Addr running_start = 0;         // start of the program under test: index 0 of getq/boostq/oldq
 
   Addr code_end() const { return static_cast<Addr>(code.size()) - 1; }
-  // q[a] for a = code_end()+1 grows the code (Try's write of q[qp+1]).
-  void set_code(Addr a, Token z) {
-    if (a > code_end()) code.resize(static_cast<size_t>(a) + 1, 0);
+  // q[a] for a = code_end()+1 grows the code (Try's write of q[qp+1], once per child: inline,
+  // growing out of line).
+  [[gnu::always_inline]] void set_code(Addr a, Token z) {
+    if (a > code_end()) [[unlikely]] grow_code(a);
     code[static_cast<size_t>(a)] = z;
   }
+  void grow_code(Addr a);  // code_end() = a
   // Appends `tokens` after a_frozen and freezes them; returns the start address.
   Addr freeze(const std::vector<Token>& tokens);
 

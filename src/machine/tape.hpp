@@ -83,6 +83,14 @@ class UndoLog {
   // Restores every cell written since `mark`, newest first.
   void undo_to(size_t mark) {
     Entry* const stop = entries_.data() + mark;
+    if (external_.empty()) [[likely]] {
+      // no external object saved (only a world has them): every entry is a cell
+      while (top_ > stop) {
+        --top_;
+        top_->cell->v = top_->old;
+      }
+      return;
+    }
     while (top_ > stop) {
       const Entry& e = *--top_;
       if (e.cell) [[likely]] {

@@ -147,9 +147,12 @@ bool Searcher::try_rec(Addr qp, size_t depth, const size_t* ring, size_t n, size
   // single task may continue where the previous phase's root run stopped
   const bool root_run = depth == 0 && n == 1 && root_continuable(ring[0]);
   while (n > 0 && t <= limit) {
-    const RunResult res = root_run ? run_root(qp, ring[0], t, t0, limit, mark, steps0)
-                                   : ring_runner_(m_, qp, log_, t, limit, tape_ptrs_.data(), ring, n, pos,
-                                                  INT64_MAX, stats_.instructions, nullptr);
+    RunResult res;
+    if (root_run) [[unlikely]]
+      res = run_root(qp, ring[0], t, t0, limit, mark, steps0);
+    else
+      res = ring_runner_(m_, qp, log_, t, limit, tape_ptrs_.data(), ring, n, pos, INT64_MAX,
+                         stats_.instructions, nullptr);
     if (res.stop == Stop::SOLVED) {
       if (n == 1) {
         // every task is solved: freeze (the tapes still show the solved states; record them)
