@@ -5,8 +5,9 @@
 //   ./build/oops_bench --benchmark_filter=Hanoi --benchmark_repetitions=5
 //
 // The Model and the task tape are built once (PreparedProgram, src/run/bench.hpp); each iteration
-// runs the program from its start and then restores the tape through the undo log, like Try does. An iteration whose time units,
-// instruction count or domain result differ from the known deterministic values is an error.
+// runs the program from its start and then restores the tape through the undo log, like Try does.
+// An iteration whose time units, instruction count or domain result differ from the known
+// deterministic values is an error.
 #include <benchmark/benchmark.h>
 
 #include <memory>
@@ -30,7 +31,8 @@ struct Expected {
 // Runs `w` once per iteration and undoes it; reports units/s and instructions/s. With
 // `stepwise`, run() executes one instruction per call: that measures the cost of entering and
 // leaving the loop (Try's ring runner switches tapes inside it instead).
-void run_workload(benchmark::State& state, PreparedProgram& w, const Expected& e, bool stepwise = false) {
+void run_workload(benchmark::State& state, PreparedProgram& w, const Expected& e,
+                  bool stepwise = false) {
   UndoLog log;
   const Time limit = 100000000000;
   auto once = [&](Time& t, uint64_t& steps) {
@@ -38,7 +40,8 @@ void run_workload(benchmark::State& state, PreparedProgram& w, const Expected& e
     const size_t mark = log.mark();
     const RunResult r = w.run_once(log, limit, stepwise, t, steps);
     bool ok = r.stop == Stop::SOLVED && t == e.units && steps == e.steps;
-    if (ok && e.result_key) ok = w.domain->results(*w.tape).value(e.result_key, int64_t{-1}) == e.result;
+    if (ok && e.result_key)
+      ok = w.domain->results(*w.tape).value(e.result_key, int64_t{-1}) == e.result;
     log.undo_to(mark);
     return ok;
   };
@@ -70,7 +73,8 @@ void run_workload(benchmark::State& state, PreparedProgram& w, const Expected& e
     units += t;
     instructions += steps;
   }
-  state.counters["units/s"] = benchmark::Counter(static_cast<double>(units), benchmark::Counter::kIsRate);
+  state.counters["units/s"] =
+      benchmark::Counter(static_cast<double>(units), benchmark::Counter::kIsRate);
   state.counters["instr/s"] =
       benchmark::Counter(static_cast<double>(instructions), benchmark::Counter::kIsRate);
   state.counters["units"] = static_cast<double>(e.units);

@@ -37,9 +37,12 @@ void search_workload(benchmark::State& state, const std::string& name) {
     tests += r.tests;
     units += r.time_units;
   }
-  state.counters["try/s"] = benchmark::Counter(static_cast<double>(try_calls), benchmark::Counter::kIsRate);
-  state.counters["tests/s"] = benchmark::Counter(static_cast<double>(tests), benchmark::Counter::kIsRate);
-  state.counters["units/s"] = benchmark::Counter(static_cast<double>(units), benchmark::Counter::kIsRate);
+  state.counters["try/s"] =
+      benchmark::Counter(static_cast<double>(try_calls), benchmark::Counter::kIsRate);
+  state.counters["tests/s"] =
+      benchmark::Counter(static_cast<double>(tests), benchmark::Counter::kIsRate);
+  state.counters["units/s"] =
+      benchmark::Counter(static_cast<double>(units), benchmark::Counter::kIsRate);
 }
 
 // 1^n2^n, tasks 1..5 (about 28 million Try calls).

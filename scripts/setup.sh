@@ -12,9 +12,10 @@ set -euo pipefail
 # libgl-dev: MuJoCo's CMake config names their include directories; gnuplot-nox: oops plot and
 # oops report draw with it; chromium: the test that loads a report in a headless browser;
 # oops render: libegl-dev and libpng-dev to build, Mesa's EGL and its software OpenGL driver
-# (swrast/llvmpipe, in libgl1-mesa-dri) to draw without a display or GPU, ffmpeg for videos)
+# (swrast/llvmpipe, in libgl1-mesa-dri) to draw without a display or GPU, ffmpeg for videos;
+# clang-format: .ci/run checks that the sources are formatted as .clang-format says)
 PACKAGES=(
-  build-essential cmake ninja-build g++ clang
+  build-essential cmake ninja-build g++ clang clang-format
   googletest libgtest-dev libbenchmark-dev
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libfmt-dev
   libmujoco-dev libqhull-dev libgl-dev

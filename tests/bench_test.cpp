@@ -1,6 +1,8 @@
 // `oops bench` (src/run/bench.hpp): the output formats, the signature check, and that a
 // workload's signature is a deterministic function of its counters. The check of every recorded
 // signature is the ctest `bench_signatures` (tests/CMakeLists.txt): `oops bench --check`.
+#include "run/bench.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -10,7 +12,6 @@
 #include <sstream>
 #include <string>
 
-#include "run/bench.hpp"
 #include "shell.hpp"
 
 namespace oops {
@@ -69,7 +70,6 @@ TEST(Bench, CheckFailsOnAChangedSignature) {
   EXPECT_NE(r.out.find("DIFFERS"), std::string::npos) << r.out;
   EXPECT_EQ(oops_cli("bench --filter nothing-matches").code, 2);
 }
-
 
 }  // namespace
 }  // namespace oops

@@ -30,8 +30,10 @@ std::vector<std::string> lines(const std::string& s) {
 
 const char* kSolver = "'defnp c1 calltp c2 endnp'";
 const std::string kHanoiRun =
-    "'defnp 2toD grt c2 c2 endnp boostq delD delD bsf 2toD fromD delD delD delD fromD bsf by2 bsf by2 "
-    "fromD delD delD fromD cpnb bsf | defnp c1 calltp c2 endnp | c3 dec boostq defnp c4 calltp c3 c5 "
+    "'defnp 2toD grt c2 c2 endnp boostq delD delD bsf 2toD fromD delD delD delD fromD bsf by2 bsf "
+    "by2 "
+    "fromD delD delD fromD cpnb bsf | defnp c1 calltp c2 endnp | c3 dec boostq defnp c4 calltp c3 "
+    "c5 "
     "calltp endnp'";
 
 TEST(Cli, ExecJsonSolved) {
@@ -137,7 +139,8 @@ TEST(Cli, InstructionsListing) {
   std::vector<std::string> all = lines(r.out);
   ASSERT_EQ(all.size(), 2u + 73u) << r.out;
   EXPECT_NE(all[0].find("73 tokens"), std::string::npos) << all[0];
-  const std::regex row(R"(^\s*(\d+)\s+(\S+)\s+(\S+)\s+(-?\d+|var)\s+(-?\d+|var)\s+([0-9.]+)\s+(.*)$)");
+  const std::regex row(
+      R"(^\s*(\d+)\s+(\S+)\s+(\S+)\s+(-?\d+|var)\s+(-?\d+|var)\s+([0-9.]+)\s+(.*)$)");
   std::smatch m;
   for (int z = 1; z <= 73; ++z) {
     ASSERT_TRUE(std::regex_search(all[1 + z], m, row)) << all[1 + z];
@@ -154,13 +157,15 @@ TEST(Cli, InstructionsListing) {
   EXPECT_EQ(field(5, 2), "xSA");
   EXPECT_EQ(field(7, 2), "c1");
   EXPECT_EQ(field(8, 2), "c2");
-  EXPECT_EQ(field(8, 6), "0.168950");  // 74 / 438 (c2 boosted by nQ, as are defnp, calltp, endnp, boostq)
-  EXPECT_EQ(field(7, 6), "0.002283");  // 1 / 438
+  EXPECT_EQ(field(8, 6),
+            "0.168950");  // 74 / 438 (c2 boosted by nQ, as are defnp, calltp, endnp, boostq)
+  EXPECT_EQ(field(7, 6), "0.002283");   // 1 / 438
   EXPECT_EQ(field(72, 6), "0.168950");  // calltp
   EXPECT_EQ(field(71, 2), "defnp");
   EXPECT_EQ(field(71, 3), "declared");
   EXPECT_EQ(field(73, 2), "endnp");
-  EXPECT_NE(field(71, 7).find("c0 toD dp2ds dec toD qot def up rt0 dec intopf cpn qot ret"), std::string::npos);
+  EXPECT_NE(field(71, 7).find("c0 toD dp2ds dec toD qot def up rt0 dec intopf cpn qot ret"),
+            std::string::npos);
   // the cost column of the instructions whose cost is not 1 (spec §4.5)
   for (int z = 1; z <= 73; ++z) {
     const std::string name = field(z, 2), cost = field(z, 7);

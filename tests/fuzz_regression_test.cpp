@@ -13,10 +13,12 @@
 namespace oops::fuzz {
 namespace {
 
-std::vector<uint8_t> encode(uint8_t b0, uint16_t budget, uint8_t b3, const std::vector<std::string>& segments,
+std::vector<uint8_t> encode(uint8_t b0, uint16_t budget, uint8_t b3,
+                            const std::vector<std::string>& segments,
                             const std::vector<uint8_t>& extra = {}) {
   const Language& lang = *env().lang;
-  std::vector<uint8_t> v = {b0, static_cast<uint8_t>(budget & 0xff), static_cast<uint8_t>(budget >> 8), b3,
+  std::vector<uint8_t> v = {b0, static_cast<uint8_t>(budget & 0xff),
+                            static_cast<uint8_t>(budget >> 8), b3,
                             static_cast<uint8_t>(extra.size())};
   for (uint8_t b : extra) v.push_back(b);
   for (size_t k = 0; k < segments.size(); ++k) {
@@ -42,8 +44,9 @@ TEST(FuzzHarness, SeedPrograms) {
   EXPECT_EQ(check(encode(0, 0x00ff, 0, {"qot c1 c2 add ret qot c1 bsf"})), "");
   // large values on ds for base-relative instructions (the signed-overflow bugs fixed in
   // interpreter.cpp: base + index for bsf/bsjmp/cpnb/mvn/deln/xmnb/outb/innb/insq)
-  for (const char* p : {"bsf", "bsjmp", "cpnb", "outb", "innb", "c1 mvn", "c0 mvn", "c1 deln", "c1 xmnb", "c1 insq",
-                        "defnp bsf", "defnp cpnb", "defnp outb", "c1 ex xmnb"})
+  for (const char* p :
+       {"bsf", "bsjmp", "cpnb", "outb", "innb", "c1 mvn", "c0 mvn", "c1 deln", "c1 xmnb", "c1 insq",
+        "defnp bsf", "defnp cpnb", "defnp outb", "c1 ex xmnb"})
     for (uint8_t big : {uint8_t{0}, uint8_t{2}, uint8_t{4}, uint8_t{1}})
       EXPECT_EQ(check(encode(0, 1000, 0, {p}, {big})), "") << p;
   EXPECT_EQ(check({}), "");
@@ -59,19 +62,32 @@ TEST(FuzzHarness, InvariantsCatchBrokenTapes) {
     init_task_tape(tp, 34, E.x.initial_pattern(m.lang, 1));
     ASSERT_EQ(invariants(tp, 34), "");
     switch (what) {
-      case 0: tp.init_set(Tape::DP, m.limits.ds + 1); break;
-      case 1: tp.init_set(tp.pat0(0) + 1 + 5, 7); break;           // numerator without its sum
-      case 2: tp.init_set(tp.dom0() + Hanoi::top(tp, 2), 1); break;  // a disk from nowhere
-      case 3: tp.init_set(tp.cs0(), 36); break;                      // ip beyond qp+1
-      case 4: tp.init_set(Tape::QUOTE, 2); break;
-      case 5: tp.init_set(Tape::CURP, 1); break;
+      case 0:
+        tp.init_set(Tape::DP, m.limits.ds + 1);
+        break;
+      case 1:
+        tp.init_set(tp.pat0(0) + 1 + 5, 7);
+        break;  // numerator without its sum
+      case 2:
+        tp.init_set(tp.dom0() + Hanoi::top(tp, 2), 1);
+        break;  // a disk from nowhere
+      case 3:
+        tp.init_set(tp.cs0(), 36);
+        break;  // ip beyond qp+1
+      case 4:
+        tp.init_set(Tape::QUOTE, 2);
+        break;
+      case 5:
+        tp.init_set(Tape::CURP, 1);
+        break;
     }
     EXPECT_NE(invariants(tp, 34), "") << what;
   }
 }
 
 TEST(FuzzHarness, FoundInputs) {
-  const std::filesystem::path dir = std::filesystem::path(OOPS_SOURCE_DIR) / "tests" / "fuzz" / "regressions";
+  const std::filesystem::path dir =
+      std::filesystem::path(OOPS_SOURCE_DIR) / "tests" / "fuzz" / "regressions";
   ASSERT_TRUE(std::filesystem::is_directory(dir));
   int n = 0;
   for (const auto& f : std::filesystem::directory_iterator(dir)) {

@@ -47,9 +47,9 @@ struct Case {
   const Domain* domain = nullptr;
   int64_t n = 0;
   std::vector<std::string> frozen = {};
-  Time test_cost = 0;            // the part of `cost` that is the domain's goal test
-  bool skip_want = false;        // `check` tests ds itself
-  bool exec = false;             // exec: an interrupted inner instruction has already popped
+  Time test_cost = 0;      // the part of `cost` that is the domain's goal test
+  bool skip_want = false;  // `check` tests ds itself
+  bool exec = false;       // exec: an interrupted inner instruction has already popped
   Stop stop = Stop::STEPS;
 };
 
@@ -61,7 +61,7 @@ struct Bad {
   const Domain* domain = nullptr;
   int64_t n = 0;
   std::vector<std::string> frozen = {};
-  bool exec = false;  // exec popped its argument before the inner instruction halted
+  bool exec = false;     // exec popped its argument before the inner instruction halted
   bool charged = false;  // the cost was charged before the halt was detected (powr overflow)
 };
 
@@ -159,7 +159,8 @@ std::vector<Case> legal_cases() {
   v.push_back({.program = "not", .ds = {-3}, .want = {1}});
   v.push_back({.program = "not", .ds = {2}, .want = {0}});
   // arguments may lie below the current base (B6)
-  v.push_back({.program = "add", .ds = {2, 3}, .want = {5}, .setup = [](Rig& r) { r.in_frame(2, -1); }});
+  v.push_back(
+      {.program = "add", .ds = {2, 3}, .want = {5}, .setup = [](Rig& r) { r.in_frame(2, -1); }});
 
   // pushing code §6.5: program 1..5 = declared, 6.. = self-discovered, 0 = the running program
   {
@@ -172,64 +173,131 @@ std::vector<Case> legal_cases() {
     for (Value z : body_of("TESTEXP")) w.push_back(z);
     v.push_back({.program = "getq", .ds = {9, 4}, .want = w, .cost = 10});
   }
-  v.push_back({.program = "getq", .ds = {6}, .want = {T("c1"), T("c2"), T("c1")}, .cost = 3,
+  v.push_back({.program = "getq",
+               .ds = {6},
+               .want = {T("c1"), T("c2"), T("c1")},
+               .cost = 3,
                .frozen = {"c1 c2 c1"}});
-  v.push_back({.program = "getq", .ds = {7}, .want = {T("ex")}, .cost = 1, .frozen = {"c1 c2 c1", "ex"}});
-  v.push_back({.program = "getq c4 dec", .ds = {0}, .want = {T("getq"), T("c4"), T("dec")}, .cost = 3});
+  v.push_back(
+      {.program = "getq", .ds = {7}, .want = {T("ex")}, .cost = 1, .frozen = {"c1 c2 c1", "ex"}});
+  v.push_back(
+      {.program = "getq c4 dec", .ds = {0}, .want = {T("getq"), T("c4"), T("dec")}, .cost = 3});
   v.push_back({.program = "getq", .ds = {0}, .want = {T("getq")}, .cost = 1});
   v.push_back({.program = "getq", .ds = {0}, .want = {T("getq")}, .cost = 1, .frozen = {"c1 c2"}});
   // exactly fitting into a full ds (the boundary of the "ds overflow" halts)
-  v.push_back({.program = "getq", .ds = {}, .cost = 14, .setup = [](Rig& r) {
-                 r.fill_ds(r.tp->limits().ds - 13);
-                 r.tp->init_set(r.tp->ds0() + r.tp->dp(), 1);
-               },
-               .check = [](Rig& r) { EXPECT_EQ(r.tp->dp(), r.tp->limits().ds); }, .skip_want = true});
-  v.push_back({.program = "insq", .ds = {}, .cost = 14, .setup = [](Rig& r) {
-                 r.fill_ds(r.tp->limits().ds - 12);
-                 r.tp->init_set(r.tp->ds0() + r.tp->dp() - 1, 1);
-                 r.tp->init_set(r.tp->ds0() + r.tp->dp(), r.tp->dp() - 2);
-               },
-               .check = [](Rig& r) { EXPECT_EQ(r.tp->dp(), r.tp->limits().ds); }, .skip_want = true});
-  v.push_back({.program = "cpn", .ds = {}, .cost = 2, .setup = [](Rig& r) {
-                 r.fill_ds(r.tp->limits().ds - 1);
-                 r.tp->init_set(r.tp->ds0() + r.tp->dp(), 2);
-               },
-               .check = [](Rig& r) { EXPECT_EQ(r.tp->dp(), r.tp->limits().ds); }, .skip_want = true});
-  v.push_back({.program = "cpnb", .ds = {}, .cost = 2, .setup = [](Rig& r) {
-                 r.fill_ds(r.tp->limits().ds - 1);
-                 r.tp->init_set(r.tp->ds0() + r.tp->dp(), 2);
-               },
-               .check = [](Rig& r) { EXPECT_EQ(r.tp->dp(), r.tp->limits().ds); }, .skip_want = true});
-  v.push_back({.program = "c1", .ds = {}, .setup = [](Rig& r) { r.fill_ds(r.tp->limits().ds - 1); },
-               .check = [](Rig& r) { EXPECT_EQ(r.tp->dp(), r.tp->limits().ds); }, .skip_want = true});
-  v.push_back({.program = "pushone2", .ds = {}, .setup = [](Rig& r) { r.fill_ds(r.tp->limits().ds - 2); },
-               .check = [](Rig& r) { EXPECT_EQ(r.tp->dp(), r.tp->limits().ds); }, .skip_want = true});
-  v.push_back({.program = "toD", .ds = {4}, .want = {}, .setup = [](Rig& r) { r.fill_Ds(r.tp->limits().Ds - 1); },
+  v.push_back({.program = "getq",
+               .ds = {},
+               .cost = 14,
+               .setup =
+                   [](Rig& r) {
+                     r.fill_ds(r.tp->limits().ds - 13);
+                     r.tp->init_set(r.tp->ds0() + r.tp->dp(), 1);
+                   },
+               .check = [](Rig& r) { EXPECT_EQ(r.tp->dp(), r.tp->limits().ds); },
+               .skip_want = true});
+  v.push_back({.program = "insq",
+               .ds = {},
+               .cost = 14,
+               .setup =
+                   [](Rig& r) {
+                     r.fill_ds(r.tp->limits().ds - 12);
+                     r.tp->init_set(r.tp->ds0() + r.tp->dp() - 1, 1);
+                     r.tp->init_set(r.tp->ds0() + r.tp->dp(), r.tp->dp() - 2);
+                   },
+               .check = [](Rig& r) { EXPECT_EQ(r.tp->dp(), r.tp->limits().ds); },
+               .skip_want = true});
+  v.push_back({.program = "cpn",
+               .ds = {},
+               .cost = 2,
+               .setup =
+                   [](Rig& r) {
+                     r.fill_ds(r.tp->limits().ds - 1);
+                     r.tp->init_set(r.tp->ds0() + r.tp->dp(), 2);
+                   },
+               .check = [](Rig& r) { EXPECT_EQ(r.tp->dp(), r.tp->limits().ds); },
+               .skip_want = true});
+  v.push_back({.program = "cpnb",
+               .ds = {},
+               .cost = 2,
+               .setup =
+                   [](Rig& r) {
+                     r.fill_ds(r.tp->limits().ds - 1);
+                     r.tp->init_set(r.tp->ds0() + r.tp->dp(), 2);
+                   },
+               .check = [](Rig& r) { EXPECT_EQ(r.tp->dp(), r.tp->limits().ds); },
+               .skip_want = true});
+  v.push_back({.program = "c1",
+               .ds = {},
+               .setup = [](Rig& r) { r.fill_ds(r.tp->limits().ds - 1); },
+               .check = [](Rig& r) { EXPECT_EQ(r.tp->dp(), r.tp->limits().ds); },
+               .skip_want = true});
+  v.push_back({.program = "pushone2",
+               .ds = {},
+               .setup = [](Rig& r) { r.fill_ds(r.tp->limits().ds - 2); },
+               .check = [](Rig& r) { EXPECT_EQ(r.tp->dp(), r.tp->limits().ds); },
+               .skip_want = true});
+  v.push_back({.program = "toD",
+               .ds = {4},
+               .want = {},
+               .setup = [](Rig& r) { r.fill_Ds(r.tp->limits().Ds - 1); },
                .check = [](Rig& r) { EXPECT_EQ(r.tp->Dp(), r.tp->limits().Ds); }});
-  v.push_back({.program = "2toD", .ds = {}, .want = {}, .setup = [](Rig& r) { r.fill_Ds(r.tp->limits().Ds - 1); },
+  v.push_back({.program = "2toD",
+               .ds = {},
+               .want = {},
+               .setup = [](Rig& r) { r.fill_Ds(r.tp->limits().Ds - 1); },
                .check = [](Rig& r) { EXPECT_EQ(r.tp->Dp(), r.tp->limits().Ds); }});
-  v.push_back({.program = "def", .ds = {1, 1}, .want = {}, .setup = [](Rig& r) {
-                 for (int64_t k = 1; k < r.tp->limits().fns; ++k) r.add_fn(40, 0, 0);
-               },
+  v.push_back({.program = "def",
+               .ds = {1, 1},
+               .want = {},
+               .setup =
+                   [](Rig& r) {
+                     for (int64_t k = 1; k < r.tp->limits().fns; ++k) r.add_fn(40, 0, 0);
+                   },
                .check = [](Rig& r) { EXPECT_EQ(r.fnp(), r.tp->limits().fns); }});
-  v.push_back({.program = "bsf", .ds = {T("ret"), 0}, .want = {T("ret")}, .setup = [](Rig& r) { r.full_cs(1); },
+  v.push_back({.program = "bsf",
+               .ds = {T("ret"), 0},
+               .want = {T("ret")},
+               .setup = [](Rig& r) { r.full_cs(1); },
                .check = [](Rig& r) { EXPECT_EQ(r.cp(), r.tp->limits().cs); }});
-  v.push_back({.program = "TESTEXP", .ds = {1, 2}, .want = {1, 2}, .setup = [](Rig& r) { r.full_cs(1); },
+  v.push_back({.program = "TESTEXP",
+               .ds = {1, 2},
+               .want = {1, 2},
+               .setup = [](Rig& r) { r.full_cs(1); },
                .check = [](Rig& r) { EXPECT_EQ(r.cp(), r.tp->limits().cs); }});
-  v.push_back({.program = "pushpat", .ds = {}, .want = {}, .cost = L().n_tokens(),
+  v.push_back({.program = "pushpat",
+               .ds = {},
+               .want = {},
+               .cost = L().n_tokens(),
                .setup = [](Rig& r) { r.tp->init_set(Tape::PATP, r.tp->limits().pats - 2); },
                .check = [](Rig& r) { EXPECT_EQ(r.patp(), r.tp->limits().pats - 1); }});
   // insq(n, a): insert program n above ds[base+a]; cost = length + cells shifted
-  v.push_back({.program = "insq", .ds = {10, 20, 30, 6, 1}, .want = {10, T("c1"), T("c2"), 20, 30},
-               .cost = 4, .frozen = {"c1 c2"}});
-  v.push_back({.program = "insq", .ds = {10, 20, 30, 6, 0}, .want = {T("c1"), T("c2"), 10, 20, 30},
-               .cost = 5, .frozen = {"c1 c2"}});
-  v.push_back({.program = "insq", .ds = {10, 20, 30, 6, 3}, .want = {10, 20, 30, T("c1"), T("c2")},
-               .cost = 2, .frozen = {"c1 c2"}});
-  v.push_back({.program = "insq", .ds = {10, 20, 30, 6, 1}, .want = {10, 20, T("c1"), T("c2"), 30},
-               .cost = 3, .setup = [](Rig& r) { r.in_frame(1, -1); }, .frozen = {"c1 c2"}});
-  v.push_back({.program = "insq", .ds = {10, 20, 30, 6, -1}, .want = {T("c1"), T("c2"), 10, 20, 30},
-               .cost = 5, .setup = [](Rig& r) { r.in_frame(1, -1); }, .frozen = {"c1 c2"}});
+  v.push_back({.program = "insq",
+               .ds = {10, 20, 30, 6, 1},
+               .want = {10, T("c1"), T("c2"), 20, 30},
+               .cost = 4,
+               .frozen = {"c1 c2"}});
+  v.push_back({.program = "insq",
+               .ds = {10, 20, 30, 6, 0},
+               .want = {T("c1"), T("c2"), 10, 20, 30},
+               .cost = 5,
+               .frozen = {"c1 c2"}});
+  v.push_back({.program = "insq",
+               .ds = {10, 20, 30, 6, 3},
+               .want = {10, 20, 30, T("c1"), T("c2")},
+               .cost = 2,
+               .frozen = {"c1 c2"}});
+  v.push_back({.program = "insq",
+               .ds = {10, 20, 30, 6, 1},
+               .want = {10, 20, T("c1"), T("c2"), 30},
+               .cost = 3,
+               .setup = [](Rig& r) { r.in_frame(1, -1); },
+               .frozen = {"c1 c2"}});
+  v.push_back({.program = "insq",
+               .ds = {10, 20, 30, 6, -1},
+               .want = {T("c1"), T("c2"), 10, 20, 30},
+               .cost = 5,
+               .setup = [](Rig& r) { r.in_frame(1, -1); },
+               .frozen = {"c1 c2"}});
   v.push_back({.program = "insq", .ds = {10, 0, 1}, .want = {10, T("insq")}, .cost = 1});
 
   // editing strings §6.6
@@ -239,7 +307,10 @@ std::vector<Case> legal_cases() {
   v.push_back({.program = "cpn", .ds = {1, 2, 3, 0}, .want = {1, 2, 3}, .cost = 1});
   v.push_back({.program = "cpn", .ds = {0}, .want = {}, .cost = 1});
   v.push_back({.program = "cpnb", .ds = {5, 6, 7, 2}, .want = {5, 6, 7, 5, 6}, .cost = 2});
-  v.push_back({.program = "cpnb", .ds = {5, 6, 7, 2}, .want = {5, 6, 7, 6, 7}, .cost = 2,
+  v.push_back({.program = "cpnb",
+               .ds = {5, 6, 7, 2},
+               .want = {5, 6, 7, 6, 7},
+               .cost = 2,
                .setup = [](Rig& r) { r.in_frame(1, -1); }});
   v.push_back({.program = "cpnb", .ds = {5, 6, 7, 0}, .want = {5, 6, 7}, .cost = 1});
   v.push_back({.program = "cpnb", .ds = {5, 6, 7, 3}, .want = {5, 6, 7, 5, 6, 7}, .cost = 3});
@@ -252,32 +323,50 @@ std::vector<Case> legal_cases() {
   v.push_back({.program = "find", .ds = {5, 7, 9, 4}, .want = {5, 7, 9, 0}, .cost = 3});
   v.push_back({.program = "find", .ds = {4}, .want = {0}, .cost = 1});
   // mvn(a, b, n): copy ds[base+a..] onto ds[base+b..]; cost n
-  v.push_back({.program = "mvn", .ds = {1, 2, 3, 4, 5, 1, 3, 2}, .want = {1, 2, 1, 2, 5}, .cost = 2});
-  v.push_back({.program = "mvn", .ds = {1, 2, 3, 4, 5, 1, 2, 3}, .want = {1, 1, 2, 3, 5}, .cost = 3});
-  v.push_back({.program = "mvn", .ds = {1, 2, 3, 4, 5, 2, 1, 3}, .want = {2, 3, 4, 4, 5}, .cost = 3});
-  v.push_back({.program = "mvn", .ds = {1, 2, 3, 4, 5, 1, 1, 5}, .want = {1, 2, 3, 4, 5}, .cost = 5});
+  v.push_back(
+      {.program = "mvn", .ds = {1, 2, 3, 4, 5, 1, 3, 2}, .want = {1, 2, 1, 2, 5}, .cost = 2});
+  v.push_back(
+      {.program = "mvn", .ds = {1, 2, 3, 4, 5, 1, 2, 3}, .want = {1, 1, 2, 3, 5}, .cost = 3});
+  v.push_back(
+      {.program = "mvn", .ds = {1, 2, 3, 4, 5, 2, 1, 3}, .want = {2, 3, 4, 4, 5}, .cost = 3});
+  v.push_back(
+      {.program = "mvn", .ds = {1, 2, 3, 4, 5, 1, 1, 5}, .want = {1, 2, 3, 4, 5}, .cost = 5});
   v.push_back({.program = "mvn", .ds = {1, 2, 99, -5, 0}, .want = {1, 2}, .cost = 1});
-  v.push_back({.program = "mvn", .ds = {1, 2, 3, 4, 5, 1, 3, 1}, .want = {1, 2, 3, 2, 5}, .cost = 1,
+  v.push_back({.program = "mvn",
+               .ds = {1, 2, 3, 4, 5, 1, 3, 1},
+               .want = {1, 2, 3, 2, 5},
+               .cost = 1,
                .setup = [](Rig& r) { r.in_frame(1, -1); }});
   // n = 0 copies nothing, whatever a and b are (also when base + a would overflow)
-  v.push_back({.program = "mvn", .ds = {1, 2, 3, VMAX, VMAX, 0}, .want = {1, 2, 3}, .cost = 1,
+  v.push_back({.program = "mvn",
+               .ds = {1, 2, 3, VMAX, VMAX, 0},
+               .want = {1, 2, 3},
+               .cost = 1,
                .setup = [](Rig& r) { r.in_frame(1, -1); }});
   // deln(a, n): delete n entries from ds[base+a]; cost = cells moved
   v.push_back({.program = "deln", .ds = {1, 2, 3, 4, 5, 2, 2}, .want = {1, 4, 5}, .cost = 2});
-  v.push_back({.program = "deln", .ds = {1, 2, 3, 4, 5, 6, 1, 1}, .want = {2, 3, 4, 5, 6}, .cost = 5});
+  v.push_back(
+      {.program = "deln", .ds = {1, 2, 3, 4, 5, 6, 1, 1}, .want = {2, 3, 4, 5, 6}, .cost = 5});
   v.push_back({.program = "deln", .ds = {1, 2, 3, 2, 2}, .want = {1}, .cost = 1});
   v.push_back({.program = "deln", .ds = {1, 2, 1, 0}, .want = {1, 2}, .cost = 1});
   v.push_back({.program = "deln", .ds = {1, 2, -7, 0}, .want = {1, 2}, .cost = 1});
-  v.push_back({.program = "deln", .ds = {1, 2, VMAX, 0}, .want = {1, 2}, .cost = 1,
-               .setup = [](Rig& r) { r.in_frame(1, -1); }});
-  v.push_back({.program = "deln", .ds = {1, 2, 3, 4, 1, 1}, .want = {1, 2, 4}, .cost = 1,
+  v.push_back(
+      {.program = "deln", .ds = {1, 2, VMAX, 0}, .want = {1, 2}, .cost = 1, .setup = [](Rig& r) {
+         r.in_frame(1, -1);
+       }});
+  v.push_back({.program = "deln",
+               .ds = {1, 2, 3, 4, 1, 1},
+               .want = {1, 2, 4},
+               .cost = 1,
                .setup = [](Rig& r) { r.in_frame(2, -1); }});
 
   // simple stack manipulators §6.4
   v.push_back({.program = "del", .ds = {1, 2}, .want = {1}});
   v.push_back({.program = "clear", .ds = {1, 2, 3}, .want = {}});
   v.push_back({.program = "clear", .ds = {}, .want = {}});
-  v.push_back({.program = "clear", .ds = {1, 2, 3}, .want = {}, .setup = [](Rig& r) { r.in_frame(2, -1); }});
+  v.push_back({.program = "clear", .ds = {1, 2, 3}, .want = {}, .setup = [](Rig& r) {
+                 r.in_frame(2, -1);
+               }});
   v.push_back({.program = "dp2ds", .ds = {}, .want = {1}});
   v.push_back({.program = "dp2ds", .ds = {5, 5}, .want = {5, 5, 3}});  // the new dp (B9)
   v.push_back({.program = "pushdp", .ds = {5}, .want = {5, 2}});
@@ -285,23 +374,51 @@ std::vector<Case> legal_cases() {
   v.push_back({.program = "setdp", .ds = {7, 0}, .want = {}});
   v.push_back({.program = "setdp", .ds = {1, 2, 3, 3}, .want = {1, 2, 3}});
   // setdp upward exposes the stale cells (B15)
-  v.push_back({.program = "setdp", .ds = {1, 2, 3, 6}, .want = {1, 2, 3, 6, 50, 60}, .setup = [](Rig& r) {
-                 r.tp->init_set(r.tp->ds0() + 5, 50);
-                 r.tp->init_set(r.tp->ds0() + 6, 60);
-               }});
+  v.push_back(
+      {.program = "setdp", .ds = {1, 2, 3, 6}, .want = {1, 2, 3, 6, 50, 60}, .setup = [](Rig& r) {
+         r.tp->init_set(r.tp->ds0() + 5, 50);
+         r.tp->init_set(r.tp->ds0() + 6, 60);
+       }});
   // dp may be set to the capacity
-  v.push_back({.program = "setdp", .ds = {256}, .check = [](Rig& r) { EXPECT_EQ(r.tp->dp(), 256); }, .skip_want = true});
+  v.push_back({.program = "setdp",
+               .ds = {256},
+               .check = [](Rig& r) { EXPECT_EQ(r.tp->dp(), 256); },
+               .skip_want = true});
   v.push_back({.program = "ip2ds c1", .ds = {4}, .skip_want = true});
   v.back().check = [](Rig& r) { EXPECT_EQ(r.ds(), (std::vector<Value>{4, r.start + 1})); };
   v.push_back({.program = "base", .ds = {4}, .want = {4, 0}});
-  v.push_back({.program = "base", .ds = {4, 5, 6}, .want = {4, 5, 6, 2}, .setup = [](Rig& r) { r.in_frame(2, -1); }});
-  v.push_back({.program = "fromD", .ds = {3}, .want = {3, 5}, .setup = [](Rig& r) { r.set_Ds({4, 5}); },
-               .check = [](Rig& r) { EXPECT_EQ(r.Ds(), (std::vector<Value>{4, 5})); }});
-  v.push_back({.program = "toD", .ds = {1, 9}, .want = {1}, .setup = [](Rig& r) { r.set_Ds({4}); },
-               .check = [](Rig& r) { EXPECT_EQ(r.Ds(), (std::vector<Value>{4, 9})); }});
-  v.push_back({.program = "toD", .ds = {9}, .want = {},
-               .check = [](Rig& r) { EXPECT_EQ(r.Ds(), (std::vector<Value>{9})); }});
-  v.push_back({.program = "delD", .ds = {1}, .want = {1}, .setup = [](Rig& r) { r.set_Ds({4, 5}); },
+  v.push_back({.program = "base", .ds = {4, 5, 6}, .want = {4, 5, 6, 2}, .setup = [](Rig& r) {
+                 r.in_frame(2, -1);
+               }});
+  v.push_back({.program = "fromD",
+               .ds = {3},
+               .want = {3, 5},
+               .setup =
+                   [](Rig& r) {
+                     r.set_Ds({4, 5});
+                   },
+               .check =
+                   [](Rig& r) {
+                     EXPECT_EQ(r.Ds(), (std::vector<Value>{4, 5}));
+                   }});
+  v.push_back({.program = "toD",
+               .ds = {1, 9},
+               .want = {1},
+               .setup = [](Rig& r) { r.set_Ds({4}); },
+               .check =
+                   [](Rig& r) {
+                     EXPECT_EQ(r.Ds(), (std::vector<Value>{4, 9}));
+                   }});
+  v.push_back({.program = "toD", .ds = {9}, .want = {}, .check = [](Rig& r) {
+                 EXPECT_EQ(r.Ds(), (std::vector<Value>{9}));
+               }});
+  v.push_back({.program = "delD",
+               .ds = {1},
+               .want = {1},
+               .setup =
+                   [](Rig& r) {
+                     r.set_Ds({4, 5});
+                   },
                .check = [](Rig& r) { EXPECT_EQ(r.Ds(), (std::vector<Value>{4})); }});
   auto two_fns = [](Rig& r) {
     r.add_fn(40, 2, 1);
@@ -310,9 +427,11 @@ std::vector<Case> legal_cases() {
   v.push_back({.program = "topf", .ds = {}, .want = {0}});
   v.push_back({.program = "topf", .ds = {9}, .want = {9, 2}, .setup = two_fns});
   v.push_back({.program = "intopf", .ds = {9}, .want = {9, 3}, .setup = two_fns});
-  v.push_back({.program = "intpf", .ds = {}, .want = {2}, .setup = [](Rig& r) { r.add_fn(40, 2, 1); }});
+  v.push_back(
+      {.program = "intpf", .ds = {}, .want = {2}, .setup = [](Rig& r) { r.add_fn(40, 2, 1); }});
   v.push_back({.program = "outopf", .ds = {9}, .want = {9, 0}, .setup = two_fns});
-  v.push_back({.program = "outpf", .ds = {}, .want = {1}, .setup = [](Rig& r) { r.add_fn(40, 2, 1); }});
+  v.push_back(
+      {.program = "outpf", .ds = {}, .want = {1}, .setup = [](Rig& r) { r.add_fn(40, 2, 1); }});
   v.push_back({.program = "popf", .ds = {9}, .want = {9, 2}, .setup = two_fns, .check = [](Rig& r) {
                  EXPECT_EQ(r.fnp(), 1);
                  EXPECT_EQ(r.fn(1, 0), 40);
@@ -323,79 +442,169 @@ std::vector<Case> legal_cases() {
   v.push_back({.program = "xmn", .ds = {1, 2, 3, 2, 2}, .want = {1, 2, 3}});
   v.push_back({.program = "ex", .ds = {1, 2, 3}, .want = {1, 3, 2}});
   v.push_back({.program = "xmnb", .ds = {1, 2, 3, 4, 1, 3}, .want = {3, 2, 1, 4}});
-  v.push_back({.program = "xmnb", .ds = {1, 2, 3, 4, 1, 3}, .want = {1, 4, 3, 2}, .setup = [](Rig& r) { r.in_frame(1, -1); }});
-  v.push_back({.program = "xmnb", .ds = {1, 2, 3, 4, -1, 1}, .want = {3, 2, 1, 4}, .setup = [](Rig& r) { r.in_frame(2, -1); }});
+  v.push_back(
+      {.program = "xmnb", .ds = {1, 2, 3, 4, 1, 3}, .want = {1, 4, 3, 2}, .setup = [](Rig& r) {
+         r.in_frame(1, -1);
+       }});
+  v.push_back(
+      {.program = "xmnb", .ds = {1, 2, 3, 4, -1, 1}, .want = {3, 2, 1, 4}, .setup = [](Rig& r) {
+         r.in_frame(2, -1);
+       }});
   v.push_back({.program = "outn", .ds = {10, 20, 30, 1}, .want = {10, 20, 30, 30}});
   v.push_back({.program = "outn", .ds = {10, 20, 30, 3}, .want = {10, 20, 30, 10}});
   v.push_back({.program = "outb", .ds = {10, 20, 30, 2}, .want = {10, 20, 30, 20}});
-  v.push_back({.program = "outb", .ds = {10, 20, 30, 2}, .want = {10, 20, 30, 30}, .setup = [](Rig& r) { r.in_frame(1, -1); }});
-  v.push_back({.program = "outb", .ds = {10, 20, 30, 0}, .want = {10, 20, 30, 20}, .setup = [](Rig& r) { r.in_frame(2, -1); }});
+  v.push_back(
+      {.program = "outb", .ds = {10, 20, 30, 2}, .want = {10, 20, 30, 30}, .setup = [](Rig& r) {
+         r.in_frame(1, -1);
+       }});
+  v.push_back(
+      {.program = "outb", .ds = {10, 20, 30, 0}, .want = {10, 20, 30, 20}, .setup = [](Rig& r) {
+         r.in_frame(2, -1);
+       }});
   v.push_back({.program = "inn", .ds = {10, 20, 30, 3}, .want = {30, 20, 30}});
   v.push_back({.program = "inn", .ds = {10, 20, 30, 2}, .want = {10, 30, 30}});
   v.push_back({.program = "inn", .ds = {10, 20, 30, 1}, .want = {10, 20, 30}});
   v.push_back({.program = "innb", .ds = {10, 20, 30, 1}, .want = {30, 20, 30}});
-  v.push_back({.program = "innb", .ds = {10, 20, 30, 1}, .want = {10, 30, 30}, .setup = [](Rig& r) { r.in_frame(1, -1); }});
+  v.push_back({.program = "innb", .ds = {10, 20, 30, 1}, .want = {10, 30, 30}, .setup = [](Rig& r) {
+                 r.in_frame(1, -1);
+               }});
 
   // control §6.7
-  v.push_back({.program = "jmp1 c1 c2 c3", .ds = {4}, .want = {4}, .setup = [](Rig& r) { r.set_ds({4, r.start + 3, 1}); },
+  v.push_back({.program = "jmp1 c1 c2 c3",
+               .ds = {4},
+               .want = {4},
+               .setup =
+                   [](Rig& r) {
+                     r.set_ds({4, r.start + 3, 1});
+                   },
                .check = [](Rig& r) { EXPECT_EQ(r.ip(), r.start + 3); }});
-  v.push_back({.program = "jmp1 c1 c2 c3", .ds = {}, .want = {}, .setup = [](Rig& r) { r.set_ds({r.start + 3, 0}); },
+  v.push_back({.program = "jmp1 c1 c2 c3",
+               .ds = {},
+               .want = {},
+               .setup =
+                   [](Rig& r) {
+                     r.set_ds({r.start + 3, 0});
+                   },
                .check = [](Rig& r) { EXPECT_EQ(r.ip(), r.start + 1); }});
-  v.push_back({.program = "jmp1 c1", .ds = {}, .want = {}, .setup = [](Rig& r) { r.set_ds({1, 5}); },
+  v.push_back({.program = "jmp1 c1",
+               .ds = {},
+               .want = {},
+               .setup =
+                   [](Rig& r) {
+                     r.set_ds({1, 5});
+                   },
                .check = [](Rig& r) { EXPECT_EQ(r.ip(), 1); }});
   // the condition is tested only for > 0; a bad target is legal when no jump happens
-  v.push_back({.program = "jmp1 c1", .ds = {-5, -1}, .want = {},
-               .check = [](Rig& r) { EXPECT_EQ(r.ip(), r.start + 1); }});
-  // qp+1 is a legal target: the next fetch is a token request (B2)
-  v.push_back({.program = "jmp1 c1", .ds = {}, .want = {}, .setup = [](Rig& r) { r.set_ds({r.qp + 1, 1}); },
-               .check = [](Rig& r) {
-                 EXPECT_EQ(r.ip(), r.qp + 1);
-                 EXPECT_EQ(r.run(100).stop, Stop::REQUEST);
-               }});
-  v.push_back({.program = "pip c1 c2", .ds = {7}, .want = {7}, .setup = [](Rig& r) { r.set_ds({7, r.start + 2}); },
-               .check = [](Rig& r) { EXPECT_EQ(r.ip(), r.start + 2); }});
-  v.push_back({.program = "pip", .ds = {}, .want = {}, .setup = [](Rig& r) { r.set_ds({r.qp + 1}); },
-               .check = [](Rig& r) { EXPECT_EQ(r.ip(), r.qp + 1); }});
-  // ret: out = -1 leaves ds alone; out >= 0 moves the top `out` entries to base+1..
-  v.push_back({.program = "ret", .ds = {1, 2, 3}, .want = {1, 2, 3}, .setup = [](Rig& r) { r.in_frame(1, -1, 17); },
-               .check = [](Rig& r) {
-                 EXPECT_EQ(r.cp(), 0);
-                 EXPECT_EQ(r.ip(), 17);
-               }});
-  v.push_back({.program = "ret", .ds = {1, 2, 3}, .want = {1, 3}, .setup = [](Rig& r) { r.in_frame(1, 1, 17); },
-               .check = [](Rig& r) { EXPECT_EQ(r.cp(), 0); }});
-  v.push_back({.program = "ret", .ds = {1, 2, 3}, .want = {1}, .setup = [](Rig& r) { r.in_frame(1, 0, 17); }});
-  v.push_back({.program = "ret", .ds = {1, 2, 3, 4}, .want = {1, 3, 4}, .setup = [](Rig& r) { r.in_frame(1, 2, 17); }});
-  v.push_back({.program = "ret", .ds = {1, 2, 3}, .want = {1, 2, 3}, .setup = [](Rig& r) { r.in_frame(1, 2, 17); }});
-  v.push_back({.program = "ret", .ds = {1}, .want = {1}, .setup = [](Rig& r) { r.in_frame(3, -1, 17); }});
-  v.push_back({.program = "rt0", .ds = {5, 0}, .want = {5}, .setup = [](Rig& r) { r.in_frame(1, -1, 17); },
-               .check = [](Rig& r) {
-                 EXPECT_EQ(r.cp(), 0);
-                 EXPECT_EQ(r.ip(), 17);
-               }});
-  v.push_back({.program = "rt0", .ds = {5, 6, 0}, .want = {5, 6}, .setup = [](Rig& r) { r.in_frame(1, 1, 17); },
-               .check = [](Rig& r) { EXPECT_EQ(r.cp(), 0); }});
-  v.push_back({.program = "rt0", .ds = {5, 3}, .want = {5}, .setup = [](Rig& r) { r.in_frame(1, -1, 17); },
-               .check = [](Rig& r) {
-                 EXPECT_EQ(r.cp(), 1);
+  v.push_back({.program = "jmp1 c1", .ds = {-5, -1}, .want = {}, .check = [](Rig& r) {
                  EXPECT_EQ(r.ip(), r.start + 1);
                }});
-  v.push_back({.program = "rt0", .ds = {5, -1}, .want = {5}, .check = [](Rig& r) { EXPECT_EQ(r.cp(), 0); }});
+  // qp+1 is a legal target: the next fetch is a token request (B2)
+  v.push_back({.program = "jmp1 c1",
+               .ds = {},
+               .want = {},
+               .setup =
+                   [](Rig& r) {
+                     r.set_ds({r.qp + 1, 1});
+                   },
+               .check =
+                   [](Rig& r) {
+                     EXPECT_EQ(r.ip(), r.qp + 1);
+                     EXPECT_EQ(r.run(100).stop, Stop::REQUEST);
+                   }});
+  v.push_back({.program = "pip c1 c2",
+               .ds = {7},
+               .want = {7},
+               .setup =
+                   [](Rig& r) {
+                     r.set_ds({7, r.start + 2});
+                   },
+               .check = [](Rig& r) { EXPECT_EQ(r.ip(), r.start + 2); }});
+  v.push_back({.program = "pip",
+               .ds = {},
+               .want = {},
+               .setup = [](Rig& r) { r.set_ds({r.qp + 1}); },
+               .check = [](Rig& r) { EXPECT_EQ(r.ip(), r.qp + 1); }});
+  // ret: out = -1 leaves ds alone; out >= 0 moves the top `out` entries to base+1..
+  v.push_back({.program = "ret",
+               .ds = {1, 2, 3},
+               .want = {1, 2, 3},
+               .setup = [](Rig& r) { r.in_frame(1, -1, 17); },
+               .check =
+                   [](Rig& r) {
+                     EXPECT_EQ(r.cp(), 0);
+                     EXPECT_EQ(r.ip(), 17);
+                   }});
+  v.push_back({.program = "ret",
+               .ds = {1, 2, 3},
+               .want = {1, 3},
+               .setup = [](Rig& r) { r.in_frame(1, 1, 17); },
+               .check = [](Rig& r) { EXPECT_EQ(r.cp(), 0); }});
+  v.push_back({.program = "ret", .ds = {1, 2, 3}, .want = {1}, .setup = [](Rig& r) {
+                 r.in_frame(1, 0, 17);
+               }});
+  v.push_back({.program = "ret", .ds = {1, 2, 3, 4}, .want = {1, 3, 4}, .setup = [](Rig& r) {
+                 r.in_frame(1, 2, 17);
+               }});
+  v.push_back({.program = "ret", .ds = {1, 2, 3}, .want = {1, 2, 3}, .setup = [](Rig& r) {
+                 r.in_frame(1, 2, 17);
+               }});
+  v.push_back(
+      {.program = "ret", .ds = {1}, .want = {1}, .setup = [](Rig& r) { r.in_frame(3, -1, 17); }});
+  v.push_back({.program = "rt0",
+               .ds = {5, 0},
+               .want = {5},
+               .setup = [](Rig& r) { r.in_frame(1, -1, 17); },
+               .check =
+                   [](Rig& r) {
+                     EXPECT_EQ(r.cp(), 0);
+                     EXPECT_EQ(r.ip(), 17);
+                   }});
+  v.push_back({.program = "rt0",
+               .ds = {5, 6, 0},
+               .want = {5, 6},
+               .setup = [](Rig& r) { r.in_frame(1, 1, 17); },
+               .check = [](Rig& r) { EXPECT_EQ(r.cp(), 0); }});
+  v.push_back({.program = "rt0",
+               .ds = {5, 3},
+               .want = {5},
+               .setup = [](Rig& r) { r.in_frame(1, -1, 17); },
+               .check =
+                   [](Rig& r) {
+                     EXPECT_EQ(r.cp(), 1);
+                     EXPECT_EQ(r.ip(), r.start + 1);
+                   }});
+  v.push_back({.program = "rt0", .ds = {5, -1}, .want = {5}, .check = [](Rig& r) {
+                 EXPECT_EQ(r.cp(), 0);
+               }});
   // exec(n): cost 1 + the cost of instruction n
   v.push_back({.program = "exec", .ds = {1, T("c5")}, .want = {1, 5}, .cost = 2});
-  v.push_back({.program = "exec", .ds = {1, 2, 3, 2, T("cpn")}, .want = {1, 2, 3, 2, 3}, .cost = 3, .exec = true});
-  v.push_back({.program = "exec", .ds = {2, 10, T("powr")}, .want = {1024}, .cost = 11, .exec = true});
-  v.push_back({.program = "exec", .ds = {T("c5"), T("exec")}, .want = {5}, .cost = 3, .exec = true});
-  v.push_back({.program = "exec", .ds = {T("qot")}, .want = {}, .cost = 2,
-               .check = [](Rig& r) { EXPECT_TRUE(r.quote()); }});
-  v.push_back({.program = "exec", .ds = {T("1toD")}, .want = {}, .cost = 2,
-               .check = [](Rig& r) { EXPECT_EQ(r.Ds(), (std::vector<Value>{1})); }});
-  v.push_back({.program = "exec", .ds = {9, T("calltp")}, .want = {9}, .cost = 2, .check = [](Rig& r) {
-                 EXPECT_EQ(r.cp(), 1);
-                 EXPECT_EQ(r.ip(), 15);
-                 EXPECT_EQ(r.frame(0, 0), r.start + 1);
+  v.push_back({.program = "exec",
+               .ds = {1, 2, 3, 2, T("cpn")},
+               .want = {1, 2, 3, 2, 3},
+               .cost = 3,
+               .exec = true});
+  v.push_back(
+      {.program = "exec", .ds = {2, 10, T("powr")}, .want = {1024}, .cost = 11, .exec = true});
+  v.push_back(
+      {.program = "exec", .ds = {T("c5"), T("exec")}, .want = {5}, .cost = 3, .exec = true});
+  v.push_back({.program = "exec", .ds = {T("qot")}, .want = {}, .cost = 2, .check = [](Rig& r) {
+                 EXPECT_TRUE(r.quote());
                }});
-  v.push_back({.program = "exec c1", .ds = {2, 1, T("def")}, .want = {}, .cost = 2, .exec = true, .stop = Stop::STEPS});
+  v.push_back({.program = "exec", .ds = {T("1toD")}, .want = {}, .cost = 2, .check = [](Rig& r) {
+                 EXPECT_EQ(r.Ds(), (std::vector<Value>{1}));
+               }});
+  v.push_back(
+      {.program = "exec", .ds = {9, T("calltp")}, .want = {9}, .cost = 2, .check = [](Rig& r) {
+         EXPECT_EQ(r.cp(), 1);
+         EXPECT_EQ(r.ip(), 15);
+         EXPECT_EQ(r.frame(0, 0), r.start + 1);
+       }});
+  v.push_back({.program = "exec c1",
+               .ds = {2, 1, T("def")},
+               .want = {},
+               .cost = 2,
+               .exec = true,
+               .stop = Stop::STEPS});
   v.back().check = [](Rig& r) {
     EXPECT_EQ(r.fnp(), 1);
     EXPECT_EQ(r.fn(1, 0), r.start + 1);  // the token after exec
@@ -403,68 +612,105 @@ std::vector<Case> legal_cases() {
     EXPECT_EQ(r.fn(1, 2), 1);
   };
   // bsf(n): a frame running the ds cells above ds[base+n], caller's base, out = -1
-  v.push_back({.program = "bsf", .ds = {7, T("c1"), T("ret"), 1}, .want = {7, T("c1"), T("ret")}, .check = [](Rig& r) {
+  v.push_back({.program = "bsf",
+               .ds = {7, T("c1"), T("ret"), 1},
+               .want = {7, T("c1"), T("ret")},
+               .check = [](Rig& r) {
                  EXPECT_EQ(r.cp(), 1);
                  EXPECT_EQ(r.ip(), -2);
                  EXPECT_EQ(r.frame(1, 1), 0);
                  EXPECT_EQ(r.frame(1, 2), -1);
                  EXPECT_EQ(r.frame(0, 0), r.start + 1);
                }});
-  v.push_back({.program = "bsf", .ds = {7, 8, T("ret"), 1}, .want = {7, 8, T("ret")}, .setup = [](Rig& r) { r.in_frame(1, 1); },
-               .check = [](Rig& r) {
-                 EXPECT_EQ(r.cp(), 2);
-                 EXPECT_EQ(r.ip(), -3);
-                 EXPECT_EQ(r.frame(2, 1), 1);
-                 EXPECT_EQ(r.frame(2, 2), -1);
-               }});
-  v.push_back({.program = "bsjmp", .ds = {7, T("c1"), T("ret"), 1}, .want = {7, T("c1"), T("ret")},
+  v.push_back({.program = "bsf",
+               .ds = {7, 8, T("ret"), 1},
+               .want = {7, 8, T("ret")},
+               .setup = [](Rig& r) { r.in_frame(1, 1); },
+               .check =
+                   [](Rig& r) {
+                     EXPECT_EQ(r.cp(), 2);
+                     EXPECT_EQ(r.ip(), -3);
+                     EXPECT_EQ(r.frame(2, 1), 1);
+                     EXPECT_EQ(r.frame(2, 2), -1);
+                   }});
+  v.push_back({.program = "bsjmp",
+               .ds = {7, T("c1"), T("ret"), 1},
+               .want = {7, T("c1"), T("ret")},
                .check = [](Rig& r) {
                  EXPECT_EQ(r.cp(), 0);
                  EXPECT_EQ(r.ip(), -2);
                }});
-  v.push_back({.program = "qot", .ds = {}, .want = {}, .check = [](Rig& r) { EXPECT_TRUE(r.quote()); }});
-  v.push_back({.program = "qot", .ds = {}, .want = {}, .setup = [](Rig& r) { r.set_quote(true); },
+  v.push_back(
+      {.program = "qot", .ds = {}, .want = {}, .check = [](Rig& r) { EXPECT_TRUE(r.quote()); }});
+  v.push_back({.program = "qot",
+               .ds = {},
+               .want = {},
+               .setup = [](Rig& r) { r.set_quote(true); },
                .check = [](Rig& r) { EXPECT_FALSE(r.quote()); }});
   // def(in, out): out on top; the function's code starts at the next token
-  v.push_back({.program = "def c1 c2", .ds = {9, 2, 1}, .want = {9}, .setup = [](Rig& r) { r.add_fn(40, 0, 0); },
-               .check = [](Rig& r) {
-                 EXPECT_EQ(r.fnp(), 2);
-                 EXPECT_EQ(r.fn(2, 0), r.start + 1);
-                 EXPECT_EQ(r.fn(2, 1), 2);
-                 EXPECT_EQ(r.fn(2, 2), 1);
-                 EXPECT_EQ(r.ip(), r.start + 1);  // the body runs inline
-               }});
+  v.push_back({.program = "def c1 c2",
+               .ds = {9, 2, 1},
+               .want = {9},
+               .setup = [](Rig& r) { r.add_fn(40, 0, 0); },
+               .check =
+                   [](Rig& r) {
+                     EXPECT_EQ(r.fnp(), 2);
+                     EXPECT_EQ(r.fn(2, 0), r.start + 1);
+                     EXPECT_EQ(r.fn(2, 1), 2);
+                     EXPECT_EQ(r.fn(2, 2), 1);
+                     EXPECT_EQ(r.ip(), r.start + 1);  // the body runs inline
+                   }});
   // dof(f): frame {fns[f].code, base = dp - in, out}
-  v.push_back({.program = "dof", .ds = {5, 6, 7, 1}, .want = {5, 6, 7}, .setup = [](Rig& r) { r.add_fn(40, 2, 1); },
-               .check = [](Rig& r) {
-                 EXPECT_EQ(r.cp(), 1);
-                 EXPECT_EQ(r.ip(), 40);
-                 EXPECT_EQ(r.frame(1, 1), 1);
-                 EXPECT_EQ(r.frame(1, 2), 1);
-                 EXPECT_EQ(r.frame(0, 0), r.start + 1);
-               }});
-  v.push_back({.program = "dof", .ds = {5, 6, 7, 2}, .want = {5, 6, 7}, .setup = [](Rig& r) {
-                 r.add_fn(40, 2, 1);
-                 r.add_fn(-2, 0, 0);
-               },
-               .check = [](Rig& r) {
-                 EXPECT_EQ(r.ip(), -2);
-                 EXPECT_EQ(r.frame(1, 1), 3);
-                 EXPECT_EQ(r.frame(1, 2), 0);
-               }});
-  v.push_back({.program = "dof", .ds = {5, 6, 7, 1}, .want = {5, 6, 7}, .setup = [](Rig& r) {
-                 r.in_frame(1, 0);
-                 r.add_fn(40, -1, -1);
-               },
-               .check = [](Rig& r) {
-                 EXPECT_EQ(r.cp(), 2);
-                 EXPECT_EQ(r.frame(2, 1), 1);  // in < 0: the caller's base
-                 EXPECT_EQ(r.frame(2, 2), -1);
-               }});
-  v.push_back({.program = "dof", .ds = {5, 6, 7, 1}, .want = {5, 6, 7}, .setup = [](Rig& r) { r.add_fn(40, 3, 0); },
+  v.push_back({.program = "dof",
+               .ds = {5, 6, 7, 1},
+               .want = {5, 6, 7},
+               .setup = [](Rig& r) { r.add_fn(40, 2, 1); },
+               .check =
+                   [](Rig& r) {
+                     EXPECT_EQ(r.cp(), 1);
+                     EXPECT_EQ(r.ip(), 40);
+                     EXPECT_EQ(r.frame(1, 1), 1);
+                     EXPECT_EQ(r.frame(1, 2), 1);
+                     EXPECT_EQ(r.frame(0, 0), r.start + 1);
+                   }});
+  v.push_back({.program = "dof",
+               .ds = {5, 6, 7, 2},
+               .want = {5, 6, 7},
+               .setup =
+                   [](Rig& r) {
+                     r.add_fn(40, 2, 1);
+                     r.add_fn(-2, 0, 0);
+                   },
+               .check =
+                   [](Rig& r) {
+                     EXPECT_EQ(r.ip(), -2);
+                     EXPECT_EQ(r.frame(1, 1), 3);
+                     EXPECT_EQ(r.frame(1, 2), 0);
+                   }});
+  v.push_back({.program = "dof",
+               .ds = {5, 6, 7, 1},
+               .want = {5, 6, 7},
+               .setup =
+                   [](Rig& r) {
+                     r.in_frame(1, 0);
+                     r.add_fn(40, -1, -1);
+                   },
+               .check =
+                   [](Rig& r) {
+                     EXPECT_EQ(r.cp(), 2);
+                     EXPECT_EQ(r.frame(2, 1), 1);  // in < 0: the caller's base
+                     EXPECT_EQ(r.frame(2, 2), -1);
+                   }});
+  v.push_back({.program = "dof",
+               .ds = {5, 6, 7, 1},
+               .want = {5, 6, 7},
+               .setup = [](Rig& r) { r.add_fn(40, 3, 0); },
                .check = [](Rig& r) { EXPECT_EQ(r.frame(1, 1), 0); }});
   // oldq(n): call q^n (0 = the running program), caller's base, out = -1
-  v.push_back({.program = "oldq", .ds = {4, 1}, .want = {4}, .setup = [](Rig& r) { r.in_frame(1, 2); },
+  v.push_back({.program = "oldq",
+               .ds = {4, 1},
+               .want = {4},
+               .setup = [](Rig& r) { r.in_frame(1, 2); },
                .frozen = {"c2 ret"}});
   v.back().check = [](Rig& r) {
     EXPECT_EQ(r.cp(), 2);
@@ -479,16 +725,22 @@ std::vector<Case> legal_cases() {
                  EXPECT_EQ(r.cp(), 1);
                }});
   // declared programs: decl(-1, -1) inherits the caller's base, no cleanup (B10)
-  v.push_back({.program = "defnp", .ds = {3}, .want = {3}, .setup = [](Rig& r) { r.in_frame(1, 0); },
-               .check = [](Rig& r) {
-                 EXPECT_EQ(r.cp(), 2);
-                 EXPECT_EQ(r.ip(), 1);
-                 EXPECT_EQ(r.frame(2, 1), 1);
-                 EXPECT_EQ(r.frame(2, 2), -1);
-                 EXPECT_EQ(r.frame(1, 0), r.start + 1);
-               }});
-  v.push_back({.program = "calltp", .ds = {}, .want = {}, .check = [](Rig& r) { EXPECT_EQ(r.ip(), 15); }});
-  v.push_back({.program = "endnp", .ds = {}, .want = {}, .check = [](Rig& r) { EXPECT_EQ(r.ip(), 22); }});
+  v.push_back({.program = "defnp",
+               .ds = {3},
+               .want = {3},
+               .setup = [](Rig& r) { r.in_frame(1, 0); },
+               .check =
+                   [](Rig& r) {
+                     EXPECT_EQ(r.cp(), 2);
+                     EXPECT_EQ(r.ip(), 1);
+                     EXPECT_EQ(r.frame(2, 1), 1);
+                     EXPECT_EQ(r.frame(2, 2), -1);
+                     EXPECT_EQ(r.frame(1, 0), r.start + 1);
+                   }});
+  v.push_back(
+      {.program = "calltp", .ds = {}, .want = {}, .check = [](Rig& r) { EXPECT_EQ(r.ip(), 15); }});
+  v.push_back(
+      {.program = "endnp", .ds = {}, .want = {}, .check = [](Rig& r) { EXPECT_EQ(r.ip(), 22); }});
   v.push_back({.program = "TESTEXP", .ds = {100, 2, 3}, .want = {100, 2, 3}, .check = [](Rig& r) {
                  EXPECT_EQ(r.ip(), 34);
                  EXPECT_EQ(r.frame(1, 1), 1);  // base = dp - m
@@ -505,41 +757,60 @@ std::vector<Case> legal_cases() {
                  EXPECT_EQ(r.sum(0), r.m.lang.n_tokens() + 1);
                  EXPECT_EQ(r.nonzero(0), r.m.lang.n_tokens());
                }});
-  v.push_back({.program = "incQ", .ds = {T("add")}, .want = {T("add")}, .setup = [](Rig& r) { r.set_num(0, r.tok("add"), 0); },
-               .check = [](Rig& r) {
-                 EXPECT_EQ(r.num(0, r.tok("add")), 1);
-                 EXPECT_EQ(r.sum(0), r.m.lang.n_tokens());
-                 EXPECT_EQ(r.nonzero(0), r.m.lang.n_tokens());
-               }});
-  v.push_back({.program = "incQ", .ds = {T("sub")}, .want = {T("sub")}, .setup = [](Rig& r) {
-                 r.copy_pattern(0, 1);
-                 r.tp->init_set(Tape::PATP, 1);
-                 r.tp->init_set(Tape::CURP, 1);
-               },
-               .check = [](Rig& r) {
-                 EXPECT_EQ(r.num(1, r.tok("sub")), 2);  // the current pattern only
-                 EXPECT_EQ(r.num(0, r.tok("sub")), 1);
-               }});
-  v.push_back({.program = "decQ", .ds = {T("add")}, .want = {T("add")}, .setup = [](Rig& r) { r.set_num(0, r.tok("add"), 3); },
-               .check = [](Rig& r) {
-                 EXPECT_EQ(r.num(0, r.tok("add")), 2);
-                 EXPECT_EQ(r.sum(0), r.m.lang.n_tokens() + 1);
-                 EXPECT_EQ(r.nonzero(0), r.m.lang.n_tokens());
-               }});
+  v.push_back({.program = "incQ",
+               .ds = {T("add")},
+               .want = {T("add")},
+               .setup = [](Rig& r) { r.set_num(0, r.tok("add"), 0); },
+               .check =
+                   [](Rig& r) {
+                     EXPECT_EQ(r.num(0, r.tok("add")), 1);
+                     EXPECT_EQ(r.sum(0), r.m.lang.n_tokens());
+                     EXPECT_EQ(r.nonzero(0), r.m.lang.n_tokens());
+                   }});
+  v.push_back({.program = "incQ",
+               .ds = {T("sub")},
+               .want = {T("sub")},
+               .setup =
+                   [](Rig& r) {
+                     r.copy_pattern(0, 1);
+                     r.tp->init_set(Tape::PATP, 1);
+                     r.tp->init_set(Tape::CURP, 1);
+                   },
+               .check =
+                   [](Rig& r) {
+                     EXPECT_EQ(r.num(1, r.tok("sub")), 2);  // the current pattern only
+                     EXPECT_EQ(r.num(0, r.tok("sub")), 1);
+                   }});
+  v.push_back({.program = "decQ",
+               .ds = {T("add")},
+               .want = {T("add")},
+               .setup = [](Rig& r) { r.set_num(0, r.tok("add"), 3); },
+               .check =
+                   [](Rig& r) {
+                     EXPECT_EQ(r.num(0, r.tok("add")), 2);
+                     EXPECT_EQ(r.sum(0), r.m.lang.n_tokens() + 1);
+                     EXPECT_EQ(r.nonzero(0), r.m.lang.n_tokens());
+                   }});
   v.push_back({.program = "decQ", .ds = {T("add")}, .want = {T("add")}, .check = [](Rig& r) {
                  EXPECT_EQ(r.num(0, r.tok("add")), 0);
                  EXPECT_EQ(r.sum(0), r.m.lang.n_tokens() - 1);
                  EXPECT_EQ(r.nonzero(0), r.m.lang.n_tokens() - 1);
                }});
   // three tokens left: decQ may drop one of them to zero (two remain)
-  v.push_back({.program = "decQ", .ds = {T("c3")}, .want = {T("c3")}, .setup = [](Rig& r) {
-                 for (Token z = 1; z <= r.m.lang.max_token(); ++z)
-                   if (z != r.tok("c1") && z != r.tok("c2") && z != r.tok("c3")) r.set_num(0, z, 0);
-               },
-               .check = [](Rig& r) {
-                 EXPECT_EQ(r.nonzero(0), 2);
-                 EXPECT_EQ(r.sum(0), 2);
-               }});
+  v.push_back({.program = "decQ",
+               .ds = {T("c3")},
+               .want = {T("c3")},
+               .setup =
+                   [](Rig& r) {
+                     for (Token z = 1; z <= r.m.lang.max_token(); ++z)
+                       if (z != r.tok("c1") && z != r.tok("c2") && z != r.tok("c3"))
+                         r.set_num(0, z, 0);
+                   },
+               .check =
+                   [](Rig& r) {
+                     EXPECT_EQ(r.nonzero(0), 2);
+                     EXPECT_EQ(r.sum(0), 2);
+                   }});
   auto boost_check = [](Rig& r) {
     const Value nq = r.m.lang.n_tokens();
     EXPECT_EQ(r.num(0, r.tok("c1")), 1 + 2 * nq);
@@ -548,72 +819,122 @@ std::vector<Case> legal_cases() {
     EXPECT_EQ(r.sum(0), nq + 3 * nq);
     EXPECT_EQ(r.nonzero(0), nq);
   };
-  v.push_back({.program = "boostq", .ds = {9, 1}, .want = {9}, .cost = 3, .check = boost_check,
+  v.push_back({.program = "boostq",
+               .ds = {9, 1},
+               .want = {9},
+               .cost = 3,
+               .check = boost_check,
                .frozen = {"c1 c2 c1"}});
-  v.push_back({.program = "boostq", .ds = {9, 2}, .want = {9}, .cost = 3, .check = boost_check,
+  v.push_back({.program = "boostq",
+               .ds = {9, 2},
+               .want = {9},
+               .cost = 3,
+               .check = boost_check,
                .frozen = {"c5", "c1 c2 c1"}});
-  v.push_back({.program = "boostq", .ds = {1}, .want = {}, .cost = 1, .setup = [](Rig& r) { r.set_num(0, r.tok("c5"), 0); },
-               .check = [](Rig& r) {
-                 const Value nq = r.m.lang.n_tokens();
-                 EXPECT_EQ(r.num(0, r.tok("c5")), nq);
-                 EXPECT_EQ(r.nonzero(0), nq);
-                 EXPECT_EQ(r.sum(0), nq - 1 + nq);
-               },
+  v.push_back({.program = "boostq",
+               .ds = {1},
+               .want = {},
+               .cost = 1,
+               .setup = [](Rig& r) { r.set_num(0, r.tok("c5"), 0); },
+               .check =
+                   [](Rig& r) {
+                     const Value nq = r.m.lang.n_tokens();
+                     EXPECT_EQ(r.num(0, r.tok("c5")), nq);
+                     EXPECT_EQ(r.nonzero(0), nq);
+                     EXPECT_EQ(r.sum(0), nq - 1 + nq);
+                   },
                .frozen = {"c5"}});
   v.push_back({.program = "boostq c5", .ds = {0}, .want = {}, .cost = 2, .check = [](Rig& r) {
                  const Value nq = r.m.lang.n_tokens();
                  EXPECT_EQ(r.num(0, r.tok("boostq")), 1 + nq);
                  EXPECT_EQ(r.num(0, r.tok("c5")), 1 + nq);
                }});
-  v.push_back({.program = "pushpat", .ds = {}, .want = {}, .cost = L().n_tokens(),
+  v.push_back({.program = "pushpat",
+               .ds = {},
+               .want = {},
+               .cost = L().n_tokens(),
                .setup = [](Rig& r) { r.set_num(0, r.tok("c4"), 9); },
-               .check = [](Rig& r) {
-                 EXPECT_EQ(r.patp(), 1);
-                 EXPECT_EQ(r.curp(), 0);
-                 for (Token z = 1; z <= r.m.lang.max_token(); ++z) EXPECT_EQ(r.num(1, z), r.num(0, z));
-                 EXPECT_EQ(r.sum(1), r.sum(0));
-                 EXPECT_EQ(r.nonzero(1), r.nonzero(0));
-               }});
-  v.push_back({.program = "pushpat", .ds = {}, .want = {}, .cost = L().n_tokens(), .setup = [](Rig& r) {
-                 r.copy_pattern(0, 1);
-                 r.set_num(1, r.tok("c4"), 9);
-                 r.tp->init_set(Tape::PATP, 1);
-                 r.tp->init_set(Tape::CURP, 1);
-               },
-               .check = [](Rig& r) {
-                 EXPECT_EQ(r.patp(), 2);
-                 EXPECT_EQ(r.num(2, r.tok("c4")), 9);  // a copy of pats[curp], not of pats[0]
-                 EXPECT_EQ(r.sum(2), r.sum(1));
-               }});
-  v.push_back({.program = "poppat", .ds = {}, .want = {1}, .setup = [](Rig& r) {
-                 r.copy_pattern(0, 1);
-                 r.tp->init_set(Tape::PATP, 1);
-               },
+               .check =
+                   [](Rig& r) {
+                     EXPECT_EQ(r.patp(), 1);
+                     EXPECT_EQ(r.curp(), 0);
+                     for (Token z = 1; z <= r.m.lang.max_token(); ++z)
+                       EXPECT_EQ(r.num(1, z), r.num(0, z));
+                     EXPECT_EQ(r.sum(1), r.sum(0));
+                     EXPECT_EQ(r.nonzero(1), r.nonzero(0));
+                   }});
+  v.push_back({.program = "pushpat",
+               .ds = {},
+               .want = {},
+               .cost = L().n_tokens(),
+               .setup =
+                   [](Rig& r) {
+                     r.copy_pattern(0, 1);
+                     r.set_num(1, r.tok("c4"), 9);
+                     r.tp->init_set(Tape::PATP, 1);
+                     r.tp->init_set(Tape::CURP, 1);
+                   },
+               .check =
+                   [](Rig& r) {
+                     EXPECT_EQ(r.patp(), 2);
+                     EXPECT_EQ(r.num(2, r.tok("c4")), 9);  // a copy of pats[curp], not of pats[0]
+                     EXPECT_EQ(r.sum(2), r.sum(1));
+                   }});
+  v.push_back({.program = "poppat",
+               .ds = {},
+               .want = {1},
+               .setup =
+                   [](Rig& r) {
+                     r.copy_pattern(0, 1);
+                     r.tp->init_set(Tape::PATP, 1);
+                   },
                .check = [](Rig& r) { EXPECT_EQ(r.patp(), 0); }});
-  v.push_back({.program = "setpat", .ds = {1}, .want = {}, .setup = [](Rig& r) {
-                 r.copy_pattern(0, 1);
-                 r.set_num(1, r.tok("c4"), 9);
-                 r.tp->init_set(Tape::PATP, 1);
-               },
-               .check = [](Rig& r) {
-                 EXPECT_EQ(r.curp(), 1);
-                 EXPECT_EQ(r.tp->numerator(r.tok("c4")), 9);
-               }});
-  v.push_back({.program = "setpat", .ds = {0}, .want = {}, .setup = [](Rig& r) {
-                 r.copy_pattern(0, 1);
-                 r.tp->init_set(Tape::PATP, 1);
-                 r.tp->init_set(Tape::CURP, 1);
-               },
+  v.push_back({.program = "setpat",
+               .ds = {1},
+               .want = {},
+               .setup =
+                   [](Rig& r) {
+                     r.copy_pattern(0, 1);
+                     r.set_num(1, r.tok("c4"), 9);
+                     r.tp->init_set(Tape::PATP, 1);
+                   },
+               .check =
+                   [](Rig& r) {
+                     EXPECT_EQ(r.curp(), 1);
+                     EXPECT_EQ(r.tp->numerator(r.tok("c4")), 9);
+                   }});
+  v.push_back({.program = "setpat",
+               .ds = {0},
+               .want = {},
+               .setup =
+                   [](Rig& r) {
+                     r.copy_pattern(0, 1);
+                     r.tp->init_set(Tape::PATP, 1);
+                     r.tp->init_set(Tape::CURP, 1);
+                   },
                .check = [](Rig& r) { EXPECT_EQ(r.curp(), 0); }});
 
   // domain instructions §6.9 (1toD/2toD on a bare tape; the Hanoi ones on a Hanoi tape, whose goal
   // test costs 1)
-  v.push_back({.program = "1toD", .ds = {}, .want = {}, .setup = [](Rig& r) { r.set_Ds({2}); },
-               .check = [](Rig& r) { EXPECT_EQ(r.Ds(), (std::vector<Value>{2, 1})); }});
-  v.push_back({.program = "2toD", .ds = {5}, .want = {5},
-               .check = [](Rig& r) { EXPECT_EQ(r.Ds(), (std::vector<Value>{2})); }});
-  v.push_back({.program = "1toD", .ds = {}, .want = {1}, .cost = 2, .check = [](Rig& r) { EXPECT_EQ(r.Ds(), (std::vector<Value>{1})); },
-               .domain = &Symmetry::instance(), .n = 1, .test_cost = 1});
+  v.push_back({.program = "1toD",
+               .ds = {},
+               .want = {},
+               .setup = [](Rig& r) { r.set_Ds({2}); },
+               .check =
+                   [](Rig& r) {
+                     EXPECT_EQ(r.Ds(), (std::vector<Value>{2, 1}));
+                   }});
+  v.push_back({.program = "2toD", .ds = {5}, .want = {5}, .check = [](Rig& r) {
+                 EXPECT_EQ(r.Ds(), (std::vector<Value>{2}));
+               }});
+  v.push_back({.program = "1toD",
+               .ds = {},
+               .want = {1},
+               .cost = 2,
+               .check = [](Rig& r) { EXPECT_EQ(r.Ds(), (std::vector<Value>{1})); },
+               .domain = &Symmetry::instance(),
+               .n = 1,
+               .test_cost = 1});
   auto pegs = [](Rig& r, std::vector<Value> p1, std::vector<Value> p2, std::vector<Value> p3) {
     std::vector<Value>* ps[] = {&p1, &p2, &p3};
     for (int p = 1; p <= 3; ++p) {
@@ -625,43 +946,100 @@ std::vector<Case> legal_cases() {
   };
   auto peg = [](Rig& r, int p) {
     std::vector<Value> d;
-    for (int64_t k = 1; k <= r.dom(Hanoi::top(*r.tp, p)); ++k) d.push_back(r.dom(Hanoi::slot(*r.tp, p, k)));
+    for (int64_t k = 1; k <= r.dom(Hanoi::top(*r.tp, p)); ++k)
+      d.push_back(r.dom(Hanoi::slot(*r.tp, p, k)));
     return d;
   };
-  v.push_back({.program = "mvdsk", .ds = {}, .want = {1, 2, 3, 3}, .cost = 2, .check = [peg](Rig& r) {
-                 EXPECT_EQ(peg(r, 1), (std::vector<Value>{3, 2}));
-                 EXPECT_EQ(peg(r, 2), (std::vector<Value>{}));
-                 EXPECT_EQ(peg(r, 3), (std::vector<Value>{1}));
-                 EXPECT_EQ(r.dom(Hanoi::moves(*r.tp)), 1);
-               },
-               .domain = &Hanoi::instance(), .n = 3, .test_cost = 1});
+  v.push_back({.program = "mvdsk",
+               .ds = {},
+               .want = {1, 2, 3, 3},
+               .cost = 2,
+               .check =
+                   [peg](Rig& r) {
+                     EXPECT_EQ(peg(r, 1), (std::vector<Value>{3, 2}));
+                     EXPECT_EQ(peg(r, 2), (std::vector<Value>{}));
+                     EXPECT_EQ(peg(r, 3), (std::vector<Value>{1}));
+                     EXPECT_EQ(r.dom(Hanoi::moves(*r.tp)), 1);
+                   },
+               .domain = &Hanoi::instance(),
+               .n = 3,
+               .test_cost = 1});
   // S, A, D are the three cells below the top of ds, whatever the base
-  v.push_back({.program = "mvdsk", .ds = {9, 1, 3, 2, 0}, .want = {9, 1, 3, 2, 0}, .cost = 2,
-               .setup = [pegs](Rig& r) {
-                 pegs(r, {2}, {}, {3});
-                 r.in_frame(1, -1);
-               },
-               .check = [peg](Rig& r) {
-                 EXPECT_EQ(peg(r, 1), (std::vector<Value>{}));
-                 EXPECT_EQ(peg(r, 2), (std::vector<Value>{2}));
-                 EXPECT_EQ(peg(r, 3), (std::vector<Value>{3}));
-               },
-               .domain = &Hanoi::instance(), .n = 3, .test_cost = 1});
-  v.push_back({.program = "mvdsk", .ds = {1, 3, 2, 1}, .want = {1, 3, 2, 1}, .cost = 2,
-               .setup = [pegs](Rig& r) { pegs(r, {3, 1}, {}, {2}); },
+  v.push_back({.program = "mvdsk",
+               .ds = {9, 1, 3, 2, 0},
+               .want = {9, 1, 3, 2, 0},
+               .cost = 2,
+               .setup =
+                   [pegs](Rig& r) {
+                     pegs(r, {2}, {}, {3});
+                     r.in_frame(1, -1);
+                   },
+               .check =
+                   [peg](Rig& r) {
+                     EXPECT_EQ(peg(r, 1), (std::vector<Value>{}));
+                     EXPECT_EQ(peg(r, 2), (std::vector<Value>{2}));
+                     EXPECT_EQ(peg(r, 3), (std::vector<Value>{3}));
+                   },
+               .domain = &Hanoi::instance(),
+               .n = 3,
+               .test_cost = 1});
+  v.push_back({.program = "mvdsk",
+               .ds = {1, 3, 2, 1},
+               .want = {1, 3, 2, 1},
+               .cost = 2,
+               .setup =
+                   [pegs](Rig& r) {
+                     pegs(r, {3, 1}, {}, {2});
+                   },
                .check = [peg](Rig& r) { EXPECT_EQ(peg(r, 2), (std::vector<Value>{1})); },
-               .domain = &Hanoi::instance(), .n = 3, .test_cost = 1});
+               .domain = &Hanoi::instance(),
+               .n = 3,
+               .test_cost = 1});
   // the last move solves the task: the goal test (cost 1) says so
-  v.push_back({.program = "mvdsk", .ds = {2, 1, 3, 1}, .want = {2, 1, 3, 1}, .cost = 2,
-               .setup = [pegs](Rig& r) { pegs(r, {}, {1}, {3, 2}); },
-               .check = [peg](Rig& r) { EXPECT_EQ(peg(r, 3), (std::vector<Value>{3, 2, 1})); },
-               .domain = &Hanoi::instance(), .n = 3, .test_cost = 1, .stop = Stop::SOLVED});
-  v.push_back({.program = "xSA", .ds = {}, .want = {2, 1, 3, 3}, .cost = 2, .domain = &Hanoi::instance(), .n = 3, .test_cost = 1});
-  v.push_back({.program = "xAD", .ds = {}, .want = {1, 3, 2, 3}, .cost = 2, .domain = &Hanoi::instance(), .n = 3, .test_cost = 1});
-  v.push_back({.program = "xSA", .ds = {9, 1, 2, 3, 4}, .want = {9, 2, 1, 3, 4}, .cost = 2,
-               .domain = &Hanoi::instance(), .n = 3, .test_cost = 1});
-  v.push_back({.program = "xAD", .ds = {9, 1, 2, 3, 4}, .want = {9, 1, 3, 2, 4}, .cost = 2,
-               .domain = &Hanoi::instance(), .n = 3, .test_cost = 1});
+  v.push_back({.program = "mvdsk",
+               .ds = {2, 1, 3, 1},
+               .want = {2, 1, 3, 1},
+               .cost = 2,
+               .setup =
+                   [pegs](Rig& r) {
+                     pegs(r, {}, {1}, {3, 2});
+                   },
+               .check =
+                   [peg](Rig& r) {
+                     EXPECT_EQ(peg(r, 3), (std::vector<Value>{3, 2, 1}));
+                   },
+               .domain = &Hanoi::instance(),
+               .n = 3,
+               .test_cost = 1,
+               .stop = Stop::SOLVED});
+  v.push_back({.program = "xSA",
+               .ds = {},
+               .want = {2, 1, 3, 3},
+               .cost = 2,
+               .domain = &Hanoi::instance(),
+               .n = 3,
+               .test_cost = 1});
+  v.push_back({.program = "xAD",
+               .ds = {},
+               .want = {1, 3, 2, 3},
+               .cost = 2,
+               .domain = &Hanoi::instance(),
+               .n = 3,
+               .test_cost = 1});
+  v.push_back({.program = "xSA",
+               .ds = {9, 1, 2, 3, 4},
+               .want = {9, 2, 1, 3, 4},
+               .cost = 2,
+               .domain = &Hanoi::instance(),
+               .n = 3,
+               .test_cost = 1});
+  v.push_back({.program = "xAD",
+               .ds = {9, 1, 2, 3, 4},
+               .want = {9, 1, 3, 2, 4},
+               .cost = 2,
+               .domain = &Hanoi::instance(),
+               .n = 3,
+               .test_cost = 1});
   return v;
 }
 
@@ -696,7 +1074,8 @@ std::vector<Bad> bad_cases() {
       v.push_back({"too few arguments", name, ds});
     }
   }
-  for (int k = 0; k <= 9; ++k) v.push_back({"ds full", std::string(1, 'c') + std::to_string(k), {}, full});
+  for (int k = 0; k <= 9; ++k)
+    v.push_back({"ds full", std::string(1, 'c') + std::to_string(k), {}, full});
   v.push_back({"ds full", "up", {}, full});
   v.push_back({"quoted push onto a full ds", "c1", {}, [full](Rig& r) {
                  full(r);
@@ -741,9 +1120,11 @@ std::vector<Bad> bad_cases() {
   v.push_back({"no such program", "insq", {1, 2, 6, 0}});
   v.push_back({"no such program", "insq", {1, 2, VMIN, 0}});
   v.push_back({"position below the stack", "insq", {1, 2, 1, -1}});
-  v.push_back({"position below the stack", "insq", {1, 2, 1, -2}, [](Rig& r) { r.in_frame(1, -1); }});
+  v.push_back(
+      {"position below the stack", "insq", {1, 2, 1, -2}, [](Rig& r) { r.in_frame(1, -1); }});
   v.push_back({"position above the stack", "insq", {1, 2, 1, 3}});
-  v.push_back({"position above the stack", "insq", {1, 2, 1, 2}, [](Rig& r) { r.in_frame(1, -1); }});
+  v.push_back(
+      {"position above the stack", "insq", {1, 2, 1, 2}, [](Rig& r) { r.in_frame(1, -1); }});
   v.push_back({"position overflows", "insq", {1, 2, 1, VMAX}, [](Rig& r) { r.in_frame(1, -1); }});
   v.push_back({"ds overflow", "insq", {}, [](Rig& r) {
                  r.fill_ds(r.tp->limits().ds - 10);
@@ -773,8 +1154,10 @@ std::vector<Bad> bad_cases() {
   v.push_back({"destination below the stack", "mvn", {1, 2, 3, 1, -1, 1}});
   v.push_back({"count beyond the stack", "mvn", {1, 2, 3, 1, 1, 4}});
   v.push_back({"count overflows", "mvn", {1, 2, 3, 1, 1, VMAX}});
-  v.push_back({"source overflows", "mvn", {1, 2, 3, VMAX, 1, 1}, [](Rig& r) { r.in_frame(1, -1); }});
-  v.push_back({"destination overflows", "mvn", {1, 2, 3, 1, VMAX, 1}, [](Rig& r) { r.in_frame(1, -1); }});
+  v.push_back(
+      {"source overflows", "mvn", {1, 2, 3, VMAX, 1, 1}, [](Rig& r) { r.in_frame(1, -1); }});
+  v.push_back(
+      {"destination overflows", "mvn", {1, 2, 3, 1, VMAX, 1}, [](Rig& r) { r.in_frame(1, -1); }});
   v.push_back({"negative count", "deln", {1, 2, 3, 1, -1}});
   v.push_back({"start below the stack", "deln", {1, 2, 3, 0, 1}});
   v.push_back({"range beyond the stack", "deln", {1, 2, 3, 2, 3}});
@@ -809,7 +1192,8 @@ std::vector<Bad> bad_cases() {
   v.push_back({"negative index", "xmn", {1, 2, 3, 1, VMIN}});
   v.push_back({"index 0", "xmnb", {1, 2, 3, 0, 1}});
   v.push_back({"index beyond the stack", "xmnb", {1, 2, 3, 1, 4}});
-  v.push_back({"index beyond the stack", "xmnb", {1, 2, 3, 3, 1}, [](Rig& r) { r.in_frame(1, -1); }});
+  v.push_back(
+      {"index beyond the stack", "xmnb", {1, 2, 3, 3, 1}, [](Rig& r) { r.in_frame(1, -1); }});
   v.push_back({"index overflows", "xmnb", {1, 2, 3, VMAX, 1}, [](Rig& r) { r.in_frame(1, -1); }});
   v.push_back({"index overflows", "xmnb", {1, 2, 3, 1, VMAX}, [](Rig& r) { r.in_frame(1, -1); }});
   v.push_back({"index 0", "outn", {1, 2, 0}});
@@ -832,23 +1216,39 @@ std::vector<Bad> bad_cases() {
   v.push_back({"jump beyond qp+1", "pip c1", {}, [](Rig& r) { r.set_ds({r.qp + 2}); }});
   v.push_back({"ret in the main program", "ret", {1}});
   v.push_back({"rt0 returns from the main program", "rt0", {0}});
-  v.push_back({"ret: fewer results than promised", "ret", {1, 2}, [](Rig& r) { r.in_frame(1, 2); }});
-  v.push_back({"rt0: fewer results than promised", "rt0", {1, 2, 0}, [](Rig& r) { r.in_frame(1, 2); }});
+  v.push_back(
+      {"ret: fewer results than promised", "ret", {1, 2}, [](Rig& r) { r.in_frame(1, 2); }});
+  v.push_back(
+      {"rt0: fewer results than promised", "rt0", {1, 2, 0}, [](Rig& r) { r.in_frame(1, 2); }});
   v.push_back({"ret: ds below the base", "ret", {1}, [](Rig& r) { r.in_frame(2, 0); }});
   v.push_back({"exec of no instruction", "exec", {0}});
   v.push_back({"exec of no instruction", "exec", {-1}});
-  v.push_back({"exec of no instruction", "exec", {}, [](Rig& r) { r.set_ds({r.m.lang.max_token() + 1}); }});
+  v.push_back(
+      {"exec of no instruction", "exec", {}, [](Rig& r) { r.set_ds({r.m.lang.max_token() + 1}); }});
   v.push_back({"exec of no instruction", "exec", {VMAX}});
-  v.push_back({"exec: the executed instruction halts", "exec", {T("add")}, nullptr, nullptr, 0, {}, true});
-  v.push_back({"exec: the executed instruction halts", "exec", {1, 0, T("div")}, nullptr, nullptr, 0, {}, true});
-  v.push_back({"exec: the executed instruction halts", "exec", {T("ret")}, nullptr, nullptr, 0, {}, true});
+  v.push_back(
+      {"exec: the executed instruction halts", "exec", {T("add")}, nullptr, nullptr, 0, {}, true});
+  v.push_back({"exec: the executed instruction halts",
+               "exec",
+               {1, 0, T("div")},
+               nullptr,
+               nullptr,
+               0,
+               {},
+               true});
+  v.push_back(
+      {"exec: the executed instruction halts", "exec", {T("ret")}, nullptr, nullptr, 0, {}, true});
   v.push_back({"negative index", "bsf", {T("c1"), T("ret"), -1}});
-  v.push_back({"negative index", "bsf", {T("c1"), T("ret"), -1}, [](Rig& r) { r.in_frame(1, -1); }});
+  v.push_back(
+      {"negative index", "bsf", {T("c1"), T("ret"), -1}, [](Rig& r) { r.in_frame(1, -1); }});
   v.push_back({"no code above that entry", "bsf", {T("c1"), T("ret"), 2}});
   v.push_back({"no code above that entry", "bsf", {0}});
-  v.push_back({"no code above that entry", "bsf", {T("c1"), T("ret"), 1}, [](Rig& r) { r.in_frame(1, -1); }});
+  v.push_back({"no code above that entry", "bsf", {T("c1"), T("ret"), 1}, [](Rig& r) {
+                 r.in_frame(1, -1);
+               }});
   v.push_back({"index overflows", "bsf", {T("c1"), T("ret"), VMAX}});
-  v.push_back({"index overflows", "bsf", {T("c1"), T("ret"), VMAX}, [](Rig& r) { r.in_frame(1, -1); }});
+  v.push_back(
+      {"index overflows", "bsf", {T("c1"), T("ret"), VMAX}, [](Rig& r) { r.in_frame(1, -1); }});
   v.push_back({"call stack full", "bsf", {T("c1"), T("ret"), 0}, cs_full});
   v.push_back({"negative index", "bsjmp", {T("c1"), T("ret"), -1}});
   v.push_back({"no code above that entry", "bsjmp", {T("c1"), T("ret"), 2}});
@@ -881,24 +1281,34 @@ std::vector<Bad> bad_cases() {
   v.push_back({"probability overflow", "incQ", {T("c1")}, [](Rig& r) {
                  r.tp->init_set(r.tp->pat0(0), VMAX);
                }});
-  v.push_back({"probability already zero", "decQ", {T("c1")}, [](Rig& r) { r.set_num(0, r.tok("c1"), 0); }});
+  v.push_back({"probability already zero", "decQ", {T("c1")}, [](Rig& r) {
+                 r.set_num(0, r.tok("c1"), 0);
+               }});
   v.push_back({"fewer than two tokens would remain", "decQ", {T("c1")}, [](Rig& r) {
                  for (Token z = 1; z <= r.m.lang.max_token(); ++z)
                    if (z != r.tok("c1") && z != r.tok("c2")) r.set_num(0, z, 0);
                }});
-  v.push_back({"fewer than two tokens would remain (current pattern)", "decQ", {T("c1")}, [](Rig& r) {
-                 r.copy_pattern(0, 1);
-                 r.tp->init_set(Tape::PATP, 1);
-                 r.tp->init_set(Tape::CURP, 1);
-                 for (Token z = 1; z <= r.m.lang.max_token(); ++z)
-                   if (z != r.tok("c1") && z != r.tok("c2")) r.set_num(1, z, 0);
-               }});
+  v.push_back(
+      {"fewer than two tokens would remain (current pattern)", "decQ", {T("c1")}, [](Rig& r) {
+         r.copy_pattern(0, 1);
+         r.tp->init_set(Tape::PATP, 1);
+         r.tp->init_set(Tape::CURP, 1);
+         for (Token z = 1; z <= r.m.lang.max_token(); ++z)
+           if (z != r.tok("c1") && z != r.tok("c2")) r.set_num(1, z, 0);
+       }});
   v.push_back({"no such program", "boostq", {1}});
   v.push_back({"no such program", "boostq", {2}, nullptr, nullptr, 0, {"c1"}});
   v.push_back({"no such program", "boostq", {-1}, nullptr, nullptr, 0, {"c1"}});
-  v.push_back({"probability overflow", "boostq", {1}, [](Rig& r) { r.tp->init_set(r.tp->pat0(0), VMAX - 5); },
-               nullptr, 0, {"c1"}});
-  v.push_back({"too many patterns", "pushpat", {}, [](Rig& r) { r.tp->init_set(Tape::PATP, r.tp->limits().pats - 1); }});
+  v.push_back({"probability overflow",
+               "boostq",
+               {1},
+               [](Rig& r) { r.tp->init_set(r.tp->pat0(0), VMAX - 5); },
+               nullptr,
+               0,
+               {"c1"}});
+  v.push_back({"too many patterns", "pushpat", {}, [](Rig& r) {
+                 r.tp->init_set(Tape::PATP, r.tp->limits().pats - 1);
+               }});
   v.push_back({"no pattern to pop", "poppat", {}});
   v.push_back({"poppat of the pattern in use", "poppat", {}, [](Rig& r) {
                  r.tp->init_set(Tape::PATP, 1);
@@ -929,11 +1339,13 @@ std::vector<Bad> bad_cases() {
   v.push_back({"mvdsk: source peg empty", "mvdsk", {2, 1, 3, 3}, nullptr, H, 3});
   v.push_back({"mvdsk: bigger disk onto smaller", "mvdsk", {1, 3, 2, 3}, move1, H, 3});
   v.push_back({"mvdsk on a task without pegs", "mvdsk", {1, 2, 3, 3}});
-  v.push_back({"mvdsk on a task without pegs", "mvdsk", {1, 2, 3, 3}, nullptr, &Symmetry::instance(), 3});
+  v.push_back(
+      {"mvdsk on a task without pegs", "mvdsk", {1, 2, 3, 3}, nullptr, &Symmetry::instance(), 3});
   v.push_back({"xSA: fewer than 4 entries", "xSA", {1, 2, 3}, nullptr, H, 3});
   v.push_back({"xAD: fewer than 4 entries", "xAD", {}, [](Rig& r) { r.set_ds({}); }, H, 3});
   v.push_back({"xSA on a task without pegs", "xSA", {1, 2, 3, 3}});
-  v.push_back({"xAD on a task without pegs", "xAD", {1, 2, 3, 3}, nullptr, &Symmetry::instance(), 3});
+  v.push_back(
+      {"xAD on a task without pegs", "xAD", {1, 2, 3, 3}, nullptr, &Symmetry::instance(), 3});
   return v;
 }
 
@@ -954,9 +1366,12 @@ TEST(Instructions, LanguageHasEveryInstruction) {
 
 TEST(Instructions, EveryInstructionHasLegalAndIllegalCases) {
   std::set<std::string> legal, illegal;
-  for (const Case& c : legal_cases()) legal.insert(lower(L().name(L().token(first_word(c.program)))));
-  for (const Bad& b : bad_cases()) illegal.insert(lower(L().name(L().token(first_word(b.program)))));
-  std::vector<std::string> all = {"1tod", "2tod", "mvdsk", "xsa", "xad", "defnp", "calltp", "endnp", "testexp", "fac"};
+  for (const Case& c : legal_cases())
+    legal.insert(lower(L().name(L().token(first_word(c.program)))));
+  for (const Bad& b : bad_cases())
+    illegal.insert(lower(L().name(L().token(first_word(b.program)))));
+  std::vector<std::string> all = {"1tod",  "2tod",   "mvdsk", "xsa",     "xad",
+                                  "defnp", "calltp", "endnp", "testexp", "fac"};
   for (const PrimitiveInfo& p : primitives()) all.push_back(lower(p.name));
   // instructions that have no illegal use
   const std::set<std::string> always_legal = {"clear", "qot", "calltp", "endnp"};
@@ -1026,7 +1441,8 @@ TEST(Instructions, PushersFillTheDataStackExactlyToItsCapacity) {
     full.fill_ds(cap - p.pushes + 1);
     EXPECT_EQ(full.run(1000, 1).stop, Stop::HALT);
   }
-  EXPECT_EQ(n, 29);  // c0..c9, m1..m9, pushone2, dp2ds, ip2ds, base, fromD, topf, intopf, outopf, popf, poppat
+  EXPECT_EQ(n, 29);  // c0..c9, m1..m9, pushone2, dp2ds, ip2ds, base, fromD, topf, intopf, outopf,
+                     // popf, poppat
 }
 
 TEST(Instructions, GoalTestCostIsChargedAfterTheInstruction) {
@@ -1066,7 +1482,8 @@ TEST(Instructions, IllegalUsesHalt) {
       EXPECT_EQ(r->t, 0);
     }
     if (!b.exec) {
-      EXPECT_EQ(first_difference(before, *r->tp, ip_cell), -1) << "a halting instruction wrote the tape";
+      EXPECT_EQ(first_difference(before, *r->tp, ip_cell), -1)
+          << "a halting instruction wrote the tape";
     }
     r->log.undo_to(0);
     EXPECT_TRUE(r->tp->same_values(before));
@@ -1283,11 +1700,11 @@ TEST(GoalTest, SymmetryCostIsCellsRead) {
     bool solved;
   };
   const std::vector<G> cases = {
-      {2, {}, 1, false},               // empty: 1
-      {2, {1, 1, 2}, 2, false},        // 2 ok, 1 mismatch
-      {2, {2, 2}, 2, false},           // two 2s, then the bottom
-      {2, {1, 1, 2, 2}, 4, true},      // all 2n
-      {2, {0, 1, 1, 2, 2}, 4, true},   // only the top 2n count
+      {2, {}, 1, false},              // empty: 1
+      {2, {1, 1, 2}, 2, false},       // 2 ok, 1 mismatch
+      {2, {2, 2}, 2, false},          // two 2s, then the bottom
+      {2, {1, 1, 2, 2}, 4, true},     // all 2n
+      {2, {0, 1, 1, 2, 2}, 4, true},  // only the top 2n count
       {2, {1, 1, 1, 2, 2}, 4, true},
       {2, {1, 2, 1, 2}, 2, false},
       {1, {1, 2}, 2, true},

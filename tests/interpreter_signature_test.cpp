@@ -87,7 +87,8 @@ void sign(const char* experiment, int programs, uint64_t seed, Hash& h) {
     };
     // frozen programs q^1, q^2: random ones or published solvers
     for (int k = below(3); k > 0; --k) {
-      const std::vector<Token> p = below(2) ? m.lang.parse(SOLVERS[below(2)]) : random_tokens(1 + below(12));
+      const std::vector<Token> p =
+          below(2) ? m.lang.parse(SOLVERS[below(2)]) : random_tokens(1 + below(12));
       const Addr start = m.freeze(p);
       m.a_last = start;
       m.record_solution(start);

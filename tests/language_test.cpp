@@ -26,7 +26,8 @@ std::string error_of(F f) {
 
 Language symmetry_language() { return load_experiment("symmetry").language(); }
 
-Language small_language(const std::vector<std::string>& names, const std::map<std::string, Token>& pins = {},
+Language small_language(const std::vector<std::string>& names,
+                        const std::map<std::string, Token>& pins = {},
                         const std::vector<std::string>& decls = {}) {
   return Language(names, pins, decls, all_domain_instructions());
 }
@@ -129,7 +130,8 @@ TEST(Language, UnknownWordsAreErrorsNamingTheWord) {
 // building a language
 
 TEST(Language, LayoutInNameOrder) {
-  Language lang = small_language({"c0", "c1", "add", "1toD", "ret"}, {}, {"decl(-1, -1, P, c0 c1 add ret)"});
+  Language lang =
+      small_language({"c0", "c1", "add", "1toD", "ret"}, {}, {"decl(-1, -1, P, c0 c1 add ret)"});
   EXPECT_EQ(lang.token("c0"), 1);
   EXPECT_EQ(lang.token("c1"), 2);
   EXPECT_EQ(lang.token("add"), 3);
@@ -153,10 +155,10 @@ TEST(Language, LayoutInNameOrder) {
 }
 
 TEST(Language, DeclaredProgramsAreLaidOutFromAddressOne) {
-  Language lang = small_language({"c0", "c1", "up", "ex", "rt0", "del", "dec", "mul", "ret"}, {},
-                                 {"decl(1, 1, FAC, up c1 ex rt0 del up dec FAC mul ret)",
-                                  "decl(0, 1, ONE, c1 ret)", "decl(-1, -1, CALLS, FAC LATER ret)",
-                                  "decl(-1, -1, LATER, c0 ret)"});
+  Language lang = small_language(
+      {"c0", "c1", "up", "ex", "rt0", "del", "dec", "mul", "ret"}, {},
+      {"decl(1, 1, FAC, up c1 ex rt0 del up dec FAC mul ret)", "decl(0, 1, ONE, c1 ret)",
+       "decl(-1, -1, CALLS, FAC LATER ret)", "decl(-1, -1, LATER, c0 ret)"});
   const auto& d = lang.declared();
   ASSERT_EQ(d.size(), 4u);
   EXPECT_EQ(d[0].name, "FAC");
@@ -303,7 +305,8 @@ TEST(Language, SymmetryExperimentLayout) {
   EXPECT_EQ(lang.token("calltp"), 72);
   EXPECT_EQ(lang.token("endnp"), 73);
   // c1..c5 point to the five task-specific instructions (spec §6.11)
-  for (int k = 1; k <= 5; ++k) EXPECT_EQ(lang.token(std::string(1, 'c') + std::to_string(k)), 6 + k);
+  for (int k = 1; k <= 5; ++k)
+    EXPECT_EQ(lang.token(std::string(1, 'c') + std::to_string(k)), 6 + k);
   // the intermediate 1^n2^n programs compare the opcodes of intpf and cpn (spec §11-B1)
   EXPECT_GT(lang.token("intpf"), lang.token("cpn"));
   const auto& d = lang.declared();
@@ -351,7 +354,8 @@ TEST(Language, HanoiExperimentUsesTheSameLanguage) {
   EXPECT_EQ(h.tasks()[30].instance, 1);
   std::string e = error_of([&] { h.family_of("snake"); });
   EXPECT_NE(e.find("snake"), std::string::npos);
-  EXPECT_EQ(h.families[1].boosts, (std::vector<std::string>{"c3", "c4", "c5", "by2", "dec", "boostq"}));
+  EXPECT_EQ(h.families[1].boosts,
+            (std::vector<std::string>{"c3", "c4", "c5", "by2", "dec", "boostq"}));
 }
 
 TEST(Language, LoadExperimentByNameAndPath) {
@@ -367,12 +371,12 @@ TEST(Language, LoadExperimentByNameAndPath) {
 // experiment TOML errors: each names the file and the line
 
 const char* kGood =
-    "name = \"t\"\n"                                  // 1
-    "[language]\n"                                    // 2
+    "name = \"t\"\n"                                         // 1
+    "[language]\n"                                           // 2
     "instructions = [\"1toD\", \"2toD\", \"c1\", \"c2\"]\n"  // 3
-    "[[tasks]]\n"                                     // 4
-    "domain = \"symmetry\"\n"                         // 5
-    "instances = [1, 3]\n";                           // 6
+    "[[tasks]]\n"                                            // 4
+    "domain = \"symmetry\"\n"                                // 5
+    "instances = [1, 3]\n";                                  // 6
 
 TEST(ExperimentToml, MinimalFileLoads) {
   Experiment x = parse_experiment(kGood, "inline");
@@ -399,8 +403,9 @@ TEST(ExperimentToml, MinimalFileLoads) {
 }
 
 TEST(ExperimentToml, ErrorsNameFileAndLine) {
-  const std::string head = "name = \"t\"\n[language]\ninstructions = [\"c1\", \"c2\"]\n";  // lines 1-3
-  const std::string task = "[[tasks]]\ndomain = \"symmetry\"\ninstances = [1, 3]\n";     // lines 4-6
+  const std::string head =
+      "name = \"t\"\n[language]\ninstructions = [\"c1\", \"c2\"]\n";                  // lines 1-3
+  const std::string task = "[[tasks]]\ndomain = \"symmetry\"\ninstances = [1, 3]\n";  // lines 4-6
   struct B {
     std::string text;
     int line;
@@ -441,9 +446,11 @@ TEST(ExperimentToml, ErrorsNameFileAndLine) {
       {head + "[semantics]\noperands = 2\n" + task, 5, "operands"},
       {head + "[semantics]\ncall_cost = 3\n" + task, 5, "\"1\", \"0\""},
       {head + "[semantics]\ncolour = \"red\"\n" + task, 5, "'colour'"},
-      {"name = \"t\"\nsemantics = 1\n[language]\ninstructions = [\"c1\"]\n" + task, 2, "[semantics]"},
+      {"name = \"t\"\nsemantics = 1\n[language]\ninstructions = [\"c1\"]\n" + task, 2,
+       "[semantics]"},
       // the language section
-      {"name = \"t\"\n[language]\ninstructions = [\"c1\", \"bogus\"]\n" + task, 3, "'bogus'"},  // its entry's line
+      {"name = \"t\"\n[language]\ninstructions = [\"c1\", \"bogus\"]\n" + task, 3,
+       "'bogus'"},  // its entry's line
       {"name = \"t\"\n[language]\ninstructions = [1]\n" + task, 3, "strings"},
       {"name = \"t\"\n[language]\ninstructions = \"c1\"\n" + task, 3, "array"},
       {head + "declare = [\"decl(1, x)\"]\n" + task, 4, "decl"},
@@ -457,7 +464,8 @@ TEST(ExperimentToml, ErrorsNameFileAndLine) {
   for (const B& b : cases) {
     std::string e = error_of([&] { parse_experiment(b.text, "inline"); });
     std::smatch mt;
-    ASSERT_TRUE(std::regex_search(e, mt, prefix)) << "no file:line in '" << e << "' for\n" << b.text;
+    ASSERT_TRUE(std::regex_search(e, mt, prefix)) << "no file:line in '" << e << "' for\n"
+                                                  << b.text;
     EXPECT_EQ(std::stoi(mt[1]), b.line) << e << "\nfor\n" << b.text;
     EXPECT_NE(e.find(b.needle), std::string::npos) << e << " lacks " << b.needle;
   }
@@ -467,7 +475,8 @@ TEST(ExperimentToml, LoadedFileErrorsNameThePath) {
   const std::string path = ::testing::TempDir() + "oops_bad_experiment.toml";
   {
     std::ofstream out(path);
-    out << "name = \"t\"\n[language]\ninstructions = [\"c1\"]\n[[tasks]]\ndomain = \"nowhere\"\ninstances = [1, 2]\n";
+    out << "name = \"t\"\n[language]\ninstructions = [\"c1\"]\n[[tasks]]\ndomain = "
+           "\"nowhere\"\ninstances = [1, 2]\n";
   }
   std::string e = error_of([&] { load_experiment(path); });
   EXPECT_EQ(e.rfind(path + ":5: ", 0), 0u) << e;

@@ -51,9 +51,9 @@ TEST(Published, SymmetrySolverSolvesN1To30) {
 }
 
 TEST(Published, SymmetrySolverTimeUnits) {
-  // spec §7: 101, 131, 165, 203, 245, 291 units for n = 1..6 with the test cost of F3. Our goal test
-  // charges 1 when Ds is empty (F3 "pick 1"): the first two instructions (defnp's call token and c0)
-  // run with Ds empty, so ours are exactly those + 2.
+  // spec §7: 101, 131, 165, 203, 245, 291 units for n = 1..6 with the test cost of F3. Our goal
+  // test charges 1 when Ds is empty (F3 "pick 1"): the first two instructions (defnp's call token
+  // and c0) run with Ds empty, so ours are exactly those + 2.
   const Time spec[] = {101, 131, 165, 203, 245, 291};
   const Time ours[] = {103, 133, 167, 205, 247, 293};
   Experiment x = small("symmetry");
@@ -74,8 +74,8 @@ TEST(Published, IntermediateProgramsSolveExactlyTheFirstKInstances) {
   for (int k = 1; k <= 4; ++k)
     for (int64_t n = 1; n <= 6; ++n) {
       ExecOutcome o = execute_programs(x, {kIntermediate[k - 1]}, 0, n, 1000000);
-      EXPECT_EQ(o.stop == Stop::SOLVED, n <= k) << "program " << k << " on n = " << n << ": "
-                                                << stop_name(o.stop) << " " << o.reason;
+      EXPECT_EQ(o.stop == Stop::SOLVED, n <= k)
+          << "program " << k << " on n = " << n << ": " << stop_name(o.stop) << " " << o.reason;
     }
 }
 
@@ -152,7 +152,8 @@ TEST(Published, HanoiPrefixBoostsTheSymmetrySolver) {
   UndoLog log;
   Time t = 0;
   uint64_t steps = 0;
-  ASSERT_EQ(run(m, start + static_cast<Addr>(h.size()) - 1, tp, log, t, 1000, 3, steps).stop, Stop::STEPS);
+  ASSERT_EQ(run(m, start + static_cast<Addr>(h.size()) - 1, tp, log, t, 1000, 3, steps).stop,
+            Stop::STEPS);
   EXPECT_EQ(tp.denominator(), 876);
   for (const char* w : {"defnp", "c4", "calltp", "c3", "c5", "endnp"})
     EXPECT_EQ(tp.numerator(m.lang.token(w)), 74) << w;
@@ -169,7 +170,8 @@ TEST(Published, SymmetryInitialBoosts) {
   Value sum = 0;
   for (Value v : p) sum += v;
   EXPECT_EQ(sum, 73 * 6);
-  for (const char* b : {"c2", "defnp", "calltp", "endnp", "boostq"}) EXPECT_EQ(p[lang.token(b)], 74) << b;
+  for (const char* b : {"c2", "defnp", "calltp", "endnp", "boostq"})
+    EXPECT_EQ(p[lang.token(b)], 74) << b;
   EXPECT_EQ(p[lang.token("c1")], 1);
   EXPECT_EQ(p[lang.token("c3")], 1);
   EXPECT_EQ(p[0], 0);

@@ -1,5 +1,7 @@
 // oops plot and oops report: the PNG charts (gnuplot), the self-contained HTML page, its trace
 // excerpts, and the page as headless Chromium (Debian's chromium) loads and draws it.
+#include "run/report.hpp"
+
 #include <gtest/gtest.h>
 #include <png.h>
 #include <sys/wait.h>
@@ -14,7 +16,6 @@
 #include <sstream>
 
 #include "run/experiment.hpp"
-#include "run/report.hpp"
 
 namespace oops {
 namespace {
@@ -28,10 +29,13 @@ std::string slurp(const std::string& path) {
   return s.str();
 }
 
-void write(const std::string& path, const std::string& text) { std::ofstream(path, std::ios::binary) << text; }
+void write(const std::string& path, const std::string& text) {
+  std::ofstream(path, std::ios::binary) << text;
+}
 
 std::string scratch(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("oops-report-" + name + "-" + std::to_string(::getpid()));
+  const fs::path d =
+      fs::temp_directory_path() / ("oops-report-" + name + "-" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d.string();
@@ -47,7 +51,8 @@ int sh(const std::string& cmd) {
 
 // Runs oops with `args`, stdout to `out` (if given); returns the exit code.
 int oops(const std::string& args, const std::string& out = "/dev/null") {
-  return sh("timeout 120 '" + std::string(OOPS_BINARY) + "' " + args + " </dev/null >" + q(out) + " 2>&1");
+  return sh("timeout 120 '" + std::string(OOPS_BINARY) + "' " + args + " </dev/null >" + q(out) +
+            " 2>&1");
 }
 
 size_t count(const std::string& text, const std::string& what) {
@@ -69,7 +74,8 @@ struct Picture {
   // colour too, the right half only if data does.
   size_t pixels_of(uint32_t colour, double left = 0) const {
     size_t n = 0;
-    const int want[3] = {static_cast<int>(colour >> 16), static_cast<int>(colour >> 8 & 255), static_cast<int>(colour & 255)};
+    const int want[3] = {static_cast<int>(colour >> 16), static_cast<int>(colour >> 8 & 255),
+                         static_cast<int>(colour & 255)};
     for (size_t k = 0; k + 2 < rgb.size(); k += 3) {
       bool near = (k / 3) % width >= left * width;
       for (int c = 0; c < 3 && near; ++c) near = std::abs(rgb[k + c] - want[c]) <= 24;
@@ -115,10 +121,14 @@ const std::string& symmetry_run() {
   static const std::string dir = [] {
     const std::string d = scratch("symmetry");
     std::string toml = slurp(std::string(OOPS_SOURCE_DIR) + "/experiments/symmetry.toml");
-    toml = std::regex_replace(toml, std::regex("\nname = \"symmetry\""), std::string("\nname = \"") + kOddName + "\"");
-    toml += std::string("\n[[paper]]\nfact = \"") + kOddName + "\"\nsource = \"<i>a</i> paper\"\ntask = 1\nsearch = \"fresh\"\n";
+    toml = std::regex_replace(toml, std::regex("\nname = \"symmetry\""),
+                              std::string("\nname = \"") + kOddName + "\"");
+    toml += std::string("\n[[paper]]\nfact = \"") + kOddName +
+            "\"\nsource = \"<i>a</i> paper\"\ntask = 1\nsearch = \"fresh\"\n";
     write(d + "/odd.toml", toml);
-    EXPECT_EQ(oops("run " + q(d + "/odd.toml") + " --tasks " + std::to_string(kRunTasks) + " -q --out " + q(d + "/run")), 0);
+    EXPECT_EQ(oops("run " + q(d + "/odd.toml") + " --tasks " + std::to_string(kRunTasks) +
+                   " -q --out " + q(d + "/run")),
+              0);
     return d + "/run";
   }();
   return dir;
@@ -135,7 +145,8 @@ TEST(Plot, DrawsTheRunsCharts) {
   const std::string d = symmetry_run();
   const std::string listing = scratch("plot-listing") + "/out.txt";
   ASSERT_EQ(oops("plot " + q(d), listing), 0) << slurp(listing);
-  EXPECT_EQ(lines_of(slurp(listing)), (std::vector<std::string>{d + "/plots/search.png", d + "/plots/time.png"}));
+  EXPECT_EQ(lines_of(slurp(listing)),
+            (std::vector<std::string>{d + "/plots/search.png", d + "/plots/time.png"}));
   // each chart shows its series, in the colours plots.gp gives them
   const std::vector<std::pair<std::string, std::vector<uint32_t>>> charts = {
       {"search.png", {0x1f77b4 /* T */, 0xff7f0e /* programs tested */}},
@@ -146,7 +157,8 @@ TEST(Plot, DrawsTheRunsCharts) {
     EXPECT_EQ(p.width, 900u);
     EXPECT_EQ(p.height, 480u);
     EXPECT_GT(p.inked, 0.01) << name << " is nearly blank";
-    for (uint32_t c : series) EXPECT_GT(p.pixels_of(c, 0.5), 15u) << name << ": no data drawn in #" << std::hex << c;
+    for (uint32_t c : series)
+      EXPECT_GT(p.pixels_of(c, 0.5), 15u) << name << ": no data drawn in #" << std::hex << c;
   }
   // 1^n2^n has no distances or counts to plot
   EXPECT_FALSE(fs::exists(d + "/plots/distance.png"));
@@ -170,10 +182,20 @@ std::string summary_with(const std::vector<nlohmann::json>& results) {
   nlohmann::json tasks = nlohmann::json::array();
   int64_t k = 1, T = 1 << 16;
   for (const nlohmann::json& r : results) {
-    nlohmann::json t = {{"index", k}, {"name", "task " + std::to_string(k)}, {"solved", k != 2},
-                        {"T", T}, {"search", k == 2 ? nlohmann::json(nullptr) : nlohmann::json(k == 1 ? "fresh" : "prolongation")},
-                        {"start", 34}, {"program", "c1"}, {"new_tokens", "c1"}, {"tests", 100 * k},
-                        {"try_calls", 100 * k}, {"instructions", 1000 * k}, {"time_units", 5000 * k}, {"wall_s", 0.5 * k}};
+    nlohmann::json t = {{"index", k},
+                        {"name", "task " + std::to_string(k)},
+                        {"solved", k != 2},
+                        {"T", T},
+                        {"search", k == 2 ? nlohmann::json(nullptr)
+                                          : nlohmann::json(k == 1 ? "fresh" : "prolongation")},
+                        {"start", 34},
+                        {"program", "c1"},
+                        {"new_tokens", "c1"},
+                        {"tests", 100 * k},
+                        {"try_calls", 100 * k},
+                        {"instructions", 1000 * k},
+                        {"time_units", 5000 * k},
+                        {"wall_s", 0.5 * k}};
     t.update(r);
     tasks.push_back(t);
     ++k;
@@ -185,9 +207,10 @@ std::string summary_with(const std::vector<nlohmann::json>& results) {
 TEST(Plot, DistancesOrTheDomainsOwnResults) {
   // distances (keys ending in _m) get a chart of their own, in metres
   std::string d = scratch("plot-distance");
-  write(d + "/summary.json", summary_with({{{"required_m", 2.0}, {"reached_m", 2.4}, {"applyforces", 2}},
-                                           {{"required_m", 6.8}, {"reached_m", 3.1}, {"applyforces", 9}},
-                                           {{"required_m", 6.8}, {"reached_m", 12.5}, {"applyforces", 40}}}));
+  write(d + "/summary.json",
+        summary_with({{{"required_m", 2.0}, {"reached_m", 2.4}, {"applyforces", 2}},
+                      {{"required_m", 6.8}, {"reached_m", 3.1}, {"applyforces", 9}},
+                      {{"required_m", 6.8}, {"reached_m", 12.5}, {"applyforces", 40}}}));
   ASSERT_EQ(oops("plot " + q(d)), 0);
   Picture p = read_png(d + "/plots/distance.png");
   ASSERT_TRUE(p.ok);
@@ -231,7 +254,8 @@ const std::string& symmetry_report() {
     const std::string d = symmetry_run();
     EXPECT_EQ(oops("plot " + q(d)), 0);
     fs::create_directories(d + "/render");
-    fs::copy_file(d + "/plots/time.png", d + "/render/task-1.png", fs::copy_options::overwrite_existing);
+    fs::copy_file(d + "/plots/time.png", d + "/render/task-1.png",
+                  fs::copy_options::overwrite_existing);
     EXPECT_EQ(oops("report " + q(d)), 0);
     return d + "/report.html";
   }();
@@ -256,7 +280,8 @@ TEST(Report, PageIsSelfContainedAndComplete) {
   EXPECT_GE(count(html, "<mark>"), 2u);
   EXPECT_EQ(count(html, "IP   OC  INSTRUCTION"), kRunTasks);
   EXPECT_EQ(count(html, "solved after"), kRunTasks);
-  EXPECT_EQ(html.find("The replay began at"), std::string::npos) << "a replay started elsewhere than the run";
+  EXPECT_EQ(html.find("The replay began at"), std::string::npos)
+      << "a replay started elsewhere than the run";
   // the paper beside the run: one row per [[paper]] fact (symmetry.toml's and the odd one), each
   // with its verdict, escaped like the rest
   const size_t paper = html.find("<h2>Paper and this run</h2>");
@@ -266,14 +291,19 @@ TEST(Report, PageIsSelfContainedAndComplete) {
   const size_t facts = count(section, "<tr class=\"fact ");
   EXPECT_GE(facts, 2u);
   EXPECT_EQ(count(section, "<td class=\"text verdict\">"), facts);
-  EXPECT_NE(section.find("<tr class=\"fact reproduced\"><td class=\"text\">it&#39;s &lt;b&gt;&amp;&lt;/b&gt;</td>"
-                         "<td class=\"text\">&lt;i&gt;a&lt;/i&gt; paper</td>"),
-            std::string::npos)
+  EXPECT_NE(
+      section.find(
+          "<tr class=\"fact reproduced\"><td class=\"text\">it&#39;s &lt;b&gt;&amp;&lt;/b&gt;</td>"
+          "<td class=\"text\">&lt;i&gt;a&lt;/i&gt; paper</td>"),
+      std::string::npos)
       << section;
-  EXPECT_NE(section.find("<tr class=\"fact not-reached\">"), std::string::npos) << "a 4-task run does not reach task 30";
-  EXPECT_NE(section.find("<span class=\"differs\">"), std::string::npos) << "the checks that differ are marked";
+  EXPECT_NE(section.find("<tr class=\"fact not-reached\">"), std::string::npos)
+      << "a 4-task run does not reach task 30";
+  EXPECT_NE(section.find("<span class=\"differs\">"), std::string::npos)
+      << "the checks that differ are marked";
   // task 1's filmstrip sits in task 1's section
-  const size_t t1 = html.find("id=\"task-1\""), t2 = html.find("id=\"task-2\""), strip = html.find("render/task-1.png");
+  const size_t t1 = html.find("id=\"task-1\""), t2 = html.find("id=\"task-2\""),
+               strip = html.find("render/task-1.png");
   EXPECT_TRUE(t1 < strip && strip < t2);
 }
 
@@ -282,8 +312,11 @@ TEST(Report, VideosAndOtherPicturesAreEmbedded) {
   fs::copy(symmetry_run(), d, fs::copy_options::recursive);
   ASSERT_EQ(oops("plot " + q(d)), 0);
   fs::create_directories(d + "/render");
-  write(d + "/render/task-2.mp4", std::string("\0\0\0\x18" "ftypmp42", 12));
-  fs::copy_file(d + "/plots/search.png", d + "/render/overview.png", fs::copy_options::overwrite_existing);
+  write(d + "/render/task-2.mp4", std::string("\0\0\0\x18"
+                                              "ftypmp42",
+                                              12));
+  fs::copy_file(d + "/plots/search.png", d + "/render/overview.png",
+                fs::copy_options::overwrite_existing);
   const std::string out = d + "/elsewhere.html";
   const std::string listing = d + "/../report.txt";
   ASSERT_EQ(oops("report " + q(d) + " --out " + q(out), listing), 0) << slurp(listing);
@@ -306,30 +339,37 @@ TEST(Report, SnakeRunShowsDistancesNotesAndHowToRender) {
   EXPECT_TRUE(fs::exists(d + "/plots/distance.png"));
   EXPECT_NE(html.find("alt=\"distance.png\""), std::string::npos);
   EXPECT_NE(html.find("APPLYFORCES"), std::string::npos);
-  EXPECT_NE(html.find("-&gt; nose at ("), std::string::npos) << "the snake's note after ApplyForces";
-  EXPECT_NE(html.find("oops render " + d + " --task 1"), std::string::npos) << "how to make the pictures";
+  EXPECT_NE(html.find("-&gt; nose at ("), std::string::npos)
+      << "the snake's note after ApplyForces";
+  EXPECT_NE(html.find("oops render " + d + " --task 1"), std::string::npos)
+      << "how to make the pictures";
   EXPECT_NE(html.find("solved after"), std::string::npos);
 }
 
 TEST(Report, LoadsInHeadlessChromium) {
-  ASSERT_EQ(sh("command -v chromium >/dev/null"), 0) << "chromium is not installed (bash scripts/setup.sh installs it)";
+  ASSERT_EQ(sh("command -v chromium >/dev/null"), 0)
+      << "chromium is not installed (bash scripts/setup.sh installs it)";
   const std::string page = symmetry_report();
   const std::string d = scratch("chromium");
   // a copy that records, once loaded, how many of its images decoded
   std::string html = slurp(page);
   const size_t body_end = html.rfind("</body>");
   ASSERT_NE(body_end, std::string::npos);
-  html.insert(body_end,
-              "<script>window.addEventListener('load', function () { var ok = 0, bad = 0;"
-              " for (var i of document.images) { if (i.complete && i.naturalWidth > 0) ok++; else bad++; }"
-              " document.body.setAttribute('data-images-ok', ok); document.body.setAttribute('data-images-broken', bad); });"
-              "</script>");
+  html.insert(
+      body_end,
+      "<script>window.addEventListener('load', function () { var ok = 0, bad = 0;"
+      " for (var i of document.images) { if (i.complete && i.naturalWidth > 0) ok++; else bad++; }"
+      " document.body.setAttribute('data-images-ok', ok); "
+      "document.body.setAttribute('data-images-broken', bad); });"
+      "</script>");
   write(d + "/check.html", html);
-  // the window reaches past the summary, the paper's facts and the plots to the first task's program
-  const int rc = sh("timeout 90 chromium --headless --no-sandbox --disable-gpu --user-data-dir=" + q(d + "/profile") +
-                    " --enable-logging=stderr --v=0 --window-size=1200,2600 --screenshot=" + q(d + "/shot.png") +
-                    " --dump-dom " + q("file://" + d + "/check.html") + " </dev/null >" + q(d + "/dom.html") + " 2>" +
-                    q(d + "/chromium.log"));
+  // the window reaches past the summary, the paper's facts and the plots to the first task's
+  // program
+  const int rc = sh("timeout 90 chromium --headless --no-sandbox --disable-gpu --user-data-dir=" +
+                    q(d + "/profile") +
+                    " --enable-logging=stderr --v=0 --window-size=1200,2600 --screenshot=" +
+                    q(d + "/shot.png") + " --dump-dom " + q("file://" + d + "/check.html") +
+                    " </dev/null >" + q(d + "/dom.html") + " 2>" + q(d + "/chromium.log"));
   ASSERT_EQ(rc, 0) << slurp(d + "/chromium.log");
   fs::remove_all(d + "/profile");  // Chromium's profile: megabytes nobody reads
   const std::string dom = slurp(d + "/dom.html"), log = slurp(d + "/chromium.log");

@@ -1,7 +1,7 @@
 // Checkpoints and exact resume: a run killed at any moment and resumed ends with the summary of
 // an uninterrupted run (except wall times); damaged checkpoints are refused.
-#include <gtest/gtest.h>
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -26,7 +26,9 @@ namespace fs = std::filesystem;
 const char* kTasks = "4";
 
 std::string dir_for(const std::string& name) {
-  std::string d = (fs::temp_directory_path() / ("oops-resume-" + name + "-" + std::to_string(::getpid()))).string();
+  std::string d =
+      (fs::temp_directory_path() / ("oops-resume-" + name + "-" + std::to_string(::getpid())))
+          .string();
   fs::remove_all(d);
   return d;
 }
@@ -68,7 +70,8 @@ nlohmann::json summary(const std::string& dir) {
 const nlohmann::json& reference() {
   static nlohmann::json ref = [] {
     std::string d = dir_for("reference");
-    EXPECT_EQ(wait_for(spawn({OOPS_BINARY, "run", "symmetry", "--tasks", kTasks, "--out", d, "-q"})), 0);
+    EXPECT_EQ(
+        wait_for(spawn({OOPS_BINARY, "run", "symmetry", "--tasks", kTasks, "--out", d, "-q"})), 0);
     return summary(d);
   }();
   return ref;
@@ -78,19 +81,25 @@ const nlohmann::json& reference() {
 // `delay`, resumes it until it finishes, and compares with the uninterrupted run.
 // `run_threads` and `resume_threads` are the --threads of the run and of the resumes.
 void interrupt_and_resume(const std::string& name, int sig, std::chrono::milliseconds delay,
-                          const std::string& run_threads = "1", const std::string& resume_threads = "1") {
+                          const std::string& run_threads = "1",
+                          const std::string& resume_threads = "1") {
   std::string d = dir_for(name);
-  pid_t pid = spawn({OOPS_BINARY, "run", "symmetry", "--tasks", kTasks, "--out", d, "-q", "--threads", run_threads});
+  pid_t pid = spawn({OOPS_BINARY, "run", "symmetry", "--tasks", kTasks, "--out", d, "-q",
+                     "--threads", run_threads});
   std::this_thread::sleep_for(delay);
   kill(pid, sig);
   wait_for(pid);
-  for (int k = 0; k < 3 && !(fs::exists(d + "/summary.json") && summary(d)["tasks"].size() == 4); ++k) {
+  for (int k = 0; k < 3 && !(fs::exists(d + "/summary.json") && summary(d)["tasks"].size() == 4);
+       ++k) {
     if (!fs::exists(d + "/checkpoint.json")) {
       // killed before the first checkpoint: nothing to resume, start again
       fs::remove_all(d);
-      ASSERT_EQ(wait_for(spawn({OOPS_BINARY, "run", "symmetry", "--tasks", kTasks, "--out", d, "-q"})), 0);
+      ASSERT_EQ(
+          wait_for(spawn({OOPS_BINARY, "run", "symmetry", "--tasks", kTasks, "--out", d, "-q"})),
+          0);
     } else {
-      ASSERT_EQ(wait_for(spawn({OOPS_BINARY, "resume", d, "-q", "--threads", resume_threads})), 0) << name;
+      ASSERT_EQ(wait_for(spawn({OOPS_BINARY, "resume", d, "-q", "--threads", resume_threads})), 0)
+          << name;
     }
   }
   EXPECT_EQ(summary(d), reference()) << name << " after " << delay.count() << " ms";
@@ -103,13 +112,15 @@ TEST(Resume, AfterSigkillAtManyMoments) {
 }
 
 TEST(Resume, AfterCtrlC) {
-  for (int ms : {200, 600}) interrupt_and_resume("int" + std::to_string(ms), SIGINT, std::chrono::milliseconds(ms));
+  for (int ms : {200, 600})
+    interrupt_and_resume("int" + std::to_string(ms), SIGINT, std::chrono::milliseconds(ms));
 }
 
 // Stopped while worker threads search a phase, resumed with another number of threads.
 TEST(Resume, AfterCtrlCDuringAParallelPhase) {
   for (int ms : {400, 900})
-    interrupt_and_resume("intpar" + std::to_string(ms), SIGINT, std::chrono::milliseconds(ms), "2", "3");
+    interrupt_and_resume("intpar" + std::to_string(ms), SIGINT, std::chrono::milliseconds(ms), "2",
+                         "3");
 }
 
 TEST(Resume, RefusesDamagedOrForeignCheckpoints) {

@@ -108,7 +108,8 @@ struct Rig {
 
   // --- raw (un-logged) set-up of the tape
   void set_ds(const std::vector<Value>& v) {
-    for (size_t k = 0; k < v.size(); ++k) tp->init_set(tp->ds0() + 1 + static_cast<int64_t>(k), v[k]);
+    for (size_t k = 0; k < v.size(); ++k)
+      tp->init_set(tp->ds0() + 1 + static_cast<int64_t>(k), v[k]);
     tp->init_set(Tape::DP, static_cast<Value>(v.size()));
   }
   void fill_ds(int64_t n, Value v = 7) {
@@ -116,7 +117,8 @@ struct Rig {
     tp->init_set(Tape::DP, n);
   }
   void set_Ds(const std::vector<Value>& v) {
-    for (size_t k = 0; k < v.size(); ++k) tp->init_set(tp->Ds0() + 1 + static_cast<int64_t>(k), v[k]);
+    for (size_t k = 0; k < v.size(); ++k)
+      tp->init_set(tp->Ds0() + 1 + static_cast<int64_t>(k), v[k]);
     tp->init_set(Tape::DDP, static_cast<Value>(v.size()));
   }
   void fill_Ds(int64_t n, Value v = 1) {

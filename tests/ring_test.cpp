@@ -69,7 +69,8 @@ void check_experiment(const char* experiment, const char* solver_1, int programs
     const Token max_token = m.lang.max_token();
     std::vector<Token> prog;
     if (below(4) == 0) prog = m.lang.parse(solver_1);
-    for (int64_t k = 1 + below(20); k > 0; --k) prog.push_back(below(16) == 0 ? 0 : 1 + below(max_token));
+    for (int64_t k = 1 + below(20); k > 0; --k)
+      prog.push_back(below(16) == 0 ? 0 : 1 + below(max_token));
     const Addr start = m.a_frozen + 1;
     for (size_t k = 0; k < prog.size(); ++k) m.set_code(start + static_cast<Addr>(k), prog[k]);
     m.running_start = start;
@@ -80,14 +81,18 @@ void check_experiment(const char* experiment, const char* solver_1, int programs
     Ring a, b;
     for (Ring* r : {&a, &b}) {
       for (size_t k = 0; k < n_tapes; ++k) {
-        r->owned.push_back(std::make_unique<Tape>(make_task_tape(lim, max_token, domain, 1 + static_cast<int64_t>(k))));
+        r->owned.push_back(std::make_unique<Tape>(
+            make_task_tape(lim, max_token, domain, 1 + static_cast<int64_t>(k))));
         init_task_tape(*r->owned.back(), start, x.initial_pattern(m.lang, family));
         r->tapes.push_back(r->owned.back().get());
       }
     }
     for (size_t k = 0; k < n_tapes; ++k) {
-      const Domain* d = path == 2 ? &forward : path == 3 ? (k % 3 == 0 ? domain : k % 3 == 1 ? &forward : nullptr)
-                                             : domain;
+      const Domain* d = path == 2   ? &forward
+                        : path == 3 ? (k % 3 == 0   ? domain
+                                       : k % 3 == 1 ? &forward
+                                                    : nullptr)
+                                    : domain;
       a.tapes[k]->domain = b.tapes[k]->domain = d;
     }
     std::vector<size_t> ring(n_tapes);
@@ -105,9 +110,10 @@ void check_experiment(const char* experiment, const char* solver_1, int programs
     size_t pa = static_cast<size_t>(below(static_cast<uint64_t>(n_tapes))), pb = pa;
     // as Try does: a solved task leaves the ring, the others go on from the next position
     while (!ring.empty()) {
-      const RunResult ra = runner(m, qp, a.log, ta, limit, a.tapes.data(), ring.data(), ring.size(), pa, INT64_MAX, sa,
-                                  nullptr);
-      const RunResult rb = step_by_step(m, qp, b.tapes.data(), ring.data(), ring.size(), pb, b.log, tb, limit, sb);
+      const RunResult ra = runner(m, qp, a.log, ta, limit, a.tapes.data(), ring.data(), ring.size(),
+                                  pa, INT64_MAX, sa, nullptr);
+      const RunResult rb =
+          step_by_step(m, qp, b.tapes.data(), ring.data(), ring.size(), pb, b.log, tb, limit, sb);
       ASSERT_EQ(ra.stop, rb.stop) << experiment << " program " << it;
       ASSERT_EQ(std::string(ra.reason ? ra.reason : ""), std::string(rb.reason ? rb.reason : ""));
       ASSERT_EQ(pa, pb);
@@ -122,7 +128,8 @@ void check_experiment(const char* experiment, const char* solver_1, int programs
       if (pa == ring.size()) pa = pb = 0;
     }
     a.log.undo_to(0);
-    for (size_t k = 0; k < n_tapes; ++k) ASSERT_EQ(a.tapes[k]->hash(), initial[k]) << "undo is not exact";
+    for (size_t k = 0; k < n_tapes; ++k)
+      ASSERT_EQ(a.tapes[k]->hash(), initial[k]) << "undo is not exact";
   }
   // the programs reach every way a ring stops
   EXPECT_GT(solved, 0) << experiment;

@@ -1,13 +1,13 @@
 // The run directory: summary.json, events.jsonl, oops show, and reproducibility.
+#include "run/run.hpp"
+
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
-#include <unistd.h>
-
-#include "run/run.hpp"
 
 namespace oops {
 namespace {
@@ -31,7 +31,8 @@ instances = [1, 2]
 )toml";
 
 std::string temp_dir(const std::string& name) {
-  return (fs::temp_directory_path() / ("oops-test-" + name + "-" + std::to_string(::getpid()))).string();
+  return (fs::temp_directory_path() / ("oops-test-" + name + "-" + std::to_string(::getpid())))
+      .string();
 }
 
 std::string fresh_dir(const std::string& name) {
@@ -83,7 +84,8 @@ TEST(RunDirectory, SummaryEventsAndReproducibility) {
   // events: one object per line, in order
   std::ifstream ev(temp_dir("a") + "/events.jsonl");
   std::vector<std::string> kinds;
-  for (std::string line; std::getline(ev, line);) kinds.push_back(nlohmann::json::parse(line)["event"]);
+  for (std::string line; std::getline(ev, line);)
+    kinds.push_back(nlohmann::json::parse(line)["event"]);
   ASSERT_GE(kinds.size(), 4u);
   EXPECT_EQ(kinds.front(), "run_started");
   EXPECT_EQ(kinds.back(), "run_finished");

@@ -365,7 +365,8 @@ TEST(ScorecardOfRuns, SymmetryKeepsWhatItReproduces) {
     EXPECT_EQ(differing(s[k]), Names{"new tokens"}) << k;
   }
   // the general solver is not found by task 4, nor due yet (the paper: task 6)
-  for (const char* later : {"n = 5 by prolongation", "general 1^n2^n solver", "n = 7..30 by the solver", "1^n2^n time"})
+  for (const char* later :
+       {"n = 5 by prolongation", "general 1^n2^n solver", "n = 7..30 by the solver", "1^n2^n time"})
     EXPECT_EQ(s[later].verdict, Verdict::NOT_REACHED) << later;
 
   // the whole experiment (a few seconds: the solver solves n = 9..30 at small T)

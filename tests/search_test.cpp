@@ -1,9 +1,10 @@
 // Try and the OOPS driver (spec §4, §5).
+#include "search/search.hpp"
+
 #include <gtest/gtest.h>
 
 #include "run/experiment.hpp"
 #include "run/run.hpp"
-#include "search/search.hpp"
 
 namespace oops {
 namespace {
@@ -108,7 +109,8 @@ TEST(Try, RestoresEveryTape) {
     for (size_t k : ring) before.push_back(s.tape(k).hash());
     s.set_T(T);
     s.try_prefix(s.model().a_frozen, ring, 2, 0, 0.5);
-    for (size_t k = 0; k < ring.size(); ++k) EXPECT_EQ(s.tape(ring[k]).hash(), before[k]) << "T=" << T;
+    for (size_t k = 0; k < ring.size(); ++k)
+      EXPECT_EQ(s.tape(ring[k]).hash(), before[k]) << "T=" << T;
   }
 }
 
@@ -168,7 +170,8 @@ TEST(Parallel, SameResultsAsSequentialForAnyThreadsAndGrain) {
   for (int threads : {2, 3}) {
     for (double grain : {0.3, 1.0 / 16, 1.0 / 4096}) {
       uint64_t jobs = 0, from_jobs = 0;
-      EXPECT_EQ(run3(threads, grain, &jobs, &from_jobs), sequential) << threads << " threads, grain " << grain;
+      EXPECT_EQ(run3(threads, grain, &jobs, &from_jobs), sequential)
+          << threads << " threads, grain " << grain;
       EXPECT_GT(jobs, 100u);
       EXPECT_GT(from_jobs, 0u) << "no solution was found inside a job";
     }
@@ -187,9 +190,11 @@ TEST(Driver, FreezesSolutionsAndRecordsPrograms) {
   EXPECT_EQ(m.discovered[0].end, m.a_frozen);
   std::vector<Token> frozen(m.code.begin() + 34, m.code.begin() + m.a_frozen + 1);
   TaskResult r2 = s.solve_next();
-  std::vector<Token> still(m.code.begin() + 34, m.code.begin() + 34 + static_cast<long>(frozen.size()));
+  std::vector<Token> still(m.code.begin() + 34,
+                           m.code.begin() + 34 + static_cast<long>(frozen.size()));
   EXPECT_EQ(still, frozen);
-  EXPECT_EQ(r2.start, r2.search == "fresh" ? r1.start + static_cast<Addr>(r1.program.size()) : r1.start);
+  EXPECT_EQ(r2.start,
+            r2.search == "fresh" ? r1.start + static_cast<Addr>(r1.program.size()) : r1.start);
 }
 
 // The non-incremental baseline freezes nothing: every task starts from the initial code.

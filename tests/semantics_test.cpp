@@ -22,8 +22,8 @@ struct Outcome {
   Value cp;
 };
 
-Outcome run_with(const Semantics& sem, const std::string& program, const std::vector<Value>& ds = {},
-                 const Domain* domain = nullptr, int64_t n = 0) {
+Outcome run_with(const Semantics& sem, const std::string& program,
+                 const std::vector<Value>& ds = {}, const Domain* domain = nullptr, int64_t n = 0) {
   Rig r(language_with(sem), program, domain, n);
   if (!ds.empty()) r.set_ds(ds);
   const RunResult res = r.run(1000);
@@ -58,7 +58,7 @@ TEST(Semantics, OperandOrderOfTheOrderedBinaryOperations) {
     EXPECT_EQ(run_with(first, c.program).ds, (std::vector<Value>{c.first_on_top})) << c.program;
   }
   // the zero divisor is the operand the order makes the divisor
-  EXPECT_EQ(run_with(last, "c0 c2 div").stop, Stop::REQUEST);  // 0 / 2
+  EXPECT_EQ(run_with(last, "c0 c2 div").stop, Stop::REQUEST);          // 0 / 2
   EXPECT_EQ(run_with(first, "c0 c2 div").reason, "division by zero");  // 2 / 0
 }
 
@@ -118,7 +118,8 @@ TEST(Semantics, CodeOnTheDataStackThatRunsPastItsTop) {
 TEST(Semantics, CostOfADeclaredProgramsCallToken) {
   Semantics free_call;
   free_call.call_cost = 0;
-  const Outcome a = run_with(Semantics{}, "c1 c2 TESTEXP"), b = run_with(free_call, "c1 c2 TESTEXP");
+  const Outcome a = run_with(Semantics{}, "c1 c2 TESTEXP"),
+                b = run_with(free_call, "c1 c2 TESTEXP");
   EXPECT_EQ(a.ds, (std::vector<Value>{36 * 49}));  // [6x(4y - 1)]^2 with x = 1, y = 2
   EXPECT_EQ(b.ds, a.ds);
   EXPECT_EQ(a.t, b.t + 1);
@@ -151,7 +152,8 @@ TEST(Semantics, FirstTaskFreshOrBothHalves) {
       "name = \"toy\"\n[language]\ninstructions = [\"1toD\", \"2toD\"]\n"
       "[[tasks]]\ndomain = \"symmetry\"\ninstances = [1, 1]\n";
   const Experiment fresh = parse_experiment(toy, "toy");
-  const Experiment both = parse_experiment(toy + "[semantics]\nfirst_task = \"both halves\"\n", "toy");
+  const Experiment both =
+      parse_experiment(toy + "[semantics]\nfirst_task = \"both halves\"\n", "toy");
   EXPECT_FALSE(fresh.search.prolong_before_first);
   EXPECT_TRUE(both.search.prolong_before_first);
   Searcher a(fresh), b(both);
@@ -180,9 +182,10 @@ TEST(Semantics, ExperimentFileSetsEveryChoice) {
   EXPECT_FALSE(s.program_zero);
   EXPECT_TRUE(s.free_goal_tests);
   // the string spelling of a number works too
-  const Experiment spelled = parse_experiment(
-      text.substr(0, text.find("call_cost")) + "call_cost = \"1\"\n" + text.substr(text.find("program_zero")),
-      "inline");
+  const Experiment spelled =
+      parse_experiment(text.substr(0, text.find("call_cost")) + "call_cost = \"1\"\n" +
+                           text.substr(text.find("program_zero")),
+                       "inline");
   EXPECT_EQ(spelled.language().semantics().call_cost, 1);
 }
 

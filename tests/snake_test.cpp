@@ -1,5 +1,7 @@
 // The snake robot domain (spec §9, §11-E): the MuJoCo model, ApplyForces and its time, undo of the
 // world, tumbling, the paper's Table 1 and the first task of the search.
+#include "domains/snake/snake.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,7 +12,6 @@
 #include <sstream>
 #include <thread>
 
-#include "domains/snake/snake.hpp"
 #include "machine/interpreter.hpp"
 #include "run/exec.hpp"
 #include "run/experiment.hpp"
@@ -40,30 +41,39 @@ Experiment snake_experiment(const nlohmann::json& options = nlohmann::json::obje
   return x;
 }
 
-const Snake& snake_of(const Experiment& x) { return dynamic_cast<const Snake&>(*x.families[0].domain); }
+const Snake& snake_of(const Experiment& x) {
+  return dynamic_cast<const Snake&>(*x.families[0].domain);
+}
 
-// A model whose code is `program` at a_frozen+1, and a task tape (instance n) holding `inputs` on ds.
+// A model whose code is `program` at a_frozen+1, and a task tape (instance n) holding `inputs` on
+// ds.
 struct Bench {
   Experiment x;
   Model m;
   Addr start, qp;
   Tape tp;
   UndoLog log;
-  Bench(const Experiment& ex, const std::string& program, std::vector<Value> inputs, int64_t n = 100000)
-      : x(ex), m(x.language(), x.limits), start(m.a_frozen + 1), qp(0),
+  Bench(const Experiment& ex, const std::string& program, std::vector<Value> inputs,
+        int64_t n = 100000)
+      : x(ex),
+        m(x.language(), x.limits),
+        start(m.a_frozen + 1),
+        qp(0),
         tp(make_task_tape(m.limits, m.lang.max_token(), x.families[0].domain, n)) {
     std::vector<Token> code = m.lang.parse(program);
     for (size_t k = 0; k < code.size(); ++k) m.set_code(start + static_cast<Addr>(k), code[k]);
     qp = start + static_cast<Addr>(code.size()) - 1;
     m.running_start = start;
     init_task_tape(tp, start, x.initial_pattern(m.lang, 0));
-    for (size_t k = 0; k < inputs.size(); ++k) tp.init_set(tp.ds0() + 1 + static_cast<int64_t>(k), inputs[k]);
+    for (size_t k = 0; k < inputs.size(); ++k)
+      tp.init_set(tp.ds0() + 1 + static_cast<int64_t>(k), inputs[k]);
     tp.init_set(Tape::DP, static_cast<Value>(inputs.size()));
   }
   World& world() { return dynamic_cast<World&>(*tp.world); }
   // Other inputs on ds, between runs (the tape at its initial state otherwise).
   void set_inputs(const std::vector<Value>& inputs) {
-    for (size_t k = 0; k < inputs.size(); ++k) tp.init_set(tp.ds0() + 1 + static_cast<int64_t>(k), inputs[k]);
+    for (size_t k = 0; k < inputs.size(); ++k)
+      tp.init_set(tp.ds0() + 1 + static_cast<int64_t>(k), inputs[k]);
     tp.init_set(Tape::DP, static_cast<Value>(inputs.size()));
   }
   RunResult run_until(Time limit, Time* t) {
@@ -74,14 +84,16 @@ struct Bench {
 
 // Simulates holding `torques` on a fresh world until it ends; returns the end and the steps.
 std::pair<End, int64_t> simulate_fresh(const Snake& s, const std::vector<double>& torques) {
-  World w(std::shared_ptr<const snake::Robot>(&s.robot(), [](const snake::Robot*) {}), s.config().physics);
+  World w(std::shared_ptr<const snake::Robot>(&s.robot(), [](const snake::Robot*) {}),
+          s.config().physics);
   w.hold(torques);
   const End e = w.simulate(INT64_MAX);
   return {e, w.held_steps()};
 }
 
 TEST(SnakeModel, LoadsAndLandsUpright) {
-  for (const auto& [name, hinges, nose_x] : {std::tuple{"snake3", 2, 14.0}, std::tuple{"snake4", 3, 19.0}}) {
+  for (const auto& [name, hinges, nose_x] :
+       {std::tuple{"snake3", 2, 14.0}, std::tuple{"snake4", 3, 19.0}}) {
     auto robot = snake::Robot::load(find_model(name));
     EXPECT_EQ(robot->hinges(), hinges) << name;
     EXPECT_DOUBLE_EQ(robot->timestep(), 0.005);
@@ -141,9 +153,9 @@ TEST(SnakeModel, ExperimentOptions) {
   Language L = x.language();
   EXPECT_EQ(L.n_tokens(), 84);
   EXPECT_EQ(L.max_token(), 85);
-  const std::pair<const char*, Token> pins[] = {{"ApplyForces", 1}, {"intpf", 31}, {"topf", 33}, {"dof", 34},
-                                                {"ret", 37}, {"neg", 39}, {"jmp1", 46}, {"cpn", 49},
-                                                {"c6", 74}, {"qot", 82}, {"calltp", 85}};
+  const std::pair<const char*, Token> pins[] = {
+      {"ApplyForces", 1}, {"intpf", 31}, {"topf", 33}, {"dof", 34}, {"ret", 37},   {"neg", 39},
+      {"jmp1", 46},       {"cpn", 49},   {"c6", 74},   {"qot", 82}, {"calltp", 85}};
   for (const auto& [name, z] : pins) EXPECT_EQ(L.token(name), z) << name;
 }
 
@@ -309,16 +321,33 @@ class Recorder : public TraceSink {
 
 TEST(SnakeTrace, ReproducesTable1) {
   Experiment x = snake_experiment();
-  const std::vector<Row> table = {
-      {38, 85, {}}, {15, 82, {}}, {16, 33, {}}, {17, 34, {33}}, {18, 31, {34, 33}}, {19, 49, {31, 34, 33}},
-      {20, 82, {49, 31, 34, 33}}, {21, 37, {49, 31, 34, 33}}, {39, 1, {49, 31, 34, 33}}, {40, 74, {34, 33}},
-      {41, 46, {6, 34, 33}}, {34, 85, {33}},
-      // the table's right half
-      {15, 82, {33}}, {16, 33, {33}}, {17, 34, {33, 33}}, {18, 31, {34, 33, 33}}, {19, 49, {31, 34, 33, 33}},
-      {20, 82, {49, 31, 34, 33, 33}}, {21, 37, {49, 31, 34, 33, 33}}, {35, 1, {49, 31, 34, 33, 33}},
-      {36, 39, {34, 33, 33}}, {37, 1, {-34, 33, 33}}, {38, 85, {33}}, {15, 82, {33}}};
-  const std::vector<std::string> programs = split_programs(
-      "calltp ApplyForces neg ApplyForces | calltp ApplyForces c6 jmp1");
+  const std::vector<Row> table = {{38, 85, {}},
+                                  {15, 82, {}},
+                                  {16, 33, {}},
+                                  {17, 34, {33}},
+                                  {18, 31, {34, 33}},
+                                  {19, 49, {31, 34, 33}},
+                                  {20, 82, {49, 31, 34, 33}},
+                                  {21, 37, {49, 31, 34, 33}},
+                                  {39, 1, {49, 31, 34, 33}},
+                                  {40, 74, {34, 33}},
+                                  {41, 46, {6, 34, 33}},
+                                  {34, 85, {33}},
+                                  // the table's right half
+                                  {15, 82, {33}},
+                                  {16, 33, {33}},
+                                  {17, 34, {33, 33}},
+                                  {18, 31, {34, 33, 33}},
+                                  {19, 49, {31, 34, 33, 33}},
+                                  {20, 82, {49, 31, 34, 33, 33}},
+                                  {21, 37, {49, 31, 34, 33, 33}},
+                                  {35, 1, {49, 31, 34, 33, 33}},
+                                  {36, 39, {34, 33, 33}},
+                                  {37, 1, {-34, 33, 33}},
+                                  {38, 85, {33}},
+                                  {15, 82, {33}}};
+  const std::vector<std::string> programs =
+      split_programs("calltp ApplyForces neg ApplyForces | calltp ApplyForces c6 jmp1");
   Recorder rec;
   ExecOutcome o = execute_programs(x, programs, 0, 100000, 60, &rec);
   EXPECT_EQ(o.start, 38);
@@ -410,7 +439,8 @@ Outcome run_and_undo(Bench& b, Time limit) {
 }
 
 std::string describe(const Outcome& o) {
-  return std::string(stop_name(o.stop)) + " t=" + std::to_string(o.t) + " steps=" + std::to_string(o.held_steps);
+  return std::string(stop_name(o.stop)) + " t=" + std::to_string(o.t) +
+         " steps=" + std::to_string(o.held_steps);
 }
 
 // An entry recorded for a hold that its budget cut short is a prefix of the simulation only: a
@@ -428,7 +458,8 @@ TEST(PhysicsCache, EntriesCutShortByTheBudgetNeverPoisonALargerOne) {
   for (Time limit : limits) {
     const Outcome want = run_and_undo(ref, limit);
     const Outcome got = run_and_undo(b, limit);
-    EXPECT_TRUE(got == want) << "limit " << limit << ": " << describe(got) << ", uncached " << describe(want);
+    EXPECT_TRUE(got == want) << "limit " << limit << ": " << describe(got) << ", uncached "
+                             << describe(want);
     interrupted += want.stop == Stop::INTERRUPT;
     finished += want.stop == Stop::REQUEST;
   }
@@ -525,8 +556,9 @@ TEST(PhysicsCache, SharedByThreadsWithoutChangingAResult) {
   };
   std::vector<Case> cases;
   for (int i = 0; i < 40; ++i)
-    cases.push_back({{torques[i % 7], torques[(i / 7) % 7], torques[(i * 3 + 1) % 7], torques[(i * 5 + 2) % 7]},
-                     limits[i % 5]});
+    cases.push_back(
+        {{torques[i % 7], torques[(i / 7) % 7], torques[(i * 3 + 1) % 7], torques[(i * 5 + 2) % 7]},
+         limits[i % 5]});
   // a world is slow to make (MuJoCo allocates, the robot lands): one per thread, the inputs set
   // before each run
   std::vector<Outcome> want;
@@ -554,8 +586,9 @@ TEST(PhysicsCache, SharedByThreadsWithoutChangingAResult) {
     for (int k = 0; k < threads; ++k)
       for (size_t n = 0; n < got[k].size(); ++n) {
         const size_t i = (n + static_cast<size_t>(k) * 11) % cases.size();
-        EXPECT_TRUE(got[k][n] == want[i]) << "memo " << memo << ", thread " << k << ", case " << i << ": "
-                                          << describe(got[k][n]) << ", uncached " << describe(want[i]);
+        EXPECT_TRUE(got[k][n] == want[i])
+            << "memo " << memo << ", thread " << k << ", case " << i << ": " << describe(got[k][n])
+            << ", uncached " << describe(want[i]);
       }
     const snake::Memo::Stats st = snake_of(cached).memo()->stats();
     EXPECT_GT(st.hits, 0u) << memo;
@@ -644,7 +677,6 @@ TEST(PhysicsCache, CachedAndUncachedRunsWriteTheSameSummary) {
   EXPECT_EQ(summaries[0], summaries[1]);
   EXPECT_EQ(summaries[0], summaries[2]);
 }
-
 
 // Two runs give the same summary, with the transposition cache or without it.
 TEST(SnakeSearch, ReproducibleWithAndWithoutMemo) {

@@ -1,5 +1,7 @@
 // oops sweep (src/run/sweep.hpp): axis values edit the experiment text, every combination of
 // values is searched, and the table says how each variant solved each task.
+#include "run/sweep.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -7,7 +9,6 @@
 #include <sstream>
 
 #include "run/experiment.hpp"
-#include "run/sweep.hpp"
 
 namespace oops {
 namespace {
@@ -31,7 +32,8 @@ std::string error_of(const std::function<void()>& f) {
 
 TEST(Sweep, AxisValuesEditTheExperiment) {
   // a table that is not there yet
-  Experiment x = parse_experiment(set_experiment_key(kToy, "toy", "semantics.operands", "first on top"), "toy");
+  Experiment x = parse_experiment(
+      set_experiment_key(kToy, "toy", "semantics.operands", "first on top"), "toy");
   EXPECT_TRUE(x.semantics.first_operand_on_top);
   // an entry of an array of tables, 1-based; bare words in brackets are strings
   x = parse_experiment(set_experiment_key(kToy, "toy", "tasks.1.boost", "[c1, 2toD]"), "toy");
@@ -40,24 +42,33 @@ TEST(Sweep, AxisValuesEditTheExperiment) {
   x = parse_experiment(set_experiment_key(kToy, "toy", "search.max_phase", "12"), "toy");
   EXPECT_EQ(x.search.max_phase, 12);
   // moves in the instruction list
-  x = parse_experiment(set_experiment_key(kToy, "toy", "language.instructions", "bsf before c1, 1toD after c2"), "toy");
+  x = parse_experiment(
+      set_experiment_key(kToy, "toy", "language.instructions", "bsf before c1, 1toD after c2"),
+      "toy");
   EXPECT_EQ(x.instructions, (std::vector<std::string>{"2toD", "bsf", "c1", "c2", "1toD"}));
   x = parse_experiment(set_experiment_key(kToy, "toy", "language.instructions", "as is"), "toy");
   EXPECT_EQ(x.instructions, (std::vector<std::string>{"1toD", "2toD", "c1", "c2", "bsf"}));
 }
 
 TEST(Sweep, BadAxesAreOneLineErrors) {
-  EXPECT_NE(error_of([] { set_experiment_key(kToy, "toy", "tasks.2.boost", "[c1]"); }).find("'2' is not an entry 1..1"),
+  EXPECT_NE(error_of([] {
+              set_experiment_key(kToy, "toy", "tasks.2.boost", "[c1]");
+            }).find("'2' is not an entry 1..1"),
             std::string::npos);
-  EXPECT_NE(error_of([] { set_experiment_key(kToy, "toy", "name.x", "1"); }).find("'name' is not a table"),
+  EXPECT_NE(error_of([] {
+              set_experiment_key(kToy, "toy", "name.x", "1");
+            }).find("'name' is not a table"),
             std::string::npos);
-  EXPECT_NE(error_of([] { set_experiment_key(kToy, "toy", "language.instructions", "exec before c1"); })
-                .find("'exec' is not in the instruction list"),
+  EXPECT_NE(error_of([] {
+              set_experiment_key(kToy, "toy", "language.instructions", "exec before c1");
+            }).find("'exec' is not in the instruction list"),
             std::string::npos);
-  EXPECT_NE(error_of([] { set_experiment_key(kToy, "toy", "language.instructions", "c1 beside c2"); })
-                .find("'NAME before NAME'"),
+  EXPECT_NE(error_of([] {
+              set_experiment_key(kToy, "toy", "language.instructions", "c1 beside c2");
+            }).find("'NAME before NAME'"),
             std::string::npos);
-  EXPECT_NE(error_of([] { parse_axis("semantics.rt0"); }).find("KEY=VALUE1;VALUE2"), std::string::npos);
+  EXPECT_NE(error_of([] { parse_axis("semantics.rt0"); }).find("KEY=VALUE1;VALUE2"),
+            std::string::npos);
   const SweepAxis a = parse_axis("semantics.rt0 = zero; nonpositive");
   EXPECT_EQ(a.key, "semantics.rt0");
   EXPECT_EQ(a.values, (std::vector<std::string>{"zero", "nonpositive"}));
@@ -82,14 +93,17 @@ TEST(Sweep, EveryCombinationIsSearchedAndTabulated) {
   }
   SweepOptions opt;
   opt.experiment = path;
-  opt.axes = {parse_axis("tasks.1.boost=[];[c1, c2]"), parse_axis("semantics.first_task=fresh;both halves")};
+  opt.axes = {parse_axis("tasks.1.boost=[];[c1, c2]"),
+              parse_axis("semantics.first_task=fresh;both halves")};
   opt.max_phase = 20;
   const std::string table = sweep_output(opt);
   std::istringstream in(table);
   std::vector<std::string> rows;
   for (std::string l; std::getline(in, l);) rows.push_back(l);
   ASSERT_EQ(rows.size(), 2u + 4u) << table;  // header, rule, four variants
-  EXPECT_NE(rows[0].find("| tasks.1.boost | semantics.first_task | task 1 | task 2 |"), std::string::npos) << rows[0];
+  EXPECT_NE(rows[0].find("| tasks.1.boost | semantics.first_task | task 1 | task 2 |"),
+            std::string::npos)
+      << rows[0];
   // without boosts task 1 falls to the fresh 1toD 2toD (the first variant), found by the
   // prolongation half when both halves run before the first program
   EXPECT_NE(rows[2].find("| [] | fresh | F 2^"), std::string::npos) << rows[2];

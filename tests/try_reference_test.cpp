@@ -31,7 +31,8 @@ class PlainTry {
     for (size_t k : ring) {
       const Task& task = st.tasks[k];
       const Domain* d = x.families[task.family].domain;
-      tapes_[k] = std::make_unique<Tape>(make_task_tape(m_.limits, m_.lang.max_token(), d, task.instance));
+      tapes_[k] =
+          std::make_unique<Tape>(make_task_tape(m_.limits, m_.lang.max_token(), d, task.instance));
       init_task_tape(*tapes_[k], start, x.initial_pattern(m_.lang, task.family));
     }
   }
@@ -62,7 +63,8 @@ class PlainTry {
         request = true;
         break;
       }
-      const RunResult r = run(m_, qp, tp, log_, t, limit, ring.size() > 1 ? 1 : INT64_MAX, stats_.instructions);
+      const RunResult r =
+          run(m_, qp, tp, log_, t, limit, ring.size() > 1 ? 1 : INT64_MAX, stats_.instructions);
       if (r.stop == Stop::STEPS) {
         pos = (pos + 1) % ring.size();
       } else if (r.stop == Stop::SOLVED) {
@@ -83,7 +85,8 @@ class PlainTry {
     if (request) {
       const Tape& rt = *tapes_[ring[pos]];
       for (Token z = 1; z <= m_.lang.max_token() && !done; ++z) {
-        const double pz = P * (static_cast<double>(rt.numerator(z)) / static_cast<double>(rt.denominator()));
+        const double pz =
+            P * (static_cast<double>(rt.numerator(z)) / static_cast<double>(rt.denominator()));
         if (rt.numerator(z) <= 0 || limit_of(pz) < t) continue;
         m_.set_code(qp + 1, z);
         done = try_rec(qp + 1, ring, pos, t, pz);
@@ -101,8 +104,9 @@ class PlainTry {
 };
 
 // Returns whether the last phase solved the ring.
-bool expect_same_phases(const Experiment& x, const SearchState& st, const std::vector<size_t>& ring, Addr start,
-                        Addr qp, double P, std::vector<int> phases, uint64_t least_try_calls) {
+bool expect_same_phases(const Experiment& x, const SearchState& st, const std::vector<size_t>& ring,
+                        Addr start, Addr qp, double P, std::vector<int> phases,
+                        uint64_t least_try_calls) {
   bool solved = false;
   for (int phase : phases) {
     Searcher s(x);
@@ -116,10 +120,12 @@ bool expect_same_phases(const Experiment& x, const SearchState& st, const std::v
     EXPECT_EQ(s.stats().tests, plain.stats().tests) << "phase " << phase;
     EXPECT_EQ(s.stats().instructions, plain.stats().instructions) << "phase " << phase;
     EXPECT_EQ(s.stats().time_units, plain.stats().time_units) << "phase " << phase;
-    EXPECT_GE(s.stats().try_calls, least_try_calls) << "phase " << phase << " searches too little to tell";
+    EXPECT_GE(s.stats().try_calls, least_try_calls)
+        << "phase " << phase << " searches too little to tell";
     if (solved && plain_solved) {
       EXPECT_EQ(s.model().a_frozen, plain.model().a_frozen);
-      for (Addr a = qp + 1; a <= s.model().a_frozen; ++a) EXPECT_EQ(s.model().code[a], plain.model().code[a]);
+      for (Addr a = qp + 1; a <= s.model().a_frozen; ++a)
+        EXPECT_EQ(s.model().code[a], plain.model().code[a]);
     }
   }
   return solved;

@@ -113,7 +113,8 @@ TEST(Tape, InitIsDeterministic) {
     EXPECT_EQ(a.base(), b.base());
     EXPECT_EQ(a.denominator(), b.denominator());
     for (Token z = 1; z <= lang.max_token(); ++z) EXPECT_EQ(a.numerator(z), b.numerator(z));
-    for (int64_t k = 0; k < a.domain_cells(); ++k) EXPECT_EQ(a.get(a.dom0() + k), b.get(b.dom0() + k));
+    for (int64_t k = 0; k < a.domain_cells(); ++k)
+      EXPECT_EQ(a.get(a.dom0() + k), b.get(b.dom0() + k));
     for (int64_t k = 0; k < Tape::HEADER; ++k) EXPECT_EQ(a.get(k), b.get(k));
   }
 }
@@ -140,11 +141,13 @@ class RandomPrograms {
     x_.limits.cs = 16;
     x_.limits.fns = 8;
     lang_ = std::make_unique<Language>(x_.language());
-    for (const char* w : {"c0", "c1", "c2", "c3", "c4", "c5", "qot", "bsf", "bsjmp", "def", "dof",
-                          "ret", "rt0", "up", "cpn", "cpnb", "toD", "fromD", "delD", "defnp",
-                          "calltp", "endnp", "1toD", "2toD", "mvdsk", "xSA", "xAD", "exec", "incQ",
-                          "decQ", "boostq", "pushpat", "poppat", "setpat", "dec", "topf", "intpf",
-                          "getq", "insq", "oldq", "jmp1", "pip", "by2", "mul", "powr", "ex"})
+    for (const char* w :
+         {"c0",     "c1",     "c2",   "c3",    "c4",     "c5",    "qot",    "bsf",
+          "bsjmp",  "def",    "dof",  "ret",   "rt0",    "up",    "cpn",    "cpnb",
+          "toD",    "fromD",  "delD", "defnp", "calltp", "endnp", "1toD",   "2toD",
+          "mvdsk",  "xSA",    "xAD",  "exec",  "incQ",   "decQ",  "boostq", "pushpat",
+          "poppat", "setpat", "dec",  "topf",  "intpf",  "getq",  "insq",   "oldq",
+          "jmp1",   "pip",    "by2",  "mul",   "powr",   "ex"})
       useful_.push_back(lang_->token(w));
   }
 
@@ -293,8 +296,8 @@ TEST(UndoProperty, RandomProgramsRestoreTheTape) {
       if (HasFatalFailure()) return;
     }
   }
-  std::printf("runs %d halts %d interrupts %d requests %d solved %d tape code %d nested %d\n", st.runs,
-              st.halts, st.interrupts, st.requests, st.solved, st.tape_code, st.nested);
+  std::printf("runs %d halts %d interrupts %d requests %d solved %d tape code %d nested %d\n",
+              st.runs, st.halts, st.interrupts, st.requests, st.solved, st.tape_code, st.nested);
   // the trials must exercise every way a run ends, and nested marks
   EXPECT_EQ(st.runs, 9000);
   EXPECT_GT(st.halts, 1000);
@@ -313,8 +316,8 @@ TEST(UndoProperty, ProgramsThatRunCodeOnTheTapeRestoreIt) {
       if (HasFatalFailure()) return;
     }
   }
-  std::printf("runs %d halts %d interrupts %d requests %d solved %d tape code %d nested %d\n", st.runs,
-              st.halts, st.interrupts, st.requests, st.solved, st.tape_code, st.nested);
+  std::printf("runs %d halts %d interrupts %d requests %d solved %d tape code %d nested %d\n",
+              st.runs, st.halts, st.interrupts, st.requests, st.solved, st.tape_code, st.nested);
   EXPECT_EQ(st.runs, 3000);
   // a good share of them executed code that lives on ds (bsf/bsjmp/dof into quoted code)
   EXPECT_GT(st.tape_code, 600);

@@ -1,22 +1,22 @@
 // The oops command line: thin, parses flags and calls the library.
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
-
-#include <filesystem>
 #include <optional>
 
 #include "render/render.hpp"
 #include "run/bench.hpp"
-#include "run/sweep.hpp"
 #include "run/exec.hpp"
 #include "run/experiment.hpp"
 #include "run/plot.hpp"
-#include "run/report.hpp"
 #include "run/replay.hpp"
+#include "run/report.hpp"
 #include "run/run.hpp"
-#include <unistd.h>
+#include "run/sweep.hpp"
 
 using namespace oops;
 
@@ -27,7 +27,8 @@ int cmd_exec(const std::string& experiment, int64_t instance, const std::string&
   Experiment x = load_experiment(experiment);
   size_t family = x.family_of(domain);
   // no --instance: the domain's choice (its family's first instance unless it says otherwise)
-  if (instance == 0) instance = x.families[family].domain->default_instance(x.families[family].first);
+  if (instance == 0)
+    instance = x.families[family].domain->default_instance(x.families[family].first);
   TableTrace tracer(stdout);
   if (trace) std::printf("%s\n", TableTrace::header().c_str());
   ExecOutcome o = execute_programs(x, split_programs(program), family, instance, max_time,
@@ -37,13 +38,14 @@ int cmd_exec(const std::string& experiment, int64_t instance, const std::string&
                         : o.stop == Stop::INTERRUPT ? "out of time"
                                                     : "ended";
   if (json) {
-    nlohmann::json j = {{"outcome", outcome},
-                        {"reason", o.stop == Stop::HALT ? nlohmann::json(o.reason) : nlohmann::json(nullptr)},
-                        {"time_units", o.time_units},
-                        {"steps", o.steps},
-                        {"domain", x.families[family].domain->name()},
-                        {"instance", instance},
-                        {"start", o.start}};
+    nlohmann::json j = {
+        {"outcome", outcome},
+        {"reason", o.stop == Stop::HALT ? nlohmann::json(o.reason) : nlohmann::json(nullptr)},
+        {"time_units", o.time_units},
+        {"steps", o.steps},
+        {"domain", x.families[family].domain->name()},
+        {"instance", instance},
+        {"start", o.start}};
     for (auto& [k, v] : o.results.items()) j[k] = v;
     std::cout << j.dump() << "\n";
   } else {
@@ -68,7 +70,8 @@ int cmd_instructions(const std::string& experiment, const std::string& domain) {
   for (Value v : pat) sum += v;
   std::printf("%s: %d tokens (largest opcode %d); probabilities of the %s tasks\n", x.name.c_str(),
               lang.n_tokens(), lang.max_token(), x.families[family].domain->name().c_str());
-  std::printf("%4s  %-10s %-10s %5s %5s  %-10s %s\n", "OC", "NAME", "GROUP", "POPS", "PUSH", "P", "COST");
+  std::printf("%4s  %-10s %-10s %5s %5s  %-10s %s\n", "OC", "NAME", "GROUP", "POPS", "PUSH", "P",
+              "COST");
   for (Token z = 1; z <= lang.max_token(); ++z) {
     if (!lang.valid(z)) {
       std::printf("%4d  (unused)\n", z);
@@ -96,20 +99,40 @@ int cmd_instructions(const std::string& experiment, const std::string& domain) {
           pushes = p.pushes < 0 ? "var" : std::to_string(p.pushes);
         }
       switch (ti.op) {
-        case Op::POWR: cost = "y"; break;
-        case Op::CPN: case Op::CPNB: case Op::MVN: cost = "n"; break;
-        case Op::GETQ: case Op::BOOSTQ: cost = "program length"; break;
-        case Op::INSQ: cost = "length + cells shifted"; break;
-        case Op::FIND: cost = "cells inspected"; break;
-        case Op::DELN: cost = "cells moved"; break;
-        case Op::PUSHPAT: cost = "number of tokens"; break;
-        case Op::EXEC: cost = "1 + cost of instruction n"; break;
-        default: break;
+        case Op::POWR:
+          cost = "y";
+          break;
+        case Op::CPN:
+        case Op::CPNB:
+        case Op::MVN:
+          cost = "n";
+          break;
+        case Op::GETQ:
+        case Op::BOOSTQ:
+          cost = "program length";
+          break;
+        case Op::INSQ:
+          cost = "length + cells shifted";
+          break;
+        case Op::FIND:
+          cost = "cells inspected";
+          break;
+        case Op::DELN:
+          cost = "cells moved";
+          break;
+        case Op::PUSHPAT:
+          cost = "number of tokens";
+          break;
+        case Op::EXEC:
+          cost = "1 + cost of instruction n";
+          break;
+        default:
+          break;
       }
     }
     std::printf("%4d  %-10s %-10s %5s %5s  %-10.6f %s\n", z, ti.name.c_str(), group.c_str(),
-                pops.c_str(), pushes.c_str(), static_cast<double>(pat[z]) / static_cast<double>(sum),
-                cost.c_str());
+                pops.c_str(), pushes.c_str(),
+                static_cast<double>(pat[z]) / static_cast<double>(sum), cost.c_str());
   }
   return 0;
 }
@@ -281,10 +304,12 @@ int main(int argc, char** argv) {
                    "choice, usually the family's first instance)")
       ->check(CLI::Range(int64_t{1}, int64_t{1} << 40));
   exec->add_option("--domain", domain, "which task family of the experiment (default: its last)");
-  exec->add_option("--max-time", max_time, "time limit in units")->check(CLI::Range(Time{1}, INT64_MAX));
+  exec->add_option("--max-time", max_time, "time limit in units")
+      ->check(CLI::Range(Time{1}, INT64_MAX));
   exec->add_flag("--trace", trace, "print every executed instruction like the paper's Table 1");
   exec->add_flag("--json", json, "print the outcome as one JSON object");
-  exec->add_option("program", program, "program text; 'p1 | p2 | p3' freezes p1, p2 and runs p3")->required();
+  exec->add_option("program", program, "program text; 'p1 | p2 | p3' freezes p1, p2 and runs p3")
+      ->required();
 
   CLI::App* instr = app.add_subcommand("instructions", "list an experiment's opcode table");
   instr->add_option("experiment", experiment, "experiment name or TOML file")->required();
@@ -295,7 +320,8 @@ int main(int argc, char** argv) {
   int threads = 1;
   bool lsearch = false, quiet = false;
   CLI::App* runc = app.add_subcommand("run", "run an experiment's task sequence (OOPS search)");
-  runc->add_option("experiment", experiment, "experiment name (experiments/NAME.toml) or TOML file")->required();
+  runc->add_option("experiment", experiment, "experiment name (experiments/NAME.toml) or TOML file")
+      ->required();
   runc->add_option("--out", out_dir, "run directory (default: a new directory under runs/)");
   runc->add_option("--tasks", max_tasks, "stop after N tasks")->check(kAtLeastOne);
   runc->add_flag("--lsearch", lsearch, "non-incremental LSEARCH baseline: no reuse of solutions");
@@ -303,7 +329,8 @@ int main(int argc, char** argv) {
   runc->add_option("--threads,-j", threads, "search threads (the results do not depend on it)")
       ->check(CLI::Range(1, 256));
 
-  CLI::App* resume = app.add_subcommand("resume", "continue a stopped or killed run from its checkpoint");
+  CLI::App* resume =
+      app.add_subcommand("resume", "continue a stopped or killed run from its checkpoint");
   resume->add_option("dir", run_dir, "run directory")->required();
   resume->add_option("--tasks", max_tasks, "stop once N tasks are done in all")->check(kAtLeastOne);
   resume->add_flag("--quiet,-q", quiet, "no per-task lines");
@@ -313,11 +340,13 @@ int main(int argc, char** argv) {
   CLI::App* show = app.add_subcommand("show", "print a run directory's summary as a table");
   show->add_option("dir", run_dir, "run directory")->required();
 
-  CLI::App* plot = app.add_subcommand("plot", "draw a run directory's per-task charts as DIR/plots/*.png (gnuplot)");
+  CLI::App* plot = app.add_subcommand(
+      "plot", "draw a run directory's per-task charts as DIR/plots/*.png (gnuplot)");
   plot->add_option("dir", run_dir, "run directory")->required();
 
   std::string report_out;
-  CLI::App* report = app.add_subcommand("report", "write a run directory's report: one self-contained HTML page");
+  CLI::App* report =
+      app.add_subcommand("report", "write a run directory's report: one self-contained HTML page");
   report->add_option("dir", run_dir, "run directory")->required();
   report->add_option("--out", report_out, "the HTML file (default: DIR/report.html)");
 
@@ -350,31 +379,45 @@ int main(int argc, char** argv) {
 
   BenchOptions bench_opt;
   CLI::App* bench = app.add_subcommand(
-      "bench", "run the fixed benchmark workloads: a deterministic signature and the speed of each");
+      "bench",
+      "run the fixed benchmark workloads: a deterministic signature and the speed of each");
   bench->add_flag("--json", bench_opt.json, "one JSON object per workload and line");
-  bench->add_option("--filter", bench_opt.filter, "only the workloads whose names contain this (repeatable)");
-  bench->add_option("--repeat", bench_opt.repeat, "run each workload N times; the best wall time counts")
+  bench->add_option("--filter", bench_opt.filter,
+                    "only the workloads whose names contain this (repeatable)");
+  bench
+      ->add_option("--repeat", bench_opt.repeat,
+                   "run each workload N times; the best wall time counts")
       ->check(CLI::Range(1, 1000));
-  bench->add_option("--threads,-j", bench_opt.threads, "search threads (the signatures do not depend on it)")
+  bench
+      ->add_option("--threads,-j", bench_opt.threads,
+                   "search threads (the signatures do not depend on it)")
       ->check(CLI::Range(1, 256));
-  bench->add_flag("--check", bench_opt.check, "compare the signatures with the recorded ones (exit 1 if any differs)");
-  bench->add_option("--signatures", bench_opt.signatures, "the recorded signatures (default: bench/signatures.json)");
-  bench->add_option("--write", bench_opt.write, "record the signatures of the workloads run in this file");
+  bench->add_flag("--check", bench_opt.check,
+                  "compare the signatures with the recorded ones (exit 1 if any differs)");
+  bench->add_option("--signatures", bench_opt.signatures,
+                    "the recorded signatures (default: bench/signatures.json)");
+  bench->add_option("--write", bench_opt.write,
+                    "record the signatures of the workloads run in this file");
 
   SweepOptions sweep_opt;
   std::vector<std::string> sweep_axes;
   CLI::App* sweep = app.add_subcommand(
       "sweep", "search a grid of variants of an experiment and tabulate how each solved its tasks");
   sweep->add_option("experiment", sweep_opt.experiment, "experiment name or TOML file")->required();
-  sweep->add_option("--axis,-a", sweep_axes,
-                    "KEY=V1;V2;...: the experiment key (a dotted path, e.g. semantics.operands, tasks.1.boost, "
-                    "language.instructions) and its values (repeatable; every combination is a variant)");
-  sweep->add_option("--tasks", sweep_opt.tasks, "search the first N tasks of each variant")->check(kAtLeastOne);
+  sweep->add_option(
+      "--axis,-a", sweep_axes,
+      "KEY=V1;V2;...: the experiment key (a dotted path, e.g. semantics.operands, tasks.1.boost, "
+      "language.instructions) and its values (repeatable; every combination is a variant)");
+  sweep->add_option("--tasks", sweep_opt.tasks, "search the first N tasks of each variant")
+      ->check(kAtLeastOne);
   sweep->add_option("--max-phase", sweep_opt.max_phase, "give a task up once T would pass 2^N")
       ->check(CLI::Range(1, 62));
-  sweep->add_option("--threads,-j", sweep_opt.threads, "search threads (the results do not depend on it)")
+  sweep
+      ->add_option("--threads,-j", sweep_opt.threads,
+                   "search threads (the results do not depend on it)")
       ->check(CLI::Range(1, 256));
-  sweep->add_flag("--json", sweep_opt.json, "one JSON object per variant and line instead of the table");
+  sweep->add_flag("--json", sweep_opt.json,
+                  "one JSON object per variant and line instead of the table");
 
   // a mistyped command: say so, not "a subcommand is required"
   if (argc > 1 && argv[1][0] != '-') {

@@ -1,4 +1,5 @@
-// FNV-1a: checksums and signatures that are the same on every machine (run checkpoints, oops bench).
+// FNV-1a: checksums and signatures that are the same on every machine (run checkpoints, oops
+// bench).
 #pragma once
 
 #include <cstdint>

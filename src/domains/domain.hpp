@@ -38,7 +38,9 @@ class Domain {
   // after one whose instance was `previous` and whose solution gave `results`; 0 ends the
   // sequence. Non-adaptive domains run the instances first..last of their family in order.
   virtual bool adaptive() const { return false; }
-  virtual int64_t next_instance(int64_t /*previous*/, const nlohmann::json& /*results*/) const { return 0; }
+  virtual int64_t next_instance(int64_t /*previous*/, const nlohmann::json& /*results*/) const {
+    return 0;
+  }
   // Writes the task's inputs (on ds) and domain cells into a freshly reset tape.
   virtual void init(Tape& tp, int64_t n) const = 0;
   // The goal test, run after every executed instruction; its cost is added to *cost.

@@ -8,7 +8,7 @@ namespace oops {
 
 const std::vector<const Domain*>& domains() {
   static const std::vector<const Domain*> all = {&Symmetry::instance(), &Hanoi::instance(),
-                                                    &Snake::instance()};
+                                                 &Snake::instance()};
   return all;
 }
 

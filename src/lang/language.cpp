@@ -106,8 +106,9 @@ Language::Language(const std::vector<std::string>& names, const std::map<std::st
       e.op = p->op;
       e.name = p->name;
     } else {
-      auto it = std::find_if(domain_ops_.begin(), domain_ops_.end(),
-                             [&](const DomainInstruction& d) { return lower(d.name) == lower(nm); });
+      auto it =
+          std::find_if(domain_ops_.begin(), domain_ops_.end(),
+                       [&](const DomainInstruction& d) { return lower(d.name) == lower(nm); });
       if (it == domain_ops_.end()) throw Error("unknown instruction '" + nm + "'");
       e.op = Op::DOMAIN;
       e.aux = static_cast<int32_t>(it - domain_ops_.begin());
@@ -135,14 +136,17 @@ Language::Language(const std::vector<std::string>& names, const std::map<std::st
     std::string key = lower(nm);
     if (const PrimitiveInfo* p = find_primitive(nm)) key = lower(p->name);
     if (!seen.count(key)) throw Error("pinned opcode for '" + nm + "', which the language lacks");
-    if (z < 1 || z > 100000) throw Error("opcode " + std::to_string(z) + " for '" + nm + "' is out of range");
+    if (z < 1 || z > 100000)
+      throw Error("opcode " + std::to_string(z) + " for '" + nm + "' is out of range");
     pinned[key] = z;
   }
 
   // pinned entries take their numbers, the others fill the lowest free numbers in order
   std::map<Token, std::string> taken;
   for (const auto& [key, z] : pinned) {
-    if (taken.count(z)) throw Error("opcode clash: '" + taken[z] + "' and '" + key + "' both pinned to " + std::to_string(z));
+    if (taken.count(z))
+      throw Error("opcode clash: '" + taken[z] + "' and '" + key + "' both pinned to " +
+                  std::to_string(z));
     taken[z] = key;
   }
   std::vector<Token> number(entries.size());
@@ -204,9 +208,13 @@ std::vector<Token> Language::parse(std::string_view text) const {
     Token z = token(w);
     if (z == 0) {
       // a plain number names a token directly
-      bool digits = !w.empty() && std::all_of(w.begin(), w.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)); });
-      if (digits && w.size() < 7 && valid(std::stol(w))) z = static_cast<Token>(std::stol(w));
-      else throw Error("unknown instruction '" + w + "'");
+      bool digits = !w.empty() && std::all_of(w.begin(), w.end(), [](char c) {
+        return std::isdigit(static_cast<unsigned char>(c));
+      });
+      if (digits && w.size() < 7 && valid(std::stol(w)))
+        z = static_cast<Token>(std::stol(w));
+      else
+        throw Error("unknown instruction '" + w + "'");
     }
     out.push_back(z);
   }

@@ -76,17 +76,18 @@ struct Semantics {
   bool first_operand_on_top = false;
   bool rt0_nonpositive = false;    // rt0 returns if x <= 0 (true) or only if x = 0 (false)
   bool jumps_own_program = false;  // jmp1 and pip may target only the program under test
-  bool ds_code_returns = false;    // code on ds that runs past the top returns (as ret) instead of halting
-  Time call_cost = 1;              // the units of a declared program's call token (its body costs its own)
-  bool program_zero = true;        // getq, insq, boostq, oldq index 0 names the program under test
-  bool free_goal_tests = false;    // goal tests cost nothing (instead of the domain's cost)
+  bool ds_code_returns =
+      false;           // code on ds that runs past the top returns (as ret) instead of halting
+  Time call_cost = 1;  // the units of a declared program's call token (its body costs its own)
+  bool program_zero = true;      // getq, insq, boostq, oldq index 0 names the program under test
+  bool free_goal_tests = false;  // goal tests cost nothing (instead of the domain's cost)
 };
 
 class Language {
  public:
   // Builds the layout: `names` in opcode order starting at 1, except those in `pins`, which take
-  // their pinned number; the declared programs (parsed from decl(m, n, NAME, body) texts) follow the
-  // names in the same way. Domain instructions are resolved in `domain_ops`. Throws Error on an
+  // their pinned number; the declared programs (parsed from decl(m, n, NAME, body) texts) follow
+  // the names in the same way. Domain instructions are resolved in `domain_ops`. Throws Error on an
   // unknown name, a duplicate, a pin clash or a malformed declaration.
   Language(const std::vector<std::string>& names, const std::map<std::string, Token>& pins,
            const std::vector<std::string>& declarations,
@@ -102,9 +103,7 @@ class Language {
   const Op* ops() const { return ops_.data(); }
   // The decode table in quote mode: QUOTED for every token but qot, NONE where ops() has NONE.
   const Op* quoted_ops() const { return quoted_ops_.data(); }
-  bool valid(Value z) const {
-    return z >= 1 && z <= max_token() && tokens_[z].op != Op::NONE;
-  }
+  bool valid(Value z) const { return z >= 1 && z <= max_token() && tokens_[z].op != Op::NONE; }
   // Token of an instruction or declared program name (case-insensitive); 0 if unknown.
   Token token(std::string_view name) const;
   Token token_of(Op op) const { return op_token_[static_cast<int>(op)]; }

@@ -11,8 +11,14 @@ namespace oops {
 class Exec {
  public:
   Exec(const Model& m, Tape& tp, UndoLog& log, Time& t, Time limit)
-      : model(m), tape(tp), log(log), t(t), limit(limit), cells_(tp.cells()),
-        ds_(tp.cells() + tp.ds0()), dom_(tp.cells() + tp.dom0()) {}
+      : model(m),
+        tape(tp),
+        log(log),
+        t(t),
+        limit(limit),
+        cells_(tp.cells()),
+        ds_(tp.cells() + tp.ds0()),
+        dom_(tp.cells() + tp.dom0()) {}
 
   const Model& model;
   Tape& tape;

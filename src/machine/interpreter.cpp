@@ -8,11 +8,16 @@ namespace oops {
 
 const char* stop_name(Stop s) {
   switch (s) {
-    case Stop::REQUEST: return "request";
-    case Stop::HALT: return "halted";
-    case Stop::INTERRUPT: return "out of time";
-    case Stop::SOLVED: return "solved";
-    case Stop::STEPS: return "steps";
+    case Stop::REQUEST:
+      return "request";
+    case Stop::HALT:
+      return "halted";
+    case Stop::INTERRUPT:
+      return "out of time";
+    case Stop::SOLVED:
+      return "solved";
+    case Stop::STEPS:
+      return "steps";
   }
   return "?";
 }
@@ -63,13 +68,15 @@ RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time lim
   Tape* const tapes[] = {&tp};
   const size_t ring[] = {0};
   size_t pos = 0;
-  return (trace ? r.traced : r.untraced)(m, qp, log, t, limit, tapes, ring, 1, pos, max_steps, steps,
-                                         trace);
+  return (trace ? r.traced : r.untraced)(m, qp, log, t, limit, tapes, ring, 1, pos, max_steps,
+                                         steps, trace);
 }
 
 Runner ring_runner(Tape* const* tapes, const size_t* ring, size_t n) {
   auto own = [](const Domain* d) {
-    return !d ? run_loop<NoGoal>.ring : d->runners().ring ? d->runners().ring : run_loop<VirtualGoal>.ring;
+    return !d                  ? run_loop<NoGoal>.ring
+           : d->runners().ring ? d->runners().ring
+                               : run_loop<VirtualGoal>.ring;
   };
   const Runner r = own(n > 0 ? tapes[ring[0]]->domain : nullptr);
   for (size_t k = 1; k < n; ++k)

@@ -90,6 +90,9 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
   const Op* const ops = lang.ops();
   const uint64_t max_token = static_cast<uint64_t>(lang.max_token());
 
+  // The loop's label, macros and case lists are laid out by hand (clang-format would run the
+  // token-pasting case lists together).
+  // clang-format off
   // The time left instead of t (one compare per charge), shared by the ring's tapes, and the
   // instructions of earlier turns; both are written back to t and steps on every exit.
   Time left = limit - t;
@@ -959,11 +962,13 @@ done:
 #undef DISPATCH
 #undef CASE
 #undef NEXT
+  // clang-format on
 }
 
 // The loop for goal test Goal, as the Runners a Domain is built with.
 template <class Goal>
-inline constexpr Runners run_loop = {&run_loop_body<Goal, false, false>, &run_loop_body<Goal, true, false>,
+inline constexpr Runners run_loop = {&run_loop_body<Goal, false, false>,
+                                     &run_loop_body<Goal, true, false>,
                                      &run_loop_body<Goal, false, true>};
 
 }  // namespace oops

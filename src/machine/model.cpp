@@ -46,8 +46,10 @@ bool Model::discovered_program(Value k, Addr qp, Program* p) const {
 }
 
 void Model::record_solution(Addr start) {
-  if (discovered.empty() || discovered.back().start != start) discovered.push_back({start, a_frozen});
-  else discovered.back().end = a_frozen;
+  if (discovered.empty() || discovered.back().start != start)
+    discovered.push_back({start, a_frozen});
+  else
+    discovered.back().end = a_frozen;
 }
 
 }  // namespace oops

@@ -19,17 +19,18 @@ struct Model {
 
   Language lang;
   Limits limits;
-  std::vector<Token> code;        // q: code[a] for a = 1..code_end(); code[0] unused
-  Addr a_frozen = 0;              // top frozen address
-  Addr a_last = 0;                // start of the most recently found program
+  std::vector<Token> code;          // q: code[a] for a = 1..code_end(); code[0] unused
+  Addr a_frozen = 0;                // top frozen address
+  Addr a_last = 0;                  // start of the most recently found program
   std::vector<Program> discovered;  // q^1, q^2, ... (spec §3.1): one per start address a_last took
-  Addr running_start = 0;         // start of the program under test: index 0 of getq/boostq/oldq
+  Addr running_start = 0;           // start of the program under test: index 0 of getq/boostq/oldq
 
   Addr code_end() const { return static_cast<Addr>(code.size()) - 1; }
   // q[a] for a = code_end()+1 grows the code (Try's write of q[qp+1], once per child: inline,
   // growing out of line).
   [[gnu::always_inline]] void set_code(Addr a, Token z) {
-    if (a > code_end()) [[unlikely]] grow_code(a);
+    if (a > code_end()) [[unlikely]]
+      grow_code(a);
     code[static_cast<size_t>(a)] = z;
   }
   void grow_code(Addr a);  // code_end() = a

@@ -32,9 +32,21 @@ Tape::Tape(const Limits& limits, int32_t max_token, int64_t domain_cells)
 Tape::~Tape() { std::free(cells_); }
 
 Tape::Tape(Tape&& o) noexcept
-    : domain(o.domain), instance(o.instance), world(std::move(o.world)), limits_(o.limits_), max_token_(o.max_token_),
-      pat_stride_(o.pat_stride_), ds0_(o.ds0_), Ds0_(o.Ds0_), cs0_(o.cs0_), fns0_(o.fns0_),
-      pats0_(o.pats0_), dom0_(o.dom0_), dom_cells_(o.dom_cells_), size_(o.size_), cells_(o.cells_) {
+    : domain(o.domain),
+      instance(o.instance),
+      world(std::move(o.world)),
+      limits_(o.limits_),
+      max_token_(o.max_token_),
+      pat_stride_(o.pat_stride_),
+      ds0_(o.ds0_),
+      Ds0_(o.Ds0_),
+      cs0_(o.cs0_),
+      fns0_(o.fns0_),
+      pats0_(o.pats0_),
+      dom0_(o.dom0_),
+      dom_cells_(o.dom_cells_),
+      size_(o.size_),
+      cells_(o.cells_) {
   o.cells_ = nullptr;
 }
 

@@ -57,7 +57,8 @@ class UndoLog {
   // Inline and branch-light: it runs for almost every instruction; growing is out of line.
   [[gnu::always_inline]] void set(Cell& c, Value v) {
     if (c.stamp != epoch_) {
-      if (top_ == end_) [[unlikely]] grow();
+      if (top_ == end_) [[unlikely]]
+        grow();
       *top_++ = {&c, c.v};
       c.stamp = epoch_;
     }
@@ -68,7 +69,8 @@ class UndoLog {
   void save_external(Cell& stamp, Restorable& obj) {
     if (stamp.stamp == epoch_) return;
     set(stamp, stamp.v + 1);
-    if (top_ == end_) [[unlikely]] grow();
+    if (top_ == end_) [[unlikely]]
+      grow();
     *top_++ = {nullptr, static_cast<Value>(external_.size())};
     external_.push_back({&obj, obj.snapshot()});
   }
@@ -141,12 +143,12 @@ class Tape {
   int64_t size() const { return size_; }  // number of cells
 
   // offsets of element 0 of each field
-  int64_t ds0() const { return ds0_; }      // ds[k] at ds0 + k, k = 1..ds cap
-  int64_t Ds0() const { return Ds0_; }      // Ds[k] at Ds0 + k
-  int64_t cs0() const { return cs0_; }      // frame k: ip, base, out at cs0 + 3k, k = 0..cs cap
-  int64_t fns0() const { return fns0_; }    // function k: code, in, out at fns0 + 3k, k = 1..fns cap
+  int64_t ds0() const { return ds0_; }    // ds[k] at ds0 + k, k = 1..ds cap
+  int64_t Ds0() const { return Ds0_; }    // Ds[k] at Ds0 + k
+  int64_t cs0() const { return cs0_; }    // frame k: ip, base, out at cs0 + 3k, k = 0..cs cap
+  int64_t fns0() const { return fns0_; }  // function k: code, in, out at fns0 + 3k, k = 1..fns cap
   int64_t pat0(int64_t k) const { return pats0_ + k * pat_stride_; }  // sum, nonzero, num[1..]
-  int64_t dom0() const { return dom0_; }    // domain cells
+  int64_t dom0() const { return dom0_; }                              // domain cells
   int64_t domain_cells() const { return dom_cells_; }
   int32_t max_token() const { return max_token_; }
 

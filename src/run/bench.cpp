@@ -1,4 +1,3 @@
-#include "core/hash.hpp"
 #include "run/bench.hpp"
 
 #include <algorithm>
@@ -7,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "core/hash.hpp"
 #include "domains/domain.hpp"
 #include "run/exec.hpp"
 #include "run/run.hpp"
@@ -22,8 +22,8 @@ const char* const kHanoiP5 =
 const char* const kSymmetrySolver = "defnp c1 calltp c2 endnp";
 const char* const kHanoiSolver = "c3 dec boostq defnp c4 calltp c3 c5 calltp endnp";
 
-PreparedProgram::PreparedProgram(const std::string& experiment, const std::vector<std::string>& programs,
-                                 int64_t n)
+PreparedProgram::PreparedProgram(const std::string& experiment,
+                                 const std::vector<std::string>& programs, int64_t n)
     : x(load_experiment(experiment)) {
   model = std::make_unique<Model>(x.language(), x.limits);
   Model& m = *model;
@@ -35,7 +35,8 @@ PreparedProgram::PreparedProgram(const std::string& experiment, const std::vecto
     m.record_solution(start);
   }
   const Addr start = m.a_frozen + 1;
-  for (size_t k = 0; k < parsed.back().size(); ++k) m.set_code(start + static_cast<Addr>(k), parsed.back()[k]);
+  for (size_t k = 0; k < parsed.back().size(); ++k)
+    m.set_code(start + static_cast<Addr>(k), parsed.back()[k]);
   qp = start + static_cast<Addr>(parsed.back().size()) - 1;
   m.running_start = start;
   const size_t family = x.families.size() - 1;
@@ -45,7 +46,8 @@ PreparedProgram::PreparedProgram(const std::string& experiment, const std::vecto
   init_task_tape(*tape, start, x.initial_pattern(m.lang, family));
 }
 
-RunResult PreparedProgram::run_once(UndoLog& log, Time limit, bool stepwise, Time& t, uint64_t& steps) {
+RunResult PreparedProgram::run_once(UndoLog& log, Time limit, bool stepwise, Time& t,
+                                    uint64_t& steps) {
   t = 0;
   steps = 0;
   RunResult r;
@@ -62,8 +64,8 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 }
 
 // A published program run `runs` times on one instance, each run undone through the log.
-BenchResult program_workload(const std::string& experiment, const std::vector<std::string>& programs,
-                             int64_t n, int runs) {
+BenchResult program_workload(const std::string& experiment,
+                             const std::vector<std::string>& programs, int64_t n, int runs) {
   PreparedProgram p(experiment, programs, n);
   UndoLog log;
   const uint64_t initial = p.tape->hash();
@@ -88,16 +90,21 @@ BenchResult program_workload(const std::string& experiment, const std::vector<st
     }
     log.undo_to(mark);
     if (k > 0 && (t != b.time_units / k || steps != b.instructions / k))
-      throw Error("bench: run " + std::to_string(k + 1) + " of the same program took other time units");
+      throw Error("bench: run " + std::to_string(k + 1) +
+                  " of the same program took other time units");
     b.time_units += t;
     b.instructions += steps;
   }
   b.wall_s = seconds_since(t0) - untimed;
   if (p.tape->hash() != initial) throw Error("bench: the undo log did not restore the tape");
-  b.counters = {{"runs", runs},          {"outcome", stop_name(r.stop)},
-                {"run_time_units", t},   {"run_instructions", steps},
-                {"results", results},    {"tape_hash", hex64(final_hash)},
-                {"time_units", b.time_units}, {"instructions", b.instructions}};
+  b.counters = {{"runs", runs},
+                {"outcome", stop_name(r.stop)},
+                {"run_time_units", t},
+                {"run_instructions", steps},
+                {"results", results},
+                {"tape_hash", hex64(final_hash)},
+                {"time_units", b.time_units},
+                {"instructions", b.instructions}};
   return b;
 }
 
@@ -130,9 +137,13 @@ BenchResult search_workload(const std::string& experiment, size_t tasks, int thr
   b.try_calls = st.try_calls;
   b.tests = st.tests;
   b.instructions = st.instructions;
-  b.counters = {{"tasks", list},           {"try_calls", st.try_calls}, {"tests", st.tests},
-                {"instructions", st.instructions}, {"time_units", st.time_units},
-                {"a_frozen", s.model().a_frozen}, {"a_last", s.model().a_last}};
+  b.counters = {{"tasks", list},
+                {"try_calls", st.try_calls},
+                {"tests", st.tests},
+                {"instructions", st.instructions},
+                {"time_units", st.time_units},
+                {"a_frozen", s.model().a_frozen},
+                {"a_last", s.model().a_last}};
   nlohmann::json stats = nlohmann::json::object();
   for (const TaskFamily& f : x.families) {
     const nlohmann::json st_f = f.domain->statistics();
@@ -177,8 +188,12 @@ BenchResult hanoi_ring_workload(int phase, int threads) {
   b.try_calls = ss.try_calls;
   b.tests = ss.tests;
   b.instructions = ss.instructions;
-  b.counters = {{"phase", phase},         {"solved", solved},         {"try_calls", ss.try_calls},
-                {"tests", ss.tests},      {"instructions", ss.instructions}, {"time_units", ss.time_units}};
+  b.counters = {{"phase", phase},
+                {"solved", solved},
+                {"try_calls", ss.try_calls},
+                {"tests", ss.tests},
+                {"instructions", ss.instructions},
+                {"time_units", ss.time_units}};
   return b;
 }
 
@@ -238,10 +253,14 @@ namespace {
 
 std::string si(double v) {
   char buf[32];
-  if (v < 1e4) std::snprintf(buf, sizeof buf, "%.0f", v);
-  else if (v < 1e6) std::snprintf(buf, sizeof buf, "%.1fk", v / 1e3);
-  else if (v < 1e9) std::snprintf(buf, sizeof buf, "%.1fM", v / 1e6);
-  else std::snprintf(buf, sizeof buf, "%.2fG", v / 1e9);
+  if (v < 1e4)
+    std::snprintf(buf, sizeof buf, "%.0f", v);
+  else if (v < 1e6)
+    std::snprintf(buf, sizeof buf, "%.1fk", v / 1e3);
+  else if (v < 1e9)
+    std::snprintf(buf, sizeof buf, "%.1fM", v / 1e6);
+  else
+    std::snprintf(buf, sizeof buf, "%.2fG", v / 1e9);
   return buf;
 }
 
@@ -253,8 +272,9 @@ std::string differences(const nlohmann::json& want, const nlohmann::json& got) {
   for (const auto& [k, v] : want.items())
     if (!got.contains(k) || got[k] != v) {
       const std::string g = got.contains(k) ? got[k].dump() : "(none)";
-      out += "    " + k + ": recorded " + (v.dump().size() > 60 ? v.dump().substr(0, 60) + "..." : v.dump()) +
-             ", now " + (g.size() > 60 ? g.substr(0, 60) + "..." : g) + "\n";
+      out += "    " + k + ": recorded " +
+             (v.dump().size() > 60 ? v.dump().substr(0, 60) + "..." : v.dump()) + ", now " +
+             (g.size() > 60 ? g.substr(0, 60) + "..." : g) + "\n";
     }
   for (const auto& [k, v] : got.items())
     if (!want.contains(k)) out += "    " + k + ": not recorded\n";
@@ -280,8 +300,9 @@ int run_bench(const BenchOptions& opt, std::FILE* out) {
   if (opt.check) recorded = load_signatures(sig_path)["workloads"];
 
   if (!opt.json) {
-    std::fprintf(out, "%-20s %-16s %12s %12s %14s %14s %9s %10s%s\n", "workload", "signature", "try calls",
-                 "tests", "instructions", "time units", "wall s", "units/s", opt.check ? "  check" : "");
+    std::fprintf(out, "%-20s %-16s %12s %12s %14s %14s %9s %10s%s\n", "workload", "signature",
+                 "try calls", "tests", "instructions", "time units", "wall s", "units/s",
+                 opt.check ? "  check" : "");
     std::fflush(out);
   }
   int status = 0;
@@ -292,8 +313,8 @@ int run_bench(const BenchOptions& opt, std::FILE* out) {
     for (int k = 1; k < opt.repeat; ++k) {
       BenchResult again = run_bench_workload(name, opt.threads);
       if (again.signature != best.signature) {
-        failures += name + ": repetition " + std::to_string(k + 1) + " gave signature " + again.signature +
-                    ", the first " + best.signature + " (not deterministic)\n";
+        failures += name + ": repetition " + std::to_string(k + 1) + " gave signature " +
+                    again.signature + ", the first " + best.signature + " (not deterministic)\n";
         status = 1;
       }
       if (again.wall_s < best.wall_s) best = std::move(again);
@@ -308,9 +329,10 @@ int run_bench(const BenchOptions& opt, std::FILE* out) {
         status = 1;
       } else if (recorded[name].value("signature", "") != best.signature) {
         check = "DIFFERS";
-        failures += name + ": signature " + best.signature + ", recorded " +
-                    recorded[name].value("signature", "") + "\n" +
-                    differences(recorded[name].value("counters", nlohmann::json::object()), best.counters);
+        failures +=
+            name + ": signature " + best.signature + ", recorded " +
+            recorded[name].value("signature", "") + "\n" +
+            differences(recorded[name].value("counters", nlohmann::json::object()), best.counters);
         status = 1;
       } else {
         check = "ok";
@@ -318,36 +340,40 @@ int run_bench(const BenchOptions& opt, std::FILE* out) {
     }
     const double rate = best.wall_s > 0 ? static_cast<double>(best.time_units) / best.wall_s : 0;
     if (opt.json) {
-      nlohmann::json j = {{"name", name},          {"signature", best.signature}, {"time_units", best.time_units},
-                          {"wall_s", best.wall_s}, {"units_per_s", rate},        {"repeat", opt.repeat},
-                          {"threads", opt.threads},
-                          {"counters", best.counters}};
+      nlohmann::json j = {
+          {"name", name},           {"signature", best.signature}, {"time_units", best.time_units},
+          {"wall_s", best.wall_s},  {"units_per_s", rate},         {"repeat", opt.repeat},
+          {"threads", opt.threads}, {"counters", best.counters}};
       if (!best.statistics.is_null()) j["statistics"] = best.statistics;
       if (opt.check) j["check"] = check;
       std::fprintf(out, "%s\n", j.dump().c_str());
     } else {
       std::fprintf(out, "%-20s %-16s %12s %12s %14llu %14lld %9.3f %10s%s%s\n", name.c_str(),
                    best.signature.c_str(), count(best.try_calls).c_str(), count(best.tests).c_str(),
-                   static_cast<unsigned long long>(best.instructions), static_cast<long long>(best.time_units),
-                   best.wall_s, si(rate).c_str(), opt.check ? "  " : "", check.c_str());
+                   static_cast<unsigned long long>(best.instructions),
+                   static_cast<long long>(best.time_units), best.wall_s, si(rate).c_str(),
+                   opt.check ? "  " : "", check.c_str());
     }
     std::fflush(out);
   }
   if (!opt.json) {
-    std::fprintf(out, "signature of the %zu workload%s: %s", names.size(), names.size() == 1 ? "" : "s",
-                 hex64(fnv1a(combined)).c_str());
+    std::fprintf(out, "signature of the %zu workload%s: %s", names.size(),
+                 names.size() == 1 ? "" : "s", hex64(fnv1a(combined)).c_str());
     if (opt.repeat > 1) std::fprintf(out, " (wall: best of %d)", opt.repeat);
     if (opt.threads > 1) std::fprintf(out, " (%d search threads)", opt.threads);
     std::fprintf(out, "\n");
   }
-  if (!failures.empty()) std::fprintf(stderr, "oops bench: check failed\n%s", failures.c_str());
-  else if (opt.check && !opt.json) std::fprintf(out, "check: every signature equals the one in %s\n", sig_path.c_str());
+  if (!failures.empty())
+    std::fprintf(stderr, "oops bench: check failed\n%s", failures.c_str());
+  else if (opt.check && !opt.json)
+    std::fprintf(out, "check: every signature equals the one in %s\n", sig_path.c_str());
 
   if (!opt.write.empty()) {
     // keep the recorded workloads that were not run
-    nlohmann::json file = {{"comment", "oops bench signatures: `oops bench --check` compares; regenerate with "
-                                       "`oops bench --write bench/signatures.json` only for a change of "
-                                       "behaviour, and say so in the commit message"},
+    nlohmann::json file = {{"comment",
+                            "oops bench signatures: `oops bench --check` compares; regenerate with "
+                            "`oops bench --write bench/signatures.json` only for a change of "
+                            "behaviour, and say so in the commit message"},
                            {"workloads", nlohmann::json::object()}};
     if (fs::exists(opt.write)) file["workloads"] = load_signatures(opt.write)["workloads"];
     for (const auto& [k, v] : written.items()) file["workloads"][k] = v;

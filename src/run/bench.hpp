@@ -27,9 +27,11 @@ extern const char* const kHanoiSolver;
 // the experiment's last family. Built once, run many times: run_once() leaves the tape as the run
 // left it, and the caller undoes it through the log (as Try does).
 struct PreparedProgram {
-  PreparedProgram(const std::string& experiment, const std::vector<std::string>& programs, int64_t n);
+  PreparedProgram(const std::string& experiment, const std::vector<std::string>& programs,
+                  int64_t n);
   // Runs the program from its start within `limit` units; t and steps count from zero. With
-  // `stepwise`, run() executes one instruction per call (the cost of entering and leaving the loop).
+  // `stepwise`, run() executes one instruction per call (the cost of entering and leaving the
+  // loop).
   RunResult run_once(UndoLog& log, Time limit, bool stepwise, Time& t, uint64_t& steps);
 
   Experiment x;
@@ -44,10 +46,10 @@ struct PreparedProgram {
 struct BenchResult {
   std::string name;
   nlohmann::json counters;
-  std::string signature;      // 16 hex digits
-  Time time_units = 0;        // the virtual time the workload spends
+  std::string signature;                                // 16 hex digits
+  Time time_units = 0;                                  // the virtual time the workload spends
   uint64_t try_calls = 0, tests = 0, instructions = 0;  // 0 where it runs no search
-  double wall_s = 0;          // wall time (reported only)
+  double wall_s = 0;                                    // wall time (reported only)
   nlohmann::json statistics;  // the domains' statistics (Domain::statistics), or null
 };
 
@@ -69,13 +71,14 @@ std::string default_signatures_file();
 nlohmann::json load_signatures(const std::string& path);
 
 struct BenchOptions {
-  std::vector<std::string> filter;  // run the workloads whose names contain one of these; empty: all
-  int repeat = 1;                   // runs of each workload; wall_s is the best
-  int threads = 1;                  // search threads of the search workloads
-  bool json = false;                // one JSON object per workload and line instead of the table
-  bool check = false;               // compare the signatures with the recorded ones
-  std::string signatures;           // the recorded signatures (default: default_signatures_file())
-  std::string write;                // write the signatures of the workloads run into this file
+  std::vector<std::string>
+      filter;              // run the workloads whose names contain one of these; empty: all
+  int repeat = 1;          // runs of each workload; wall_s is the best
+  int threads = 1;         // search threads of the search workloads
+  bool json = false;       // one JSON object per workload and line instead of the table
+  bool check = false;      // compare the signatures with the recorded ones
+  std::string signatures;  // the recorded signatures (default: default_signatures_file())
+  std::string write;       // write the signatures of the workloads run into this file
 };
 
 // Runs the selected workloads, prints the table or JSON lines to `out`, and returns the exit

@@ -62,7 +62,8 @@ ExecOutcome execute(const Experiment& x, const ProgramSetup& s, size_t family, i
 
 namespace {
 
-std::string format_line(const char* fmt, const char* a, const char* b, const char* c, const char* d) {
+std::string format_line(const char* fmt, const char* a, const char* b, const char* c,
+                        const char* d) {
   char buf[512];
   std::snprintf(buf, sizeof buf, fmt, a, b, c, d);
   return buf;
@@ -70,7 +71,9 @@ std::string format_line(const char* fmt, const char* a, const char* b, const cha
 
 }  // namespace
 
-std::string TableTrace::header() { return format_line("%6s %4s  %-18s %s", "IP", "OC", "INSTRUCTION", "DS (top first)"); }
+std::string TableTrace::header() {
+  return format_line("%6s %4s  %-18s %s", "IP", "OC", "INSTRUCTION", "DS (top first)");
+}
 
 void TableTrace::emit(const std::string& line) { std::fprintf(out_, "%s\n", line.c_str()); }
 
@@ -101,7 +104,8 @@ void TableTrace::step(const Model& m, const Tape& tp, Addr ip, Token z) {
   std::string name = m.lang.name(z);
   for (char& ch : name) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
   if (tp.quoting() && z != m.lang.token_of(Op::QOT)) name += " (quoted)";
-  emit(format_line("%6s %4s  %-18s %s", where.c_str(), std::to_string(z).c_str(), name.c_str(), ds.c_str()));
+  emit(format_line("%6s %4s  %-18s %s", where.c_str(), std::to_string(z).c_str(), name.c_str(),
+                   ds.c_str()));
   after_domain_ = !tp.quoting() && m.lang.info(z).op == Op::DOMAIN;
 }
 

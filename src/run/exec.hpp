@@ -16,7 +16,7 @@ struct ExecOutcome {
   std::string reason;  // for HALT
   Time time_units = 0;
   uint64_t steps = 0;
-  Addr start = 0;  // where execution began
+  Addr start = 0;          // where execution began
   nlohmann::json results;  // the domain's results
 };
 

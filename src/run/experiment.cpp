@@ -1,5 +1,7 @@
 #include "run/experiment.hpp"
 
+#include <toml++/toml.h>
+
 #include <algorithm>
 #include <cctype>
 #include <cstdlib>
@@ -7,7 +9,6 @@
 #include <fstream>
 #include <optional>
 #include <sstream>
-#include <toml++/toml.h>
 
 namespace oops {
 
@@ -47,8 +48,8 @@ int64_t integer(const toml::node& n, const std::string& key, const Where& w) {
   return *v;
 }
 
-void check_keys(const toml::table& t, std::initializer_list<const char*> allowed, const std::string& what,
-                const Where& w) {
+void check_keys(const toml::table& t, std::initializer_list<const char*> allowed,
+                const std::string& what, const Where& w) {
   for (const auto& [k, v] : t) {
     bool ok = false;
     for (const char* a : allowed) ok = ok || k.str() == a;
@@ -94,7 +95,8 @@ const toml::node* language_error_node(const toml::table& lang, const std::string
   auto later = [&](const toml::node* n) {
     if (n && (!best || n->source().begin.line > best->source().begin.line)) best = n;
   };
-  const bool about_pins = msg.find("pinned") != std::string::npos || msg.find("opcode") != std::string::npos;
+  const bool about_pins =
+      msg.find("pinned") != std::string::npos || msg.find("opcode") != std::string::npos;
   if (const toml::table* pins = lang["pins"].as_table(); pins && about_pins)
     for (const auto& [k, v] : *pins)
       for (const std::string& nm : names)
@@ -104,7 +106,8 @@ const toml::node* language_error_node(const toml::table& lang, const std::string
     // "declaration 'TEXT': ..." quotes the whole entry, "declaration of 'NAME': ..." its name
     if (const toml::array* decls = lang["declare"].as_array())
       for (const toml::node& d : *decls)
-        if (auto text = d.value<std::string>(); text && (*text == names[0] || declared_name(*text) == names[0]))
+        if (auto text = d.value<std::string>();
+            text && (*text == names[0] || declared_name(*text) == names[0]))
           return &d;
     return nullptr;
   }
@@ -119,7 +122,9 @@ const toml::node* language_error_node(const toml::table& lang, const std::string
   // a declared program whose name is also in the instruction list
   if (const toml::array* decls = lang["declare"].as_array())
     for (const toml::node& d : *decls)
-      if (auto text = d.value<std::string>(); text && lower(declared_name(*text)) == lower(names[0])) return &d;
+      if (auto text = d.value<std::string>();
+          text && lower(declared_name(*text)) == lower(names[0]))
+        return &d;
   return nullptr;
 }
 
@@ -133,18 +138,30 @@ struct Choice {
 
 const std::vector<Choice>& choices() {
   static const std::vector<Choice> c = {
-      {"first_task", {"fresh", "both halves"},
+      {"first_task",
+       {"fresh", "both halves"},
        [](Experiment& x, size_t v) { x.search.prolong_before_first = v == 1; }},
-      {"operands", {"last on top", "first on top"},
+      {"operands",
+       {"last on top", "first on top"},
        [](Experiment& x, size_t v) { x.semantics.first_operand_on_top = v == 1; }},
-      {"rt0", {"zero", "nonpositive"}, [](Experiment& x, size_t v) { x.semantics.rt0_nonpositive = v == 1; }},
-      {"jumps", {"any code", "own program"},
+      {"rt0",
+       {"zero", "nonpositive"},
+       [](Experiment& x, size_t v) { x.semantics.rt0_nonpositive = v == 1; }},
+      {"jumps",
+       {"any code", "own program"},
        [](Experiment& x, size_t v) { x.semantics.jumps_own_program = v == 1; }},
-      {"ds_code_end", {"halt", "return"}, [](Experiment& x, size_t v) { x.semantics.ds_code_returns = v == 1; }},
-      {"call_cost", {"1", "0"}, [](Experiment& x, size_t v) { x.semantics.call_cost = v == 1 ? 0 : 1; }},
-      {"program_zero", {"running program", "none"},
+      {"ds_code_end",
+       {"halt", "return"},
+       [](Experiment& x, size_t v) { x.semantics.ds_code_returns = v == 1; }},
+      {"call_cost",
+       {"1", "0"},
+       [](Experiment& x, size_t v) { x.semantics.call_cost = v == 1 ? 0 : 1; }},
+      {"program_zero",
+       {"running program", "none"},
        [](Experiment& x, size_t v) { x.semantics.program_zero = v == 0; }},
-      {"goal_tests", {"charged", "free"}, [](Experiment& x, size_t v) { x.semantics.free_goal_tests = v == 1; }},
+      {"goal_tests",
+       {"charged", "free"},
+       [](Experiment& x, size_t v) { x.semantics.free_goal_tests = v == 1; }},
   };
   return c;
 }
@@ -157,11 +174,15 @@ void parse_semantics(const toml::node* n, const Where& w, Experiment* x) {
     for (const Choice& ch : choices()) c = std::string(k.str()) == ch.key ? &ch : c;
     std::string known;
     for (const Choice& ch : choices()) known += std::string(known.empty() ? "" : ", ") + ch.key;
-    if (!c) throw Error(w.at(&v) + ": unknown key '" + std::string(k.str()) + "' in [semantics] (known: " + known + ")");
+    if (!c)
+      throw Error(w.at(&v) + ": unknown key '" + std::string(k.str()) +
+                  "' in [semantics] (known: " + known + ")");
     // a number-valued choice may be written as a number
-    auto value = v.is_integer() ? std::optional<std::string>(std::to_string(*v.value<int64_t>())) : v.value<std::string>();
+    auto value = v.is_integer() ? std::optional<std::string>(std::to_string(*v.value<int64_t>()))
+                                : v.value<std::string>();
     std::string allowed;
-    for (const char* a : c->values) allowed += std::string(allowed.empty() ? "\"" : ", \"") + a + "\"";
+    for (const char* a : c->values)
+      allowed += std::string(allowed.empty() ? "\"" : ", \"") + a + "\"";
     size_t i = 0;
     while (value && i < c->values.size() && *value != c->values[i]) ++i;
     if (!value || !(v.is_string() || v.is_integer()) || i == c->values.size())
@@ -174,15 +195,18 @@ void parse_semantics(const toml::node* n, const Where& w, Experiment* x) {
 void parse_paper(const toml::node& n, const Where& w, const Language& lang, Experiment& x) {
   const toml::array* facts = n.as_array();
   if (!facts || !facts->is_array_of_tables())
-    throw Error(w.at(&n) + ": 'paper' must be an array of tables, one [[paper]] per published fact");
+    throw Error(w.at(&n) +
+                ": 'paper' must be an array of tables, one [[paper]] per published fact");
   // an adaptive family grows the sequence as it is solved: any task from 1 on may exist
   const bool open_ended = x.families.back().domain->adaptive();
   const int64_t n_tasks = static_cast<int64_t>(x.tasks().size());
   for (const toml::node& e : *facts) {
     const toml::table& t = *e.as_table();
-    check_keys(t, {"fact", "source", "note", "task", "tasks", "program", "new_tokens", "search", "frozen_as", "T",
-                   "max_time_units", "about_time_units", "about_tests", "results", "min_results"},
-               "[[paper]]", w);
+    check_keys(
+        t,
+        {"fact", "source", "note", "task", "tasks", "program", "new_tokens", "search", "frozen_as",
+         "T", "max_time_units", "about_time_units", "about_tests", "results", "min_results"},
+        "[[paper]]", w);
     PaperFact f;
     std::string what = "[[paper]]";  // names the fact in messages once its label is known
     auto text = [&](const char* key, bool required) -> std::optional<std::string> {
@@ -200,20 +224,23 @@ void parse_paper(const toml::node& n, const Where& w, const Language& lang, Expe
     const toml::node* one = t.get("task");
     const toml::node* range = t.get("tasks");
     if (one && range) throw Error(w.at(range) + ": " + what + " gives both 'task' and 'tasks'");
-    if (!one && !range) throw Error(w.at(&t) + ": " + what + " needs 'task = K' or 'tasks = [first, last]'");
+    if (!one && !range)
+      throw Error(w.at(&t) + ": " + what + " needs 'task = K' or 'tasks = [first, last]'");
     if (one) {
       f.first = f.last = integer(*one, "task", w);
     } else {
       const toml::array* a = range->as_array();
-      if (!a || a->size() != 2) throw Error(w.at(range) + ": " + what + ": 'tasks' must be [first, last]");
+      if (!a || a->size() != 2)
+        throw Error(w.at(range) + ": " + what + ": 'tasks' must be [first, last]");
       f.first = integer(*a->get(0), "tasks", w);
       f.last = integer(*a->get(1), "tasks", w);
       if (f.first > f.last) throw Error(w.at(range) + ": " + what + ": 'tasks' first > last");
     }
     if (f.first < 1 || (!open_ended && f.last > n_tasks))
-      throw Error(w.at(one ? one : range) + ": " + what + ": task " + std::to_string(f.first < 1 ? f.first : f.last) +
-                  " is not a task of this experiment (" +
-                  (open_ended ? "tasks count from 1" : "it has tasks 1.." + std::to_string(n_tasks)) + ")");
+      throw Error(
+          w.at(one ? one : range) + ": " + what + ": task " +
+          std::to_string(f.first < 1 ? f.first : f.last) + " is not a task of this experiment (" +
+          (open_ended ? "tasks count from 1" : "it has tasks 1.." + std::to_string(n_tasks)) + ")");
 
     // token texts in the form summary.json writes them
     auto tokens = [&](const char* key) -> std::optional<std::string> {
@@ -226,26 +253,34 @@ void parse_paper(const toml::node& n, const Where& w, const Language& lang, Expe
       }
     };
     f.program = tokens("program");
-    if (f.program && f.program->empty()) throw Error(w.at(t.get("program")) + ": " + what + ": 'program' is empty");
+    if (f.program && f.program->empty())
+      throw Error(w.at(t.get("program")) + ": " + what + ": 'program' is empty");
     f.new_tokens = tokens("new_tokens");
     f.search = text("search", false);
     if (f.search && *f.search != "fresh" && *f.search != "prolongation")
-      throw Error(w.at(t.get("search")) + ": " + what + ": 'search' must be \"fresh\" or \"prolongation\"");
+      throw Error(w.at(t.get("search")) + ": " + what +
+                  ": 'search' must be \"fresh\" or \"prolongation\"");
     f.frozen_as = text("frozen_as", false);
     if (f.frozen_as) {
       const std::string& q = *f.frozen_as;
       const bool ok = q.size() > 2 && q.rfind("q^", 0) == 0 && q[2] != '0' &&
-                      std::all_of(q.begin() + 2, q.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)); });
-      if (!ok) throw Error(w.at(t.get("frozen_as")) + ": " + what + ": 'frozen_as' must name a discovered program, q^1, q^2, ...");
+                      std::all_of(q.begin() + 2, q.end(), [](char c) {
+                        return std::isdigit(static_cast<unsigned char>(c));
+                      });
+      if (!ok)
+        throw Error(w.at(t.get("frozen_as")) + ": " + what +
+                    ": 'frozen_as' must name a discovered program, q^1, q^2, ...");
     }
     if (const toml::node* v = t.get("T")) {
       f.T = integer(*v, "T", w);
       if (*f.T < 2 || (*f.T & (*f.T - 1)) != 0)
-        throw Error(w.at(v) + ": " + what + ": 'T' = " + std::to_string(*f.T) + " is not a phase (2, 4, 8, ...)");
+        throw Error(w.at(v) + ": " + what + ": 'T' = " + std::to_string(*f.T) +
+                    " is not a phase (2, 4, 8, ...)");
     }
     if (const toml::node* v = t.get("max_time_units")) {
       f.max_time_units = integer(*v, "max_time_units", w);
-      if (*f.max_time_units < 1) throw Error(w.at(v) + ": " + what + ": 'max_time_units' must be at least 1");
+      if (*f.max_time_units < 1)
+        throw Error(w.at(v) + ": " + what + ": 'max_time_units' must be at least 1");
     }
     auto positive = [&](const char* key) -> std::optional<double> {
       const toml::node* v = t.get(key);
@@ -262,13 +297,18 @@ void parse_paper(const toml::node& n, const Where& w, const Language& lang, Expe
       const toml::node* v = t.get(key);
       if (!v) return out;
       const toml::table* rt = v->as_table();
-      if (!rt) throw Error(w.at(v) + ": " + what + ": '" + key + "' must be a table of result = value");
+      if (!rt)
+        throw Error(w.at(v) + ": " + what + ": '" + key + "' must be a table of result = value");
       for (const auto& [k, r] : *rt) {
         const std::string name(k.str());
-        if (r.is_integer()) out[name] = *r.value<int64_t>();
-        else if (r.is_floating_point()) out[name] = *r.value<double>();
-        else if (r.is_string() && !numbers_only) out[name] = *r.value<std::string>();
-        else if (r.is_boolean() && !numbers_only) out[name] = *r.value<bool>();
+        if (r.is_integer())
+          out[name] = *r.value<int64_t>();
+        else if (r.is_floating_point())
+          out[name] = *r.value<double>();
+        else if (r.is_string() && !numbers_only)
+          out[name] = *r.value<std::string>();
+        else if (r.is_boolean() && !numbers_only)
+          out[name] = *r.value<bool>();
         else
           throw Error(w.at(&r) + ": " + what + ": '" + key + "." + name + "' must be a number" +
                       (numbers_only ? "" : ", a string or a boolean"));
@@ -277,9 +317,10 @@ void parse_paper(const toml::node& n, const Where& w, const Language& lang, Expe
     };
     f.results = results("results", false);
     f.min_results = results("min_results", true);
-    if (!f.program && !f.new_tokens && !f.search && !f.frozen_as && !f.T && !f.max_time_units && !f.about_time_units &&
-        !f.about_tests && f.results.empty() && f.min_results.empty())
-      throw Error(w.at(&t) + ": " + what + " checks nothing (give program, new_tokens, search, frozen_as, T, " +
+    if (!f.program && !f.new_tokens && !f.search && !f.frozen_as && !f.T && !f.max_time_units &&
+        !f.about_time_units && !f.about_tests && f.results.empty() && f.min_results.empty())
+      throw Error(w.at(&t) + ": " + what +
+                  " checks nothing (give program, new_tokens, search, frozen_as, T, " +
                   "max_time_units, about_time_units, about_tests, results or min_results)");
     x.paper.push_back(std::move(f));
   }
@@ -296,13 +337,16 @@ Experiment parse_experiment(const std::string& text, const std::string& source_n
     throw Error(source_name + ":" + std::to_string(e.source().begin.line) + ": " +
                 std::string(e.description()));
   }
-  check_keys(root, {"name", "description", "language", "limits", "search", "semantics", "tasks", "paper"},
+  check_keys(root,
+             {"name", "description", "language", "limits", "search", "semantics", "tasks", "paper"},
              "the experiment", w);
   Experiment x;
   x.path = source_name;
   x.text = text;
-  if (auto n = root["name"].value<std::string>()) x.name = *n;
-  else throw Error(w.at(&root) + ": missing string key 'name'");
+  if (auto n = root["name"].value<std::string>())
+    x.name = *n;
+  else
+    throw Error(w.at(&root) + ": missing string key 'name'");
   x.description = root["description"].value_or(std::string());
 
   const toml::table* lang = root["language"].as_table();
@@ -313,7 +357,8 @@ Experiment parse_experiment(const std::string& text, const std::string& source_n
   if (const toml::node* p = lang->get("pins")) {
     const toml::table* pt = p->as_table();
     if (!pt) throw Error(w.at(p) + ": [language.pins] must be a table of name = opcode");
-    for (const auto& [k, v] : *pt) x.pins[std::string(k.str())] = static_cast<Token>(integer(v, std::string(k.str()), w));
+    for (const auto& [k, v] : *pt)
+      x.pins[std::string(k.str())] = static_cast<Token>(integer(v, std::string(k.str()), w));
   }
 
   if (const toml::node* l = root.get("limits")) {
@@ -342,9 +387,12 @@ Experiment parse_experiment(const std::string& text, const std::string& source_n
     check_keys(*st, {"variant", "incremental", "max_phase"}, "[search]", w);
     if (const toml::node* v = st->get("variant")) {
       std::string name = v->value_or(std::string());
-      if (name == "universal") x.search.variant = Variant::UNIVERSAL;
-      else if (name == "newest") x.search.variant = Variant::NEWEST;
-      else throw Error(w.at(v) + ": search variant must be \"universal\" or \"newest\"");
+      if (name == "universal")
+        x.search.variant = Variant::UNIVERSAL;
+      else if (name == "newest")
+        x.search.variant = Variant::NEWEST;
+      else
+        throw Error(w.at(v) + ": search variant must be \"universal\" or \"newest\"");
     }
     if (const toml::node* v = st->get("incremental")) {
       auto b = v->value<bool>();
@@ -362,7 +410,8 @@ Experiment parse_experiment(const std::string& text, const std::string& source_n
 
   std::vector<const toml::node*> boost_at;  // each family's 'boost' array, for error lines
   const toml::array* tasks = root["tasks"].as_array();
-  if (!tasks || tasks->empty()) throw Error(w.at(&root) + ": missing [[tasks]] (at least one task family)");
+  if (!tasks || tasks->empty())
+    throw Error(w.at(&root) + ": missing [[tasks]] (at least one task family)");
   for (const toml::node& tn : *tasks) {
     const toml::table* t = tn.as_table();
     if (!t) throw Error(w.at(&tn) + ": each [[tasks]] entry must be a table");
@@ -420,8 +469,8 @@ Experiment parse_experiment(const std::string& text, const std::string& source_n
   for (size_t k = 0; k < x.families.size(); ++k)
     for (size_t j = 0; j < x.families[k].boosts.size(); ++j)
       if (!built.token(x.families[k].boosts[j]))
-        throw Error(w.at(boost_at[k]->as_array()->get(j)) + ": boost of '" + x.families[k].boosts[j] +
-                    "', which the language lacks");
+        throw Error(w.at(boost_at[k]->as_array()->get(j)) + ": boost of '" +
+                    x.families[k].boosts[j] + "', which the language lacks");
   if (const toml::node* p = root.get("paper")) parse_paper(*p, w, built, x);
   return x;
 }
@@ -442,7 +491,9 @@ Experiment load_experiment(const std::string& name_or_path) {
         break;
       }
     }
-    if (!found) throw Error("no experiment '" + name_or_path + "' (not a file, and no experiments/" + name_or_path + ".toml)");
+    if (!found)
+      throw Error("no experiment '" + name_or_path + "' (not a file, and no experiments/" +
+                  name_or_path + ".toml)");
   }
   std::ifstream in(path);
   if (!in) throw Error(path.string() + ": cannot read");

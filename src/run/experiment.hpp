@@ -17,15 +17,15 @@ namespace oops {
 
 // A run of consecutive tasks of one domain: instances first..last, one task each (spec A12).
 struct TaskFamily {
-  const Domain* domain = nullptr;   // the registered domain, or `configured` if options were given
-  std::shared_ptr<const Domain> configured;  // the domain set up by the family's options
+  const Domain* domain = nullptr;  // the registered domain, or `configured` if options were given
+  std::shared_ptr<const Domain> configured;           // the domain set up by the family's options
   nlohmann::json options = nlohmann::json::object();  // the [[tasks]] entry's `options` table
   int64_t first = 1, last = 1;
   std::vector<std::string> boosts;  // tokens whose numerator starts at 1 + nQ (spec §8.4)
 };
 
 struct Task {
-  size_t family;   // index into Experiment::families
+  size_t family;  // index into Experiment::families
   int64_t instance;
 };
 
@@ -66,8 +66,9 @@ struct Experiment {
   size_t family_of(const std::string& domain) const;
 };
 
-// Loads an experiment by name (experiments/<name>.toml, searched in $OOPS_EXPERIMENTS, ./experiments
-// and the source tree) or by path. Throws Error naming the file, line and key of any problem.
+// Loads an experiment by name (experiments/<name>.toml, searched in $OOPS_EXPERIMENTS,
+// ./experiments and the source tree) or by path. Throws Error naming the file, line and key of any
+// problem.
 Experiment load_experiment(const std::string& name_or_path);
 Experiment parse_experiment(const std::string& toml_text, const std::string& source_name);
 

@@ -25,9 +25,10 @@ namespace fs = std::filesystem;
 namespace {
 
 // the fields every task entry of summary.json has; the others are the domain's results
-const char* const kCommonFields[] = {"index", "name",  "family",   "instance", "solved", "T",
-                                     "search", "start", "program", "new_tokens", "tests", "try_calls",
-                                     "instructions", "time_units", "work", "wall_s"};
+const char* const kCommonFields[] = {"index",        "name",       "family", "instance",
+                                     "solved",       "T",          "search", "start",
+                                     "program",      "new_tokens", "tests",  "try_calls",
+                                     "instructions", "time_units", "work",   "wall_s"};
 
 bool common_field(const std::string& key) {
   for (const char* k : kCommonFields)
@@ -84,20 +85,23 @@ Table make_table(const nlohmann::json& tasks, const std::string& where) {
   t.tsv += "\n";
   try {
     for (const auto& task : tasks) {
-      const bool fresh = task.at("search").is_string() && task.at("search").get<std::string>() == "fresh";
+      const bool fresh =
+          task.at("search").is_string() && task.at("search").get<std::string>() == "fresh";
       const bool solved = task.at("solved").get<bool>();
       const double wall = task.at("wall_s").get<double>();
       t.any_fresh = t.any_fresh || (solved && fresh);
       t.any_prolonged = t.any_prolonged || (solved && !fresh);
       t.any_given_up = t.any_given_up || !solved;
       t.any_wall = t.any_wall || wall > 0;
-      t.tsv += std::to_string(task.at("index").get<int64_t>()) + "\t" + std::to_string(task.at("T").get<Time>()) +
-               "\t" + std::to_string(task.at("tests").get<uint64_t>()) + "\t" +
+      t.tsv += std::to_string(task.at("index").get<int64_t>()) + "\t" +
+               std::to_string(task.at("T").get<Time>()) + "\t" +
+               std::to_string(task.at("tests").get<uint64_t>()) + "\t" +
                std::to_string(task.at("time_units").get<Time>()) + "\t" + number(wall) + "\t" +
                (fresh ? "1" : "0") + "\t" + (solved ? "1" : "0");
       for (const std::string& k : t.result_keys) {
         t.tsv += '\t';
-        t.tsv += task.contains(k) && task[k].is_number() ? number(task[k].get<double>()) : std::string("?");
+        t.tsv += task.contains(k) && task[k].is_number() ? number(task[k].get<double>())
+                                                         : std::string("?");
       }
       t.tsv += "\n";
       ++t.rows;
@@ -130,8 +134,7 @@ std::string script(const Table& t, const std::string& experiment) {
     << "set key top left opaque\n"
     << "set xlabel 'task'\n"
     << "set xrange [0.5:" << t.rows << ".5]\n"
-    << (t.rows <= 40 ? "set xtics 1\n" : "")
-    << "set pointsize 1.4\n"
+    << (t.rows <= 40 ? "set xtics 1\n" : "") << "set pointsize 1.4\n"
     << "set offsets 0, 0, graph 0.05, graph 0.05\n";  // no point on the frame
   const std::string name = quoted(experiment);
 
@@ -141,26 +144,37 @@ std::string script(const Table& t, const std::string& experiment) {
     << "set logscale y 2\nset format y '2^{%L}'\nset ylabel 'T (time units)'\nset ytics nomirror\n"
     << "set logscale y2 10\nset format y2 '10^{%L}'\nset y2label 'programs tested'\nset y2tics\n"
     // programs tested first, so that the T points are drawn on top where the two meet
-    << "plot 'tasks.tsv' using 1:" << TESTS << " axes x1y2 with linespoints lw 2 pt 5 lc rgb '#ff7f0e' title 'programs tested', \\\n"
+    << "plot 'tasks.tsv' using 1:" << TESTS
+    << " axes x1y2 with linespoints lw 2 pt 5 lc rgb '#ff7f0e' title 'programs tested', \\\n"
     << "  '' using 1:2 with lines lw 2 lc rgb '#888888' notitle";
   auto where = [](const char* cond, int col) {
     return std::string("($") + cond + " ? " + column(col) + " : 1/0)";
   };
-  if (t.any_fresh) s << ", \\\n  '' using 1:" << where("6 == 1 && $7 == 1", T_COL) << " with points pt 7 lc rgb '#1f77b4' title 'T, fresh program'";
+  if (t.any_fresh)
+    s << ", \\\n  '' using 1:" << where("6 == 1 && $7 == 1", T_COL)
+      << " with points pt 7 lc rgb '#1f77b4' title 'T, fresh program'";
   if (t.any_prolonged)
-    s << ", \\\n  '' using 1:" << where("6 == 0 && $7 == 1", T_COL) << " with points pt 6 lc rgb '#1f77b4' title 'T, prolongation'";
-  if (t.any_given_up) s << ", \\\n  '' using 1:" << where("7 == 0", T_COL) << " with points pt 2 lc rgb '#d62728' title 'T, given up'";
+    s << ", \\\n  '' using 1:" << where("6 == 0 && $7 == 1", T_COL)
+      << " with points pt 6 lc rgb '#1f77b4' title 'T, prolongation'";
+  if (t.any_given_up)
+    s << ", \\\n  '' using 1:" << where("7 == 0", T_COL)
+      << " with points pt 2 lc rgb '#d62728' title 'T, given up'";
   s << "\n";
 
   // search time per task: time units (left) and wall seconds (right)
   s << "\nset output 'time.png'\n"
     << "set title " << name << ".': search time per task' noenhanced\n"
     << "set logscale y 10\nset format y '10^{%L}'\nset ylabel 'time units'\n";
-  if (t.any_wall) s << "set logscale y2 10\nset format y2 '%g'\nset y2label 'wall seconds'\nset y2tics\n";
-  else s << "unset y2tics\nunset y2label\n";
-  s << "plot 'tasks.tsv' using 1:" << UNITS << " with linespoints lw 2 pt 7 lc rgb '#2ca02c' title 'time units'";
+  if (t.any_wall)
+    s << "set logscale y2 10\nset format y2 '%g'\nset y2label 'wall seconds'\nset y2tics\n";
+  else
+    s << "unset y2tics\nunset y2label\n";
+  s << "plot 'tasks.tsv' using 1:" << UNITS
+    << " with linespoints lw 2 pt 7 lc rgb '#2ca02c' title 'time units'";
   // wall times of 0 (too short to measure) have no place on a log axis
-  if (t.any_wall) s << ", \\\n  '' using 1:($5 > 0 ? $5 : 1/0) axes x1y2 with linespoints lw 2 pt 9 lc rgb '#9467bd' title 'wall seconds'";
+  if (t.any_wall)
+    s << ", \\\n  '' using 1:($5 > 0 ? $5 : 1/0) axes x1y2 with linespoints lw 2 pt 9 lc rgb "
+         "'#9467bd' title 'wall seconds'";
   s << "\n";
 
   // the domain's results: distances in metres (linear), or counts such as moves (log)
@@ -181,10 +195,12 @@ std::string script(const Table& t, const std::string& experiment) {
       const int col = FIRST_RESULT + static_cast<int>(k);
       if (k) s << ", \\\n  ";
       s << "'tasks.tsv' using 1:";
-      if (t.distances) s << col;
-      else s << "(" << column(col) << " > 0 ? " << column(col) << " : 1/0)";  // a log axis
-      s << " with linespoints lw 2 pt " << 5 + 2 * (k % 4) << " lc rgb '" << colours[k % 6] << "' title "
-        << quoted(label(t.result_keys[k], t.distances)) << " noenhanced";
+      if (t.distances)
+        s << col;
+      else
+        s << "(" << column(col) << " > 0 ? " << column(col) << " : 1/0)";  // a log axis
+      s << " with linespoints lw 2 pt " << 5 + 2 * (k % 4) << " lc rgb '" << colours[k % 6]
+        << "' title " << quoted(label(t.result_keys[k], t.distances)) << " noenhanced";
     }
     s << "\n";
   }
@@ -205,20 +221,25 @@ void run_gnuplot(const std::string& folder) {
   pid_t pid = -1;
   const int rc = posix_spawnp(&pid, prog, &fa, nullptr, argv, environ);
   posix_spawn_file_actions_destroy(&fa);
-  if (rc == ENOENT) throw Error("gnuplot is not installed (Debian: apt-get install gnuplot-nox; or bash scripts/setup.sh)");
+  if (rc == ENOENT)
+    throw Error(
+        "gnuplot is not installed (Debian: apt-get install gnuplot-nox; or bash scripts/setup.sh)");
   if (rc != 0) throw Error(std::string("cannot start gnuplot: ") + std::strerror(rc));
   int status = 0;
-  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {}
+  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
   if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return;
   // gnuplot echoes the failing command, then says why: '"plots.gp" line 40: undefined variable'
   std::ifstream log(folder + "/gnuplot.log");
   std::string line, first;
   while (std::getline(log, line))
-    if (line.rfind("\"plots.gp\" line", 0) == 0 || (first.empty() && line.find_first_not_of(" \t^") != std::string::npos))
+    if (line.rfind("\"plots.gp\" line", 0) == 0 ||
+        (first.empty() && line.find_first_not_of(" \t^") != std::string::npos))
       first = line;
   if (WIFEXITED(status) && WEXITSTATUS(status) == 127)
     throw Error("gnuplot could not be run (Debian: apt-get install gnuplot-nox)");
-  throw Error(folder + "/plots.gp: gnuplot failed" + (first.empty() ? std::string() : ": " + first));
+  throw Error(folder + "/plots.gp: gnuplot failed" +
+              (first.empty() ? std::string() : ": " + first));
 }
 
 void write_text(const std::string& path, const std::string& text) {
@@ -248,17 +269,20 @@ std::vector<Plot> write_plots(const std::string& dir) {
     write_text(tmp + "/plots.gp", script(table, experiment));
     run_gnuplot(tmp);
     std::vector<std::pair<std::string, std::string>> made = {
-        {"search.png", "The phase T in which each task was solved (filled: a fresh program, open: a prolongation "
-                       "of the previous one) and the number of programs tested."},
+        {"search.png",
+         "The phase T in which each task was solved (filled: a fresh program, open: a prolongation "
+         "of the previous one) and the number of programs tested."},
         {"time.png", "Search time per task in the cost model's time units and in wall seconds."}};
     if (!table.result_keys.empty())
       made.push_back({table.distances ? "distance.png" : "results.png",
-                      table.distances ? "The distance each task required and the distance its solution reached."
-                                      : "The domain's numeric results per task."});
+                      table.distances
+                          ? "The distance each task required and the distance its solution reached."
+                          : "The domain's numeric results per task."});
     for (const auto& [file, caption] : made)
       if (!fs::is_regular_file(tmp + "/" + file) || fs::file_size(tmp + "/" + file) == 0)
         throw Error(tmp + "/plots.gp: gnuplot wrote no " + file);
-    for (const char* file : {"tasks.tsv", "plots.gp", "gnuplot.log"}) fs::rename(tmp + "/" + file, plots + "/" + file);
+    for (const char* file : {"tasks.tsv", "plots.gp", "gnuplot.log"})
+      fs::rename(tmp + "/" + file, plots + "/" + file);
     for (const auto& [file, caption] : made) {
       fs::rename(tmp + "/" + file, plots + "/" + file);
       out.push_back({plots + "/" + file, caption});

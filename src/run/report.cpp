@@ -50,12 +50,23 @@ std::string escape(const std::string& s) {
   out.reserve(s.size());
   for (char c : s) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&#39;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&#39;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -67,7 +78,8 @@ std::string base64(const std::string& bytes) {
   out.reserve((bytes.size() + 2) / 3 * 4);
   size_t i = 0;
   for (; i + 2 < bytes.size(); i += 3) {
-    const uint32_t v = (static_cast<uint8_t>(bytes[i]) << 16) | (static_cast<uint8_t>(bytes[i + 1]) << 8) |
+    const uint32_t v = (static_cast<uint8_t>(bytes[i]) << 16) |
+                       (static_cast<uint8_t>(bytes[i + 1]) << 8) |
                        static_cast<uint8_t>(bytes[i + 2]);
     out += abc[v >> 18];
     out += abc[(v >> 12) & 63];
@@ -76,7 +88,8 @@ std::string base64(const std::string& bytes) {
   }
   if (i < bytes.size()) {
     const bool two = i + 1 < bytes.size();
-    const uint32_t v = (static_cast<uint8_t>(bytes[i]) << 16) | (two ? static_cast<uint8_t>(bytes[i + 1]) << 8 : 0);
+    const uint32_t v = (static_cast<uint8_t>(bytes[i]) << 16) |
+                       (two ? static_cast<uint8_t>(bytes[i + 1]) << 8 : 0);
     out += abc[v >> 18];
     out += abc[(v >> 12) & 63];
     out += two ? abc[(v >> 6) & 63] : '=';
@@ -113,7 +126,8 @@ std::vector<std::string> words(const std::string& s) {
 // The program, with the tokens its task added (new_tokens, a suffix of it) marked.
 std::string marked_program(const std::string& program, const std::string& added) {
   const std::vector<std::string> p = words(program), a = words(added);
-  const bool suffix = a.size() <= p.size() && std::equal(a.begin(), a.end(), p.end() - static_cast<long>(a.size()));
+  const bool suffix =
+      a.size() <= p.size() && std::equal(a.begin(), a.end(), p.end() - static_cast<long>(a.size()));
   std::string out;
   for (size_t k = 0; k < p.size(); ++k) {
     if (k) out += ' ';
@@ -133,7 +147,8 @@ std::string cell(const nlohmann::json& v) {
     return o.str();
   }
   // a short list of numbers (a position): each number as above
-  if (v.is_array() && v.size() <= 4 && std::all_of(v.begin(), v.end(), [](const nlohmann::json& e) { return e.is_number(); })) {
+  if (v.is_array() && v.size() <= 4 &&
+      std::all_of(v.begin(), v.end(), [](const nlohmann::json& e) { return e.is_number(); })) {
     std::string s = "(";
     for (size_t k = 0; k < v.size(); ++k) s += (k ? ", " : "") + cell(v[k]);
     return s + ")";
@@ -143,12 +158,14 @@ std::string cell(const nlohmann::json& v) {
   return escape(s);
 }
 
-const char* kCommon[] = {"index", "name", "family", "instance", "solved", "T", "search", "start", "program",
-                         "new_tokens", "tests", "try_calls", "instructions", "time_units", "work", "wall_s"};
+const char* kCommon[] = {"index",        "name",       "family", "instance",
+                         "solved",       "T",          "search", "start",
+                         "program",      "new_tokens", "tests",  "try_calls",
+                         "instructions", "time_units", "work",   "wall_s"};
 
 bool is_common(const std::string& key) {
-  return std::find_if(std::begin(kCommon), std::end(kCommon), [&](const char* k) { return key == k; }) !=
-         std::end(kCommon);
+  return std::find_if(std::begin(kCommon), std::end(kCommon),
+                      [&](const char* k) { return key == k; }) != std::end(kCommon);
 }
 
 const char* kStyle = R"css(
@@ -186,8 +203,11 @@ std::vector<Media> render_files(const std::string& dir) {
   for (const auto& e : fs::directory_iterator(folder, ec)) {
     if (!e.is_regular_file()) continue;
     const std::string ext = e.path().extension().string();
-    const char* kind = ext == ".png" ? "image/png" : ext == ".gif" ? "image/gif" : ext == ".mp4" ? "video/mp4"
-                       : ext == ".webm" ? "video/webm" : nullptr;
+    const char* kind = ext == ".png"    ? "image/png"
+                       : ext == ".gif"  ? "image/gif"
+                       : ext == ".mp4"  ? "video/mp4"
+                       : ext == ".webm" ? "video/webm"
+                                        : nullptr;
     if (kind) out.push_back({e.path().string(), kind});
   }
   std::sort(out.begin(), out.end(), [](const Media& a, const Media& b) { return a.path < b.path; });
@@ -242,25 +262,30 @@ std::string trace_html(const Experiment& x, const nlohmann::json& summary, const
   programs.push_back(t.at("program").get<std::string>());
   TraceExcerpt e;
   try {
-    e = trace_excerpt(x, programs, family, instance, std::max<Time>(t.at("T").get<Time>(), 1), 40, 12);
+    e = trace_excerpt(x, programs, family, instance, std::max<Time>(t.at("T").get<Time>(), 1), 40,
+                      12);
   } catch (const Error& err) {
-    throw Error(dir + "/summary.json: task " + t.at("name").get<std::string>() + ": cannot replay its program: " + err.what());
+    throw Error(dir + "/summary.json: task " + t.at("name").get<std::string>() +
+                ": cannot replay its program: " + err.what());
   }
 
   std::string html = "<pre class=\"trace\">" + escape(TableTrace::header()) + "\n";
   for (const std::string& l : e.head) html += escape(l) + "\n";
   const uint64_t shown = e.head.size() + e.tail.size();
   if (e.lines > shown)
-    html += "<span class=\"note\">... " + std::to_string(e.lines - shown) + " more lines (the whole trace: oops exec --trace) ...</span>\n";
+    html += "<span class=\"note\">... " + std::to_string(e.lines - shown) +
+            " more lines (the whole trace: oops exec --trace) ...</span>\n";
   for (const std::string& l : e.tail) html += escape(l) + "\n";
   html += escape(e.outcome) + " after " + std::to_string(e.steps) + " instructions, " +
           std::to_string(e.time_units) + " time units</pre>\n";
   if (e.start != start)
-    html += "<p class=\"note\">The replay began at address " + std::to_string(e.start) + ", the run's program at " +
-            std::to_string(start) + ": the trace may differ from the search's run.</p>\n";
+    html += "<p class=\"note\">The replay began at address " + std::to_string(e.start) +
+            ", the run's program at " + std::to_string(start) +
+            ": the trace may differ from the search's run.</p>\n";
   // the command that prints the whole trace
   std::string cmd = "oops exec --experiment " + dir + "/experiment.toml --domain " +
-                    x.families[family].domain->name() + " --instance " + std::to_string(instance) + " --trace '";
+                    x.families[family].domain->name() + " --instance " + std::to_string(instance) +
+                    " --trace '";
   for (size_t k = 0; k < programs.size(); ++k) cmd += (k ? " | " : "") + programs[k];
   html += "<p class=\"note\">Whole trace: <code>" + escape(cmd + "'") + "</code></p>\n";
   return html;
@@ -271,10 +296,13 @@ std::string trace_html(const Experiment& x, const nlohmann::json& summary, const
 std::string paper_html(const std::vector<FactScore>& scores) {
   if (scores.empty()) return "";
   std::ostringstream h;
-  h << "<h2>Paper and this run</h2>\n<p>What the papers published about these tasks (the experiment's "
-       "<code>[[paper]]</code> facts) beside what this run did. A fact is reproduced when every check holds; "
+  h << "<h2>Paper and this run</h2>\n<p>What the papers published about these tasks (the "
+       "experiment's "
+       "<code>[[paper]]</code> facts) beside what this run did. A fact is reproduced when every "
+       "check holds; "
        "approximate figures (&ldquo;about&rdquo;) hold within a factor of 2.</p>\n"
-       "<div class=\"wide\"><table id=\"paper\">\n<thead><tr><th>fact</th><th>source</th><th>task</th>"
+       "<div class=\"wide\"><table "
+       "id=\"paper\">\n<thead><tr><th>fact</th><th>source</th><th>task</th>"
        "<th>the paper</th><th>this run</th><th>verdict</th></tr></thead>\n<tbody>\n";
   for (const FactScore& s : scores) {
     std::string paper, run;
@@ -282,8 +310,9 @@ std::string paper_html(const std::vector<FactScore>& scores) {
       const std::string name = "<span class=\"check\">" + escape(c.name) + "</span> ";
       paper += (paper.empty() ? "" : "<br>") + name + escape(c.paper);
       const bool differs = !c.holds && s.verdict != Verdict::NOT_REACHED;
-      run += (run.empty() ? "" : "<br>") + (differs ? "<span class=\"differs\">" : std::string("<span>")) + name +
-             escape(c.run) + "</span>";
+      run += (run.empty() ? "" : "<br>") +
+             (differs ? "<span class=\"differs\">" : std::string("<span>")) + name + escape(c.run) +
+             "</span>";
     }
     const std::string verdict = verdict_text(s.verdict);
     std::string css = verdict;
@@ -291,8 +320,9 @@ std::string paper_html(const std::vector<FactScore>& scores) {
     h << "<tr class=\"fact " << css << "\"><td class=\"text\">" << escape(s.fact.fact);
     if (!s.fact.note.empty()) h << "<div class=\"note\">" << escape(s.fact.note) << "</div>";
     h << "</td><td class=\"text\">" << escape(s.fact.source) << "</td><td class=\"text\">"
-      << escape(place_text(s.fact)) << "</td><td class=\"code\">" << paper << "</td><td class=\"code\">" << run
-      << "</td><td class=\"text verdict\">" << verdict << "</td></tr>\n";
+      << escape(place_text(s.fact)) << "</td><td class=\"code\">" << paper
+      << "</td><td class=\"code\">" << run << "</td><td class=\"text verdict\">" << verdict
+      << "</td></tr>\n";
   }
   h << "</tbody>\n</table></div>\n";
   return h.str();
@@ -300,8 +330,8 @@ std::string paper_html(const std::vector<FactScore>& scores) {
 
 }  // namespace
 
-TraceExcerpt trace_excerpt(const Experiment& x, const std::vector<std::string>& programs, size_t family,
-                           int64_t n, Time max_time, size_t head, size_t tail) {
+TraceExcerpt trace_excerpt(const Experiment& x, const std::vector<std::string>& programs,
+                           size_t family, int64_t n, Time max_time, size_t head, size_t tail) {
   TraceExcerpt e;
   ExcerptTrace tracer(e, head, tail);
   ExecOutcome o = execute_programs(x, programs, family, n, max_time, &tracer);
@@ -323,7 +353,8 @@ std::string write_report(const std::string& dir, const std::string& out_file) {
   // the replays first: a program that no longer runs fails the report before anything is drawn
   std::vector<std::string> traces;
   try {
-    for (const auto& t : summary["tasks"]) traces.push_back(t.at("solved").get<bool>() ? trace_html(x, summary, t, dir) : "");
+    for (const auto& t : summary["tasks"])
+      traces.push_back(t.at("solved").get<bool>() ? trace_html(x, summary, t, dir) : "");
   } catch (const nlohmann::json::exception& e) {
     throw Error(where + ": incomplete (" + e.what() + ")");
   }
@@ -335,22 +366,28 @@ std::string write_report(const std::string& dir, const std::string& out_file) {
   std::ostringstream h;
   try {
     const std::string name = exp.at("name").get<std::string>();
-    h << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>oops report: "
+    h << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>oops "
+         "report: "
       << escape(name) << "</title>\n<style>" << kStyle << "</style>\n</head>\n<body>\n";
-    h << "<h1>" << escape(name) << "</h1>\n<p class=\"desc\">" << escape(exp.value("description", "")) << "</p>\n";
+    h << "<h1>" << escape(name) << "</h1>\n<p class=\"desc\">"
+      << escape(exp.value("description", "")) << "</p>\n";
     const nlohmann::json totals = summary.value("totals", nlohmann::json::object());
     h << "<p>" << tasks.size() << " of " << exp.value("task_count", tasks.size()) << " tasks done ("
-      << totals.value("tasks_solved", 0) << " solved); search variant " << escape(exp.value("variant", "?"))
-      << (exp.value("incremental", true) ? ", incremental (solutions frozen and reused)" : ", plain LSEARCH (no reuse)")
-      << "; " << exp.value("tokens", 0) << " tokens; " << totals.value("tests", uint64_t{0}) << " programs tested, "
-      << totals.value("time_units", Time{0}) << " time units, " << cell(totals.value("wall_s", 0.0))
-      << " s. Run directory: <code>" << escape(dir) << "</code></p>\n";
+      << totals.value("tasks_solved", 0) << " solved); search variant "
+      << escape(exp.value("variant", "?"))
+      << (exp.value("incremental", true) ? ", incremental (solutions frozen and reused)"
+                                         : ", plain LSEARCH (no reuse)")
+      << "; " << exp.value("tokens", 0) << " tokens; " << totals.value("tests", uint64_t{0})
+      << " programs tested, " << totals.value("time_units", Time{0}) << " time units, "
+      << cell(totals.value("wall_s", 0.0)) << " s. Run directory: <code>" << escape(dir)
+      << "</code></p>\n";
 
     // the summary table, with a column for each of the domain's results
     std::vector<std::string> result_keys;
     for (const auto& t : tasks)
       for (const auto& [k, v] : t.items())
-        if (!is_common(k) && std::find(result_keys.begin(), result_keys.end(), k) == result_keys.end())
+        if (!is_common(k) &&
+            std::find(result_keys.begin(), result_keys.end(), k) == result_keys.end())
           result_keys.push_back(k);
     // single numbers first (distances, moves), lists after them
     std::stable_partition(result_keys.begin(), result_keys.end(), [&](const std::string& k) {
@@ -358,21 +395,26 @@ std::string write_report(const std::string& dir, const std::string& out_file) {
         if (t.contains(k) && !t[k].is_primitive()) return false;
       return true;
     });
-    h << "<h2>Summary</h2>\n<div class=\"wide\"><table id=\"summary\">\n<thead><tr><th>#</th><th>task</th><th>solved</th><th>T</th>"
+    h << "<h2>Summary</h2>\n<div class=\"wide\"><table "
+         "id=\"summary\">\n<thead><tr><th>#</th><th>task</th><th>solved</th><th>T</th>"
          "<th>search</th><th>start</th><th>tests</th><th>time units</th><th>wall s</th>";
     for (const std::string& k : result_keys) h << "<th>" << escape(k) << "</th>";
     h << "<th>new tokens</th></tr></thead>\n<tbody>\n";
     for (const auto& t : tasks) {
       const bool solved = t.at("solved").get<bool>();
-      h << "<tr class=\"task" << (solved ? "" : " given-up") << "\"><td>" << t.at("index").get<int64_t>()
-        << "</td><td class=\"text\"><a href=\"#task-" << t.at("index").get<int64_t>() << "\">"
-        << escape(t.at("name").get<std::string>()) << "</a></td><td class=\"text\">" << (solved ? "yes" : "given up")
-        << "</td><td>" << phase(t.at("T").get<Time>()) << "</td><td class=\"text\">"
-        << (t.at("search").is_string() ? escape(t["search"].get<std::string>()) : "-") << "</td><td>"
-        << t.at("start").get<Addr>() << "</td><td>" << t.at("tests").get<uint64_t>() << "</td><td>"
-        << t.at("time_units").get<Time>() << "</td><td>" << cell(t.at("wall_s")) << "</td>";
-      for (const std::string& k : result_keys) h << "<td>" << (t.contains(k) ? cell(t[k]) : "") << "</td>";
-      h << "<td class=\"text\"><code>" << escape(t.at("new_tokens").get<std::string>()) << "</code></td></tr>\n";
+      h << "<tr class=\"task" << (solved ? "" : " given-up") << "\"><td>"
+        << t.at("index").get<int64_t>() << "</td><td class=\"text\"><a href=\"#task-"
+        << t.at("index").get<int64_t>() << "\">" << escape(t.at("name").get<std::string>())
+        << "</a></td><td class=\"text\">" << (solved ? "yes" : "given up") << "</td><td>"
+        << phase(t.at("T").get<Time>()) << "</td><td class=\"text\">"
+        << (t.at("search").is_string() ? escape(t["search"].get<std::string>()) : "-")
+        << "</td><td>" << t.at("start").get<Addr>() << "</td><td>" << t.at("tests").get<uint64_t>()
+        << "</td><td>" << t.at("time_units").get<Time>() << "</td><td>" << cell(t.at("wall_s"))
+        << "</td>";
+      for (const std::string& k : result_keys)
+        h << "<td>" << (t.contains(k) ? cell(t[k]) : "") << "</td>";
+      h << "<td class=\"text\"><code>" << escape(t.at("new_tokens").get<std::string>())
+        << "</code></td></tr>\n";
     }
     h << "</tbody>\n</table></div>\n";
     h << paper_html(score_run(x.paper, summary));
@@ -380,7 +422,8 @@ std::string write_report(const std::string& dir, const std::string& out_file) {
     h << "<h2>Plots</h2>\n";
     for (const Plot& p : plots)
       h << "<figure><img alt=\"" << escape(fs::path(p.file).filename().string()) << "\" src=\""
-        << data_uri(p.file, "image/png") << "\"><figcaption>" << escape(p.caption) << "</figcaption></figure>\n";
+        << data_uri(p.file, "image/png") << "\"><figcaption>" << escape(p.caption)
+        << "</figcaption></figure>\n";
 
     // pictures of task K are named task-K.*; the others are shown after the tasks
     auto of_task = [](const Media& m, int64_t k) {
@@ -395,17 +438,21 @@ std::string write_report(const std::string& dir, const std::string& out_file) {
       const int64_t k = t.at("index").get<int64_t>();
       h << "<section class=\"task\" id=\"task-" << k << "\">\n<h3>Task " << k << ": "
         << escape(t.at("name").get<std::string>()) << "</h3>\n<p>"
-        << (!t.at("solved").get<bool>()                     ? "Given up after phase T = "
-            : t.at("search").get<std::string>() == "fresh" ? "Solved by a fresh program in phase T = "
-                                                            : "Solved by prolongation in phase T = ")
-        << phase(t.at("T").get<Time>()) << " after " << t.at("tests").get<uint64_t>() << " programs tested. "
+        << (!t.at("solved").get<bool>() ? "Given up after phase T = "
+            : t.at("search").get<std::string>() == "fresh"
+                ? "Solved by a fresh program in phase T = "
+                : "Solved by prolongation in phase T = ")
+        << phase(t.at("T").get<Time>()) << " after " << t.at("tests").get<uint64_t>()
+        << " programs tested. "
         << "The program starts at address " << t.at("start").get<Addr>()
         << (words(t.at("new_tokens").get<std::string>()).empty()
                 ? "; this task added no tokens: the previous program solved it as it was.</p>\n"
                 : "; the tokens this task added are marked.</p>\n");
-      h << "<pre class=\"program\">" << marked_program(t.at("program").get<std::string>(), t.at("new_tokens").get<std::string>())
+      h << "<pre class=\"program\">"
+        << marked_program(t.at("program").get<std::string>(), t.at("new_tokens").get<std::string>())
         << "</pre>\n";
-      if (t.at("solved").get<bool>()) h << "<h4>Trace (like Table 1 of the snake paper)</h4>\n" << traces[i];
+      if (t.at("solved").get<bool>())
+        h << "<h4>Trace (like Table 1 of the snake paper)</h4>\n" << traces[i];
       bool pictured = false;
       for (const Media& m : media)
         if (of_task(m, k)) {
@@ -413,9 +460,10 @@ std::string write_report(const std::string& dir, const std::string& out_file) {
           pictured = true;
         }
       if (snake && !pictured)
-        h << "<p class=\"note\">No pictures of this task yet: <code>oops render " << escape(dir) << " --task " << k
-          << "</code> draws its gait as render/task-" << k << ".png; add <code>--video " << escape(dir) << "/render/task-"
-          << k << ".mp4</code> for a video.</p>\n";
+        h << "<p class=\"note\">No pictures of this task yet: <code>oops render " << escape(dir)
+          << " --task " << k << "</code> draws its gait as render/task-" << k
+          << ".png; add <code>--video " << escape(dir) << "/render/task-" << k
+          << ".mp4</code> for a video.</p>\n";
       h << "</section>\n";
     }
     bool others = false;
@@ -428,12 +476,16 @@ std::string write_report(const std::string& dir, const std::string& out_file) {
       h << embed(m);
     }
 
-    h << "<h2>Frozen code</h2>\n<table id=\"frozen\">\n<thead><tr><th>program</th><th>addresses</th><th>code</th></tr></thead>\n<tbody>\n";
+    h << "<h2>Frozen code</h2>\n<table "
+         "id=\"frozen\">\n<thead><tr><th>program</th><th>addresses</th><th>code</th></tr></"
+         "thead>\n<tbody>\n";
     for (const auto& p : summary.value("frozen_code", nlohmann::json::array()))
-      h << "<tr><td class=\"text\">" << escape(p.at("name").get<std::string>()) << "</td><td>" << p.at("start").get<Addr>()
-        << "&ndash;" << p.at("end").get<Addr>() << "</td><td class=\"code\"><code>" << escape(p.at("text").get<std::string>())
+      h << "<tr><td class=\"text\">" << escape(p.at("name").get<std::string>()) << "</td><td>"
+        << p.at("start").get<Addr>() << "&ndash;" << p.at("end").get<Addr>()
+        << "</td><td class=\"code\"><code>" << escape(p.at("text").get<std::string>())
         << "</code></td></tr>\n";
-    h << "</tbody>\n</table>\n<p class=\"note\">Made by oops report from " << escape(dir) << ".</p>\n</body>\n</html>\n";
+    h << "</tbody>\n</table>\n<p class=\"note\">Made by oops report from " << escape(dir)
+      << ".</p>\n</body>\n</html>\n";
   } catch (const nlohmann::json::exception& e) {
     throw Error(where + ": incomplete (" + e.what() + ")");
   }

@@ -12,17 +12,17 @@ namespace oops {
 // The first and last lines of a program's trace (the format of `oops exec --trace`).
 struct TraceExcerpt {
   std::vector<std::string> head, tail;
-  uint64_t lines = 0;     // lines the whole trace has
-  std::string outcome;    // "solved", "halted: reason", "out of time" or "ended"
+  uint64_t lines = 0;   // lines the whole trace has
+  std::string outcome;  // "solved", "halted: reason", "out of time" or "ended"
   Time time_units = 0;
   uint64_t steps = 0;
-  Addr start = 0;         // where the replayed program began
+  Addr start = 0;  // where the replayed program began
 };
 
 // Runs `programs` (all but the last frozen first, as `oops exec` does) on instance n of `family`
 // for at most max_time units, keeping the first `head` and the last `tail` lines of the trace.
-TraceExcerpt trace_excerpt(const Experiment& x, const std::vector<std::string>& programs, size_t family,
-                           int64_t n, Time max_time, size_t head, size_t tail);
+TraceExcerpt trace_excerpt(const Experiment& x, const std::vector<std::string>& programs,
+                           size_t family, int64_t n, Time max_time, size_t head, size_t tail);
 
 // Writes the report of run directory `dir` to `out` (empty: dir/report.html) and returns its path.
 // The page holds the experiment, the summary table, the paper's facts beside the run's

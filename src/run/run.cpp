@@ -1,6 +1,4 @@
-#include "core/hash.hpp"
 #include "run/run.hpp"
-#include "run/scorecard.hpp"
 
 #include <fcntl.h>
 #include <signal.h>
@@ -13,6 +11,9 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+
+#include "core/hash.hpp"
+#include "run/scorecard.hpp"
 
 namespace oops {
 
@@ -45,10 +46,14 @@ std::string phase_text(Time T) {
 
 std::string si(double v) {
   char buf[32];
-  if (v < 1e4) std::snprintf(buf, sizeof buf, "%.0f", v);
-  else if (v < 1e6) std::snprintf(buf, sizeof buf, "%.1fk", v / 1e3);
-  else if (v < 1e9) std::snprintf(buf, sizeof buf, "%.1fM", v / 1e6);
-  else std::snprintf(buf, sizeof buf, "%.2fG", v / 1e9);
+  if (v < 1e4)
+    std::snprintf(buf, sizeof buf, "%.0f", v);
+  else if (v < 1e6)
+    std::snprintf(buf, sizeof buf, "%.1fk", v / 1e3);
+  else if (v < 1e9)
+    std::snprintf(buf, sizeof buf, "%.1fM", v / 1e6);
+  else
+    std::snprintf(buf, sizeof buf, "%.2fG", v / 1e9);
   return buf;
 }
 
@@ -67,16 +72,28 @@ class Recorder : public SearchObserver {
     event({{"event", "task_started"}, {"task", r.index}, {"name", r.name}});
   }
   void phase_finished(const TaskResult& r, Time T, const SearchStats& s) override {
-    event({{"event", "phase_finished"}, {"task", r.index}, {"T", T}, {"tests", s.tests},
-           {"try_calls", s.try_calls}, {"time_units", s.time_units}});
+    event({{"event", "phase_finished"},
+           {"task", r.index},
+           {"T", T},
+           {"tests", s.tests},
+           {"try_calls", s.try_calls},
+           {"time_units", s.time_units}});
     show(r, T, s, true);
   }
-  void progress(const TaskResult& r, Time T, const SearchStats& s) override { show(r, T, s, false); }
+  void progress(const TaskResult& r, Time T, const SearchStats& s) override {
+    show(r, T, s, false);
+  }
   void task_finished(const TaskResult& r) override {
     clear_line();
-    event({{"event", r.solved ? "solution_found" : "task_given_up"}, {"task", r.index},
-           {"name", r.name}, {"T", r.T}, {"search", r.search}, {"start", r.start},
-           {"new_tokens", r.new_tokens}, {"tests", r.stats.tests}, {"wall_s", r.wall_s}});
+    event({{"event", r.solved ? "solution_found" : "task_given_up"},
+           {"task", r.index},
+           {"name", r.name},
+           {"T", r.T},
+           {"search", r.search},
+           {"start", r.start},
+           {"new_tokens", r.new_tokens},
+           {"tests", r.stats.tests},
+           {"wall_s", r.wall_s}});
   }
   void frozen(Addr a_frozen, Addr a_last, size_t task) {
     event({{"event", "frozen"}, {"task", task}, {"a_frozen", a_frozen}, {"a_last", a_last}});
@@ -95,7 +112,8 @@ class Recorder : public SearchObserver {
     last_ = now;
     double wall = std::chrono::duration<double>(now - start_).count();
     std::fprintf(stderr, "\r\033[Ktask %zu/%zu %s | T=%s | tests %s | units %s | %.1f s", r.index,
-                 n_tasks_, r.name.c_str(), phase_text(T).c_str(), si(static_cast<double>(s.tests)).c_str(),
+                 n_tasks_, r.name.c_str(), phase_text(T).c_str(),
+                 si(static_cast<double>(s.tests)).c_str(),
                  si(static_cast<double>(s.time_units)).c_str(), wall);
     std::fflush(stderr);
     shown_ = true;
@@ -121,22 +139,23 @@ std::string new_run_dir(const std::string& name) {
 }  // namespace
 
 nlohmann::json task_json(const Language& lang, const TaskResult& r) {
-  nlohmann::json j = {{"index", r.index},
-                      {"name", r.name},
-                      {"family", r.task.family},
-                      {"instance", r.task.instance},
-                      {"solved", r.solved},
-                      {"T", r.T},
-                      {"search", r.solved ? nlohmann::json(r.search) : nlohmann::json(nullptr)},
-                      {"start", r.start},
-                      {"program", lang.format(r.program)},
-                      {"new_tokens", lang.format(r.new_tokens)},
-                      {"tests", r.stats.tests},
-                      {"try_calls", r.stats.try_calls},
-                      {"instructions", r.stats.instructions},
-                      {"time_units", r.stats.time_units},
-                      {"work", {{"instructions", r.work.instructions}, {"time_units", r.work.time_units}}},
-                      {"wall_s", r.wall_s}};
+  nlohmann::json j = {
+      {"index", r.index},
+      {"name", r.name},
+      {"family", r.task.family},
+      {"instance", r.task.instance},
+      {"solved", r.solved},
+      {"T", r.T},
+      {"search", r.solved ? nlohmann::json(r.search) : nlohmann::json(nullptr)},
+      {"start", r.start},
+      {"program", lang.format(r.program)},
+      {"new_tokens", lang.format(r.new_tokens)},
+      {"tests", r.stats.tests},
+      {"try_calls", r.stats.try_calls},
+      {"instructions", r.stats.instructions},
+      {"time_units", r.stats.time_units},
+      {"work", {{"instructions", r.work.instructions}, {"time_units", r.work.time_units}}},
+      {"wall_s", r.wall_s}};
   // the domain's results (moves, distances, ...) sit beside the common fields
   if (r.results.is_object())
     for (const auto& [k, v] : r.results.items())
@@ -158,24 +177,34 @@ nlohmann::json make_summary(const Searcher& s, const nlohmann::json& tasks) {
     // a summary written before `work` was reported: the work is what was counted
     work.instructions += t.contains("work") ? t["work"].at("instructions").get<uint64_t>()
                                             : t.at("instructions").get<uint64_t>();
-    work.time_units += t.contains("work") ? t["work"].at("time_units").get<Time>() : t.at("time_units").get<Time>();
+    work.time_units += t.contains("work") ? t["work"].at("time_units").get<Time>()
+                                          : t.at("time_units").get<Time>();
     wall += t.at("wall_s").get<double>();
   }
   // the frozen code, program by program
   nlohmann::json code = nlohmann::json::array();
   for (const DeclaredProgram& d : m.lang.declared())
-    code.push_back({{"kind", "declared"}, {"name", d.name}, {"start", d.start}, {"end", d.end},
+    code.push_back({{"kind", "declared"},
+                    {"name", d.name},
+                    {"start", d.start},
+                    {"end", d.end},
                     {"text", m.lang.format(d.body)}});
   for (size_t k = 0; k < m.discovered.size(); ++k) {
     const Program& p = m.discovered[k];
     std::vector<Token> body(m.code.begin() + p.start, m.code.begin() + p.end + 1);
-    code.push_back({{"kind", "discovered"}, {"name", "q^" + std::to_string(k + 1)}, {"start", p.start},
-                    {"end", p.end}, {"text", m.lang.format(body)}});
+    code.push_back({{"kind", "discovered"},
+                    {"name", "q^" + std::to_string(k + 1)},
+                    {"start", p.start},
+                    {"end", p.end},
+                    {"text", m.lang.format(body)}});
   }
-  nlohmann::json exp = {{"name", x.name}, {"description", x.description},
-                        {"variant", x.search.variant == Variant::UNIVERSAL ? "universal" : "newest"},
-                        {"incremental", x.search.incremental}, {"tokens", m.lang.n_tokens()},
-                        {"task_count", s.task_count()}};
+  nlohmann::json exp = {
+      {"name", x.name},
+      {"description", x.description},
+      {"variant", x.search.variant == Variant::UNIVERSAL ? "universal" : "newest"},
+      {"incremental", x.search.incremental},
+      {"tokens", m.lang.n_tokens()},
+      {"task_count", s.task_count()}};
   // the domains' options (e.g. which robot model), where an experiment gives any
   nlohmann::json options = nlohmann::json::array();
   bool any_options = false;
@@ -186,10 +215,14 @@ nlohmann::json make_summary(const Searcher& s, const nlohmann::json& tasks) {
   if (any_options) exp["options"] = options;
   return {{"experiment", exp},
           {"tasks", tasks},
-          {"totals", {{"tasks_solved", s.tasks_done()}, {"tests", total.tests}, {"try_calls", total.try_calls},
-                      {"instructions", total.instructions}, {"time_units", total.time_units},
-                      {"work", {{"instructions", work.instructions}, {"time_units", work.time_units}}},
-                      {"wall_s", wall}}},
+          {"totals",
+           {{"tasks_solved", s.tasks_done()},
+            {"tests", total.tests},
+            {"try_calls", total.try_calls},
+            {"instructions", total.instructions},
+            {"time_units", total.time_units},
+            {"work", {{"instructions", work.instructions}, {"time_units", work.time_units}}},
+            {"wall_s", wall}}},
           {"a_frozen", m.a_frozen},
           {"a_last", m.a_last},
           {"frozen_code", code}};
@@ -241,7 +274,9 @@ void print_statistics(const Experiment& x, std::FILE* out) {
 }
 
 nlohmann::json stats_json(const SearchStats& s) {
-  return {{"try_calls", s.try_calls}, {"tests", s.tests}, {"instructions", s.instructions},
+  return {{"try_calls", s.try_calls},
+          {"tests", s.tests},
+          {"instructions", s.instructions},
           {"time_units", s.time_units}};
 }
 
@@ -263,10 +298,18 @@ nlohmann::json checkpoint_json(const Experiment& x, const Searcher& s, const nlo
       {"experiment_hash", hex64(fnv1a(x.text))},
       {"max_tasks", max_tasks},
       {"search",
-       {{"code", st.code}, {"a_frozen", st.a_frozen}, {"a_last", st.a_last}, {"discovered", discovered},
-        {"tasks", task_list}, {"next", st.next}, {"stats", stats_json(st.stats)}, {"in_task", st.in_task},
-        {"next_phase", st.next_phase}, {"task_stats", stats_json(st.task_stats)},
-        {"task_work", {{"instructions", st.task_work.instructions}, {"time_units", st.task_work.time_units}}},
+       {{"code", st.code},
+        {"a_frozen", st.a_frozen},
+        {"a_last", st.a_last},
+        {"discovered", discovered},
+        {"tasks", task_list},
+        {"next", st.next},
+        {"stats", stats_json(st.stats)},
+        {"in_task", st.in_task},
+        {"next_phase", st.next_phase},
+        {"task_stats", stats_json(st.task_stats)},
+        {"task_work",
+         {{"instructions", st.task_work.instructions}, {"time_units", st.task_work.time_units}}},
         {"task_wall_s", st.task_wall_s}}},
       {"results", tasks}};
   body["checksum"] = hex64(fnv1a(body.dump()));
@@ -293,8 +336,8 @@ nlohmann::json read_checkpoint(const std::string& path, const Experiment& x) {
     throw Error(path + ": checkpoint format version " + std::to_string(j.value("version", 0)) +
                 ", this oops reads version " + std::to_string(kCheckpointVersion));
   if (j.value("experiment", "") != x.name || j.value("experiment_hash", "") != hex64(fnv1a(x.text)))
-    throw Error(path + ": checkpoint of another experiment (" + j.value("experiment", std::string("?")) +
-                ") or of a changed experiment file");
+    throw Error(path + ": checkpoint of another experiment (" +
+                j.value("experiment", std::string("?")) + ") or of a changed experiment file");
   return j;
 }
 
@@ -303,8 +346,10 @@ SearchState state_from(const nlohmann::json& j) {
   st.code = j.at("code").get<std::vector<Token>>();
   st.a_frozen = j.at("a_frozen").get<Addr>();
   st.a_last = j.at("a_last").get<Addr>();
-  for (const auto& p : j.at("discovered")) st.discovered.push_back({p.at(0).get<Addr>(), p.at(1).get<Addr>()});
-  for (const auto& t : j.at("tasks")) st.tasks.push_back({t.at(0).get<size_t>(), t.at(1).get<int64_t>()});
+  for (const auto& p : j.at("discovered"))
+    st.discovered.push_back({p.at(0).get<Addr>(), p.at(1).get<Addr>()});
+  for (const auto& t : j.at("tasks"))
+    st.tasks.push_back({t.at(0).get<size_t>(), t.at(1).get<int64_t>()});
   st.next = j.at("next").get<size_t>();
   st.stats = stats_from(j.at("stats"));
   st.in_task = j.at("in_task").get<bool>();
@@ -313,7 +358,8 @@ SearchState state_from(const nlohmann::json& j) {
   // a checkpoint written before `work` was reported: the work is what was counted
   st.task_work = {st.task_stats.instructions, st.task_stats.time_units};
   if (j.contains("task_work"))
-    st.task_work = {j["task_work"].at("instructions").get<uint64_t>(), j["task_work"].at("time_units").get<Time>()};
+    st.task_work = {j["task_work"].at("instructions").get<uint64_t>(),
+                    j["task_work"].at("time_units").get<Time>()};
   st.task_wall_s = j.at("task_wall_s").get<double>();
   return st;
 }
@@ -334,7 +380,10 @@ class RunLoop : public Recorder {
   Searcher& searcher() { return s_; }
   nlohmann::json& tasks() { return tasks_; }
 
-  void checkpoint() { write_file_atomic(dir_ + "/checkpoint.json", checkpoint_json(x_, s_, tasks_, opt_.max_tasks).dump() + "\n"); }
+  void checkpoint() {
+    write_file_atomic(dir_ + "/checkpoint.json",
+                      checkpoint_json(x_, s_, tasks_, opt_.max_tasks).dump() + "\n");
+  }
   void phase_finished(const TaskResult& r, Time T, const SearchStats& st) override {
     Recorder::phase_finished(r, T, st);
     checkpoint();
@@ -342,10 +391,11 @@ class RunLoop : public Recorder {
 
   // Runs tasks until the sequence ends, max_tasks are done, or a stop is requested.
   void loop() {
-    struct sigaction old_int{}, old_term{};
+    struct sigaction old_int {
+    }, old_term{};
     if (opt_.catch_signals) {
       g_running = &s_;
-      struct sigaction sa{};
+      struct sigaction sa {};
       sa.sa_handler = on_stop_signal;
       sigemptyset(&sa.sa_mask);
       sigaction(SIGINT, &sa, &old_int);
@@ -359,10 +409,12 @@ class RunLoop : public Recorder {
       if (r.solved) frozen(s_.model().a_frozen, s_.model().a_last, r.index);
       set_task_count(s_.task_count());  // an adaptive sequence grows as it is solved
       if (!opt_.quiet) {
-        std::printf("task %2zu  %-14s %s  T=%-6s %-12s tests %-10llu units %-12lld %7.2f s  %s\n", r.index,
-                    r.name.c_str(), r.solved ? "solved" : "GIVEN UP", phase_text(r.T).c_str(), r.search.c_str(),
-                    static_cast<unsigned long long>(r.stats.tests), static_cast<long long>(r.stats.time_units),
-                    r.wall_s, s_.model().lang.format(r.new_tokens).c_str());
+        std::printf("task %2zu  %-14s %s  T=%-6s %-12s tests %-10llu units %-12lld %7.2f s  %s\n",
+                    r.index, r.name.c_str(), r.solved ? "solved" : "GIVEN UP",
+                    phase_text(r.T).c_str(), r.search.c_str(),
+                    static_cast<unsigned long long>(r.stats.tests),
+                    static_cast<long long>(r.stats.time_units), r.wall_s,
+                    s_.model().lang.format(r.new_tokens).c_str());
         std::fflush(stdout);
       }
       tasks_.push_back(task_json(s_.model().lang, r));
@@ -404,7 +456,8 @@ class RunLoop : public Recorder {
 std::string run_experiment(const Experiment& x, const RunOptions& opt) {
   std::string dir = opt.out_dir.empty() ? new_run_dir(x.name) : opt.out_dir;
   if (fs::exists(dir) && !fs::is_empty(dir))
-    throw Error(dir + ": already exists and is not empty (choose another --out, or oops resume " + dir + ")");
+    throw Error(dir + ": already exists and is not empty (choose another --out, or oops resume " +
+                dir + ")");
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw Error(dir + ": cannot create (" + ec.message() + ")");
@@ -451,8 +504,8 @@ nlohmann::json read_summary(const std::string& dir) {
     throw Error(path + ": malformed (" + e.what() + ")");
   }
   // the fields every reader relies on; the rest is checked where it is read
-  if (!j.is_object() || !j.contains("experiment") || !j["experiment"].is_object() || !j.contains("tasks") ||
-      !j["tasks"].is_array())
+  if (!j.is_object() || !j.contains("experiment") || !j["experiment"].is_object() ||
+      !j.contains("tasks") || !j["tasks"].is_array())
     throw Error(path + ": incomplete (no 'experiment' object or 'tasks' array)");
   return j;
 }
@@ -463,30 +516,35 @@ void show_run(const std::string& dir, std::FILE* out) {
   // printed, so that a broken copy prints nothing but its error
   const std::string copy = dir + "/experiment.toml";
   const bool has_copy = fs::exists(copy);
-  const std::vector<PaperFact> facts = has_copy ? load_experiment(copy).paper : std::vector<PaperFact>{};
+  const std::vector<PaperFact> facts =
+      has_copy ? load_experiment(copy).paper : std::vector<PaperFact>{};
   try {
     const std::string scorecard = scorecard_text(score_run(facts, j));
     std::fprintf(out, "%s: %s\n", j.at("experiment").at("name").get<std::string>().c_str(),
                  j.at("experiment").at("description").get<std::string>().c_str());
-    std::fprintf(out, "%3s  %-14s %-6s %-6s %-12s %5s %12s %14s %9s  %s\n", "#", "task", "solved", "T",
-                 "search", "start", "tests", "time units", "wall s", "new tokens");
+    std::fprintf(out, "%3s  %-14s %-6s %-6s %-12s %5s %12s %14s %9s  %s\n", "#", "task", "solved",
+                 "T", "search", "start", "tests", "time units", "wall s", "new tokens");
     for (const auto& t : j.at("tasks")) {
-      std::fprintf(out, "%3d  %-14s %-6s %-6s %-12s %5lld %12llu %14lld %9.2f  %s\n", t.at("index").get<int>(),
-                   t.at("name").get<std::string>().c_str(), t.at("solved").get<bool>() ? "yes" : "NO",
+      std::fprintf(out, "%3d  %-14s %-6s %-6s %-12s %5lld %12llu %14lld %9.2f  %s\n",
+                   t.at("index").get<int>(), t.at("name").get<std::string>().c_str(),
+                   t.at("solved").get<bool>() ? "yes" : "NO",
                    phase_text(t.at("T").get<Time>()).c_str(),
                    t.at("search").is_null() ? "-" : t.at("search").get<std::string>().c_str(),
                    static_cast<long long>(t.at("start").get<Addr>()),
                    static_cast<unsigned long long>(t.at("tests").get<uint64_t>()),
-                   static_cast<long long>(t.at("time_units").get<Time>()), t.at("wall_s").get<double>(),
-                   t.at("new_tokens").get<std::string>().c_str());
+                   static_cast<long long>(t.at("time_units").get<Time>()),
+                   t.at("wall_s").get<double>(), t.at("new_tokens").get<std::string>().c_str());
     }
     const auto& tot = j.at("totals");
     std::fprintf(out, "solved %d tasks; %llu tests, %lld time units, %.2f s\nfrozen code:\n",
-                 tot.at("tasks_solved").get<int>(), static_cast<unsigned long long>(tot.at("tests").get<uint64_t>()),
-                 static_cast<long long>(tot.at("time_units").get<Time>()), tot.at("wall_s").get<double>());
+                 tot.at("tasks_solved").get<int>(),
+                 static_cast<unsigned long long>(tot.at("tests").get<uint64_t>()),
+                 static_cast<long long>(tot.at("time_units").get<Time>()),
+                 tot.at("wall_s").get<double>());
     for (const auto& p : j.at("frozen_code"))
       std::fprintf(out, "  %-8s %3lld-%-3lld %s\n", p.at("name").get<std::string>().c_str(),
-                   static_cast<long long>(p.at("start").get<Addr>()), static_cast<long long>(p.at("end").get<Addr>()),
+                   static_cast<long long>(p.at("start").get<Addr>()),
+                   static_cast<long long>(p.at("end").get<Addr>()),
                    p.at("text").get<std::string>().c_str());
     if (!has_copy) std::fprintf(out, "(no %s: nothing to compare with the paper)\n", copy.c_str());
     std::fprintf(out, "%s", scorecard.c_str());

@@ -12,12 +12,12 @@
 namespace oops {
 
 struct RunOptions {
-  std::string out_dir;   // empty: a new directory under runs/
+  std::string out_dir;         // empty: a new directory under runs/
   bool catch_signals = false;  // SIGINT/SIGTERM stop the search cleanly (the CLI sets this)
-  size_t max_tasks = 0;  // 0: the whole task sequence
-  bool progress = false; // live one-line progress display on stderr
-  bool quiet = false;    // no per-task lines on stdout
-  int threads = 1;       // search threads; results do not depend on it
+  size_t max_tasks = 0;        // 0: the whole task sequence
+  bool progress = false;       // live one-line progress display on stderr
+  bool quiet = false;          // no per-task lines on stdout
+  int threads = 1;             // search threads; results do not depend on it
 };
 
 // Runs the experiment's task sequence, writing the run directory (summary.json, events.jsonl,

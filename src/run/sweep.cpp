@@ -1,10 +1,11 @@
 #include "run/sweep.hpp"
 
+#include <toml++/toml.h>
+
 #include <algorithm>
 #include <chrono>
 #include <nlohmann/json.hpp>
 #include <sstream>
-#include <toml++/toml.h>
 
 #include "run/experiment.hpp"
 #include "run/run.hpp"
@@ -36,7 +37,8 @@ std::vector<std::string> split(const std::string& s, char sep) {
 }
 
 std::string unquote(const std::string& s) {
-  if (s.size() >= 2 && (s.front() == '"' || s.front() == '\'') && s.back() == s.front()) return s.substr(1, s.size() - 2);
+  if (s.size() >= 2 && (s.front() == '"' || s.front() == '\'') && s.back() == s.front())
+    return s.substr(1, s.size() - 2);
   return s;
 }
 
@@ -105,9 +107,10 @@ std::string scorecard_cell(const std::vector<FactScore>& scores) {
   std::string c;
   size_t reproduced = 0;
   for (const FactScore& f : scores) {
-    const char* letter = f.verdict == Verdict::REPRODUCED ? "R" : f.verdict == Verdict::PARTLY ? "p"
-                         : f.verdict == Verdict::NOT_REPRODUCED                                 ? "n"
-                                                                                                : "-";
+    const char* letter = f.verdict == Verdict::REPRODUCED       ? "R"
+                         : f.verdict == Verdict::PARTLY         ? "p"
+                         : f.verdict == Verdict::NOT_REPRODUCED ? "n"
+                                                                : "-";
     c += (c.empty() ? "" : " ") + std::string(letter);
     reproduced += f.verdict == Verdict::REPRODUCED;
   }
@@ -117,8 +120,10 @@ std::string scorecard_cell(const std::vector<FactScore>& scores) {
 std::string cell(const Language& lang, const TaskResult& r) {
   if (!r.solved) return "given up after " + phase(r.T);
   std::string c = (r.search == "fresh" ? "F " : "P ") + phase(r.T);
-  if (r.search == "fresh") c += " " + lang.format(r.program);
-  else if (!r.new_tokens.empty()) c += " +" + lang.format(r.new_tokens);
+  if (r.search == "fresh")
+    c += " " + lang.format(r.program);
+  else if (!r.new_tokens.empty())
+    c += " +" + lang.format(r.new_tokens);
   return c;
 }
 
@@ -134,13 +139,14 @@ SweepAxis parse_axis(const std::string& arg) {
   return a;
 }
 
-std::string set_experiment_key(const std::string& text, const std::string& source, const std::string& key,
-                               const std::string& value) {
+std::string set_experiment_key(const std::string& text, const std::string& source,
+                               const std::string& key, const std::string& value) {
   toml::table root;
   try {
     root = toml::parse(text, source);
   } catch (const toml::parse_error& e) {
-    throw Error(source + ":" + std::to_string(e.source().begin.line) + ": " + std::string(e.description()));
+    throw Error(source + ":" + std::to_string(e.source().begin.line) + ": " +
+                std::string(e.description()));
   }
   const std::vector<std::string> path = split(key, '.');
   toml::node* at = &root;
@@ -150,18 +156,21 @@ std::string set_experiment_key(const std::string& text, const std::string& sourc
       at = t->get(path[i]);
     } else if (toml::array* a = at->as_array()) {
       size_t k = 0;
-      const bool number = !path[i].empty() && std::all_of(path[i].begin(), path[i].end(), ::isdigit);
+      const bool number =
+          !path[i].empty() && std::all_of(path[i].begin(), path[i].end(), ::isdigit);
       if (number) k = std::stoul(path[i]);
       if (!number || k < 1 || k > a->size())
-        throw Error("--axis " + key + ": '" + path[i] + "' is not an entry 1.." + std::to_string(a->size()) + " of '" +
-                    path[i - 1] + "'");
+        throw Error("--axis " + key + ": '" + path[i] + "' is not an entry 1.." +
+                    std::to_string(a->size()) + " of '" + path[i - 1] + "'");
       at = a->get(k - 1);
     } else {
       throw Error("--axis " + key + ": '" + path[i - 1] + "' is not a table");
     }
   }
   toml::table* parent = at->as_table();
-  if (!parent) throw Error("--axis " + key + ": '" + (path.size() > 1 ? path[path.size() - 2] : key) + "' is not a table");
+  if (!parent)
+    throw Error("--axis " + key + ": '" + (path.size() > 1 ? path[path.size() - 2] : key) +
+                "' is not a table");
   const std::string& last = path.back();
   const toml::table holder = value_node(value);
   const toml::node& v = *holder.get("v");
@@ -201,7 +210,8 @@ void run_sweep(const SweepOptions& opt, std::FILE* out) {
     for (size_t i = 0; i < opt.axes.size(); ++i)
       label += (i ? ", " : "") + opt.axes[i].key + " = " + opt.axes[i].values[g[i]];
     try {
-      variants.push_back(parse_experiment(text, base.path + (label.empty() ? "" : " [" + label + "]")));
+      variants.push_back(
+          parse_experiment(text, base.path + (label.empty() ? "" : " [" + label + "]")));
     } catch (const Error& e) {
       throw Error(std::string("sweep variant: ") + e.what());
     }
@@ -228,17 +238,27 @@ void run_sweep(const SweepOptions& opt, std::FILE* out) {
     for (const TaskResult& t : r.tasks) entries.push_back(task_json(m.lang, t));
     r.scores = score_run(x.paper, make_summary(s, entries));
     for (const Program& p : m.discovered)
-      r.frozen.push_back(m.lang.format(std::vector<Token>(m.code.begin() + p.start, m.code.begin() + p.end + 1)));
+      r.frozen.push_back(
+          m.lang.format(std::vector<Token>(m.code.begin() + p.start, m.code.begin() + p.end + 1)));
     columns = std::max(columns, r.tasks.size());
     if (opt.json) {
-      nlohmann::json j = {{"variant", nlohmann::json::object()}, {"tasks", nlohmann::json::array()},
-                          {"frozen", r.frozen}, {"wall_s", r.wall_s}, {"paper", nlohmann::json::array()}};
-      for (const FactScore& f : r.scores) j["paper"].push_back({{"fact", f.fact.fact}, {"verdict", verdict_text(f.verdict)}});
+      nlohmann::json j = {{"variant", nlohmann::json::object()},
+                          {"tasks", nlohmann::json::array()},
+                          {"frozen", r.frozen},
+                          {"wall_s", r.wall_s},
+                          {"paper", nlohmann::json::array()}};
+      for (const FactScore& f : r.scores)
+        j["paper"].push_back({{"fact", f.fact.fact}, {"verdict", verdict_text(f.verdict)}});
       for (size_t i = 0; i < opt.axes.size(); ++i) j["variant"][opt.axes[i].key] = r.values[i];
       for (const TaskResult& t : r.tasks)
-        j["tasks"].push_back({{"index", t.index}, {"solved", t.solved}, {"search", t.search}, {"T", t.T},
-                              {"program", m.lang.format(t.program)}, {"new_tokens", m.lang.format(t.new_tokens)},
-                              {"tests", t.stats.tests}, {"time_units", t.stats.time_units}});
+        j["tasks"].push_back({{"index", t.index},
+                              {"solved", t.solved},
+                              {"search", t.search},
+                              {"T", t.T},
+                              {"program", m.lang.format(t.program)},
+                              {"new_tokens", m.lang.format(t.new_tokens)},
+                              {"tests", t.stats.tests},
+                              {"time_units", t.stats.time_units}});
       std::fprintf(out, "%s\n", j.dump().c_str());
       std::fflush(out);
     } else {
@@ -267,7 +287,8 @@ void run_sweep(const SweepOptions& opt, std::FILE* out) {
     const Language vl = variants[v].language();
     std::string row = "|";
     for (const std::string& val : r.values) row += " " + val + " |";
-    for (size_t k = 0; k < columns; ++k) row += " " + (k < r.tasks.size() ? cell(vl, r.tasks[k]) : std::string()) + " |";
+    for (size_t k = 0; k < columns; ++k)
+      row += " " + (k < r.tasks.size() ? cell(vl, r.tasks[k]) : std::string()) + " |";
     std::string frozen;
     for (size_t k = 0; k < r.frozen.size(); ++k)
       frozen += (k ? "; " : "") + std::string("q^") + std::to_string(k + 1) + " " + r.frozen[k];
@@ -275,7 +296,8 @@ void run_sweep(const SweepOptions& opt, std::FILE* out) {
     for (const TaskResult& t : r.tasks) units += t.stats.time_units;
     char wall[32];
     std::snprintf(wall, sizeof wall, "%.1f", r.wall_s);
-    row += " " + frozen + " | " + std::to_string(units) + " | " + scorecard_cell(r.scores) + " | " + wall + " |";
+    row += " " + frozen + " | " + std::to_string(units) + " | " + scorecard_cell(r.scores) + " | " +
+           wall + " |";
     std::fprintf(out, "%s\n", row.c_str());
   }
 }

@@ -25,7 +25,7 @@ struct Searcher::ParallelJob {
 };
 
 struct Searcher::Parallel {
-  Addr root = 0;   // the Try's qp
+  Addr root = 0;  // the Try's qp
   std::vector<size_t> ring;
   size_t first = 0;
   double P = 0, split = 0;
@@ -41,12 +41,12 @@ struct Searcher::Parallel {
   std::condition_variable work_cv, done_cv;
   std::deque<Job> jobs;  // a deque: a worker's reference to a job stays valid while more come
   std::deque<Result> results;
-  size_t next = 0;        // the next job a worker takes
-  size_t finished = 0;    // jobs with a result
-  bool emitting = true;   // the coordinator may still hand out jobs
+  size_t next = 0;       // the next job a worker takes
+  size_t finished = 0;   // jobs with a result
+  bool emitting = true;  // the coordinator may still hand out jobs
   std::atomic<size_t> first_solved{SIZE_MAX};
   std::atomic<bool> stop{false};
-  std::string error;      // a worker's exception, rethrown by the coordinator
+  std::string error;  // a worker's exception, rethrown by the coordinator
 };
 
 namespace {
@@ -69,14 +69,16 @@ Searcher::Searcher(const Experiment& x, SearchObserver* observer)
     const std::vector<Value>& p = patterns_.back();
     TokenLevels tl;
     for (Token z = 1; z < static_cast<Token>(p.size()); ++z)
-      if (p[z] > 0 && std::find(tl.numerator.begin(), tl.numerator.end(), p[z]) == tl.numerator.end())
+      if (p[z] > 0 &&
+          std::find(tl.numerator.begin(), tl.numerator.end(), p[z]) == tl.numerator.end())
         tl.numerator.push_back(p[z]);
     std::sort(tl.numerator.rbegin(), tl.numerator.rend());
     for (size_t k = 0; k < tl.numerator.size(); ++k) {
       std::vector<std::pair<Token, int>> list;
       for (Token z = 1; z < static_cast<Token>(p.size()); ++z) {
         auto at = std::find(tl.numerator.begin(), tl.numerator.end(), p[z]);
-        if (p[z] >= tl.numerator[k]) list.push_back({z, static_cast<int>(at - tl.numerator.begin())});
+        if (p[z] >= tl.numerator[k])
+          list.push_back({z, static_cast<int>(at - tl.numerator.begin())});
       }
       tl.at_least.push_back(std::move(list));
     }
@@ -116,7 +118,8 @@ void Searcher::prepare_ring(const std::vector<size_t>& ring) {
   ring_runner_ = ring_runner(tape_ptrs_.data(), ring.data(), ring.size());
 }
 
-bool Searcher::try_prefix(Addr qp, const std::vector<size_t>& ring, size_t first, Time t, double P) {
+bool Searcher::try_prefix(Addr qp, const std::vector<size_t>& ring, size_t first, Time t,
+                          double P) {
   prepare_ring(ring);
   rings_[0] = ring;
   return try_rec(qp, 0, rings_[0].data(), ring.size(), first, t, P);
@@ -201,7 +204,7 @@ bool Searcher::try_rec(Addr qp, size_t depth, const size_t* ring, size_t n, size
       job_stats_ = stats_ - before;
     }
   } else if (request && rt->get(Tape::CURP) == 0 && rt->get(Tape::BIASED) == 0 &&
-      levels_[tasks_[ring[pos]].family].numerator.size() <= kMaxLevels) {
+             levels_[tasks_[ring[pos]].family].numerator.size() <= kMaxLevels) {
     // the requesting task still has its initial distribution: only the precomputed list of
     // tokens whose numerator fits the budget is visited (same children, same order)
     const TokenLevels& tl = levels_[tasks_[ring[pos]].family];
@@ -274,10 +277,10 @@ bool Searcher::try_rec(Addr qp, size_t depth, const size_t* ring, size_t n, size
 // deterministic and, on a tape whose domain keeps nothing outside its cells and reads no budget
 // (Domain::continuable), does not depend on the limit except where it stops. So the root runs in
 // chunks of instructions (the loop stops a chunk at an instruction boundary: the instruction and
-// its goal test done), the cells the run wrote (all logged since the root's mark) are kept with their
-// values, the time and the instruction count at the last boundary, and the next root run of the
-// same task, start, code and programs writes them back through the log and goes on from there if
-// its limit covers that time. At most one chunk is run again. What the root decides and every
+// its goal test done), the cells the run wrote (all logged since the root's mark) are kept with
+// their values, the time and the instruction count at the last boundary, and the next root run of
+// the same task, start, code and programs writes them back through the log and goes on from there
+// if its limit covers that time. At most one chunk is run again. What the root decides and every
 // counter as the paper counts them (tests, Try calls, instructions, time units) are those of the
 // run from the start; skipped_ counts what was not executed (TaskResult::work).
 bool Searcher::root_continuable(size_t task) const {
@@ -289,10 +292,11 @@ RunResult Searcher::run_root(Addr qp, size_t task, Time& t, Time t0, Time limit,
                              uint64_t steps0) {
   Tape& tp = *tape_ptrs_[task];
   RootSnapshot& r = root_;
-  bool same_run = r.valid && r.task == task && r.which.family == tasks_[task].family &&
-                  r.which.instance == tasks_[task].instance && r.qp == qp && r.start == m_.running_start &&
-                  r.discovered == m_.discovered &&
-                  std::equal(r.code.begin(), r.code.end(), m_.code.begin() + 1, m_.code.begin() + qp + 1);
+  bool same_run =
+      r.valid && r.task == task && r.which.family == tasks_[task].family &&
+      r.which.instance == tasks_[task].instance && r.qp == qp && r.start == m_.running_start &&
+      r.discovered == m_.discovered &&
+      std::equal(r.code.begin(), r.code.end(), m_.code.begin() + 1, m_.code.begin() + qp + 1);
   if (same_run && r.t <= limit - t0) {
     for (const auto& [i, v] : r.cells) log_.set(tp.cells()[i], v);
     t = t0 + r.t;
@@ -305,8 +309,8 @@ RunResult Searcher::run_root(Addr qp, size_t task, Time& t, Time t0, Time limit,
   for (;;) {
     // chunks grow with the cells written, so that keeping them costs little beside running them
     const int64_t chunk = std::max(kRootChunk, 4 * static_cast<int64_t>(log_.mark() - mark));
-    const RunResult res = ring_runner_(m_, qp, log_, t, limit, tape_ptrs_.data(), ring, 1, pos, chunk,
-                                       stats_.instructions, nullptr);
+    const RunResult res = ring_runner_(m_, qp, log_, t, limit, tape_ptrs_.data(), ring, 1, pos,
+                                       chunk, stats_.instructions, nullptr);
     if (res.stop != Stop::STEPS) return res;
     r.valid = false;
     if (!same_run) {
@@ -346,7 +350,8 @@ Value Searcher::largest_numerator(size_t task, const Tape& tp, size_t depth) {
   const Value biased = tp.get(Tape::BIASED);
   std::vector<LargestNumerator>& seen = largest_seen_[task];
   // entries of invocations that are no longer on the path are on top (they came later)
-  while (!seen.empty() && (seen.back().depth > depth || path_epochs_[seen.back().depth] != seen.back().epoch))
+  while (!seen.empty() &&
+         (seen.back().depth > depth || path_epochs_[seen.back().depth] != seen.back().epoch))
     seen.pop_back();
   if (!seen.empty() && seen.back().biased == biased) return seen.back().largest;
   const Value largest = scan();
@@ -356,8 +361,8 @@ Value Searcher::largest_numerator(size_t task, const Tape& tp, size_t depth) {
 
 template <class Fits>
 Value Searcher::least_fitting(Value largest, const Fits& fits, Time t, double sum, double P) const {
-  // fits(largest) holds and fits is monotone: first a guess from the budget rule (t <= P num/sum T),
-  // taken if it is the exact boundary, else a binary search; both only ask fits()
+  // fits(largest) holds and fits is monotone: first a guess from the budget rule (t <= P num/sum
+  // T), taken if it is the exact boundary, else a binary search; both only ask fits()
   const double guess = std::ceil(static_cast<double>(t) * sum / (P * static_cast<double>(T_)));
   if (guess >= 1 && guess <= static_cast<double>(largest)) {
     const Value g = static_cast<Value>(guess);
@@ -392,13 +397,15 @@ bool Searcher::try_child(Addr qp, Token z, size_t depth, const size_t* ring, siz
 }
 
 double Searcher::child_p(const Tape& requester, Token z, double P) {
-  return P * (static_cast<double>(requester.numerator(z)) / static_cast<double>(requester.denominator()));
+  return P * (static_cast<double>(requester.numerator(z)) /
+              static_cast<double>(requester.denominator()));
 }
 
 void Searcher::hand_out(Addr qp, const std::vector<Token>& batch) {
   Parallel& par = *par_;
   std::unique_lock<std::mutex> lk(par.mu);
-  while (par.jobs.size() - par.next >= kJobsAhead && !par.stop && par.first_solved.load() == SIZE_MAX) {
+  while (par.jobs.size() - par.next >= kJobsAhead && !par.stop &&
+         par.first_solved.load() == SIZE_MAX) {
     par.done_cv.wait_for(lk, std::chrono::milliseconds(50));
     if (stop_requested_) {
       stopped_ = true;
@@ -407,14 +414,16 @@ void Searcher::hand_out(Addr qp, const std::vector<Token>& batch) {
   }
   if (par.first_solved.load() != SIZE_MAX) cut_ = true;  // no later job can matter
   if (par.stop || cut_) return;
-  par.jobs.push_back({std::vector<Token>(m_.code.begin() + par.root + 1, m_.code.begin() + qp + 1), batch, stats_});
+  par.jobs.push_back({std::vector<Token>(m_.code.begin() + par.root + 1, m_.code.begin() + qp + 1),
+                      batch, stats_});
   ++jobs_handed_out_;
   par.results.emplace_back();
   lk.unlock();
   par.work_cv.notify_one();
 }
 
-bool Searcher::search_phase(Addr qp, Addr start, const std::vector<size_t>& ring, size_t first, double P) {
+bool Searcher::search_phase(Addr qp, Addr start, const std::vector<size_t>& ring, size_t first,
+                            double P) {
   for (size_t k : ring) init_tape(k, start);
   m_.running_start = start;
   solved_ring_ = ring;
@@ -435,7 +444,8 @@ void Searcher::adopt(const Searcher& o) {
   m_.running_start = o.m_.running_start;
   bool same_tasks = tasks_.size() <= o.tasks_.size();
   for (size_t k = 0; same_tasks && k < tasks_.size(); ++k)
-    same_tasks = tasks_[k].family == o.tasks_[k].family && tasks_[k].instance == o.tasks_[k].instance;
+    same_tasks =
+        tasks_[k].family == o.tasks_[k].family && tasks_[k].instance == o.tasks_[k].instance;
   if (!same_tasks) tapes_.clear();
   tasks_ = o.tasks_;
   tapes_.resize(tasks_.size());
@@ -479,14 +489,16 @@ void Searcher::run_job(Parallel& par, size_t index, const ParallelJob& job) {
   par.done_cv.notify_all();
 }
 
-bool Searcher::search_parallel(Addr qp, Addr start, const std::vector<size_t>& ring, size_t first, double P) {
+bool Searcher::search_parallel(Addr qp, Addr start, const std::vector<size_t>& ring, size_t first,
+                               double P) {
   Parallel par;
   par.root = qp;
   par.ring = ring;
   par.first = first;
   par.P = P;
   par.split = P * split_fraction_;
-  while (workers_.size() < static_cast<size_t>(threads_)) workers_.push_back(std::make_unique<Searcher>(x_));
+  while (workers_.size() < static_cast<size_t>(threads_))
+    workers_.push_back(std::make_unique<Searcher>(x_));
   for (auto& w : workers_) {
     w->adopt(*this);
     for (size_t k : ring) w->init_tape(k, start);
@@ -501,10 +513,12 @@ bool Searcher::search_parallel(Addr qp, Addr start, const std::vector<size_t>& r
     threads.emplace_back([ws, &par] {
       for (;;) {
         size_t i;
-        const Parallel::Job* job;  // stays valid while more are pushed (a deque), but is looked up under the lock
+        const Parallel::Job*
+            job;  // stays valid while more are pushed (a deque), but is looked up under the lock
         {
           std::unique_lock<std::mutex> lk(par.mu);
-          par.work_cv.wait(lk, [&] { return par.next < par.jobs.size() || !par.emitting || par.stop; });
+          par.work_cv.wait(lk,
+                           [&] { return par.next < par.jobs.size() || !par.emitting || par.stop; });
           if (par.next >= par.jobs.size() || par.stop) return;
           i = par.next++;
           job = &par.jobs[i];
@@ -571,14 +585,16 @@ bool Searcher::search_parallel(Addr qp, Addr start, const std::vector<size_t>& r
   const size_t j = par.first_solved.load();
   SearchStats total = j == SIZE_MAX ? own_end : par.jobs[j].before;
   for (size_t i = 0; i < par.jobs.size() && i <= j; ++i) {
-    if (!par.results[i].finished) throw Error("parallel search: a job before the solution did not finish");
+    if (!par.results[i].finished)
+      throw Error("parallel search: a job before the solution did not finish");
     total = total + par.results[i].stats;
   }
   stats_ = total;
   if (j == SIZE_MAX) return own;
   const Parallel::Result& r = par.results[j];
   ++solutions_from_jobs_;
-  for (size_t i = 0; i < r.solution.size(); ++i) m_.set_code(qp + 1 + static_cast<Addr>(i), r.solution[i]);
+  for (size_t i = 0; i < r.solution.size(); ++i)
+    m_.set_code(qp + 1 + static_cast<Addr>(i), r.solution[i]);
   m_.a_frozen = qp + static_cast<Addr>(r.solution.size());
   for (size_t k : ring) solved_results_[k] = r.results[k];
   return true;
@@ -623,7 +639,8 @@ TaskResult Searcher::solve_next() {
   const Addr fresh_qp = incremental ? m_.a_frozen : lsearch_base_;
   bool solved = false;
   auto wall_now = [&] {
-    return task_wall0_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    return task_wall0_ +
+           std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   };
   for (int phase = first_phase; phase <= x_.search.max_phase && !solved && !stopped_; ++phase) {
     phase_ = phase;

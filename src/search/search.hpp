@@ -43,19 +43,19 @@ struct Work {
 };
 
 struct TaskResult {
-  size_t index = 0;   // 1-based position in the task sequence
+  size_t index = 0;  // 1-based position in the task sequence
   Task task{};
-  std::string name;   // e.g. "hanoi n=3"
+  std::string name;  // e.g. "hanoi n=3"
   bool solved = false;
-  bool stopped = false;  // the search was asked to stop before the task was solved
-  Time T = 0;         // T of the successful phase (or of the last phase tried)
-  std::string search; // "prolongation" or "fresh"
-  Addr start = 0;     // a_last after the task: where the solving program starts
+  bool stopped = false;           // the search was asked to stop before the task was solved
+  Time T = 0;                     // T of the successful phase (or of the last phase tried)
+  std::string search;             // "prolongation" or "fresh"
+  Addr start = 0;                 // a_last after the task: where the solving program starts
   std::vector<Token> program;     // the whole solving program, from start to a_frozen
   std::vector<Token> new_tokens;  // the tokens this task added to the code
   SearchStats stats;
-  Work work;          // reported only: may differ after a resume, like wall_s
-  double wall_s = 0;  // reported only, never used by the search
+  Work work;               // reported only: may differ after a resume, like wall_s
+  double wall_s = 0;       // reported only, never used by the search
   nlohmann::json results;  // the domain's results for the task's own tape when it was solved
 };
 
@@ -79,13 +79,13 @@ struct SearchState {
   Addr a_frozen = 0, a_last = 0;
   std::vector<Program> discovered;
   std::vector<Task> tasks;
-  size_t next = 0;          // index of the task being solved or to solve next
-  SearchStats stats;        // all counters so far
-  bool in_task = false;     // a task's search has begun: resume at next_phase
+  size_t next = 0;       // index of the task being solved or to solve next
+  SearchStats stats;     // all counters so far
+  bool in_task = false;  // a task's search has begun: resume at next_phase
   int next_phase = 1;
-  SearchStats task_stats;   // the current task's counters so far
-  Work task_work;           // the current task's work so far (reported only)
-  double task_wall_s = 0;   // the current task's wall time so far (reported only)
+  SearchStats task_stats;  // the current task's counters so far
+  Work task_work;          // the current task's work so far (reported only)
+  double task_wall_s = 0;  // the current task's wall time so far (reported only)
 };
 
 class Searcher {
@@ -122,7 +122,7 @@ class Searcher {
     split_fraction_ = split_fraction;
     min_parallel_budget_ = min_budget;
   }
-  uint64_t jobs_handed_out() const { return jobs_handed_out_; }   // over all parallel Try calls
+  uint64_t jobs_handed_out() const { return jobs_handed_out_; }  // over all parallel Try calls
   uint64_t solutions_from_jobs() const { return solutions_from_jobs_; }
 
   // One Try over prefixes of code[1..qp] (spec Method 4.1) on the tasks `ring` (indices into the
@@ -153,7 +153,8 @@ class Searcher {
   // Step 1 of the root Try invocation on one task's freshly initialised tape, from `t0` within
   // `limit`: run() in chunks, the state at the last chunk boundary kept (root_), and a root run
   // of the same program on the same task restarted from there (continue_root in search.cpp).
-  RunResult run_root(Addr qp, size_t task, Time& t, Time t0, Time limit, size_t mark, uint64_t steps0);
+  RunResult run_root(Addr qp, size_t task, Time& t, Time t0, Time limit, size_t mark,
+                     uint64_t steps0);
   // Whether the root run on `task` may be continued (its domain allows it, the tapes are fresh).
   bool root_continuable(size_t task) const;
   // The current task's work so far: its counters less what continue_root skipped.
@@ -169,7 +170,8 @@ class Searcher {
   void hand_out(Addr qp, const std::vector<Token>& batch);
   Time limit_of(double P) const;
   // search_phase split over the worker threads (when that pays)
-  bool search_parallel(Addr qp, Addr start, const std::vector<size_t>& ring, size_t first, double P);
+  bool search_parallel(Addr qp, Addr start, const std::vector<size_t>& ring, size_t first,
+                       double P);
   // Makes this (worker) searcher's frozen code, tasks and phase those of `o`.
   void adopt(const Searcher& o);
   // Worker: runs one job of `par` (replays its path, then searches the subtree below it).
@@ -206,18 +208,18 @@ class Searcher {
     Addr qp = 0, start = 0;
     std::vector<Token> code;  // q[1..qp]
     std::vector<Program> discovered;
-    Time t = 0;                 // time since the root began
-    uint64_t instructions = 0;  // instructions since the root began
+    Time t = 0;                                    // time since the root began
+    uint64_t instructions = 0;                     // instructions since the root began
     std::vector<std::pair<int64_t, Value>> cells;  // the cells the run wrote: index, value
   };
   RootSnapshot root_;
   bool continue_root_ = true;
-  bool root_fresh_ = false;   // search_phase(): the root Try starts on freshly initialised tapes
-  Work skipped_;              // instructions and time units counted but skipped by continue_root
-  Work skipped_at_phase_;     // skipped_ when the current phase began
-  Work task_skipped_base_;    // skipped_ when the current task started
-  std::vector<std::vector<size_t>> rings_;    // a Try depth's own ring, once a task of it is solved
-  std::vector<uint64_t> path_epochs_;         // the epoch of the Try invocation at each depth of the path
+  bool root_fresh_ = false;  // search_phase(): the root Try starts on freshly initialised tapes
+  Work skipped_;             // instructions and time units counted but skipped by continue_root
+  Work skipped_at_phase_;    // skipped_ when the current phase began
+  Work task_skipped_base_;   // skipped_ when the current task started
+  std::vector<std::vector<size_t>> rings_;  // a Try depth's own ring, once a task of it is solved
+  std::vector<uint64_t> path_epochs_;  // the epoch of the Try invocation at each depth of the path
   // largest_numerator(): per task, the largest numerator of pattern 0 as invocations on the path
   // (named by depth and epoch) found it, with the task's BIASED count then; newest last
   struct LargestNumerator {
@@ -230,20 +232,20 @@ class Searcher {
   SearchStats stats_;
   size_t next_ = 0;
   bool failed_ = false;
-  SearchStats task_base_;                     // stats_ when the current task started
-  int phase_ = 1;                             // the phase being run
-  int resume_phase_ = 0;                      // restore(): the phase to resume at, 0 = none
+  SearchStats task_base_;  // stats_ when the current task started
+  int phase_ = 1;          // the phase being run
+  int resume_phase_ = 0;   // restore(): the phase to resume at, 0 = none
   double task_wall0_ = 0;
   volatile sig_atomic_t stop_requested_ = 0;
   bool stopped_ = false;
-  bool in_task_ = false;                      // between a task's start and its end
-  SearchStats stats_at_phase_;                // stats_ when the current phase began
-  double task_wall_ = 0;                      // the current task's wall time at its last phase end
-  std::vector<size_t> solved_ring_;           // the ring of the successful search
+  bool in_task_ = false;             // between a task's start and its end
+  SearchStats stats_at_phase_;       // stats_ when the current phase began
+  double task_wall_ = 0;             // the current task's wall time at its last phase end
+  std::vector<size_t> solved_ring_;  // the ring of the successful search
   std::vector<nlohmann::json> solved_results_;
   TaskResult* current_ = nullptr;
   uint64_t progress_tick_ = 0;
-  Addr lsearch_base_ = 0;                     // LSEARCH: a_frozen of the initial code
+  Addr lsearch_base_ = 0;  // LSEARCH: a_frozen of the initial code
 
   // parallel search (search_parallel): in the coordinating searcher, par_ while it hands out
   // subtrees; in a worker, the job being replayed and how it is cancelled
@@ -252,15 +254,16 @@ class Searcher {
   double min_parallel_budget_ = 1 << 20;  // smaller phases are not worth the threads
   uint64_t jobs_handed_out_ = 0, solutions_from_jobs_ = 0;
   std::vector<std::unique_ptr<Searcher>> workers_;
-  Parallel* par_ = nullptr;          // coordinator: subtrees of probability <= par_'s split go to jobs
-  Addr par_root_ = 0;                // coordinator: qp of the phase's root
-  bool cut_ = false;                 // coordinator: a job found a solution, stop handing out more
+  Parallel* par_ = nullptr;  // coordinator: subtrees of probability <= par_'s split go to jobs
+  Addr par_root_ = 0;        // coordinator: qp of the phase's root
+  bool cut_ = false;         // coordinator: a job found a solution, stop handing out more
   std::vector<std::vector<Token>> batches_;  // coordinator: each depth's children for its next job
-  const Token* replay_ = nullptr;    // worker: the job's path q[root+1..], replayed before searching
+  const Token* replay_ = nullptr;  // worker: the job's path q[root+1..], replayed before searching
   size_t replay_len_ = 0;
-  const std::vector<Token>* replay_batch_ = nullptr;  // worker: the job's children (set while replaying)
-  SearchStats job_stats_;            // worker: counters of the job's subtree
-  Parallel* job_par_ = nullptr;      // worker: the call whose job it runs (for cancellation)
+  const std::vector<Token>* replay_batch_ =
+      nullptr;                   // worker: the job's children (set while replaying)
+  SearchStats job_stats_;        // worker: counters of the job's subtree
+  Parallel* job_par_ = nullptr;  // worker: the call whose job it runs (for cancellation)
   size_t job_index_ = 0;
 };
 

@@ -59,10 +59,26 @@ inline Tape copy_of(const Tape& from) {
 
 inline Value interesting_value(uint8_t b) {
   constexpr Value VMAX = INT64_MAX, VMIN = INT64_MIN;
-  static const Value table[] = {VMAX,     VMIN,         VMAX - 1,      VMIN + 1,     VMAX / 2,
-                                VMAX / 2 + 1, VMIN / 2, Value{1} << 62, Value{1} << 32, -(Value{1} << 32),
-                                INT32_MAX, INT32_MIN,   1000000,       -1000000,     256,
-                                255,       -256,        64,            63,           62};
+  static const Value table[] = {VMAX,
+                                VMIN,
+                                VMAX - 1,
+                                VMIN + 1,
+                                VMAX / 2,
+                                VMAX / 2 + 1,
+                                VMIN / 2,
+                                Value{1} << 62,
+                                Value{1} << 32,
+                                -(Value{1} << 32),
+                                INT32_MAX,
+                                INT32_MIN,
+                                1000000,
+                                -1000000,
+                                256,
+                                255,
+                                -256,
+                                64,
+                                63,
+                                62};
   constexpr int n = sizeof table / sizeof table[0];
   return b < n ? table[b] : static_cast<Value>(b) - 128;  // else -128+n .. 127
 }
@@ -107,7 +123,8 @@ inline std::string invariants(const Tape& tp, Addr qp) {
       if (!in(top, 0, n)) return "peg top out of range";
       disks += top;
       for (Value k = 2; k <= top; ++k)
-        if (tp.get(tp.dom0() + Hanoi::slot(tp, p, k)) >= tp.get(tp.dom0() + Hanoi::slot(tp, p, k - 1)))
+        if (tp.get(tp.dom0() + Hanoi::slot(tp, p, k)) >=
+            tp.get(tp.dom0() + Hanoi::slot(tp, p, k - 1)))
           return "a bigger disk on a smaller one";
     }
     if (disks != n) return "disks lost or created";
@@ -130,8 +147,10 @@ inline std::string check_case(const uint8_t* data, size_t size) {
   for (int k = data[4] & 7; k > 0 && i < size; --k) extra.push_back(interesting_value(data[i++]));
   std::vector<std::vector<Token>> seg(1);
   for (; i < size; ++i) {
-    if (data[i] >= 0xF0) seg.emplace_back();
-    else seg.back().push_back(static_cast<Token>(1 + data[i] % E.lang->max_token()));
+    if (data[i] >= 0xF0)
+      seg.emplace_back();
+    else
+      seg.back().push_back(static_cast<Token>(1 + data[i] % E.lang->max_token()));
   }
 
   Model m(*E.lang, E.x.limits);
@@ -183,7 +202,8 @@ inline std::string check_case(const uint8_t* data, size_t size) {
     r = run(m, qp, tp, log, t, limit, slice, steps);
     if (t > limit) return "time beyond the limit";
     if (r.stop == Stop::HALT && r.reason == nullptr) return "halt without a reason";
-    if (std::string e = invariants(tp, qp); !e.empty()) return "after level " + std::to_string(level) + ": " + e;
+    if (std::string e = invariants(tp, qp); !e.empty())
+      return "after level " + std::to_string(level) + ": " + e;
     if (level == 0) {
       first = r;
       first_t = t;
@@ -192,7 +212,8 @@ inline std::string check_case(const uint8_t* data, size_t size) {
   }
   for (size_t k = levels.size(); k-- > 0;) {
     log.undo_to(levels[k].mark);
-    if (!tp.same_values(levels[k].snapshot)) return "undo to level " + std::to_string(k + 1) + " differs";
+    if (!tp.same_values(levels[k].snapshot))
+      return "undo to level " + std::to_string(k + 1) + " differs";
   }
   log.undo_to(0);
   if (!tp.same_values(initial)) return "undo to the start differs";

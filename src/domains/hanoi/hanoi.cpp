@@ -24,7 +24,8 @@ Flow mvdsk(Exec& x) {
   const Value ts = x.dom(Hanoi::top(tp, s)), td = x.dom(Hanoi::top(tp, d));
   if (ts == 0) return x.halt("mvdsk: source peg is empty");
   const Value disk = x.dom(Hanoi::slot(tp, s, ts));
-  if (td > 0 && x.dom(Hanoi::slot(tp, d, td)) < disk) return x.halt("mvdsk: bigger disk onto smaller");
+  if (td > 0 && x.dom(Hanoi::slot(tp, d, td)) < disk)
+    return x.halt("mvdsk: bigger disk onto smaller");
   if (!x.charge(1)) return Flow::INTERRUPT;
   x.set_dom(Hanoi::top(tp, s), ts - 1);
   x.set_dom(Hanoi::slot(tp, d, td + 1), disk);
@@ -37,7 +38,7 @@ Flow mvdsk(Exec& x) {
 struct HanoiGoal {
   static constexpr bool present = true;
   static constexpr bool reads_registers = false;  // the pegs only
-  const Cell *top1, *top2;  // the top pointers of pegs 1 and 2
+  const Cell *top1, *top2;                        // the top pointers of pegs 1 and 2
   explicit HanoiGoal(const Tape& tp)
       : top1(tp.cells() + tp.dom0() + Hanoi::top(tp, 1)),
         top2(tp.cells() + tp.dom0() + Hanoi::top(tp, 2)) {}
@@ -95,7 +96,6 @@ bool Hanoi::solved(const Tape& tp, Time* cost) const {
   *cost += g.cost;
   return g.solved;
 }
-
 
 nlohmann::json Hanoi::results(const Tape& tp) const {
   return {{"moves", tp.get(tp.dom0() + moves(tp))}};

@@ -20,9 +20,9 @@ constexpr int64_t SLICE = 256;
 
 Value um(double metres) { return static_cast<Value>(std::floor(metres * 1e6)); }
 
-// ApplyForces(t_n .. t_2 t_1): pops one torque per hinge (t_1 on top drives hinge 1, the tail side),
-// holds them and simulates until the snake is at rest, tumbles, or the prefix's budget is spent.
-// Cost: 1 for the token, then ceil(steps * k / V), charged as the steps are simulated; the
+// ApplyForces(t_n .. t_2 t_1): pops one torque per hinge (t_1 on top drives hinge 1, the tail
+// side), holds them and simulates until the snake is at rest, tumbles, or the prefix's budget is
+// spent. Cost: 1 for the token, then ceil(steps * k / V), charged as the steps are simulated; the
 // simulation never goes past the budget (spec §11-A7).
 Flow apply_forces(Exec& x) {
   World* w = dynamic_cast<World*>(x.tape.world.get());
@@ -59,7 +59,8 @@ Flow apply_forces(Exec& x) {
   const snake::Vec3 p = w->nose();
   x.set_dom(Snake::WALK, um(std::hypot(p[0] - w->landed_nose()[0], p[1] - w->landed_nose()[1])));
   x.set_dom(Snake::COUNT, x.dom(Snake::COUNT) + 1);
-  for (int k = 0; k < 3; ++k) x.set_dom(Snake::NOSE + k, static_cast<Value>(std::llround(p[k] * 1e6)));
+  for (int k = 0; k < 3; ++k)
+    x.set_dom(Snake::NOSE + k, static_cast<Value>(std::llround(p[k] * 1e6)));
   return Flow::CONTINUE;
 }
 
@@ -86,7 +87,8 @@ std::string find_model(const std::string& name) {
   for (const fs::path& p : tries)
     if (fs::is_regular_file(p)) return p.string();
   const bool xml = name.size() > 4 && name.compare(name.size() - 4, 4, ".xml") == 0;
-  throw Error("no snake model '" + name + "' (not a file, and no models/" + name + (xml ? "" : ".xml") + ")");
+  throw Error("no snake model '" + name + "' (not a file, and no models/" + name +
+              (xml ? "" : ".xml") + ")");
 }
 
 const Snake& Snake::instance() {
@@ -101,10 +103,12 @@ Snake::Snake(SnakeConfig cfg, bool load_now) : cfg_(std::move(cfg)) {
 Snake::~Snake() {
   if (memo_ && std::getenv("OOPS_SNAKE_STATS")) {
     const snake::Memo::Stats st = memo_->stats();
-    std::fprintf(stderr, "snake memo: %llu holds found, %llu simulated (%llu steps, %llu saved), %zu entries\n",
-                 static_cast<unsigned long long>(st.hits), static_cast<unsigned long long>(st.misses),
-                 static_cast<unsigned long long>(st.steps_simulated),
-                 static_cast<unsigned long long>(st.steps_saved), st.entries);
+    std::fprintf(
+        stderr,
+        "snake memo: %llu holds found, %llu simulated (%llu steps, %llu saved), %zu entries\n",
+        static_cast<unsigned long long>(st.hits), static_cast<unsigned long long>(st.misses),
+        static_cast<unsigned long long>(st.steps_simulated),
+        static_cast<unsigned long long>(st.steps_saved), st.entries);
   }
 }
 
@@ -113,7 +117,8 @@ int64_t Snake::memo_capacity() const {
   if (!env || !*env) return cfg_.memo;
   char* end = nullptr;
   const long long n = std::strtoll(env, &end, 10);
-  if (*end != '\0' || n < 0) throw Error(std::string("OOPS_PHYSICS_CACHE='") + env + "': not a number of entries");
+  if (*end != '\0' || n < 0)
+    throw Error(std::string("OOPS_PHYSICS_CACHE='") + env + "': not a number of entries");
   return n;
 }
 
@@ -180,19 +185,22 @@ std::shared_ptr<const Domain> Snake::configure(const nlohmann::json& options) co
   }
   if (!(c.stop_m > 0)) throw Error("snake option 'stop_m' must be positive");
   if (!(c.physics.rest_speed > 0)) throw Error("snake option 'rest_speed' must be positive");
-  if (!(c.physics.tilt_deg > 0 && c.physics.tilt_deg <= 90)) throw Error("snake option 'tilt_deg' must be in (0, 90]");
+  if (!(c.physics.tilt_deg > 0 && c.physics.tilt_deg <= 90))
+    throw Error("snake option 'tilt_deg' must be in (0, 90]");
   return std::make_shared<Snake>(c, true);
 }
 
 std::vector<DomainInstruction> Snake::instructions() const {
-  return {{"ApplyForces", apply_forces, 2, 0,
-           "( t2 t1 -- ) hold torque t1 (N m, top) on hinge 1 (tail side) and t2 on hinge 2 until the "
-           "snake rests; one torque per hinge (snake4: 3); cost ceil(steps k / V)"}};
+  return {
+      {"ApplyForces", apply_forces, 2, 0,
+       "( t2 t1 -- ) hold torque t1 (N m, top) on hinge 1 (tail side) and t2 on hinge 2 until the "
+       "snake rests; one torque per hinge (snake4: 3); cost ceil(steps k / V)"}};
 }
 
 void Snake::check_instance(int64_t n) const {
   if (n < 1 || n > 1000000000)
-    throw Error("snake: instance " + std::to_string(n) + " (the walk required, in mm) is not in 1..10^9");
+    throw Error("snake: instance " + std::to_string(n) +
+                " (the walk required, in mm) is not in 1..10^9");
 }
 
 std::unique_ptr<Restorable> Snake::make_world(int64_t /*n*/) const {
@@ -214,7 +222,8 @@ void Snake::init(Tape& tp, int64_t /*n*/) const {
   tp.init_set(tp.dom0() + STAMP, 0);
   tp.init_set(tp.dom0() + WALK, 0);
   tp.init_set(tp.dom0() + COUNT, 0);
-  for (int k = 0; k < 3; ++k) tp.init_set(tp.dom0() + NOSE + k, std::llround(w->landed_nose()[k] * 1e6));
+  for (int k = 0; k < 3; ++k)
+    tp.init_set(tp.dom0() + NOSE + k, std::llround(w->landed_nose()[k] * 1e6));
 }
 
 // The walk is measured when an ApplyForces comes to rest; the test reads it at no cost (§11-E9).
@@ -227,19 +236,24 @@ nlohmann::json Snake::results(const Tape& tp) const {
   return {{"required_m", static_cast<double>(tp.instance) / 1000.0},
           {"reached_m", static_cast<double>(tp.get(d + WALK)) / 1e6},
           {"applyforces", tp.get(d + COUNT)},
-          {"nose_m", {static_cast<double>(tp.get(d + NOSE)) / 1e6, static_cast<double>(tp.get(d + NOSE + 1)) / 1e6,
-                      static_cast<double>(tp.get(d + NOSE + 2)) / 1e6}}};
+          {"nose_m",
+           {static_cast<double>(tp.get(d + NOSE)) / 1e6,
+            static_cast<double>(tp.get(d + NOSE + 1)) / 1e6,
+            static_cast<double>(tp.get(d + NOSE + 2)) / 1e6}}};
 }
 
 std::string Snake::note(const Tape& tp) const {
   const int64_t d = tp.dom0();
   char buf[160];
-  std::snprintf(buf, sizeof buf, "nose at (%.3f, %.3f, %.3f) m, walked %.3f m", tp.get(d + NOSE) / 1e6,
-                tp.get(d + NOSE + 1) / 1e6, tp.get(d + NOSE + 2) / 1e6, tp.get(d + WALK) / 1e6);
+  std::snprintf(buf, sizeof buf, "nose at (%.3f, %.3f, %.3f) m, walked %.3f m",
+                tp.get(d + NOSE) / 1e6, tp.get(d + NOSE + 1) / 1e6, tp.get(d + NOSE + 2) / 1e6,
+                tp.get(d + WALK) / 1e6);
   return buf;
 }
 
-int64_t Snake::default_instance(int64_t /*first*/) const { return std::llround(cfg_.stop_m * 1000); }
+int64_t Snake::default_instance(int64_t /*first*/) const {
+  return std::llround(cfg_.stop_m * 1000);
+}
 
 Time Snake::cost(int64_t steps) const {
   const __int128 c = (static_cast<__int128>(steps) * cfg_.k + cfg_.V - 1) / cfg_.V;

@@ -23,8 +23,8 @@ struct SnakeConfig {
   // k interpreter steps, and the search acts as if the simulation ran V times faster than that.
   int64_t k = 100;
   int64_t V = 10000;
-  double stop_m = 100;           // no further task once a solution walked this far [100]
-  snake::Physics physics;        // rest criterion, step cap, tumbling angle
+  double stop_m = 100;     // no further task once a solution walked this far [100]
+  snake::Physics physics;  // rest criterion, step cap, tumbling angle
   // entries of the transposition cache of ApplyForces simulations (0: no cache), about 700 bytes
   // each; it changes wall time only, never a result. OOPS_PHYSICS_CACHE in the environment
   // overrides it (0 turns the cache off).
@@ -34,10 +34,10 @@ struct SnakeConfig {
 class Snake final : public Domain {
  public:
   // domain cells
-  static constexpr int64_t STAMP = 0;   // stands for the world in the undo log
-  static constexpr int64_t WALK = 1;    // walk after the last ApplyForces, in um (floor)
-  static constexpr int64_t COUNT = 2;   // ApplyForces simulated on this tape
-  static constexpr int64_t NOSE = 3;    // nose tip x, y, z in um (rounded): cells 3, 4, 5
+  static constexpr int64_t STAMP = 0;  // stands for the world in the undo log
+  static constexpr int64_t WALK = 1;   // walk after the last ApplyForces, in um (floor)
+  static constexpr int64_t COUNT = 2;  // ApplyForces simulated on this tape
+  static constexpr int64_t NOSE = 3;   // nose tip x, y, z in um (rounded): cells 3, 4, 5
   static constexpr int64_t CELLS = 6;
 
   static const Snake& instance();  // the registered domain, default configuration

@@ -51,9 +51,11 @@ std::string load_error(const std::string& path, const char* err) {
   long line = 0;
   for (const char* key : {"Line number=", "line = ", "line "}) {
     const size_t at = text.rfind(key);
-    if (at != std::string::npos && line == 0) line = std::strtol(text.c_str() + at + std::strlen(key), nullptr, 10);
+    if (at != std::string::npos && line == 0)
+      line = std::strtol(text.c_str() + at + std::strlen(key), nullptr, 10);
   }
-  return path + (line > 0 ? ":" + std::to_string(line) : std::string()) + ": cannot load the MuJoCo model: " +
+  return path + (line > 0 ? ":" + std::to_string(line) : std::string()) +
+         ": cannot load the MuJoCo model: " +
          (text.empty() ? std::string("no reason given") : text);
 }
 
@@ -68,18 +70,22 @@ std::shared_ptr<const Robot> Robot::load(const std::string& path) {
   r->m_ = m;
   r->path_ = path;
   auto fail = [&](const std::string& why) { throw Error(path + ": not a snake robot: " + why); };
-  if (m->njnt < 1 || m->jnt_type[0] != mjJNT_FREE) fail("the first joint must be the root's free joint");
+  if (m->njnt < 1 || m->jnt_type[0] != mjJNT_FREE)
+    fail("the first joint must be the root's free joint");
   r->nose_site_ = mj_name2id(m, mjOBJ_SITE, "nose");
   if (r->nose_site_ < 0) fail("no site called \"nose\"");
   if (m->nu < 1) fail("no actuators");
   if (m->nu > kMaxHinges) fail("more than " + std::to_string(kMaxHinges) + " actuators");
   for (int k = 0; k < m->nu; ++k) {
-    if (m->actuator_trntype[k] != mjTRN_JOINT || m->jnt_type[m->actuator_trnid[2 * k]] != mjJNT_HINGE)
+    if (m->actuator_trntype[k] != mjTRN_JOINT ||
+        m->jnt_type[m->actuator_trnid[2 * k]] != mjJNT_HINGE)
       fail("actuator " + std::to_string(k) + " does not drive a hinge");
     r->hinge_joint_.push_back(m->actuator_trnid[2 * k]);
     const bool limited = m->actuator_ctrllimited[k];
-    r->ctrl_lo_.push_back(limited ? m->actuator_ctrlrange[2 * k] : -std::numeric_limits<double>::infinity());
-    r->ctrl_hi_.push_back(limited ? m->actuator_ctrlrange[2 * k + 1] : std::numeric_limits<double>::infinity());
+    r->ctrl_lo_.push_back(limited ? m->actuator_ctrlrange[2 * k]
+                                  : -std::numeric_limits<double>::infinity());
+    r->ctrl_hi_.push_back(limited ? m->actuator_ctrlrange[2 * k + 1]
+                                  : std::numeric_limits<double>::infinity());
   }
   if (m->na != 0) fail("actuators with activation state are not supported");
   return r;
@@ -118,7 +124,8 @@ struct Memo::Shard {
   // the heap an entry takes: its node, key and state, its index node and bucket, and malloc's
   // bookkeeping of those four blocks (an estimate; glibc adds about 16 bytes a block)
   static size_t footprint(const Node& n) {
-    return sizeof(Node) + 2 * sizeof(void*) + n.key.capacity() + n.entry.state.capacity() * sizeof(double) +
+    return sizeof(Node) + 2 * sizeof(void*) + n.key.capacity() +
+           n.entry.state.capacity() * sizeof(double) +
            sizeof(std::pair<const Key, List::iterator>) + 2 * sizeof(void*) + 4 * 16;
   }
 };
@@ -217,7 +224,8 @@ World::World(std::shared_ptr<const Robot> robot, const Physics& physics, std::sh
   probe_ = mj_makeData(m);
   try {
     if (!d_ || !probe_) throw Error(robot_->path_ + ": cannot allocate MuJoCo data");
-    stride_ = 1 + 3 * static_cast<size_t>(m->nv) + m->nq + m->na + m->nu + 6 * static_cast<size_t>(m->nbody);
+    stride_ = 1 + 3 * static_cast<size_t>(m->nv) + m->nq + m->na + m->nu +
+              6 * static_cast<size_t>(m->nbody);
     compact_ = 1 + 2 * static_cast<size_t>(m->nv) + m->nq + m->nu;
     warnings_ = warning_count(d_);
     land();
@@ -236,7 +244,8 @@ void World::land() {
   hold(std::vector<double>(static_cast<size_t>(m->nu), 0.0));
   const End e = simulate(physics_.max_steps);
   if (e != End::REST || tilt_deg() > physics_.tilt_deg)
-    throw Error(robot_->path_ + ": the robot does not land upright and come to rest after its release " +
+    throw Error(robot_->path_ +
+                ": the robot does not land upright and come to rest after its release " +
                 "(a modelling error)");
   landed_.resize(stride_);
   save_fields(landed_.data(), false);
@@ -307,12 +316,14 @@ void World::reset() {
 
 void World::check_not_cut_short() const {
   if (cut_short_)
-    throw Error("snake world: the state of a simulation cut short at its budget was not computed "
-                "(restore the world first)");
+    throw Error(
+        "snake world: the state of a simulation cut short at its budget was not computed "
+        "(restore the world first)");
 }
 
 void World::hold(const std::vector<double>& torques) {
-  if (static_cast<int>(torques.size()) != robot_->hinges()) throw Error("World::hold: one torque per hinge");
+  if (static_cast<int>(torques.size()) != robot_->hinges())
+    throw Error("World::hold: one torque per hinge");
   hold(torques.data());
 }
 
@@ -400,7 +411,8 @@ End World::simulate(int64_t max_steps) {
       warnings_ = w;
       return End::UNSTABLE;
     }
-    if (watcher_) [[unlikely]] watcher_->stepped(m, d_);
+    if (watcher_) [[unlikely]]
+      watcher_->stepped(m, d_);
     // xaxis is the pose at the start of this step (computed inside mj_step)
     for (int j : robot_->hinge_joint_)
       if (std::fabs(d_->xaxis[3 * j + 2]) > tilt_sin) return End::TUMBLED;

@@ -5,10 +5,10 @@
 #pragma once
 
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <string>
-#include <atomic>
 #include <string_view>
 #include <vector>
 
@@ -26,10 +26,10 @@ constexpr int kMaxHinges = 16;  // ApplyForces' largest arity
 struct Physics {
   double rest_speed = 3e-4;  // at rest: every |qvel| below this (m/s, rad/s) ...
   int rest_steps = 40;       // ... for this many consecutive steps
-  int64_t max_steps = 4000;  // an ApplyForces ends after this many steps even if still moving (20 s)
-  double tilt_deg = 45;      // tumbled: the hinge axes tilt more than this out of the horizontal
+  int64_t max_steps =
+      4000;              // an ApplyForces ends after this many steps even if still moving (20 s)
+  double tilt_deg = 45;  // tumbled: the hinge axes tilt more than this out of the horizontal
 };
-
 
 // A robot loaded from MJCF: the mjModel and the ids ApplyForces needs. Immutable once loaded.
 class Robot {
@@ -52,7 +52,7 @@ class Robot {
   mjModel_* m_ = nullptr;
   std::string path_;
   int nose_site_ = -1;
-  std::vector<int> hinge_joint_;     // joint of motor k
+  std::vector<int> hinge_joint_;           // joint of motor k
   std::vector<double> ctrl_lo_, ctrl_hi_;  // clamp of motor k (+-inf if unlimited)
 };
 
@@ -95,10 +95,10 @@ class Memo {
   struct Stats {
     uint64_t hits = 0, misses = 0;  // holds found / not found
     uint64_t steps_simulated = 0;   // mj_step calls of the worlds using this memo
-    uint64_t steps_saved = 0;       // steps not simulated thanks to the memo (replayed, or cut short)
+    uint64_t steps_saved = 0;  // steps not simulated thanks to the memo (replayed, or cut short)
     uint64_t stores = 0, evictions = 0;
     size_t entries = 0, capacity = 0;
-    size_t bytes = 0;               // memory held by the entries (an estimate of the heap used)
+    size_t bytes = 0;  // memory held by the entries (an estimate of the heap used)
   };
 
   explicit Memo(size_t capacity);
@@ -144,7 +144,8 @@ class World final : public Restorable {
   // Makes the world and drops the robot: released from its initial pose with zero torques and
   // simulated until at rest (not charged, spec §11-E7). Throws Error if it tumbles or does not come
   // to rest while landing: that is a modelling error, not a search result.
-  World(std::shared_ptr<const Robot> robot, const Physics& physics, std::shared_ptr<Memo> memo = nullptr);
+  World(std::shared_ptr<const Robot> robot, const Physics& physics,
+        std::shared_ptr<Memo> memo = nullptr);
   ~World() override;
   World(const World&) = delete;
   World& operator=(const World&) = delete;
@@ -177,7 +178,7 @@ class World final : public Restorable {
   Vec3 nose() const;
   double tilt_deg() const;  // largest tilt of a hinge axis out of the horizontal
   const Vec3& landed_nose() const { return landed_nose_; }
-  double walk() const;      // horizontal distance of the nose tip from where it was after landing
+  double walk() const;  // horizontal distance of the nose tip from where it was after landing
 
   const Robot& robot() const { return *robot_; }
   const Physics& physics() const { return physics_; }
@@ -203,24 +204,25 @@ class World final : public Restorable {
 
   std::shared_ptr<const Robot> robot_;
   Physics physics_;
-  mjData_* d_ = nullptr;      // the live state
-  mjData_* probe_ = nullptr;  // scratch for measurements
-  size_t stride_ = 0;         // numbers in one saved state
-  size_t compact_ = 0;        // numbers in a memo key or state
-  std::vector<double> saved_; // stack of saved states, stride_ numbers each
+  mjData_* d_ = nullptr;       // the live state
+  mjData_* probe_ = nullptr;   // scratch for measurements
+  size_t stride_ = 0;          // numbers in one saved state
+  size_t compact_ = 0;         // numbers in a memo key or state
+  std::vector<double> saved_;  // stack of saved states, stride_ numbers each
   std::vector<double> landed_;
   Vec3 landed_nose_{};
   int64_t held_steps_ = 0;
   int rest_run_ = 0;
-  int64_t warnings_ = 0;      // MuJoCo warnings seen so far on d_
+  int64_t warnings_ = 0;  // MuJoCo warnings seen so far on d_
   uint64_t stepped_ = 0;
   std::shared_ptr<Memo> memo_;
   StepWatcher* watcher_ = nullptr;  // sees every step; null in the search
-  std::string key_;           // the memo key of the current hold
-  Memo::Entry known_;         // what the memo knew about it at hold(), or recorded since
+  std::string key_;                 // the memo key of the current hold
+  Memo::Entry known_;               // what the memo knew about it at hold(), or recorded since
   bool have_known_ = false;
-  bool cut_short_ = false;    // see advance()
-  // the measurements of the current state, valid while measured_ (any change of the state clears it)
+  bool cut_short_ = false;  // see advance()
+  // the measurements of the current state, valid while measured_ (any change of the state clears
+  // it)
   mutable bool measured_ = false;
   mutable Vec3 nose_{};
   mutable double tilt_ = 0;

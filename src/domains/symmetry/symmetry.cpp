@@ -18,7 +18,8 @@ Flow push_to_D(Exec& x, Value v) {
   return Flow::CONTINUE;
 }
 
-// solved when the 2n topmost entries of Ds are n ones then n twos; costs the cells read (at least 1)
+// solved when the 2n topmost entries of Ds are n ones then n twos; costs the cells read (at least
+// 1)
 struct SymmetryGoal {
   static constexpr bool present = true;
   static constexpr bool reads_registers = false;  // Ds only
@@ -63,7 +64,8 @@ std::vector<DomainInstruction> Symmetry::instructions() const {
 }
 
 void Symmetry::check_instance(int64_t n) const {
-  if (n < 1 || n > 100000) throw Error("symmetry: instance n = " + std::to_string(n) + " is not in 1..100000");
+  if (n < 1 || n > 100000)
+    throw Error("symmetry: instance n = " + std::to_string(n) + " is not in 1..100000");
 }
 
 void Symmetry::init(Tape& tp, int64_t n) const {
@@ -77,9 +79,6 @@ bool Symmetry::solved(const Tape& tp, Time* cost) const {
   return g.solved;
 }
 
-
-nlohmann::json Symmetry::results(const Tape& tp) const {
-  return {{"Ds", tp.Ds_values()}};
-}
+nlohmann::json Symmetry::results(const Tape& tp) const { return {{"Ds", tp.Ds_values()}}; }
 
 }  // namespace oops
