@@ -362,8 +362,7 @@ TEST(Errors, UnreadableOrTruncatedRunDirectory) {
   before = snapshot(d);
   expect_error(oops("resume " + q(d)), {d + "/checkpoint.json", "checksum"}, "altered checkpoint");
   EXPECT_EQ(snapshot(d), before);
-  fs::remove(d + "/checkpoint.json");
-  expect_error(oops("resume " + q(d)), {d + "/checkpoint.json", "cannot read"}, "no checkpoint");
+  // (no checkpoint at all is no error: resume starts the run again, run_dir_test.cpp)
 
   // the experiment copy missing or broken
   d = copy_of_run("experiment");

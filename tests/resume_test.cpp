@@ -91,13 +91,13 @@ void interrupt_and_resume(const std::string& name, int sig, std::chrono::millise
   wait_for(pid);
   for (int k = 0; k < 3 && !(fs::exists(d + "/summary.json") && summary(d)["tasks"].size() == 4);
        ++k) {
-    if (!fs::exists(d + "/checkpoint.json")) {
-      // killed before the first checkpoint: nothing to resume, start again
-      fs::remove_all(d);
+    if (!fs::exists(d + "/experiment.toml")) {
+      // killed before it wrote anything: the directory is empty (or absent), and run takes it
       ASSERT_EQ(
           wait_for(spawn({OOPS_BINARY, "run", "symmetry", "--tasks", kTasks, "--out", d, "-q"})),
           0);
     } else {
+      // with or without a checkpoint: resume continues it, or starts it again
       ASSERT_EQ(wait_for(spawn({OOPS_BINARY, "resume", d, "-q", "--threads", resume_threads})), 0)
           << name;
     }
@@ -157,8 +157,10 @@ TEST(Resume, RefusesDamagedOrForeignCheckpoints) {
     toml << "\n# edited\n";
   }
   EXPECT_THROW(resume_experiment(d, opt), Error);
+  // no checkpoint at all: the run starts again from its experiment copy (run_dir_test.cpp)
   fs::remove(cp);
-  EXPECT_THROW(resume_experiment(d, opt), Error);
+  EXPECT_NO_THROW(resume_experiment(d, opt));
+  EXPECT_TRUE(fs::exists(cp));
   EXPECT_THROW(resume_experiment(d + "-missing", opt), Error);
 }
 

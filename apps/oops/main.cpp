@@ -463,7 +463,7 @@ int main(int argc, char** argv) {
       opt.threads = threads;
       std::string dir = run_experiment(x, opt);
       std::printf("run directory: %s\n", dir.c_str());
-      return 0;
+      return stop_signal() ? 128 + stop_signal() : 0;  // as a shell reports a command it stopped
     }
     if (*resume) {
       RunOptions opt;
@@ -473,7 +473,7 @@ int main(int argc, char** argv) {
       opt.catch_signals = true;
       opt.threads = threads;
       resume_experiment(run_dir, opt);
-      return 0;
+      return stop_signal() ? 128 + stop_signal() : 0;
     }
     if (*rend) {
       ra.task_given = rend_task->count() > 0;

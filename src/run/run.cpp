@@ -2,8 +2,10 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -126,15 +128,55 @@ class Recorder : public SearchObserver {
   bool shown_ = false;
 };
 
+// A directory name made from an experiment's name: letters, digits and . _ + - are kept, anything
+// else (a '/', a NUL, a newline, a space) becomes '_', so the run stays inside runs/; no leading
+// '.', at most 64 characters, "run" if nothing is left.
+std::string dir_name_of(const std::string& name) {
+  std::string d;
+  for (char c : name) {
+    const bool keep =
+        std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '+' || c == '-';
+    d += keep && static_cast<unsigned char>(c) < 128 ? c : '_';
+    if (d.size() == 64) break;
+  }
+  while (!d.empty() && d.front() == '.') d.erase(d.begin());
+  return d.empty() ? "run" : d;
+}
+
 std::string new_run_dir(const std::string& name) {
   std::time_t now = std::time(nullptr);
   char stamp[32];
   std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::localtime(&now));
-  std::string base = "runs/" + name + "-" + stamp;
+  const std::string base = "runs/" + dir_name_of(name) + "-" + stamp;
   std::string dir = base;
-  for (int k = 2; fs::exists(dir); ++k) dir = base + "-" + std::to_string(k);
+  for (int k = 2; fs::exists(dir); ++k) {
+    if (k > 1000) throw Error(base + ": a thousand run directories of this second exist already");
+    dir = base + "-" + std::to_string(k);
+  }
   return dir;
 }
+
+// Holds an exclusive lock on a run directory while a process drives its run, so that two oops
+// processes cannot write one run. flock on the directory itself: no file is created, and the
+// kernel drops the lock when the process ends, however it ends (kill -9 included).
+class RunLock {
+ public:
+  explicit RunLock(const std::string& dir) {
+    fd_ = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (fd_ < 0) throw Error(dir + ": cannot open the run directory");
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      ::close(fd_);
+      throw Error(dir +
+                  ": another oops process is running this run (wait for it to end, or stop it)");
+    }
+  }
+  ~RunLock() { ::close(fd_); }
+  RunLock(const RunLock&) = delete;
+  RunLock& operator=(const RunLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
 
 }  // namespace
 
@@ -365,7 +407,9 @@ SearchState state_from(const nlohmann::json& j) {
 }
 
 Searcher* g_running = nullptr;
-extern "C" void on_stop_signal(int) {
+volatile sig_atomic_t g_stop_signal = 0;
+extern "C" void on_stop_signal(int sig) {
+  g_stop_signal = sig;
   if (g_running) g_running->request_stop();
 }
 
@@ -379,6 +423,12 @@ class RunLoop : public Recorder {
 
   Searcher& searcher() { return s_; }
   nlohmann::json& tasks() { return tasks_; }
+
+  void write_summary() {
+    nlohmann::json summary = make_summary(s_, tasks_);
+    add_statistics(summary, x_);
+    write_file_atomic(dir_ + "/summary.json", summary.dump(2) + "\n");
+  }
 
   void checkpoint() {
     write_file_atomic(dir_ + "/checkpoint.json",
@@ -394,6 +444,7 @@ class RunLoop : public Recorder {
     struct sigaction old_int {
     }, old_term{};
     if (opt_.catch_signals) {
+      g_stop_signal = 0;
       g_running = &s_;
       struct sigaction sa {};
       sa.sa_handler = on_stop_signal;
@@ -418,9 +469,7 @@ class RunLoop : public Recorder {
         std::fflush(stdout);
       }
       tasks_.push_back(task_json(s_.model().lang, r));
-      nlohmann::json summary = make_summary(s_, tasks_);
-      add_statistics(summary, x_);
-      write_file_atomic(dir_ + "/summary.json", summary.dump(2) + "\n");
+      write_summary();
       checkpoint();
     }
     clear_line();
@@ -453,6 +502,27 @@ class RunLoop : public Recorder {
 
 }  // namespace
 
+int stop_signal() { return g_stop_signal; }
+
+namespace {
+
+// The --tasks of the last start of the run recorded in DIR/events.jsonl (0: none recorded); lines
+// that are not JSON (a write cut short by a kill) are skipped.
+size_t max_tasks_started_with(const std::string& dir) {
+  std::ifstream in(dir + "/events.jsonl");
+  size_t n = 0;
+  for (std::string line; std::getline(in, line);) {
+    const nlohmann::json e = nlohmann::json::parse(line, nullptr, false);
+    if (!e.is_object() || !e.contains("max_tasks") || !e["max_tasks"].is_number_unsigned())
+      continue;
+    const std::string kind = e.value("event", "");
+    if (kind == "run_started" || kind == "run_restarted") n = e["max_tasks"].get<size_t>();
+  }
+  return n;
+}
+
+}  // namespace
+
 std::string run_experiment(const Experiment& x, const RunOptions& opt) {
   std::string dir = opt.out_dir.empty() ? new_run_dir(x.name) : opt.out_dir;
   if (fs::exists(dir) && !fs::is_empty(dir))
@@ -461,10 +531,15 @@ std::string run_experiment(const Experiment& x, const RunOptions& opt) {
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw Error(dir + ": cannot create (" + ec.message() + ")");
+  RunLock lock(dir);
   write_file_atomic(dir + "/experiment.toml", x.text);
 
   RunLoop run(x, dir, opt);
-  run.event({{"event", "run_started"}, {"experiment", x.name}, {"tasks", x.tasks().size()}});
+  // max_tasks: what a resume needs if the run stops before its first checkpoint
+  run.event({{"event", "run_started"},
+             {"experiment", x.name},
+             {"tasks", x.tasks().size()},
+             {"max_tasks", opt.max_tasks}});
   run.loop();
   return dir;
 }
@@ -473,8 +548,25 @@ void resume_experiment(const std::string& dir, const RunOptions& opt) {
   if (!fs::is_directory(dir)) throw Error(dir + ": no such run directory");
   const std::string copy = dir + "/experiment.toml";
   if (!fs::exists(copy)) throw Error(copy + ": missing (not a run directory?)");
+  RunLock lock(dir);
   Experiment x = load_experiment(copy);
-  nlohmann::json cp = read_checkpoint(dir + "/checkpoint.json", x);
+  const std::string cp_path = dir + "/checkpoint.json";
+  if (!fs::exists(cp_path)) {
+    // stopped before its first checkpoint (killed at once, or the disk was full): nothing was
+    // searched that counts, so the run starts again from the experiment it holds
+    RunOptions o = opt;
+    if (!o.max_tasks) o.max_tasks = max_tasks_started_with(dir);
+    RunLoop run(x, dir, o);
+    if (!opt.quiet)
+      std::fprintf(stderr, "oops: %s has no checkpoint yet: starting its run again\n", dir.c_str());
+    run.event({{"event", "run_restarted"},
+               {"experiment", x.name},
+               {"tasks", x.tasks().size()},
+               {"max_tasks", o.max_tasks}});
+    run.loop();
+    return;
+  }
+  nlohmann::json cp = read_checkpoint(cp_path, x);
   RunOptions o = opt;
   if (!o.max_tasks) o.max_tasks = cp.value("max_tasks", size_t{0});  // the run's own --tasks
   RunLoop run(x, dir, o);
@@ -487,6 +579,22 @@ void resume_experiment(const std::string& dir, const RunOptions& opt) {
     throw Error(dir + "/checkpoint.json: incomplete (" + e.what() + ")");
   } catch (const Error& e) {
     throw Error(dir + "/checkpoint.json: " + e.what());
+  }
+  const size_t done = run.tasks().size();
+  if (run.searcher().finished() || (o.max_tasks && done >= o.max_tasks)) {
+    // nothing to search: say so, and write summary.json again from the checkpoint (it may be lost)
+    if (done > 0) run.write_summary();
+    if (!opt.quiet) {
+      if (run.searcher().finished())
+        std::fprintf(stderr, "oops: %s: the run has finished (%zu tasks); nothing to resume\n",
+                     dir.c_str(), done);
+      else
+        std::fprintf(stderr,
+                     "oops: %s: the run has done the %zu tasks its --tasks asks for; "
+                     "oops resume %s --tasks N (N > %zu) goes on\n",
+                     dir.c_str(), done, dir.c_str(), done);
+    }
+    return;
   }
   run.event({{"event", "run_resumed"}, {"tasks_solved", run.searcher().tasks_done()}});
   run.loop();

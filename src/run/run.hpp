@@ -28,7 +28,13 @@ std::string run_experiment(const Experiment& x, const RunOptions& opt);
 // the finished run's summary.json equals that of an uninterrupted run except wall times.
 // Throws Error if the directory, its experiment copy or its checkpoint is missing, corrupted or
 // of another experiment or format version.
+// A directory without a checkpoint (stopped before its first) starts its run again; a run that
+// has nothing left to do (finished, or at its --tasks) writes summary.json again and says so.
+// One process at a time drives a run directory: another gets an Error.
 void resume_experiment(const std::string& dir, const RunOptions& opt);
+// The signal (SIGINT or SIGTERM) that stopped the last run_experiment or resume_experiment with
+// catch_signals, or 0 if none did.
+int stop_signal();
 
 // The summary of a search so far (deterministic except the wall_s fields); `tasks` holds the
 // task_json() entries of the finished tasks.

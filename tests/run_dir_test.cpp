@@ -1,0 +1,185 @@
+// A run directory is never dead and never escapes: names that are no directory names, a stop
+// before the first checkpoint, a lost summary, two processes on one run, a stop by a signal.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/file.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "run/run.hpp"
+
+extern char** environ;
+
+namespace oops {
+namespace {
+
+namespace fs = std::filesystem;
+
+// symmetry.toml cut to its first task (a few milliseconds of search), under another name
+std::string tiny_experiment(const std::string& name_toml) {
+  std::string t = load_experiment("symmetry").text;
+  t = t.substr(0, t.find("[[paper]]"));
+  const size_t name = t.find("name = \"symmetry\"");
+  t.replace(name, std::string("name = \"symmetry\"").size(), "name = " + name_toml);
+  const size_t inst = t.find("instances = [1, 30]");
+  t.replace(inst, std::string("instances = [1, 30]").size(), "instances = [1, 1]");
+  return t;
+}
+
+// A scratch directory that is the working directory while it lives.
+class ScratchCwd {
+ public:
+  explicit ScratchCwd(const std::string& tag) : old_(fs::current_path()) {
+    dir_ = fs::temp_directory_path() / ("oops-rundir-" + tag + "-" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    fs::current_path(dir_);
+  }
+  ~ScratchCwd() {
+    fs::current_path(old_);
+    fs::remove_all(dir_);
+  }
+  const fs::path& path() const { return dir_; }
+
+ private:
+  fs::path old_, dir_;
+};
+
+RunOptions quiet_options(const std::string& out = "") {
+  RunOptions o;
+  o.out_dir = out;
+  o.quiet = true;
+  return o;
+}
+
+nlohmann::json comparable_summary(const std::string& dir) {
+  nlohmann::json j = read_summary(dir);
+  for (auto& t : j["tasks"]) {
+    t.erase("wall_s");
+    t.erase("work");
+  }
+  j["totals"].erase("wall_s");
+  j["totals"].erase("work");
+  return j;
+}
+
+TEST(RunDir, NamesThatAreNoDirectoryNamesStayInsideRuns) {
+  ScratchCwd cwd("names");
+  // a NUL, two levels up, a newline, a slash, only dots, nothing
+  for (const char* name : {"\"a\\u0000b\"", "\"../../escaped\"", "\"two\\nlines\"", "\"x/y\"",
+                           "\"..\"", "\"\""}) {
+    const Experiment x = parse_experiment(tiny_experiment(name), "inline");
+    // twice: the second run of the same second gets another directory (the NUL once made this
+    // search spin forever)
+    for (int k = 0; k < 2; ++k) {
+      const fs::path dir = run_experiment(x, quiet_options());
+      EXPECT_EQ(dir.parent_path(), fs::path("runs")) << name;
+      const std::string leaf = dir.filename().string();
+      EXPECT_EQ(leaf.find_first_of(std::string("/\n\0", 3)), std::string::npos) << name;
+      EXPECT_NE(leaf.front(), '.') << name;
+      EXPECT_TRUE(fs::exists(dir / "summary.json")) << name << " " << dir;
+    }
+  }
+  // nothing was created outside runs/
+  for (const auto& e : fs::directory_iterator(cwd.path()))
+    EXPECT_EQ(e.path().filename(), "runs") << e.path();
+  EXPECT_FALSE(fs::exists(cwd.path().parent_path() / "escaped"));
+}
+
+TEST(RunDir, ResumeWithoutCheckpointStartsTheRunAgain) {
+  ScratchCwd cwd("nocheckpoint");
+  const Experiment x = parse_experiment(tiny_experiment("\"t\""), "inline");
+  const std::string ref = run_experiment(x, quiet_options("ref"));
+  // what a kill -9 in the first milliseconds leaves: the experiment copy and an empty event log
+  fs::create_directories("dead");
+  { std::ofstream("dead/experiment.toml") << x.text; }
+  { std::ofstream("dead/events.jsonl"); }
+  resume_experiment("dead", quiet_options());
+  EXPECT_TRUE(fs::exists("dead/checkpoint.json"));
+  EXPECT_EQ(comparable_summary("dead"), comparable_summary(ref));
+}
+
+TEST(RunDir, ARestartedRunKeepsItsTasksLimit) {
+  ScratchCwd cwd("restartlimit");
+  const Experiment x = load_experiment("symmetry");
+  RunOptions two = quiet_options("ref");
+  two.max_tasks = 2;
+  const std::string ref = run_experiment(x, two);
+  // killed after its start event, before the first checkpoint
+  fs::create_directories("dead");
+  { std::ofstream("dead/experiment.toml") << x.text; }
+  {
+    std::ofstream("dead/events.jsonl")
+        << "{\"event\":\"run_started\",\"experiment\":\"symmetry\",\"max_tasks\":2,\"tasks\":30}\n{\"ev";
+  }
+  resume_experiment("dead", quiet_options());
+  EXPECT_EQ(comparable_summary("dead"), comparable_summary(ref));
+}
+
+TEST(RunDir, ResumeOfAFinishedRunWritesALostSummaryAgain) {
+  ScratchCwd cwd("lostsummary");
+  const Experiment x = parse_experiment(tiny_experiment("\"t\""), "inline");
+  const std::string dir = run_experiment(x, quiet_options("r"));
+  const nlohmann::json before = read_summary(dir);
+  fs::remove(dir + "/summary.json");
+  resume_experiment(dir, quiet_options());
+  EXPECT_EQ(read_summary(dir), before);  // wall times too: they come from the checkpoint
+}
+
+TEST(RunDir, ASecondProcessCannotDriveARun) {
+  ScratchCwd cwd("lock");
+  const Experiment x = parse_experiment(tiny_experiment("\"t\""), "inline");
+  const std::string dir = run_experiment(x, quiet_options("r"));
+  // another process's lock (flock conflicts between separate opens, in one process too)
+  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
+  ASSERT_GE(fd, 0);
+  ASSERT_EQ(::flock(fd, LOCK_EX | LOCK_NB), 0);
+  try {
+    resume_experiment(dir, quiet_options());
+    ADD_FAILURE() << "resume ran beside a lock holder";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("another oops process"), std::string::npos) << e.what();
+  }
+  ::close(fd);
+  EXPECT_NO_THROW(resume_experiment(dir, quiet_options()));  // the lock is gone with its holder
+}
+
+int run_and_signal(const std::string& dir, int sig) {
+  const std::vector<std::string> args = {OOPS_BINARY, "run", "hanoi", "--out", dir, "-q"};
+  std::vector<char*> argv;
+  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&fa, 2, "/dev/null", O_WRONLY, 0);
+  pid_t pid = -1;
+  EXPECT_EQ(posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ), 0);
+  posix_spawn_file_actions_destroy(&fa);
+  // the hanoi run takes many minutes; stop it once it has checkpointed
+  for (int k = 0; k < 200 && !fs::exists(dir + "/checkpoint.json"); ++k)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  kill(pid, sig);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
+}
+
+TEST(RunDir, AStopBySignalExitsWithTheShellsCode) {
+  ScratchCwd cwd("signal");
+  EXPECT_EQ(run_and_signal((cwd.path() / "int").string(), SIGINT), 128 + SIGINT);
+  EXPECT_EQ(run_and_signal((cwd.path() / "term").string(), SIGTERM), 128 + SIGTERM);
+  EXPECT_TRUE(fs::exists(cwd.path() / "int" / "checkpoint.json"));
+}
+
+}  // namespace
+}  // namespace oops
