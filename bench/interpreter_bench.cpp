@@ -1,5 +1,6 @@
-// Interpreter throughput on the published solvers (spec §8.5), in OOPS time units per second of
-// CPU time (per core; the rates use CPU time, which a busy machine disturbs less than wall time).
+// Interpreter throughput on the published solvers (OOPS paper, Sect. 6), in OOPS time units per
+// second of CPU time (per core; the rates use CPU time, which a busy machine disturbs less than
+// wall time).
 //
 //   ./build/oops_bench                      # all workloads
 //   ./build/oops_bench --benchmark_filter=Hanoi --benchmark_repetitions=5

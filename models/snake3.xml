@@ -1,5 +1,5 @@
 <!--
-  The snake robot of Schmidhuber, Zhumatiy and Gagliolo (IAS-8, 2004), spec §9.1, for MuJoCo 2.2.2.
+  The snake robot of Schmidhuber, Zhumatiy and Gagliolo (IAS-8, 2004; docs/semantics.md, "The snake"), for MuJoCo 2.2.2.
 
   Three rigid segments, each 4 m long, 1 m apart, joined by two hinges in the middle of the gaps.
   Both hinges bend the snake in its vertical (x, z) plane, which is perpendicular to the ground when
@@ -9,7 +9,7 @@
   Choices (tuning notes; the issue's measured starting point unless said otherwise):
   * segments: boxes 4 x 0.5 x 0.3 m, 1 kg each (explicit inertia of a uniform box). Their centres
     of mass are moved sideways (+4, -3, +5 cm), so the snake is not perfectly balanced: careless,
-    violent moves tip it over (spec §9.1). Geometry stays symmetric.
+    violent moves tip it over (as in the paper). Geometry stays symmetric.
   * hinges: axis -y, so a POSITIVE angle (and torque) bends the snake concave-up (the ends rise,
     U shape) and a negative one concave-down (the hinge rises, the ends press down). Range +-90
     degrees, damping 2 N m s/rad.
@@ -18,7 +18,7 @@
     are clamped, like a real motor's limit): without a limit a program computing 500 N m throws the
     3 kg snake 20 m through the air in one ApplyForces, and thousands make the simulation explode.
   * actuator order = ApplyForces order: motor 1 drives hinge1 (tail side) and takes the value on
-    top of ds, motor 2 drives hinge2 (nose side) and takes the value below it (spec §11-E3).
+    top of ds, motor 2 drives hinge2 (nose side) and takes the value below it (docs/semantics.md, "The snake").
   * time step 5 ms, implicit integrator, Newton solver, elliptic friction cone, impratio 10 and 10
     noslip iterations: without noslip, poses held by friction creep and never come to rest.
   * friction 1 (MuJoCo's default sliding friction) between boxes and floor.

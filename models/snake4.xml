@@ -10,7 +10,7 @@
   Choices (tuning notes; the issue's measured starting point unless said otherwise):
   * segments: boxes 4 x 0.5 x 0.3 m, 1 kg each (explicit inertia of a uniform box). Their centres
     of mass are moved sideways (+4, -3, +5, -2 cm), so the snake is not perfectly balanced: careless,
-    violent moves tip it over (spec §9.1). Geometry stays symmetric.
+    violent moves tip it over (as in the paper). Geometry stays symmetric.
   * hinges: axis -y, so a POSITIVE angle (and torque) bends the snake concave-up (the ends rise,
     U shape) and a negative one concave-down (the hinge rises, the ends press down). Range +-90
     degrees, damping 2 N m s/rad.
@@ -19,7 +19,7 @@
     are clamped, like a real motor's limit): without a limit a program computing 500 N m throws the
     snake 20 m through the air in one ApplyForces, and thousands make the simulation explode.
   * actuator order = ApplyForces order: motor k drives hinge k (counted from the tail) and takes the
-    k-th value from the top of ds: ApplyForces pops three torques here (spec §11-E3).
+    k-th value from the top of ds: ApplyForces pops three torques here (docs/semantics.md, "The snake").
   * time step 5 ms, implicit integrator, Newton solver, elliptic friction cone, impratio 10 and 10
     noslip iterations: without noslip, poses held by friction creep and never come to rest.
   * friction 1 (MuJoCo's default sliding friction) between boxes and floor.

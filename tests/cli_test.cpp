@@ -166,7 +166,7 @@ TEST(Cli, InstructionsListing) {
   EXPECT_EQ(field(73, 2), "endnp");
   EXPECT_NE(field(71, 7).find("c0 toD dp2ds dec toD qot def up rt0 dec intopf cpn qot ret"),
             std::string::npos);
-  // the cost column of the instructions whose cost is not 1 (spec §4.5)
+  // the cost column of the instructions whose cost is not 1 (docs/semantics.md)
   for (int z = 1; z <= 73; ++z) {
     const std::string name = field(z, 2), cost = field(z, 7);
     if (name == "powr") {
@@ -182,7 +182,7 @@ TEST(Cli, InstructionsListing) {
       EXPECT_EQ(cost, "1");
     }
   }
-  // the Hanoi family's boosts (spec §8.4): 74 / 511
+  // the Hanoi family's boosts (docs/fidelity.md): 74 / 511
   r = oops("instructions hanoi");
   all = lines(r.out);
   ASSERT_EQ(all.size(), 75u);

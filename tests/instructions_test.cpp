@@ -1,5 +1,5 @@
 // Every instruction of src/lang/instructions.def, the domain instructions and declared-program
-// calls (spec §6, §4.5, §11-B): effect, exact cost, every illegal use, the pre-charge rule, and
+// calls (docs/semantics.md): effect, exact cost, every illegal use, the pre-charge rule, and
 // that undoing the log restores the tape bitwise.
 //
 // Table-driven: a Case runs its program's first token once (max_steps = 1) on a bare tape without
@@ -102,7 +102,7 @@ std::unique_ptr<Rig> make(const std::string& program, const std::vector<Value>& 
 
 std::vector<Case> legal_cases() {
   std::vector<Case> v;
-  // arithmetic §6.2
+  // arithmetic (docs/semantics.md, "Arithmetic")
   for (int k = 0; k <= 9; ++k)
     v.push_back({.program = std::string(1, 'c') + std::to_string(k), .ds = {7}, .want = {7, k}});
   for (int k = 1; k <= 9; ++k)
@@ -133,13 +133,13 @@ std::vector<Case> legal_cases() {
   v.push_back({.program = "powr", .ds = {3, 1}, .want = {3}, .cost = 1});
   v.push_back({.program = "powr", .ds = {2, 62}, .want = {Value{1} << 62}, .cost = 62});
   v.push_back({.program = "powr", .ds = {1, 1000}, .want = {1}, .cost = 1000});
-  // snake vector helpers §6.9 (E4: x1 deepest)
+  // snake vector helpers (x1 deepest)
   v.push_back({.program = "mul2", .ds = {9, 10, 3, 7, 2}, .want = {9, 30, 14}});
   v.push_back({.program = "add2", .ds = {10, 3, 7, 2}, .want = {13, 9}});
   v.push_back({.program = "sub2", .ds = {10, 3, 7, 2}, .want = {7, 5}});
   v.push_back({.program = "neg2", .ds = {1, 3, -4}, .want = {1, -3, 4}});
   v.push_back({.program = "pushone2", .ds = {5}, .want = {5, 1, 1}});
-  // boolean §6.3
+  // boolean (docs/semantics.md, "Boolean")
   v.push_back({.program = "eq", .ds = {3, 3}, .want = {1}});
   v.push_back({.program = "eq", .ds = {3, 4}, .want = {0}});
   v.push_back({.program = "geq", .ds = {4, 3}, .want = {1}});
@@ -162,7 +162,8 @@ std::vector<Case> legal_cases() {
   v.push_back(
       {.program = "add", .ds = {2, 3}, .want = {5}, .setup = [](Rig& r) { r.in_frame(2, -1); }});
 
-  // pushing code §6.5: program 1..5 = declared, 6.. = self-discovered, 0 = the running program
+  // pushing code (docs/semantics.md, "Pushing code"): program 1..5 = declared, 6.. =
+  // self-discovered, 0 = the running program
   {
     std::vector<Value> w = {9};
     for (Value z : body_of("defnp")) w.push_back(z);
@@ -300,7 +301,7 @@ std::vector<Case> legal_cases() {
                .frozen = {"c1 c2"}});
   v.push_back({.program = "insq", .ds = {10, 0, 1}, .want = {10, T("insq")}, .cost = 1});
 
-  // editing strings §6.6
+  // editing strings (docs/semantics.md, "Editing strings")
   v.push_back({.program = "cpn", .ds = {1, 2, 3, 2}, .want = {1, 2, 3, 2, 3}, .cost = 2});
   v.push_back({.program = "cpn", .ds = {1, 2, 3, 3}, .want = {1, 2, 3, 1, 2, 3}, .cost = 3});
   v.push_back({.program = "cpn", .ds = {1, 2, 3, 1}, .want = {1, 2, 3, 3}, .cost = 1});
@@ -360,7 +361,7 @@ std::vector<Case> legal_cases() {
                .cost = 1,
                .setup = [](Rig& r) { r.in_frame(2, -1); }});
 
-  // simple stack manipulators §6.4
+  // simple stack manipulators (docs/semantics.md, "Stack manipulators")
   v.push_back({.program = "del", .ds = {1, 2}, .want = {1}});
   v.push_back({.program = "clear", .ds = {1, 2, 3}, .want = {}});
   v.push_back({.program = "clear", .ds = {}, .want = {}});
@@ -469,7 +470,7 @@ std::vector<Case> legal_cases() {
                  r.in_frame(1, -1);
                }});
 
-  // control §6.7
+  // control (docs/semantics.md, "Control")
   v.push_back({.program = "jmp1 c1 c2 c3",
                .ds = {4},
                .want = {4},
@@ -751,7 +752,7 @@ std::vector<Case> legal_cases() {
                  EXPECT_EQ(r.frame(1, 1), 0);
                }});
 
-  // bias-shifting §6.8
+  // bias-shifting (docs/semantics.md, "Bias-shifting")
   v.push_back({.program = "incQ", .ds = {T("add")}, .want = {T("add")}, .check = [](Rig& r) {
                  EXPECT_EQ(r.num(0, r.tok("add")), 2);
                  EXPECT_EQ(r.sum(0), r.m.lang.n_tokens() + 1);
@@ -914,7 +915,7 @@ std::vector<Case> legal_cases() {
                    },
                .check = [](Rig& r) { EXPECT_EQ(r.curp(), 0); }});
 
-  // domain instructions §6.9 (1toD/2toD on a bare tape; the Hanoi ones on a Hanoi tape, whose goal
+  // domain instructions (1toD/2toD on a bare tape; the Hanoi ones on a Hanoi tape, whose goal
   // test costs 1)
   v.push_back({.program = "1toD",
                .ds = {},
@@ -1690,7 +1691,7 @@ TEST(Instructions, LoopRunsUntilTheBudgetEnds) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// goal tests (spec §8.2 F3, §8.3 F4)
+// goal tests (docs/semantics.md, "Goal tests")
 
 TEST(GoalTest, SymmetryCostIsCellsRead) {
   struct G {

@@ -1,5 +1,5 @@
-// The language table (spec §6, §11-C2/C3): program text <-> tokens, names, aliases, declared
-// programs, pins; the layout of the experiments; experiment TOML errors.
+// The language table (docs/semantics.md, "Opcode layout"): program text <-> tokens, names, aliases,
+// declared programs, pins; the layout of the experiments; experiment TOML errors.
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -277,7 +277,7 @@ TEST(Language, Pins) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// the experiments' layout (spec §6.10, §6.11, §11-C1..C3)
+// the experiments' layout (docs/semantics.md, "Opcode layout")
 
 TEST(Language, SymmetryExperimentLayout) {
   Experiment x = load_experiment("symmetry");
@@ -286,7 +286,7 @@ TEST(Language, SymmetryExperimentLayout) {
   EXPECT_EQ(lang.n_tokens(), 73);
   EXPECT_EQ(lang.max_token(), 73);
   for (Token z = 1; z <= 73; ++z) EXPECT_TRUE(lang.valid(z)) << z;
-  // spec C2: 5 task-specific + 65 primitives + 3 declared
+  // 5 task-specific + 65 primitives + 3 declared = the paper's 73 tokens
   int prims = 0, doms = 0, decls = 0;
   for (Token z = 1; z <= 73; ++z) {
     prims += lang.info(z).op != Op::DOMAIN && lang.info(z).op != Op::DECLARED;
@@ -304,10 +304,10 @@ TEST(Language, SymmetryExperimentLayout) {
   EXPECT_EQ(lang.token("defnp"), 71);
   EXPECT_EQ(lang.token("calltp"), 72);
   EXPECT_EQ(lang.token("endnp"), 73);
-  // c1..c5 point to the five task-specific instructions (spec §6.11)
+  // c1..c5 point to the five task-specific instructions (docs/semantics.md, "Opcode layout")
   for (int k = 1; k <= 5; ++k)
     EXPECT_EQ(lang.token(std::string(1, 'c') + std::to_string(k)), 6 + k);
-  // the intermediate 1^n2^n programs compare the opcodes of intpf and cpn (spec §11-B1)
+  // the intermediate 1^n2^n programs compare the opcodes of intpf and cpn (docs/fidelity.md)
   EXPECT_GT(lang.token("intpf"), lang.token("cpn"));
   const auto& d = lang.declared();
   ASSERT_EQ(d.size(), 3u);
@@ -329,7 +329,7 @@ TEST(Language, SymmetryExperimentLayout) {
   EXPECT_EQ(m.a_frozen, 33);
   EXPECT_EQ(m.a_last, 34);
   EXPECT_EQ(m.code_end(), 33);
-  // the snake trace shows calltp's body at 15..21 (spec §9.6)
+  // the snake paper's trace (Table 1) shows calltp's body at 15..21
   EXPECT_EQ(m.lang.format(std::vector<Token>(m.code.begin() + 15, m.code.begin() + 22)),
             "qot topf dof intopf cpn qot ret");
   ASSERT_EQ(x.families.size(), 1u);

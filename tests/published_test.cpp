@@ -1,5 +1,6 @@
-// The published programs as an oracle (spec §7, §8.5), ported from the reference executor
-// /work/shared/reference/oops_reference.py (spec Appendix A).
+// The published programs as an oracle (docs/fidelity.md), ported from the small reference
+// executor (Python, not in this repository) with which the reconstructed semantics were first
+// checked against the published programs; its figures are quoted below.
 #include <gtest/gtest.h>
 
 #include "rig.hpp"
@@ -14,7 +15,7 @@ const char* kHanoi = "c3 dec boostq defnp c4 calltp c3 c5 calltp endnp";
 const char* kP5 =
     "defnp 2toD grt c2 c2 endnp boostq delD delD bsf 2toD fromD delD delD delD fromD bsf by2 "
     "bsf by2 fromD delD delD fromD cpnb bsf";
-// intermediate programs k = 1..4 of the 1^n2^n sequence (spec §8.5; reference file)
+// intermediate programs k = 1..4 of the 1^n2^n sequence (OOPS paper, Sect. 6)
 const char* kIntermediate[] = {
     "defnp 2toD",
     "defnp 2toD grt c2 c2 endnp",
@@ -40,7 +41,7 @@ TEST(Published, SymmetrySolverSolvesN1To30) {
     SCOPED_TRACE("n = " + std::to_string(n));
     ExecOutcome o = execute_programs(x, {kSolver}, 0, n, 1000000);
     EXPECT_EQ(o.stop, Stop::SOLVED);
-    EXPECT_EQ(o.start, 34);  // the first address after the declared code (spec §6.10)
+    EXPECT_EQ(o.start, 34);  // the first address after the declared code
     // Ds = [0] (defnp's marker), then 1^n 2^n
     std::vector<Value> want = {0};
     for (Value v : ones_twos(n)) want.push_back(v);
@@ -51,9 +52,10 @@ TEST(Published, SymmetrySolverSolvesN1To30) {
 }
 
 TEST(Published, SymmetrySolverTimeUnits) {
-  // spec §7: 101, 131, 165, 203, 245, 291 units for n = 1..6 with the test cost of F3. Our goal
-  // test charges 1 when Ds is empty (F3 "pick 1"): the first two instructions (defnp's call token
-  // and c0) run with Ds empty, so ours are exactly those + 2.
+  // The reference executor: 101, 131, 165, 203, 245, 291 units for n = 1..6, its goal test
+  // charging the Ds cells read and nothing for an empty Ds. Ours charges 1 when Ds is empty: the
+  // first two instructions (defnp's call token and c0) run with Ds empty, so ours are exactly those
+  // + 2.
   const Time spec[] = {101, 131, 165, 203, 245, 291};
   const Time ours[] = {103, 133, 167, 205, 247, 293};
   Experiment x = small("symmetry");
@@ -80,7 +82,7 @@ TEST(Published, IntermediateProgramsSolveExactlyTheFirstKInstances) {
 }
 
 TEST(Published, IntermediateProgramsArePrefixesOfEachOther) {
-  // each one is a prolongation of the previous (a_last unchanged, spec §8.5)
+  // each one is a prolongation of the previous (a_last unchanged, OOPS paper, Sect. 6)
   const Language lang = load_experiment("symmetry").language();
   for (int k = 1; k < 4; ++k) {
     auto a = lang.parse(kIntermediate[k - 1]), b = lang.parse(kIntermediate[k]);
@@ -103,8 +105,8 @@ TEST(Published, HanoiSolverAfterTheSymmetryPrograms) {
 }
 
 TEST(Published, HanoiTimeUnitsAgainstTheReferenceExecutor) {
-  // The reference executor (spec §7) needs 72, 122, 228, 446, 888 units for n = 1..5 without test
-  // cost. Ours adds the goal test (1 per executed instruction, F4) and 4 because our boostq costs
+  // The reference executor needs 72, 122, 228, 446, 888 units for n = 1..5 without test
+  // cost. Ours adds the goal test (1 per executed instruction) and 4 because our boostq costs
   // the length of the boosted program (5 tokens of q^2), the reference's costs 1.
   const Time reference[] = {72, 122, 228, 446, 888};
   Experiment x = small("hanoi");
@@ -129,9 +131,9 @@ TEST(Published, HanoiSolverAloneHalts) {
 }
 
 TEST(Published, HanoiPrefixBoostsTheSymmetrySolver) {
-  // spec §8.5: under the Hanoi boosts each of c3 dec boostq has probability 74/511; boostq(2) adds
-  // nQ = 73 to each token of q^2 = (defnp c1 calltp c2 endnp), after which each token of the suffix
-  // (defnp c4 calltp c3 c5 calltp endnp) has probability 74/876.
+  // OOPS paper, Sect. 6: under the Hanoi boosts each of c3 dec boostq has probability 74/511;
+  // boostq(2) adds nQ = 73 to each token of q^2 = (defnp c1 calltp c2 endnp), after which each
+  // token of the suffix (defnp c4 calltp c3 c5 calltp endnp) has probability 74/876.
   Experiment x = small("hanoi");
   const size_t family = x.family_of("hanoi");
   Model m(x.language(), x.limits);

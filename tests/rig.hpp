@@ -30,7 +30,8 @@ inline Limits small_limits() {
 }
 
 // The declared programs of every test language: the three workhorses of the experiments
-// (addresses 1..33) and two with fixed arity from the paper's listings (spec §6.10).
+// (addresses 1..33) and two with fixed arity from the paper's listings (docs/semantics.md,
+// "Declared programs").
 inline std::vector<std::string> test_declarations() {
   return {
       "decl(-1, -1, defnp, c0 toD pushdp dec toD qot def up rt0 dec intpf cpn qot ret)",

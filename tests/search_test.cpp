@@ -1,4 +1,4 @@
-// Try and the OOPS driver (spec §4, §5).
+// Try and the OOPS driver (docs/search.md).
 #include "search/search.hpp"
 
 #include <gtest/gtest.h>
@@ -74,7 +74,7 @@ TEST(Try, BudgetRuleToTheUnit) {
 
 // The same toy through the driver: T = 2, 4, ... so the first phase with floor(T/8) >= 5 is
 // T = 64 (phase 6), found by the prolongation half (which for the first task starts where the
-// fresh half does, spec A5).
+// fresh half does, docs/search.md).
 TEST(Driver, ToyTaskSolvedAtPredictedPhase) {
   Experiment x = parse_experiment(kToy, "toy");
   Searcher s(x);

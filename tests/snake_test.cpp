@@ -1,5 +1,5 @@
-// The snake robot domain (spec §9, §11-E): the MuJoCo model, ApplyForces and its time, undo of the
-// world, tumbling, the paper's Table 1 and the first task of the search.
+// The snake robot domain (docs/semantics.md, "The snake"): the MuJoCo model, ApplyForces and its
+// time, undo of the world, tumbling, the paper's Table 1 and the first task of the search.
 #include "domains/snake/snake.hpp"
 
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// The undo log (spec §4.3 step 4, §10.1): whatever a prefix does, undoing the log back to a mark
+// The undo log (docs/search.md, "Try"): whatever a prefix does, undoing the log back to a mark
 // restores the tape bitwise, also for nested marks with one epoch per mark as Try uses them.
 #include <gtest/gtest.h>
 

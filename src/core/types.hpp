@@ -1,4 +1,4 @@
-// Small types shared by every part of oops (spec §10.1).
+// Small types shared by every part of oops.
 #pragma once
 
 #include <cstdint>

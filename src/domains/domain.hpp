@@ -1,4 +1,4 @@
-// The domain plug-in interface (DESIGN principle 5). A domain contributes instructions, the
+// The domain plug-in interface (docs/domains.md). A domain contributes instructions, the
 // initial contents of a task's tape, and the goal test with its cost. The core never names a peg.
 // A new domain is one folder under src/domains/ and one line in src/domains/registry.cpp.
 #pragma once

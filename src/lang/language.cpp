@@ -23,7 +23,8 @@ const std::vector<PrimitiveInfo>& primitives() {
 
 const PrimitiveInfo* find_primitive(std::string_view name) {
   std::string n = lower(name);
-  // the decl listings and the snake trace use these spellings (spec §6.4, B9)
+  // the decl listings and the snake trace use these spellings (docs/semantics.md, "Stack
+  // manipulators")
   if (n == "pushdp") n = "dp2ds";
   if (n == "intpf") n = "intopf";
   if (n == "outpf") n = "outopf";
@@ -175,7 +176,8 @@ Language::Language(const std::vector<std::string>& names, const std::map<std::st
     quoted_ops_.push_back(e.op == Op::NONE || e.op == Op::QOT ? e.op : Op::QUOTED);
   }
 
-  // declared programs are written consecutively from address 1 (spec §6.10)
+  // declared programs are written consecutively from address 1 (docs/semantics.md, "Declared
+  // programs")
   Addr addr = 1;
   for (const ParsedDecl& d : decls) {
     DeclaredProgram p;

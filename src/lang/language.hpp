@@ -1,4 +1,4 @@
-// The instruction table and an experiment's opcode layout (spec §6, §11-C2/C3).
+// The instruction table and an experiment's opcode layout (docs/semantics.md, "Opcode layout").
 //
 // The core list of primitives is src/lang/instructions.def. A Language is what one experiment
 // uses: which primitives, domain instructions and declared programs exist and at which token

@@ -1,5 +1,6 @@
 // Exec: the interpreter's view of one running step, as given to domain instructions. Every write
-// goes through the undo log; charge() applies the pre-charge rule (spec §4.5).
+// goes through the undo log; charge() applies the pre-charge rule (docs/semantics.md, "One
+// instruction").
 #pragma once
 
 #include "lang/language.hpp"

@@ -1,6 +1,7 @@
-// The interpreter step loop (spec §10.3): fetch (code in q or on ds), quote mode, pre-charge of the
-// cost against the prefix's limit, execute, goal test with its cost. The loop itself is
-// machine/interpreter_loop.hpp; run() picks the instance of it for the tape's domain.
+// The interpreter step loop (docs/semantics.md, "One instruction"): fetch (code in q or on ds),
+// quote mode, pre-charge of the cost against the prefix's limit, execute, goal test with its cost.
+// The loop itself is machine/interpreter_loop.hpp; run() picks the instance of it for the tape's
+// domain.
 #pragma once
 
 #include <cstdint>

@@ -1,8 +1,9 @@
-// The interpreter loop (spec §10.3), one case per instruction of src/lang/instructions.def, as a
-// template on the goal test: run() (interpreter.cpp) instantiates it with the domain's virtual
-// goal test, and a domain may instantiate it with its own goal test inline (passing run_loop<G> to
-// the Domain constructor), which saves a call per step and leaves every register to the loop.
-// Include this file only in interpreter.cpp and in a domain's .cpp that does so.
+// The interpreter loop (docs/semantics.md, "One instruction"), one case per instruction of
+// src/lang/instructions.def, as a template on the goal test: run() (interpreter.cpp) instantiates
+// it with the domain's virtual goal test, and a domain may instantiate it with its own goal test
+// inline (passing run_loop<G> to the Domain constructor), which saves a call per step and leaves
+// every register to the loop. Include this file only in interpreter.cpp and in a domain's .cpp that
+// does so.
 //
 // Every case follows the same order: check legality (reading only), pre-charge the cost, then
 // write. So an instruction that halts or is interrupted leaves the tape untouched except for the
@@ -18,7 +19,8 @@
 
 namespace oops {
 
-// What a goal test says: whether the task is solved, and what the test cost (spec §4.5, §8.2).
+// What a goal test says: whether the task is solved, and what the test cost (docs/semantics.md,
+// "Goal tests").
 struct GoalTest {
   bool solved;
   Time cost;

@@ -7,7 +7,7 @@ Model::Model(Language language, Limits lim) : lang(std::move(language)), limits(
   for (const DeclaredProgram& d : lang.declared())
     for (Token z : d.body) code.push_back(z);
   a_frozen = code_end();
-  a_last = a_frozen + 1;  // spec A5: the first search starts fresh after the declared code
+  a_last = a_frozen + 1;  // none found yet: the first search starts fresh (docs/search.md)
   running_start = a_last;
 }
 

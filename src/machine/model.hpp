@@ -1,5 +1,6 @@
-// Model: what stays fixed while a prefix runs (DESIGN principle 1): the language, the code q with
-// its frozen part, and the program boundaries. A Try writes only the single cell q[qp+1].
+// Model: what stays fixed while a prefix runs (as MuJoCo's mjModel beside mjData): the language,
+// the code q with its frozen part, and the program boundaries. A Try writes only the single cell
+// q[qp+1].
 #pragma once
 
 #include <vector>
@@ -22,7 +23,7 @@ struct Model {
   std::vector<Token> code;          // q: code[a] for a = 1..code_end(); code[0] unused
   Addr a_frozen = 0;                // top frozen address
   Addr a_last = 0;                  // start of the most recently found program
-  std::vector<Program> discovered;  // q^1, q^2, ... (spec §3.1): one per start address a_last took
+  std::vector<Program> discovered;  // q^1, q^2, ... (docs/search.md): one per start a_last took
   Addr running_start = 0;           // start of the program under test: index 0 of getq/boostq/oldq
 
   Addr code_end() const { return static_cast<Addr>(code.size()) - 1; }
@@ -37,8 +38,9 @@ struct Model {
   // Appends `tokens` after a_frozen and freezes them; returns the start address.
   Addr freeze(const std::vector<Token>& tokens);
 
-  // Program k for getq/insq (spec C4): 1..D are the declared programs, D+1.. the self-discovered
-  // ones, 0 the program under test (running_start..qp). False if there is none.
+  // Program k for getq/insq (docs/semantics.md, "Programs by number"): 1..D are the declared
+  // programs, D+1.. the self-discovered ones, 0 the program under test (running_start..qp). False
+  // if there is none.
   bool frozen_program(Value k, Addr qp, Program* p) const;
   // Program k for boostq/oldq: q^k, k = 1.. self-discovered only, 0 the program under test.
   bool discovered_program(Value k, Addr qp, Program* p) const;

@@ -1,5 +1,5 @@
-// Tape: all mutable state of one task (spec §3.3), and the undo log that makes every write
-// reversible (spec §4.3, §10.1; DESIGN principle 2).
+// Tape: all mutable state of one task (docs/semantics.md, "Machine model"), and the undo log that
+// makes every write reversible, so that Try backtracks exactly (docs/search.md, "Try").
 //
 // A tape is one flat array of cells carved into fields, like mjData: the header (stack pointers,
 // curp, quote flag), ds, Ds, cs (3 cells a frame), fns (3 cells a function), pats (a pattern is
@@ -34,7 +34,7 @@ struct Cell {
   uint64_t stamp;  // epoch in which the old value was last saved
 };
 
-// Prewired capacities (spec B12); exceeding any of them is illegal use.
+// Prewired capacities (docs/semantics.md, "Capacities"); exceeding any of them is illegal use.
 struct Limits {
   int64_t ds = 1000000;
   int64_t Ds = 1000000;

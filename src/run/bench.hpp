@@ -16,8 +16,9 @@
 
 namespace oops {
 
-// The published programs of spec §8.5: the 5th (inelegant) 1^n2^n program, the 1^n2^n solver, and
-// the Hanoi solver that boosts the latter and builds its recursion from it.
+// The OOPS paper's published programs (Sect. 6; docs/fidelity.md): the 5th (inelegant) 1^n2^n
+// program, the 1^n2^n solver, and the Hanoi solver that boosts the latter and builds its recursion
+// from it.
 extern const char* const kHanoiP5;
 extern const char* const kSymmetrySolver;
 extern const char* const kHanoiSolver;

@@ -15,13 +15,14 @@
 
 namespace oops {
 
-// A run of consecutive tasks of one domain: instances first..last, one task each (spec A12).
+// A run of consecutive tasks of one domain: instances first..last, one task each (docs/search.md,
+// "Rings and variants").
 struct TaskFamily {
   const Domain* domain = nullptr;  // the registered domain, or `configured` if options were given
   std::shared_ptr<const Domain> configured;           // the domain set up by the family's options
   nlohmann::json options = nlohmann::json::object();  // the [[tasks]] entry's `options` table
   int64_t first = 1, last = 1;
-  std::vector<std::string> boosts;  // tokens whose numerator starts at 1 + nQ (spec §8.4)
+  std::vector<std::string> boosts;  // tokens whose numerator starts at 1 + nQ (docs/semantics.md)
 };
 
 struct Task {
@@ -30,8 +31,8 @@ struct Task {
 };
 
 enum class Variant {
-  UNIVERSAL,  // fresh programs are tested on every task of the family so far (spec §5.1)
-  NEWEST,     // fresh programs are tested on the newest task only (spec §5.3)
+  UNIVERSAL,  // fresh programs are tested on every task of the family so far (docs/search.md)
+  NEWEST,     // fresh programs are tested on the newest task only (docs/search.md)
 };
 
 struct SearchOptions {

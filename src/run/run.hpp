@@ -1,4 +1,4 @@
-// `oops run` and `oops show`: a run is a directory (DESIGN principle 7) holding summary.json (the
+// `oops run` and `oops show`: a run is a directory (docs/runs.md) holding summary.json (the
 // experiment and one entry per task) and events.jsonl (one JSON object per search event).
 #pragma once
 

@@ -125,10 +125,10 @@ bool Searcher::try_prefix(Addr qp, const std::vector<size_t>& ring, size_t first
   return try_rec(qp, 0, rings_[0].data(), ring.size(), first, t, P);
 }
 
-// Method 4.1. `ring` (n tasks) is the ring of this invocation: the parent's, shared until a task
-// of it is solved, then a copy in rings_[depth]. Between the loop and the final undo this
-// invocation writes no tape cell (only q[qp+1]), so epoch stamps stand in for the paper's marks
-// (spec §4.3 notes).
+// Try (docs/search.md; the OOPS paper's Method 4.1). `ring` (n tasks) is the ring of this
+// invocation: the parent's, shared until a task of it is solved, then a copy in rings_[depth].
+// Between the loop and the final undo this invocation writes no tape cell (only q[qp+1]), so epoch
+// stamps stand in for the paper's marks (docs/search.md, "Try").
 bool Searcher::try_rec(Addr qp, size_t depth, const size_t* ring, size_t n, size_t pos, Time t,
                        double P) {
   if (depth + 1 >= rings_.size()) {
@@ -625,7 +625,8 @@ TaskResult Searcher::solve_next() {
   }
   const bool incremental = x_.search.incremental;
 
-  // the fresh search's ring: the family's tasks so far, or only the newest (spec §5.3, F2)
+  // the fresh search's ring: the family's tasks so far, or only the newest (docs/search.md, "Rings
+  // and variants")
   std::vector<size_t> ring;
   if (x_.search.variant == Variant::UNIVERSAL) {
     for (size_t k = 0; k <= newest; ++k)

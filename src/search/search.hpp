@@ -1,7 +1,8 @@
-// OOPS search (spec §4, §5): Try, the depth-first search over self-delimiting prefixes with exact
-// backtracking, and the incremental driver that gives half of each phase's budget to
-// prolongations of the most recent program and half to fresh programs (Method 4.2), freezing each
-// solution. Everything here is a deterministic function of the experiment: time is virtual.
+// OOPS search (docs/search.md): Try, the depth-first search over self-delimiting prefixes with
+// exact backtracking, and the incremental driver that gives half of each phase's budget to
+// prolongations of the most recent program and half to fresh programs (the paper's Method 4.2),
+// freezing each solution. Everything here is a deterministic function of the experiment: time is
+// virtual.
 #pragma once
 
 #include <chrono>
@@ -19,8 +20,8 @@
 namespace oops {
 
 struct SearchStats {
-  uint64_t try_calls = 0;     // Try invocations
-  uint64_t tests = 0;         // Try invocations that executed at least one instruction (§11-A3)
+  uint64_t try_calls = 0;     // Try invocations (docs/search.md, "Counts")
+  uint64_t tests = 0;         // Try invocations that executed at least one instruction
   uint64_t instructions = 0;  // instructions executed
   Time time_units = 0;        // virtual time charged, summed over all prefixes
 
@@ -71,7 +72,7 @@ class SearchObserver {
   virtual void progress(const TaskResult& /*r*/, Time /*T*/, const SearchStats& /*so_far*/) {}
 };
 
-// Everything a checkpoint needs to continue a search exactly (DESIGN principle 7): the frozen
+// Everything a checkpoint needs to continue a search exactly (docs/runs.md): the frozen
 // code and program boundaries, the task sequence, the counters, and where the current task's
 // search stands (the next phase to run).
 struct SearchState {
@@ -125,9 +126,9 @@ class Searcher {
   uint64_t jobs_handed_out() const { return jobs_handed_out_; }  // over all parallel Try calls
   uint64_t solutions_from_jobs() const { return solutions_from_jobs_; }
 
-  // One Try over prefixes of code[1..qp] (spec Method 4.1) on the tasks `ring` (indices into the
-  // experiment's task list), starting with ring[first], from time t with probability P at phase T.
-  // Public for tests; the tapes must have been initialised.
+  // One Try over prefixes of code[1..qp] (docs/search.md, "Try") on the tasks `ring` (indices into
+  // the experiment's task list), starting with ring[first], from time t with probability P at phase
+  // T. Public for tests; the tapes must have been initialised.
   bool try_prefix(Addr qp, const std::vector<size_t>& ring, size_t first, Time t, double P);
   // One half of a phase as solve_next() runs it (bench, tests): Try from q[qp] on `ring`, its tapes
   // initialised for a program starting at `start`, with probability P at the phase set_T() set.

@@ -1,7 +1,7 @@
 // Towers of Hanoi. Pegs S, A, D are the numbers 1, 2, 3 in the three ds cells directly below the
 // top of ds (ds[dp-3], ds[dp-2], ds[dp-1]; ds[dp] is the disk count): with the paper's
-// base-relative addressing the published solver fails, with this one it is universal (spec §6.9,
-// §7 finding 9).
+// base-relative addressing the published solver fails, with this one it is universal
+// (docs/semantics.md, "Towers of Hanoi").
 #include "domains/hanoi/hanoi.hpp"
 
 #include "machine/exec.hpp"

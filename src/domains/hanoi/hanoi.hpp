@@ -4,8 +4,8 @@
 
 namespace oops {
 
-// Towers of Hanoi (spec §8.3, §6.9). Domain cells: for each peg 1..3 a top pointer and n disk
-// slots (the paper's n+1 cells per peg), then the move counter.
+// Towers of Hanoi (docs/semantics.md, "Towers of Hanoi"). Domain cells: for each peg 1..3 a top
+// pointer and n disk slots (the paper's n+1 cells per peg), then the move counter.
 class Hanoi final : public Domain {
  public:
   static const Hanoi& instance();

@@ -23,7 +23,7 @@ Value um(double metres) { return static_cast<Value>(std::floor(metres * 1e6)); }
 // ApplyForces(t_n .. t_2 t_1): pops one torque per hinge (t_1 on top drives hinge 1, the tail
 // side), holds them and simulates until the snake is at rest, tumbles, or the prefix's budget is
 // spent. Cost: 1 for the token, then ceil(steps * k / V), charged as the steps are simulated; the
-// simulation never goes past the budget (spec §11-A7).
+// simulation never goes past the budget (docs/semantics.md, "One instruction").
 Flow apply_forces(Exec& x) {
   World* w = dynamic_cast<World*>(x.tape.world.get());
   const Snake* s = dynamic_cast<const Snake*>(x.tape.domain);
@@ -226,7 +226,8 @@ void Snake::init(Tape& tp, int64_t /*n*/) const {
     tp.init_set(tp.dom0() + NOSE + k, std::llround(w->landed_nose()[k] * 1e6));
 }
 
-// The walk is measured when an ApplyForces comes to rest; the test reads it at no cost (§11-E9).
+// The walk is measured when an ApplyForces comes to rest; the test reads it at no cost
+// (docs/semantics.md, "Goal tests").
 bool Snake::solved(const Tape& tp, Time* /*cost*/) const {
   return tp.get(tp.dom0() + WALK) >= tp.instance * 1000;
 }

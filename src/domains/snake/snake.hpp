@@ -1,4 +1,4 @@
-// The snake robot (spec §9, §11-E): a MuJoCo snake that must walk ever farther.
+// The snake robot (docs/semantics.md, "The snake"): a MuJoCo snake that must walk ever farther.
 //
 // Task n's instance is the distance it must walk, in mm: the horizontal distance of the nose tip
 // from where it was after landing must reach it. The sequence is adaptive: the next task requires
@@ -19,8 +19,9 @@ namespace oops {
 // What the [[tasks]] options of the snake choose (defaults in brackets).
 struct SnakeConfig {
   std::string model = "snake3";  // MJCF file: a name in models/ or a path [snake3]
-  // ApplyForces costs 1 + ceil(steps * k / V) units (spec §11-E2): a physics step of 5 ms counts as
-  // k interpreter steps, and the search acts as if the simulation ran V times faster than that.
+  // ApplyForces costs 1 + ceil(steps * k / V) units (docs/semantics.md, "The snake"): a physics
+  // step of 5 ms counts as k interpreter steps, and the search acts as if the simulation ran V
+  // times faster than that.
   int64_t k = 100;
   int64_t V = 10000;
   double stop_m = 100;     // no further task once a solution walked this far [100]

@@ -1,5 +1,6 @@
-// The snake's physics world in MuJoCo 2.2.2 (spec §9.1, §11-E): a loaded robot (the mjModel, read
-// only) and one task's world (an mjData), which is undone as one tape cell through Restorable.
+// The snake's physics world in MuJoCo 2.2.2 (docs/semantics.md, "The snake"): a loaded robot (the
+// mjModel, read only) and one task's world (an mjData), which is undone as one tape cell through
+// Restorable.
 //
 // Only this folder and src/render/ include mujoco.h; the types are forward-declared here.
 #pragma once
@@ -65,12 +66,13 @@ enum class End : uint8_t {
   BUDGET,    // the step limit given by the caller was reached first
 };
 
-// A transposition cache of held torques (DESIGN principle 6): the state right after hold() (which
-// includes the torques) determines the whole simulation, so its bytes key what is known about
-// it: the number of steps simulated, how it ended (BUDGET: not yet), the rest counter and the state
-// at that point. A hit replays the simulation exactly; it saves wall time and changes nothing in
-// the search. Keys and states hold only the fields a simulation changes (time, qpos, qvel, ctrl,
-// qacc_warmstart): act is empty and the applied forces stay zero in every snake world.
+// A transposition cache of held torques (ApplyForces is a pure function of them): the state right
+// after hold() (which includes the torques) determines the whole simulation, so its bytes key what
+// is known about it: the number of steps simulated, how it ended (BUDGET: not yet), the rest
+// counter and the state at that point. A hit replays the simulation exactly; it saves wall time and
+// changes nothing in the search. Keys and states hold only the fields a simulation changes (time,
+// qpos, qvel, ctrl, qacc_warmstart): act is empty and the applied forces stay zero in every snake
+// world.
 //
 // An entry whose simulation was cut short by a budget (end BUDGET) is only ever a prefix of the
 // hold: a later, larger budget continues from its state and steps, and the longer result replaces
@@ -142,8 +144,9 @@ class StepWatcher {
 class World final : public Restorable {
  public:
   // Makes the world and drops the robot: released from its initial pose with zero torques and
-  // simulated until at rest (not charged, spec §11-E7). Throws Error if it tumbles or does not come
-  // to rest while landing: that is a modelling error, not a search result.
+  // simulated until at rest (task initialisation, not charged; docs/semantics.md, "The snake").
+  // Throws Error if it tumbles or does not come to rest while landing: that is a modelling error,
+  // not a search result.
   World(std::shared_ptr<const Robot> robot, const Physics& physics,
         std::shared_ptr<Memo> memo = nullptr);
   ~World() override;

@@ -1,5 +1,6 @@
-// 1^n2^n (spec §8.2): the input n is on ds; the goal is that the 2n topmost entries of Ds are n
-// ones followed by n twos (bottom to top). The test costs as many units as Ds cells it reads.
+// 1^n2^n (docs/semantics.md, "1^n2^n"): the input n is on ds; the goal is that the 2n topmost
+// entries of Ds are n ones followed by n twos (bottom to top). The test costs as many units as Ds
+// cells it reads.
 #include "domains/symmetry/symmetry.hpp"
 
 #include "machine/exec.hpp"
