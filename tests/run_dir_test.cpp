@@ -74,8 +74,8 @@ nlohmann::json comparable_summary(const std::string& dir) {
 TEST(RunDir, NamesThatAreNoDirectoryNamesStayInsideRuns) {
   ScratchCwd cwd("names");
   // a NUL, two levels up, a newline, a slash, only dots, nothing
-  for (const char* name : {"\"a\\u0000b\"", "\"../../escaped\"", "\"two\\nlines\"", "\"x/y\"",
-                           "\"..\"", "\"\""}) {
+  for (const char* name :
+       {"\"a\\u0000b\"", "\"../../escaped\"", "\"two\\nlines\"", "\"x/y\"", "\"..\"", "\"\""}) {
     const Experiment x = parse_experiment(tiny_experiment(name), "inline");
     // twice: the second run of the same second gets another directory (the NUL once made this
     // search spin forever)
@@ -117,8 +117,8 @@ TEST(RunDir, ARestartedRunKeepsItsTasksLimit) {
   fs::create_directories("dead");
   { std::ofstream("dead/experiment.toml") << x.text; }
   {
-    std::ofstream("dead/events.jsonl")
-        << "{\"event\":\"run_started\",\"experiment\":\"symmetry\",\"max_tasks\":2,\"tasks\":30}\n{\"ev";
+    std::ofstream("dead/events.jsonl") << "{\"event\":\"run_started\",\"experiment\":\"symmetry\","
+                                          "\"max_tasks\":2,\"tasks\":30}\n{\"ev";
   }
   resume_experiment("dead", quiet_options());
   EXPECT_EQ(comparable_summary("dead"), comparable_summary(ref));

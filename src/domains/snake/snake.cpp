@@ -194,7 +194,7 @@ std::vector<DomainInstruction> Snake::instructions() const {
   return {
       {"ApplyForces", apply_forces, 2, 0,
        "( t2 t1 -- ) hold torque t1 (N m, top) on hinge 1 (tail side) and t2 on hinge 2 until the "
-       "snake rests; one torque per hinge (snake4: 3); cost ceil(steps k / V)"}};
+       "snake rests; one torque per hinge (snake4: 3); cost 1 + ceil(steps k / V)"}};
 }
 
 void Snake::check_instance(int64_t n) const {
