@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "core/hash.hpp"
 #include "run/run.hpp"
 
 extern char** environ;
@@ -150,6 +151,70 @@ TEST(RunDir, ASecondProcessCannotDriveARun) {
   }
   ::close(fd);
   EXPECT_NO_THROW(resume_experiment(dir, quiet_options()));  // the lock is gone with its holder
+}
+
+// Checkpoints with a correct checksum but content that does not fit the experiment (edited by
+// hand, or written by another version): each is refused with a one-line error, nothing changes.
+TEST(RunDir, ResumeRefusesACheckpointThatDoesNotFitItsExperiment) {
+  ScratchCwd cwd("badcheckpoint");
+  const Experiment x = load_experiment("symmetry");
+  RunOptions three = quiet_options("r");
+  three.max_tasks = 3;
+  const std::string dir = run_experiment(x, three);
+  std::string good;
+  {
+    std::ifstream in(dir + "/checkpoint.json");
+    good.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  const nlohmann::json body = [&] {
+    nlohmann::json j = nlohmann::json::parse(good);
+    j.erase("checksum");
+    return j;
+  }();
+  auto expect_refused = [&](const std::string& why, auto&& edit) {
+    nlohmann::json j = body;
+    edit(j);
+    j["checksum"] = hex64(fnv1a(j.dump()));
+    { std::ofstream(dir + "/checkpoint.json") << j.dump() << "\n"; }
+    const auto events_before = fs::file_size(dir + "/events.jsonl");
+    try {
+      resume_experiment(dir, quiet_options());
+      ADD_FAILURE() << "accepted a checkpoint with " << why;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("checkpoint"), std::string::npos)
+          << why << ": " << e.what();
+    }
+    EXPECT_EQ(fs::file_size(dir + "/events.jsonl"), events_before) << why;
+  };
+  const auto st = [](nlohmann::json& j) -> nlohmann::json& { return j["search"]; };
+  expect_refused("a program before the code", [&](nlohmann::json& j) {
+    st(j)["discovered"] = {{-5, 3}};
+  });
+  expect_refused("a program past the code", [&](nlohmann::json& j) {
+    st(j)["discovered"] = {{0, 1000000}};
+  });
+  expect_refused("a program that ends before it starts", [&](nlohmann::json& j) {
+    st(j)["discovered"] = {{50, 40}};
+  });
+  for (int64_t n : {int64_t{-1}, int64_t{0}, int64_t{1} << 62})
+    expect_refused("instance " + std::to_string(n),
+                   [&](nlohmann::json& j) { st(j)["tasks"][0][1] = n; });
+  expect_refused("a family that does not exist",
+                 [&](nlohmann::json& j) { st(j)["tasks"][0][0] = 7; });
+  expect_refused("altered declared code", [&](nlohmann::json& j) {
+    auto& code = st(j)["code"];
+    code[0] = code[0].get<int>() == 1 ? 2 : 1;
+  });
+  expect_refused("a_last at no program", [&](nlohmann::json& j) { st(j)["a_last"] = 2; });
+  expect_refused("a huge phase", [&](nlohmann::json& j) { st(j)["next_phase"] = 1000; });
+  expect_refused("task counters above the run's", [&](nlohmann::json& j) {
+    st(j)["task_stats"]["tests"] = st(j)["stats"]["tests"].get<uint64_t>() + 1;
+  });
+  expect_refused("a result without its counters",
+                 [&](nlohmann::json& j) { j["results"][0].erase("tests"); });
+  // the untouched checkpoint still resumes
+  { std::ofstream(dir + "/checkpoint.json") << good; }
+  EXPECT_NO_THROW(resume_experiment(dir, quiet_options()));
 }
 
 int run_and_signal(const std::string& dir, int sig) {

@@ -575,6 +575,7 @@ void resume_experiment(const std::string& dir, const RunOptions& opt) {
     run.tasks() = cp.at("results");
     if (!run.tasks().is_array() || run.tasks().size() > run.searcher().tasks_done() + 1)
       throw Error("results do not match the search state");
+    make_summary(run.searcher(), run.tasks());  // every field a summary reads, of its type
   } catch (const nlohmann::json::exception& e) {
     throw Error(dir + "/checkpoint.json: incomplete (" + e.what() + ")");
   } catch (const Error& e) {

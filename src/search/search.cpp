@@ -748,13 +748,46 @@ SearchState Searcher::state() const {
 }
 
 void Searcher::restore(const SearchState& st) {
-  if (st.a_frozen != static_cast<Addr>(st.code.size()) || st.a_frozen < lsearch_base_ ||
-      st.next > st.tasks.size() || st.next_phase < 1)
-    throw Error("checkpoint: inconsistent search state");
-  for (const Task& t : st.tasks)
-    if (t.family >= x_.families.size()) throw Error("checkpoint: task of an unknown family");
+  // A checkpoint may come from another version or another person: every field is checked
+  // against the experiment before anything is restored (a bad one would crash or mislead the run).
+  auto bad = [](const std::string& why) { throw Error("checkpoint: " + why); };
+  if (st.a_frozen != static_cast<Addr>(st.code.size()) || st.a_frozen < lsearch_base_)
+    bad("the frozen code does not match a_frozen");
   for (Token z : st.code)
-    if (!m_.lang.valid(z)) throw Error("checkpoint: code holds a value that is no token");
+    if (!m_.lang.valid(z)) bad("code holds a value that is no token");
+  for (Addr a = 1; a <= lsearch_base_; ++a)
+    if (st.code[static_cast<size_t>(a - 1)] != m_.code[static_cast<size_t>(a)])
+      bad("the declared code differs from the experiment's");
+  // discovered programs: in order, each inside the frozen code after the declared part
+  Addr after = lsearch_base_;
+  for (const Program& p : st.discovered) {
+    if (p.start <= after || p.end < p.start || p.end > st.a_frozen)
+      bad("a discovered program lies outside the frozen code or out of order");
+    after = p.end;
+  }
+  const bool a_last_ok = st.discovered.empty()
+                             ? st.a_last == m_.a_last
+                             : std::any_of(st.discovered.begin(), st.discovered.end(),
+                                           [&](const Program& p) { return p.start == st.a_last; });
+  if (!a_last_ok) bad("a_last is no program's start");
+  if (st.next > st.tasks.size()) bad("the next task lies beyond the task list");
+  if (st.next_phase < 1 || st.next_phase > 62) bad("the next phase is out of range");
+  for (const Task& t : st.tasks) {
+    if (t.family >= x_.families.size()) bad("task of an unknown family");
+    try {
+      x_.families[t.family].domain->check_instance(t.instance);
+    } catch (const Error& e) {
+      bad("task instance " + std::to_string(t.instance) + ": " + e.what());
+    }
+  }
+  const SearchStats& a = st.stats;
+  const SearchStats& b = st.task_stats;
+  if (b.tests > a.tests || b.try_calls > a.try_calls || b.instructions > a.instructions ||
+      b.time_units > a.time_units || a.time_units < 0 || b.time_units < 0)
+    bad("the task's counters exceed the run's");
+  if (st.task_work.instructions > b.instructions || st.task_work.time_units > b.time_units ||
+      st.task_work.time_units < 0)
+    bad("the task's work exceeds its counters");
   m_.code.assign(1, 0);
   m_.code.insert(m_.code.end(), st.code.begin(), st.code.end());
   m_.a_frozen = st.a_frozen;
