@@ -455,6 +455,11 @@ TEST(ExperimentToml, ErrorsNameFileAndLine) {
       {"name = \"t\"\n[language]\ninstructions = \"c1\"\n" + task, 3, "array"},
       {head + "declare = [\"decl(1, x)\"]\n" + task, 4, "decl"},
       {head + "pins = { c1 = 0 }\n" + task, 4, "out of range"},
+      // pins that once wrapped at 32 bits: 2^32 + 1 became opcode 1, 2^31 opcode -2^31
+      {head + "pins = { c1 = 4294967297 }\n" + task, 4,
+       "opcode 4294967297 for 'c1' is out of range"},
+      {head + "pins = { c1 = 2147483648 }\n" + task, 4,
+       "opcode 2147483648 for 'c1' is out of range"},
       {head + "pins = { c1 = \"x\" }\n" + task, 4, "integer"},
       // TOML syntax
       {"name = = \"t\"\n", 1, ""},

@@ -137,8 +137,9 @@ Language::Language(const std::vector<std::string>& names, const std::map<std::st
     std::string key = lower(nm);
     if (const PrimitiveInfo* p = find_primitive(nm)) key = lower(p->name);
     if (!seen.count(key)) throw Error("pinned opcode for '" + nm + "', which the language lacks");
-    if (z < 1 || z > 100000)
-      throw Error("opcode " + std::to_string(z) + " for '" + nm + "' is out of range");
+    if (z < 1 || z > kMaxPinnedOpcode)
+      throw Error("opcode " + std::to_string(z) + " for '" + nm + "' is out of range (1.." +
+                  std::to_string(kMaxPinnedOpcode) + ")");
     pinned[key] = z;
   }
 

@@ -83,6 +83,9 @@ struct Semantics {
   bool free_goal_tests = false;  // goal tests cost nothing (instead of the domain's cost)
 };
 
+// The largest opcode a pin may give (the token table has one entry per number up to the largest).
+inline constexpr int64_t kMaxPinnedOpcode = 100000;
+
 class Language {
  public:
   // Builds the layout: `names` in opcode order starting at 1, except those in `pins`, which take

@@ -357,8 +357,14 @@ Experiment parse_experiment(const std::string& text, const std::string& source_n
   if (const toml::node* p = lang->get("pins")) {
     const toml::table* pt = p->as_table();
     if (!pt) throw Error(w.at(p) + ": [language.pins] must be a table of name = opcode");
-    for (const auto& [k, v] : *pt)
-      x.pins[std::string(k.str())] = static_cast<Token>(integer(v, std::string(k.str()), w));
+    for (const auto& [k, v] : *pt) {
+      // checked before it narrows to a Token (4294967297 once became opcode 1)
+      const int64_t z = integer(v, std::string(k.str()), w);
+      if (z < 1 || z > kMaxPinnedOpcode)
+        throw Error(w.at(&v) + ": opcode " + std::to_string(z) + " for '" + std::string(k.str()) +
+                    "' is out of range (1.." + std::to_string(kMaxPinnedOpcode) + ")");
+      x.pins[std::string(k.str())] = static_cast<Token>(z);
+    }
   }
 
   if (const toml::node* l = root.get("limits")) {
