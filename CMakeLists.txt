@@ -29,51 +29,102 @@ find_package(mujoco REQUIRED)
 find_package(OpenGL REQUIRED COMPONENTS EGL)
 find_package(PNG REQUIRED)
 
-add_library(oops_core STATIC
-  src/lang/language.cpp
-  src/machine/tape.cpp
-  src/machine/model.cpp
-  src/machine/interpreter.cpp
-  src/domains/registry.cpp
-  src/domains/symmetry/symmetry.cpp
-  src/domains/hanoi/hanoi.cpp
-  src/domains/snake/snake.cpp
-  src/domains/snake/world.cpp
-  src/run/experiment.cpp
-  src/run/exec.cpp
-  src/run/run.cpp
-  src/run/plot.cpp
-  src/run/report.cpp
-  src/run/scorecard.cpp
-  src/run/replay.cpp
-  src/run/bench.cpp
-  src/run/sweep.cpp
-  src/search/search.cpp
-)
-target_include_directories(oops_core PUBLIC src)
-if(OOPS_SWITCH_DISPATCH)
-  target_compile_definitions(oops_core PUBLIC OOPS_SWITCH_DISPATCH)
-endif()
-target_compile_definitions(oops_core PUBLIC OOPS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-find_package(Threads REQUIRED)
-target_link_libraries(oops_core PUBLIC nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus Threads::Threads
-                                PRIVATE mujoco::mujoco)
+# The layers, lowest first. Each is one library that links only the layers below it (DEPENDS)
+# and sees only their headers: its include root, build/layers/<layer>/, holds links to src/<l> for
+# itself and each layer it depends on (directly or not), so that a backward #include is not found
+# and the build fails. scripts/check-layers.sh (the ctest `layers`) checks the same of every file,
+# headers that no file of their own layer compiles included.
+#   layer       depends on
+#   core        -                       (headers only)
+#   lang        core
+#   machine     lang
+#   experiment  machine
+#   search      experiment
+#   render      machine
+#   domains     experiment, render
+#   run         search, domains
+#   apps/oops   run
+function(oops_layer layer)
+  cmake_parse_arguments(L "" "" "SOURCES;DEPENDS" ${ARGN})
+  set(visible ${layer})
+  set(libraries "")
+  foreach(d IN LISTS L_DEPENDS)
+    list(APPEND visible ${OOPS_VISIBLE_${d}})
+    list(APPEND libraries oops_${d})
+  endforeach()
+  list(REMOVE_DUPLICATES visible)
+  set(OOPS_VISIBLE_${layer} ${visible} PARENT_SCOPE)
+  set(root ${CMAKE_BINARY_DIR}/layers/${layer})
+  file(MAKE_DIRECTORY ${root})
+  file(GLOB present RELATIVE ${root} LIST_DIRECTORIES true ${root}/*)
+  foreach(p IN LISTS present)
+    if(NOT p IN_LIST visible)
+      file(REMOVE ${root}/${p})
+    endif()
+  endforeach()
+  foreach(v IN LISTS visible)
+    if(NOT IS_SYMLINK ${root}/${v})
+      file(CREATE_LINK ${PROJECT_SOURCE_DIR}/src/${v} ${root}/${v} SYMBOLIC)
+    endif()
+  endforeach()
+  if(L_SOURCES)
+    add_library(oops_${layer} STATIC ${L_SOURCES})
+    target_include_directories(oops_${layer} PUBLIC ${root})
+    target_link_libraries(oops_${layer} PUBLIC ${libraries})
+  else()
+    add_library(oops_${layer} INTERFACE)  # headers only
+    target_include_directories(oops_${layer} INTERFACE ${root})
+    target_link_libraries(oops_${layer} INTERFACE ${libraries})
+  endif()
+endfunction()
 
-# pictures and videos of the snake (src/render/)
-add_library(oops_render STATIC
-  src/render/gl_context.cpp
-  src/render/image.cpp
-  src/render/snake_view.cpp
-  src/render/video.cpp
-  src/render/render.cpp
-)
-target_link_libraries(oops_render PUBLIC oops_core PRIVATE mujoco::mujoco OpenGL::EGL PNG::PNG)
+# src/core: Error, the value types, hashing (headers only)
+oops_layer(core)
+target_compile_definitions(oops_core INTERFACE OOPS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+# src/lang: the instruction list, opcode layout, declarations, program text <-> tokens
+oops_layer(lang SOURCES src/lang/language.cpp DEPENDS core)
+# src/machine: tape, model, the interpreter loop and the domain interface it runs the goal test of
+oops_layer(machine SOURCES src/machine/tape.cpp src/machine/model.cpp src/machine/interpreter.cpp
+                           src/machine/domain.cpp
+                   DEPENDS lang)
+target_link_libraries(oops_machine PUBLIC nlohmann_json::nlohmann_json)
+if(OOPS_SWITCH_DISPATCH)
+  target_compile_definitions(oops_machine PUBLIC OOPS_SWITCH_DISPATCH)
+endif()
+# src/experiment: the experiment model (the search's input) and its TOML loader
+oops_layer(experiment SOURCES src/experiment/experiment.cpp DEPENDS machine)
+target_link_libraries(oops_experiment PRIVATE tomlplusplus::tomlplusplus)
+# src/search: Try and the OOPS driver
+find_package(Threads REQUIRED)
+oops_layer(search SOURCES src/search/search.cpp DEPENDS experiment)
+target_link_libraries(oops_search PUBLIC Threads::Threads)
+# src/render: a headless OpenGL context (EGL), images (PNG), videos (ffmpeg), and the interface a
+# domain implements to draw its runs
+oops_layer(render SOURCES src/render/gl_context.cpp src/render/image.cpp src/render/video.cpp
+                          src/render/render.cpp
+                  DEPENDS machine)
+target_link_libraries(oops_render PRIVATE OpenGL::EGL PNG::PNG)
+# src/domains: the plug-ins, each with its drawing, and the registry that lists them
+oops_layer(domains SOURCES src/domains/registry.cpp src/domains/symmetry/symmetry.cpp
+                           src/domains/hanoi/hanoi.cpp src/domains/snake/snake.cpp
+                           src/domains/snake/world.cpp src/domains/snake/view.cpp
+                           src/domains/snake/drawing.cpp
+                   DEPENDS experiment render)
+target_link_libraries(oops_domains PRIVATE mujoco::mujoco)
+# src/run: oops exec, run directories and checkpoints, plots, report, scorecard, bench, sweep,
+# render
+oops_layer(run SOURCES src/run/exec.cpp src/run/run.cpp src/run/plot.cpp src/run/report.cpp
+                       src/run/scorecard.cpp src/run/replay.cpp src/run/bench.cpp
+                       src/run/sweep.cpp src/run/render_run.cpp
+               DEPENDS search domains)
 
 add_executable(oops apps/oops/main.cpp)
-target_link_libraries(oops PRIVATE oops_core oops_render CLI11::CLI11)
+target_link_libraries(oops PRIVATE oops_run CLI11::CLI11)
 set_target_properties(oops PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 enable_testing()
+# no file includes a header of a layer above its own (see oops_layer above)
+add_test(NAME layers COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/check-layers.sh ${CMAKE_BINARY_DIR})
 add_subdirectory(tests)
 if(OOPS_BENCH)
   add_subdirectory(bench)

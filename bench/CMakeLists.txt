@@ -3,5 +3,5 @@
 # reporting a speed.
 find_package(benchmark REQUIRED)
 add_executable(oops_bench interpreter_bench.cpp search_bench.cpp)
-target_link_libraries(oops_bench PRIVATE oops_core benchmark::benchmark)
+target_link_libraries(oops_bench PRIVATE oops_run benchmark::benchmark)
 set_target_properties(oops_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

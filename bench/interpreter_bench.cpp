@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "domains/domain.hpp"
+#include "machine/domain.hpp"
 #include "run/bench.hpp"
 
 namespace {

@@ -2,7 +2,7 @@ find_package(GTest REQUIRED)
 find_package(PNG REQUIRED)  # report_test reads the plots and Chromium's screenshot
 file(GLOB OOPS_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 add_executable(oops_tests ${OOPS_TEST_SOURCES})
-target_link_libraries(oops_tests PRIVATE oops_core oops_render GTest::gtest_main PNG::PNG)
+target_link_libraries(oops_tests PRIVATE oops_run GTest::gtest_main PNG::PNG)
 target_compile_definitions(oops_tests PRIVATE OOPS_BINARY="$<TARGET_FILE:oops>")
 add_dependencies(oops_tests oops)  # cli_test runs the binary
 include(GoogleTest)

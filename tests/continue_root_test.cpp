@@ -9,7 +9,7 @@
 #include <memory>
 #include <optional>
 
-#include "run/experiment.hpp"
+#include "domains/registry.hpp"
 #include "search/search.hpp"
 
 namespace oops {

@@ -7,6 +7,7 @@
 #include <regex>
 #include <set>
 
+#include "domains/registry.hpp"
 #include "rig.hpp"
 
 namespace oops::test {

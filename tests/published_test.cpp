@@ -2,6 +2,7 @@
 // /work/shared/reference/oops_reference.py (spec Appendix A).
 #include <gtest/gtest.h>
 
+#include "domains/registry.hpp"
 #include "rig.hpp"
 #include "run/exec.hpp"
 

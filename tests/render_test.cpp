@@ -4,8 +4,6 @@
 // Rendering needs EGL with Mesa's surfaceless platform (Debian: libegl1, libegl-mesa0,
 // libgl1-mesa-dri; scripts/setup.sh installs them). Where it is missing these tests fail with the
 // reason, they are never skipped.
-#include "render/render.hpp"
-
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -19,9 +17,11 @@
 #include <string>
 #include <vector>
 
+#include "domains/registry.hpp"
 #include "domains/snake/snake.hpp"
 #include "render/image.hpp"
 #include "run/exec.hpp"
+#include "run/render_run.hpp"
 #include "run/replay.hpp"
 #include "shell.hpp"
 
@@ -113,7 +113,7 @@ TEST(Render, FilmstripShowsTheSnakeAndItsMove) {
   opt.height = kH;
   render::RenderResult r;
   try {
-    r = render::render_snake(x, setup_programs(x, {"calltp ApplyForces"}), 0, 2000, 1000, opt);
+    r = render::render_run(x, setup_programs(x, {"calltp ApplyForces"}), 0, 2000, 1000, opt);
   } catch (const Error& e) {
     FAIL() << "rendering failed (needs EGL and Mesa, see scripts/setup.sh): " << e.what();
   }
@@ -164,7 +164,7 @@ TEST(Render, VideoThroughFfmpeg) {
     opt.fps = 4;
     render::RenderResult r;
     try {
-      r = render::render_snake(x, setup_programs(x, {"calltp ApplyForces"}), 0, 2000, 1000, opt);
+      r = render::render_run(x, setup_programs(x, {"calltp ApplyForces"}), 0, 2000, 1000, opt);
     } catch (const Error& e) {
       FAIL() << "rendering the video failed (needs EGL, Mesa and ffmpeg, see scripts/setup.sh): "
              << e.what();

@@ -15,7 +15,7 @@
 #include <set>
 #include <sstream>
 
-#include "run/experiment.hpp"
+#include "domains/registry.hpp"
 
 namespace oops {
 namespace {

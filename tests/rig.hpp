@@ -8,14 +8,14 @@
 #include <string>
 #include <vector>
 
-#include "domains/domain.hpp"
 #include "domains/hanoi/hanoi.hpp"
+#include "domains/registry.hpp"
 #include "domains/symmetry/symmetry.hpp"
 #include "lang/language.hpp"
+#include "machine/domain.hpp"
 #include "machine/interpreter.hpp"
 #include "machine/model.hpp"
 #include "machine/tape.hpp"
-#include "run/experiment.hpp"
 
 namespace oops::test {
 

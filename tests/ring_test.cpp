@@ -11,9 +11,9 @@
 #include <string>
 #include <vector>
 
-#include "domains/domain.hpp"
+#include "domains/registry.hpp"
+#include "machine/domain.hpp"
 #include "machine/interpreter.hpp"
-#include "run/experiment.hpp"
 
 namespace oops {
 namespace {

@@ -9,6 +9,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "domains/registry.hpp"
+
 namespace oops {
 namespace {
 

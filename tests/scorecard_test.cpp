@@ -14,7 +14,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "run/experiment.hpp"
+#include "domains/registry.hpp"
 #include "run/run.hpp"
 
 namespace oops {

@@ -3,7 +3,7 @@
 
 #include <gtest/gtest.h>
 
-#include "run/experiment.hpp"
+#include "domains/registry.hpp"
 #include "run/run.hpp"
 
 namespace oops {

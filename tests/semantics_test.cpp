@@ -2,6 +2,7 @@
 // the search changes exactly what it says, and the defaults are today's behaviour.
 #include <gtest/gtest.h>
 
+#include "domains/registry.hpp"
 #include "rig.hpp"
 #include "search/search.hpp"
 

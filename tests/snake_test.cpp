@@ -12,9 +12,9 @@
 #include <sstream>
 #include <thread>
 
+#include "domains/registry.hpp"
 #include "machine/interpreter.hpp"
 #include "run/exec.hpp"
-#include "run/experiment.hpp"
 #include "run/run.hpp"
 #include "search/search.hpp"
 

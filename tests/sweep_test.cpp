@@ -8,7 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "run/experiment.hpp"
+#include "domains/registry.hpp"
 
 namespace oops {
 namespace {

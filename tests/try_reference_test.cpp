@@ -9,9 +9,9 @@
 #include <memory>
 #include <vector>
 
-#include "domains/domain.hpp"
+#include "domains/registry.hpp"
+#include "machine/domain.hpp"
 #include "machine/interpreter.hpp"
-#include "run/experiment.hpp"
 #include "search/search.hpp"
 
 namespace oops {

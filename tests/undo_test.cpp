@@ -4,6 +4,7 @@
 
 #include <random>
 
+#include "domains/registry.hpp"
 #include "rig.hpp"
 
 namespace oops::test {

@@ -8,11 +8,11 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 
-#include "render/render.hpp"
+#include "domains/registry.hpp"
 #include "run/bench.hpp"
 #include "run/exec.hpp"
-#include "run/experiment.hpp"
 #include "run/plot.hpp"
+#include "run/render_run.hpp"
 #include "run/replay.hpp"
 #include "run/report.hpp"
 #include "run/run.hpp"
@@ -238,7 +238,7 @@ int cmd_render(RenderArgs a) {
       a.opt.png = out + "/task-" + std::to_string(a.task) + ".png";
     }
     render::RenderResult r =
-        render::render_snake(rt.x, rt.setup, rt.family, rt.instance, rt.T, a.opt);
+        render::render_run(rt.x, rt.setup, rt.family, rt.instance, rt.T, a.opt);
     const nlohmann::json& res = r.outcome.results;
     std::printf("task %lld (%s): %s, from address %lld\n", static_cast<long long>(a.task),
                 rt.record.value("name", std::string()).c_str(),
@@ -272,7 +272,7 @@ int cmd_render(RenderArgs a) {
   } catch (const Error& e) {
     throw Error(std::string("render: --program: ") + e.what());
   }
-  render::RenderResult r = render::render_snake(x, *s, family, a.instance, a.max_time, a.opt);
+  render::RenderResult r = render::render_run(x, *s, family, a.instance, a.max_time, a.opt);
   const nlohmann::json& res = r.outcome.results;
   std::printf("%s", outcome_text(r.outcome.stop));
   if (r.outcome.stop == Stop::HALT) std::printf(": %s", r.outcome.reason.c_str());

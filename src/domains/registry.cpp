@@ -1,50 +1,27 @@
 // The registered domains: adding a domain is one line here.
-#include "domains/domain.hpp"
+#include "domains/registry.hpp"
+
 #include "domains/hanoi/hanoi.hpp"
 #include "domains/snake/snake.hpp"
 #include "domains/symmetry/symmetry.hpp"
 
 namespace oops {
 
-const std::vector<const Domain*>& domains() {
-  static const std::vector<const Domain*> all = {&Symmetry::instance(), &Hanoi::instance(),
-                                                 &Snake::instance()};
+const DomainList& domains() {
+  static const DomainList all = {&Symmetry::instance(), &Hanoi::instance(), &Snake::instance()};
   return all;
 }
 
-const Domain* find_domain(const std::string& name) {
-  for (const Domain* d : domains())
-    if (d->name() == name) return d;
-  return nullptr;
+const Domain* find_domain(const std::string& name) { return find_domain(domains(), name); }
+
+std::vector<DomainInstruction> all_domain_instructions() { return domain_instructions(domains()); }
+
+Experiment load_experiment(const std::string& name_or_path) {
+  return load_experiment(name_or_path, domains());
 }
 
-std::vector<DomainInstruction> all_domain_instructions() {
-  std::vector<DomainInstruction> all;
-  for (const Domain* d : domains())
-    for (DomainInstruction& i : d->instructions()) all.push_back(std::move(i));
-  return all;
-}
-
-}  // namespace oops
-
-namespace oops {
-
-std::shared_ptr<const Domain> Domain::configure(const nlohmann::json& options) const {
-  if (options.is_null() || options.empty()) return nullptr;
-  throw Error("domain '" + name() + "' takes no options");
-}
-
-Tape make_task_tape(const Limits& limits, int32_t max_token, const Domain* domain, int64_t n) {
-  Tape tp(limits, max_token, domain->state_cells(n));
-  tp.domain = domain;
-  tp.instance = n;
-  tp.world = domain->make_world(n);
-  return tp;
-}
-
-void init_task_tape(Tape& tp, Addr ip, const std::vector<Value>& pattern) {
-  tp.reset(ip, pattern);
-  tp.domain->init(tp, tp.instance);
+Experiment parse_experiment(const std::string& toml_text, const std::string& source_name) {
+  return parse_experiment(toml_text, source_name, domains());
 }
 
 }  // namespace oops

@@ -1,7 +1,7 @@
 // run(): the interpreter loop of interpreter_loop.hpp, with the task domain's goal test.
 #include "machine/interpreter.hpp"
 
-#include "domains/domain.hpp"
+#include "machine/domain.hpp"
 #include "machine/interpreter_loop.hpp"
 
 namespace oops {

@@ -1,13 +1,20 @@
-// `oops render`: pictures of the snake's gait like the paper's Figure 1. A program is run on a
-// snake task as `oops exec` runs it; a picture is taken of the landed snake and each time an
-// ApplyForces comes to rest, labelled with the ApplyForces' address (ip) and the nose's distance
-// from where it was after landing; the pictures are tiled into one PNG (the filmstrip). A video
-// can record the whole motion at a fixed frame rate of simulated time.
+// Drawing a run (`oops render`), the generic half: the options, the interface a domain implements
+// to draw runs on its tapes (Drawable, whose Recorder watches one run), and the filmstrip the
+// snapshots are tiled into. A recorder takes a picture at each moment its domain thinks worth one
+// (the snake: after landing and each time an ApplyForces comes to rest) and can record the whole
+// motion as a video at a fixed frame rate of simulated time. What runs the program and writes the
+// files is run/render_run.hpp; each domain's drawing lives with the domain (the snake's in
+// src/domains/snake/).
 #pragma once
 
+#include <memory>
 #include <string>
+#include <vector>
 
-#include "run/exec.hpp"
+#include "machine/interpreter.hpp"
+#include "machine/tape.hpp"
+#include "render/image.hpp"
+#include "render/video.hpp"
 
 namespace oops::render {
 
@@ -21,23 +28,38 @@ struct RenderOptions {
   double speed = 1;           // simulated seconds a second of video
 };
 
-struct RenderResult {
-  ExecOutcome outcome;
-  size_t snapshots = 0;  // taken: the landed pose and one per completed ApplyForces
-  size_t shown = 0;      // of them in the filmstrip
-  int video_frames = 0;
-  double simulated_s = 0;  // simulated time of the motion
+// What a domain draws of one run: it sees the task tape just before the run and then every step
+// (TraceSink), takes the snapshots of the filmstrip (when the options ask for a PNG) and adds the
+// frames of the video (once given one).
+class Recorder : public TraceSink {
+ public:
+  // The initialised task tape before the run: the first snapshot and frame.
+  virtual void prepare(Tape& tp) = 0;
+  // The video to add frames to from now on (called at most once, before prepare).
+  virtual void film(Video* video) = 0;
+  // The snapshots kept for the filmstrip (at most RenderOptions::max_snapshots), complete after
+  // finish().
+  virtual std::vector<Image>& snapshots() = 0;
+  virtual size_t taken() const = 0;      // snapshots taken, kept or not
+  virtual double simulated() const = 0;  // seconds of simulated motion (known after the run)
 };
 
-// Throws the Error render_snake would for the outputs of `opt`: the PNG cannot be written, the
-// video has no known format, ffmpeg is missing, ... (checked before anything is drawn).
+// A domain whose runs can be drawn implements this beside Domain (machine/domain.hpp).
+class Drawable {
+ public:
+  virtual ~Drawable() = default;
+  // Called before the OpenGL context is made (e.g. to load the model that is drawn).
+  virtual void prepare_drawing() const {}
+  // A recorder of one run on this domain's tapes for the outputs `opt` asks for, made while an
+  // OpenGL context (GlContext) is current; it must be destroyed while that context is.
+  virtual std::unique_ptr<Recorder> recorder(const RenderOptions& opt) const = 0;
+};
+
+// Throws the Error rendering would for the outputs of `opt`: the PNG cannot be written, the video
+// has no known format, ffmpeg is missing, ... (checked before anything is drawn).
 void check_outputs(const RenderOptions& opt);
 
-// Runs the program of `s` on instance n of `family` (a snake family: throws Error otherwise) for
-// at most max_time units and writes the pictures `opt` asks for. Checks first that the outputs can
-// be written (and that ffmpeg is there for a video); every failure is an Error naming the file or
-// what is missing, and leaves no partial output file behind.
-RenderResult render_snake(const Experiment& x, const ProgramSetup& s, size_t family, int64_t n,
-                          Time max_time, const RenderOptions& opt);
+// The snapshots tiled in rows of `columns`, with a gap between them.
+Image filmstrip(const std::vector<Image>& shots, int columns);
 
 }  // namespace oops::render

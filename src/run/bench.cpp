@@ -7,7 +7,8 @@
 #include <fstream>
 
 #include "core/hash.hpp"
-#include "domains/domain.hpp"
+#include "domains/registry.hpp"
+#include "machine/domain.hpp"
 #include "run/exec.hpp"
 #include "run/run.hpp"
 #include "search/search.hpp"

@@ -10,9 +10,9 @@
 #include <string>
 #include <vector>
 
+#include "experiment/experiment.hpp"
 #include "machine/interpreter.hpp"
 #include "machine/model.hpp"
-#include "run/experiment.hpp"
 
 namespace oops {
 

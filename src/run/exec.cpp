@@ -3,7 +3,7 @@
 #include <cctype>
 #include <cstdio>
 
-#include "domains/domain.hpp"
+#include "machine/domain.hpp"
 
 namespace oops {
 

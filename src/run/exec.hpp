@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "experiment/experiment.hpp"
 #include "machine/interpreter.hpp"
-#include "run/experiment.hpp"
 
 namespace oops {
 

@@ -3,6 +3,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include "domains/registry.hpp"
+
 namespace oops {
 
 namespace fs = std::filesystem;

@@ -4,8 +4,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "experiment/experiment.hpp"
 #include "run/exec.hpp"
-#include "run/experiment.hpp"
 
 namespace oops {
 

@@ -7,6 +7,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "domains/registry.hpp"
+#include "render/render.hpp"
 #include "run/exec.hpp"
 #include "run/plot.hpp"
 #include "run/run.hpp"
@@ -429,8 +431,10 @@ std::string write_report(const std::string& dir, const std::string& out_file) {
     auto of_task = [](const Media& m, int64_t k) {
       return fs::path(m.path).stem().string() == "task-" + std::to_string(k);
     };
-    bool snake = false;
-    for (const TaskFamily& f : x.families) snake = snake || f.domain->name() == "snake";
+    // a domain that draws its runs (render::Drawable) gets a hint where its pictures are missing
+    bool drawable = false;
+    for (const TaskFamily& f : x.families)
+      drawable = drawable || dynamic_cast<const render::Drawable*>(f.domain);
 
     h << "<h2>Tasks</h2>\n";
     for (size_t i = 0; i < tasks.size(); ++i) {
@@ -459,7 +463,7 @@ std::string write_report(const std::string& dir, const std::string& out_file) {
           h << embed(m);
           pictured = true;
         }
-      if (snake && !pictured)
+      if (drawable && !pictured)
         h << "<p class=\"note\">No pictures of this task yet: <code>oops render " << escape(dir)
           << " --task " << k << "</code> draws its gait as render/task-" << k
           << ".png; add <code>--video " << escape(dir) << "/render/task-" << k

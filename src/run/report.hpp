@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "run/experiment.hpp"
+#include "experiment/experiment.hpp"
 
 namespace oops {
 

@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "core/hash.hpp"
+#include "domains/registry.hpp"
 #include "run/scorecard.hpp"
 
 namespace oops {

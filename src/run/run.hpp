@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "run/experiment.hpp"
+#include "experiment/experiment.hpp"
 #include "search/search.hpp"
 
 namespace oops {

@@ -7,7 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "run/experiment.hpp"
+#include "domains/registry.hpp"
 #include "run/run.hpp"
 #include "run/scorecard.hpp"
 #include "search/search.hpp"

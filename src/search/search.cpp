@@ -8,7 +8,7 @@
 #include <mutex>
 #include <thread>
 
-#include "domains/domain.hpp"
+#include "machine/domain.hpp"
 
 namespace oops {
 

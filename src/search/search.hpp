@@ -11,10 +11,10 @@
 #include <string>
 #include <vector>
 
-#include "domains/domain.hpp"
+#include "experiment/experiment.hpp"
+#include "machine/domain.hpp"
 #include "machine/interpreter.hpp"
 #include "machine/model.hpp"
-#include "run/experiment.hpp"
 
 namespace oops {
 

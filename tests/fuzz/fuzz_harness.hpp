@@ -21,11 +21,11 @@
 #include <string>
 #include <vector>
 
-#include "domains/domain.hpp"
 #include "domains/hanoi/hanoi.hpp"
+#include "domains/registry.hpp"
+#include "machine/domain.hpp"
 #include "machine/interpreter.hpp"
 #include "machine/model.hpp"
-#include "run/experiment.hpp"
 
 namespace oops::fuzz {
 

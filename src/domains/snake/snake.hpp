@@ -11,8 +11,9 @@
 #include <memory>
 #include <mutex>
 
-#include "domains/domain.hpp"
 #include "domains/snake/world.hpp"
+#include "machine/domain.hpp"
+#include "render/render.hpp"
 
 namespace oops {
 
@@ -31,7 +32,8 @@ struct SnakeConfig {
   int64_t memo = 400000;
 };
 
-class Snake final : public Domain {
+// Its runs can be drawn (render::Drawable: src/domains/snake/drawing.cpp, view.hpp).
+class Snake final : public Domain, public render::Drawable {
  public:
   // domain cells
   static constexpr int64_t STAMP = 0;  // stands for the world in the undo log
@@ -62,6 +64,9 @@ class Snake final : public Domain {
   // {"physics_cache": {"enabled", "hits", "misses", "hit_rate", "entries", "capacity", "bytes",
   // "steps_simulated", "steps_saved", "stores", "evictions"}}; only "enabled": false without one.
   nlohmann::json statistics() const override;
+  // oops render: loads the robot; a recorder drawing it with views of its model
+  void prepare_drawing() const override;
+  std::unique_ptr<render::Recorder> recorder(const render::RenderOptions& opt) const override;
 
   const SnakeConfig& config() const { return cfg_; }
   const snake::Robot& robot() const;

@@ -1,6 +1,6 @@
 #pragma once
 
-#include "domains/domain.hpp"
+#include "machine/domain.hpp"
 
 namespace oops {
 

@@ -8,10 +8,10 @@
 #include <string>
 #include <vector>
 
-#include "domains/domain.hpp"
+#include "experiment/paper.hpp"
 #include "lang/language.hpp"
+#include "machine/domain.hpp"
 #include "machine/model.hpp"
-#include "run/scorecard.hpp"
 
 namespace oops {
 
@@ -57,6 +57,9 @@ struct Experiment {
   SearchOptions search;
   std::vector<TaskFamily> families;
   std::vector<PaperFact> paper;  // what the papers published about these tasks ([[paper]])
+  // The domains the experiment was loaded with (the registry's, domains/registry.hpp): its
+  // language has the instructions of all of them.
+  DomainList known_domains;
 
   Language language() const;
   std::vector<Task> tasks() const;
@@ -67,9 +70,11 @@ struct Experiment {
 };
 
 // Loads an experiment by name (experiments/<name>.toml, searched in $OOPS_EXPERIMENTS,
-// ./experiments and the source tree) or by path. Throws Error naming the file, line and key of any
-// problem.
-Experiment load_experiment(const std::string& name_or_path);
-Experiment parse_experiment(const std::string& toml_text, const std::string& source_name);
+// ./experiments and the source tree) or by path, its [[tasks]] naming domains of `domains`.
+// Throws Error naming the file, line and key of any problem. The registry
+// (domains/registry.hpp) has the same two functions with the built-in domains.
+Experiment load_experiment(const std::string& name_or_path, const DomainList& domains);
+Experiment parse_experiment(const std::string& toml_text, const std::string& source_name,
+                            const DomainList& domains);
 
 }  // namespace oops

@@ -1,4 +1,6 @@
-// Pictures of the snake robot with MuJoCo's own renderer (mjv_* scene, mjr_* OpenGL), offscreen.
+// The snake's pictures (oops render): the robot drawn offscreen by MuJoCo's own renderer (mjv_*
+// scene, mjr_* OpenGL); src/render/ has what any domain's drawing uses (OpenGL context, images,
+// video).
 #pragma once
 
 #include <memory>
@@ -9,7 +11,7 @@
 struct mjModel_;
 struct mjData_;
 
-namespace oops::render {
+namespace oops::snake {
 
 // How a view draws: multisampling (4 in a picture; 0 is far cheaper in software rendering, for
 // video frames) and the shadow map's size in pixels.
@@ -39,7 +41,8 @@ class SnakeView {
   const double* nose() const { return nose_; }
   // The picture of that state; `left` is written at its top left, `right` at its top right and
   // `bottom` at its bottom left (any may be empty; '\n' breaks lines).
-  Image picture(const std::string& left, const std::string& right, const std::string& bottom = "");
+  render::Image picture(const std::string& left, const std::string& right,
+                        const std::string& bottom = "");
 
   int width() const { return width_; }
   int height() const { return height_; }
@@ -58,4 +61,4 @@ class SnakeView {
   bool start_set_ = false;
 };
 
-}  // namespace oops::render
+}  // namespace oops::snake

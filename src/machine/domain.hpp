@@ -1,6 +1,8 @@
 // The domain plug-in interface (DESIGN principle 5). A domain contributes instructions, the
 // initial contents of a task's tape, and the goal test with its cost. The core never names a peg.
-// A new domain is one folder under src/domains/ and one line in src/domains/registry.cpp.
+// The interface sits in the machine layer, which runs the goal test after every step; the
+// domains themselves are plug-ins above the search (src/domains/): a new domain is one folder
+// there and one line in src/domains/registry.cpp.
 #pragma once
 
 #include <memory>
@@ -73,16 +75,14 @@ class Domain {
   Runners runners_;
 };
 
-// Every registered domain, and the one called `name` (nullptr if none).
-const std::vector<const Domain*>& domains();
-const Domain* find_domain(const std::string& name);
-// The instructions of all registered domains (a language may name any of them; one executed on
-// another domain's tape halts).
-std::vector<DomainInstruction> all_domain_instructions();
-
-}  // namespace oops
-
-namespace oops {
+// Domains by name, as an experiment names them: the registry (domains/registry.hpp) lists the
+// built-in ones.
+using DomainList = std::vector<const Domain*>;
+// The one of `domains` called `name` (nullptr if none).
+const Domain* find_domain(const DomainList& domains, const std::string& name);
+// The instructions of all of `domains` (a language may name any of them; one executed on another
+// domain's tape halts).
+std::vector<DomainInstruction> domain_instructions(const DomainList& domains);
 
 // A zeroed tape for an instance of size n of `domain`, sized for model m.
 Tape make_task_tape(const Limits& limits, int32_t max_token, const Domain* domain, int64_t n);

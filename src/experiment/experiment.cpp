@@ -1,4 +1,4 @@
-#include "run/experiment.hpp"
+#include "experiment/experiment.hpp"
 
 #include <toml++/toml.h>
 
@@ -328,7 +328,8 @@ void parse_paper(const toml::node& n, const Where& w, const Language& lang, Expe
 
 }  // namespace
 
-Experiment parse_experiment(const std::string& text, const std::string& source_name) {
+Experiment parse_experiment(const std::string& text, const std::string& source_name,
+                            const DomainList& domains) {
   Where w{source_name};
   toml::table root;
   try {
@@ -342,6 +343,7 @@ Experiment parse_experiment(const std::string& text, const std::string& source_n
              "the experiment", w);
   Experiment x;
   x.path = source_name;
+  x.known_domains = domains;
   x.text = text;
   if (auto n = root["name"].value<std::string>())
     x.name = *n;
@@ -419,7 +421,7 @@ Experiment parse_experiment(const std::string& text, const std::string& source_n
     TaskFamily f;
     auto dn = (*t)["domain"].value<std::string>();
     if (!dn) throw Error(w.at(t) + ": [[tasks]] needs a string 'domain'");
-    f.domain = find_domain(*dn);
+    f.domain = find_domain(domains, *dn);
     if (!f.domain) throw Error(w.at(t->get("domain")) + ": unknown domain '" + *dn + "'");
     // a domain's own settings: handed to the domain as JSON
     if (const toml::node* o = t->get("options")) {
@@ -475,7 +477,7 @@ Experiment parse_experiment(const std::string& text, const std::string& source_n
   return x;
 }
 
-Experiment load_experiment(const std::string& name_or_path) {
+Experiment load_experiment(const std::string& name_or_path, const DomainList& domains) {
   fs::path path(name_or_path);
   if (!fs::exists(path) || fs::is_directory(path)) {
     std::vector<fs::path> dirs;
@@ -499,11 +501,11 @@ Experiment load_experiment(const std::string& name_or_path) {
   if (!in) throw Error(path.string() + ": cannot read");
   std::stringstream ss;
   ss << in.rdbuf();
-  return parse_experiment(ss.str(), path.string());
+  return parse_experiment(ss.str(), path.string(), domains);
 }
 
 Language Experiment::language() const {
-  return Language(instructions, pins, declarations, all_domain_instructions(), semantics);
+  return Language(instructions, pins, declarations, domain_instructions(known_domains), semantics);
 }
 
 std::vector<Task> Experiment::tasks() const {

@@ -1,4 +1,4 @@
-#include "render/snake_view.hpp"
+#include "domains/snake/view.hpp"
 
 #include <mujoco/mujoco.h>
 
@@ -10,7 +10,7 @@
 
 #include "core/types.hpp"
 
-namespace oops::render {
+namespace oops::snake {
 
 struct SnakeView::Scene {
   mjvScene scn;
@@ -137,8 +137,8 @@ void SnakeView::set_state(const double* qpos) {
   if (nose_site_ >= 0) std::memcpy(nose_, d_->site_xpos + 3 * nose_site_, sizeof nose_);
 }
 
-Image SnakeView::picture(const std::string& left, const std::string& right,
-                         const std::string& bottom) {
+render::Image SnakeView::picture(const std::string& left, const std::string& right,
+                                 const std::string& bottom) {
   // follow the snake: look at its centre of mass (body 1's subtree is the whole robot)
   const mjtNum* com = d_->subtree_com + 3 * (m_->nbody > 1 ? 1 : 0);
   s_->cam.lookat[0] = com[0];
@@ -156,7 +156,7 @@ Image SnakeView::picture(const std::string& left, const std::string& right,
     mjr_overlay(mjFONT_SHADOW, mjGRID_TOPRIGHT, vp, right.c_str(), nullptr, &s_->con);
   if (!bottom.empty())
     mjr_overlay(mjFONT_SHADOW, mjGRID_BOTTOMLEFT, vp, bottom.c_str(), nullptr, &s_->con);
-  Image img(width_, height_);
+  render::Image img(width_, height_);
   std::vector<uint8_t> rows(img.rgb.size());
   mjr_readPixels(rows.data(), nullptr, vp, &s_->con);
   // OpenGL's rows go from the bottom
@@ -167,4 +167,4 @@ Image SnakeView::picture(const std::string& left, const std::string& right,
   return img;
 }
 
-}  // namespace oops::render
+}  // namespace oops::snake
