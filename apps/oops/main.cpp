@@ -240,22 +240,21 @@ int cmd_render(RenderArgs a) {
     render::RenderResult r =
         render::render_run(rt.x, rt.setup, rt.family, rt.instance, rt.T, a.opt);
     const nlohmann::json& res = r.outcome.results;
+    // the domain words its results (render::Drawable; render_run has checked that it is one)
+    const auto& drawable = dynamic_cast<const render::Drawable&>(*rt.x.families[rt.family].domain);
     std::printf("task %lld (%s): %s, from address %lld\n", static_cast<long long>(a.task),
                 rt.record.value("name", std::string()).c_str(),
                 rt.record.value("program", std::string()).c_str(),
                 static_cast<long long>(rt.setup.start));
-    std::printf("%s: %lld ApplyForces, walked %.3f m (required %.3f m), %.1f s simulated\n",
-                outcome_text(r.outcome.stop),
-                static_cast<long long>(res.value("applyforces", int64_t{0})),
-                res.value("reached_m", 0.0), res.value("required_m", 0.0), r.simulated_s);
+    std::printf("%s: %s (required %s), %.1f s simulated\n", outcome_text(r.outcome.stop),
+                drawable.drawn_text(res).c_str(), drawable.required_text(res).c_str(),
+                r.simulated_s);
     // the replay is deterministic: anything else than the record means a changed model or code
-    if (r.outcome.stop != Stop::SOLVED ||
-        res.value("reached_m", -1.0) != rt.record.value("reached_m", -2.0) ||
-        res.value("applyforces", -1) != rt.record.value("applyforces", -2))
+    if (r.outcome.stop != Stop::SOLVED || !drawable.replays(res, rt.record))
       std::fprintf(stderr,
-                   "oops: warning: the replay differs from %s/summary.json (walked %.6f m there): "
+                   "oops: warning: the replay differs from %s/summary.json (%s there): "
                    "was the model or oops changed since the run?\n",
-                   a.dir.c_str(), rt.record.value("reached_m", 0.0));
+                   a.dir.c_str(), drawable.recorded_text(rt.record).c_str());
     std::printf("wrote %s (%zu of %zu snapshots)\n", a.opt.png.c_str(), r.shown, r.snapshots);
     if (!a.opt.video.empty())
       std::printf("wrote %s (%d frames)\n", a.opt.video.c_str(), r.video_frames);
@@ -276,10 +275,10 @@ int cmd_render(RenderArgs a) {
   const nlohmann::json& res = r.outcome.results;
   std::printf("%s", outcome_text(r.outcome.stop));
   if (r.outcome.stop == Stop::HALT) std::printf(": %s", r.outcome.reason.c_str());
-  std::printf("\n%lld ApplyForces, walked %.3f m (n = %lld: %.3f m required), %.1f s simulated\n",
-              static_cast<long long>(res.value("applyforces", int64_t{0})),
-              res.value("reached_m", 0.0), static_cast<long long>(a.instance),
-              res.value("required_m", 0.0), r.simulated_s);
+  const auto& drawable = dynamic_cast<const render::Drawable&>(*x.families[family].domain);
+  std::printf("\n%s (n = %lld: %s required), %.1f s simulated\n", drawable.drawn_text(res).c_str(),
+              static_cast<long long>(a.instance), drawable.required_text(res).c_str(),
+              r.simulated_s);
   if (!a.opt.png.empty())
     std::printf("wrote %s (%zu of %zu snapshots)\n", a.opt.png.c_str(), r.shown, r.snapshots);
   if (!a.opt.video.empty())

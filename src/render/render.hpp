@@ -8,6 +8,7 @@
 #pragma once
 
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -53,6 +54,16 @@ class Drawable {
   // A recorder of one run on this domain's tapes for the outputs `opt` asks for, made while an
   // OpenGL context (GlContext) is current; it must be destroyed while that context is.
   virtual std::unique_ptr<Recorder> recorder(const RenderOptions& opt) const = 0;
+
+  // What `oops render` prints of a drawn run, from its results (Domain::results): what the run
+  // did (e.g. "3 ApplyForces, walked 2.041 m") and what its instance required (e.g. "2.000 m").
+  virtual std::string drawn_text(const nlohmann::json& results) const = 0;
+  virtual std::string required_text(const nlohmann::json& results) const = 0;
+  // Whether the results of a replay of a run's task are those of its record (the task's entry of
+  // summary.json), and what the record says the run did, for a warning if not (e.g. "walked
+  // 2.041339 m").
+  virtual bool replays(const nlohmann::json& results, const nlohmann::json& record) const = 0;
+  virtual std::string recorded_text(const nlohmann::json& record) const = 0;
 };
 
 // Throws the Error rendering would for the outputs of `opt`: the PNG cannot be written, the video

@@ -155,4 +155,29 @@ std::unique_ptr<render::Recorder> Snake::recorder(const render::RenderOptions& o
   return std::make_unique<SnakeRecorder>(opt, robot());
 }
 
+std::string Snake::drawn_text(const nlohmann::json& results) const {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "%lld ApplyForces, walked %.3f m",
+                static_cast<long long>(results.value("applyforces", int64_t{0})),
+                results.value("reached_m", 0.0));
+  return buf;
+}
+
+std::string Snake::required_text(const nlohmann::json& results) const {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.3f m", results.value("required_m", 0.0));
+  return buf;
+}
+
+bool Snake::replays(const nlohmann::json& results, const nlohmann::json& record) const {
+  return results.value("reached_m", -1.0) == record.value("reached_m", -2.0) &&
+         results.value("applyforces", -1) == record.value("applyforces", -2);
+}
+
+std::string Snake::recorded_text(const nlohmann::json& record) const {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "walked %.6f m", record.value("reached_m", 0.0));
+  return buf;
+}
+
 }  // namespace oops

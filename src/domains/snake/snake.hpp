@@ -67,6 +67,12 @@ class Snake final : public Domain, public render::Drawable {
   // oops render: loads the robot; a recorder drawing it with views of its model
   void prepare_drawing() const override;
   std::unique_ptr<render::Recorder> recorder(const render::RenderOptions& opt) const override;
+  // "3 ApplyForces, walked 2.041 m", "2.000 m"; a replay must walk as far with as many
+  // ApplyForces as the record
+  std::string drawn_text(const nlohmann::json& results) const override;
+  std::string required_text(const nlohmann::json& results) const override;
+  bool replays(const nlohmann::json& results, const nlohmann::json& record) const override;
+  std::string recorded_text(const nlohmann::json& record) const override;
 
   const SnakeConfig& config() const { return cfg_; }
   const snake::Robot& robot() const;
