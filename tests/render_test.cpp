@@ -1,5 +1,6 @@
-// oops render (src/render/, src/run/replay.cpp): pictures of the snake drawn headless by MuJoCo's
-// renderer through EGL, replays of a run's tasks, and the command's errors.
+// oops render (src/render/, src/domains/snake/drawing.cpp, src/run/render_run.cpp, replay.cpp):
+// pictures of the snake drawn headless by MuJoCo's renderer through EGL, replays of a run's tasks,
+// and the command's errors.
 //
 // Rendering needs EGL with Mesa's surfaceless platform (Debian: libegl1, libegl-mesa0,
 // libgl1-mesa-dri; scripts/setup.sh installs them). Where it is missing these tests fail with the

@@ -1,8 +1,8 @@
 // The domain plug-in interface (DESIGN principle 5). A domain contributes instructions, the
 // initial contents of a task's tape, and the goal test with its cost. The core never names a peg.
 // The interface sits in the machine layer, which runs the goal test after every step; the
-// domains themselves are plug-ins above the search (src/domains/): a new domain is one folder
-// there and one line in src/domains/registry.cpp.
+// domains themselves are plug-ins in a layer of their own (src/domains/, above experiment and
+// render): a new domain is one folder there and one line in src/domains/registry.cpp.
 #pragma once
 
 #include <memory>
