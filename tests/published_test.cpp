@@ -3,6 +3,7 @@
 // checked against the published programs; its figures are quoted below.
 #include <gtest/gtest.h>
 
+#include "domains/registry.hpp"
 #include "rig.hpp"
 #include "run/exec.hpp"
 

@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "core/hash.hpp"
+#include "domains/registry.hpp"
 #include "run/run.hpp"
 
 extern char** environ;

@@ -11,8 +11,9 @@
 #include <memory>
 #include <mutex>
 
-#include "domains/domain.hpp"
 #include "domains/snake/world.hpp"
+#include "machine/domain.hpp"
+#include "render/render.hpp"
 
 namespace oops {
 
@@ -32,7 +33,8 @@ struct SnakeConfig {
   int64_t memo = 400000;
 };
 
-class Snake final : public Domain {
+// Its runs can be drawn (render::Drawable: src/domains/snake/drawing.cpp, view.hpp).
+class Snake final : public Domain, public render::Drawable {
  public:
   // domain cells
   static constexpr int64_t STAMP = 0;  // stands for the world in the undo log
@@ -63,6 +65,15 @@ class Snake final : public Domain {
   // {"physics_cache": {"enabled", "hits", "misses", "hit_rate", "entries", "capacity", "bytes",
   // "steps_simulated", "steps_saved", "stores", "evictions"}}; only "enabled": false without one.
   nlohmann::json statistics() const override;
+  // oops render: loads the robot; a recorder drawing it with views of its model
+  void prepare_drawing() const override;
+  std::unique_ptr<render::Recorder> recorder(const render::RenderOptions& opt) const override;
+  // "3 ApplyForces, walked 2.041 m", "2.000 m"; a replay must walk as far with as many
+  // ApplyForces as the record
+  std::string drawn_text(const nlohmann::json& results) const override;
+  std::string required_text(const nlohmann::json& results) const override;
+  bool replays(const nlohmann::json& results, const nlohmann::json& record) const override;
+  std::string recorded_text(const nlohmann::json& record) const override;
 
   const SnakeConfig& config() const { return cfg_; }
   const snake::Robot& robot() const;
