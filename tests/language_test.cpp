@@ -415,6 +415,11 @@ TEST(ExperimentToml, ErrorsNameFileAndLine) {
   const std::vector<B> cases = {
       // missing keys
       {"[language]\ninstructions = [\"c1\"]\n" + task, 1, "'name'"},
+      // a name and a description of the wrong type, or no name (once accepted or ignored)
+      {"name = \"\"\n[language]\ninstructions = [\"c1\"]\n" + task, 1, "must not be empty"},
+      {"name = 5\n[language]\ninstructions = [\"c1\"]\n" + task, 1, "'name' must be a string"},
+      {"name = \"t\"\ndescription = 5\n[language]\ninstructions = [\"c1\"]\n" + task, 2,
+       "'description' must be a string"},
       {"name = \"t\"\n" + task, 1, "[language]"},
       {"name = \"t\"\n[language]\ndeclare = []\n" + task, 2, "'instructions'"},
       {head, 1, "[[tasks]]"},

@@ -304,7 +304,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(int64_t{1}, int64_t{1} << 40));
   exec->add_option("--domain", domain, "which task family of the experiment (default: its last)");
   exec->add_option("--max-time", max_time, "time limit in units")
-      ->check(CLI::Range(Time{1}, INT64_MAX));
+      ->check(CLI::Range(Time{1}, INT64_MAX))
+      ->capture_default_str();
   exec->add_flag("--trace", trace, "print every executed instruction like the paper's Table 1");
   exec->add_flag("--json", json, "print the outcome as one JSON object");
   exec->add_option("program", program, "program text; 'p1 | p2 | p3' freezes p1, p2 and runs p3")

@@ -345,11 +345,15 @@ Experiment parse_experiment(const std::string& text, const std::string& source_n
   x.path = source_name;
   x.known_domains = domains;
   x.text = text;
-  if (auto n = root["name"].value<std::string>())
-    x.name = *n;
-  else
-    throw Error(w.at(&root) + ": missing string key 'name'");
-  x.description = root["description"].value_or(std::string());
+  const toml::node* name = root.get("name");
+  if (!name) throw Error(w.at(&root) + ": missing string key 'name'");
+  if (!name->is_string()) throw Error(w.at(name) + ": 'name' must be a string");
+  x.name = *name->value<std::string>();
+  if (x.name.empty()) throw Error(w.at(name) + ": 'name' must not be empty");
+  if (const toml::node* d = root.get("description")) {
+    if (!d->is_string()) throw Error(w.at(d) + ": 'description' must be a string");
+    x.description = *d->value<std::string>();
+  }
 
   const toml::table* lang = root["language"].as_table();
   if (!lang) throw Error(w.at(&root) + ": missing table [language]");
