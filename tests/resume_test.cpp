@@ -14,8 +14,7 @@
 #include <thread>
 
 #include "run/run.hpp"
-
-extern char** environ;
+#include "shell.hpp"
 
 namespace oops {
 namespace {
@@ -34,24 +33,12 @@ std::string dir_for(const std::string& name) {
 }
 
 pid_t spawn(const std::vector<std::string>& args) {
-  std::vector<char*> argv;
-  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
-  posix_spawn_file_actions_addopen(&fa, 2, "/dev/null", O_WRONLY, 0);
-  pid_t pid = -1;
-  EXPECT_EQ(posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ), 0);
-  posix_spawn_file_actions_destroy(&fa);
+  const pid_t pid = oops_test::spawn_quiet(args);
+  EXPECT_GE(pid, 0) << args[0];
   return pid;
 }
 
-int wait_for(pid_t pid) {
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-}
+using oops_test::wait_for;
 
 nlohmann::json summary(const std::string& dir) {
   std::ifstream in(dir + "/summary.json");

@@ -3,7 +3,6 @@
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -17,8 +16,7 @@
 #include "core/hash.hpp"
 #include "domains/registry.hpp"
 #include "run/run.hpp"
-
-extern char** environ;
+#include "shell.hpp"
 
 namespace oops {
 namespace {
@@ -219,22 +217,14 @@ TEST(RunDir, ResumeRefusesACheckpointThatDoesNotFitItsExperiment) {
 }
 
 int run_and_signal(const std::string& dir, int sig) {
-  const std::vector<std::string> args = {OOPS_BINARY, "run", "hanoi", "--out", dir, "-q"};
-  std::vector<char*> argv;
-  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
-  posix_spawn_file_actions_addopen(&fa, 2, "/dev/null", O_WRONLY, 0);
-  pid_t pid = -1;
-  EXPECT_EQ(posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ), 0);
-  posix_spawn_file_actions_destroy(&fa);
+  const pid_t pid = oops_test::spawn_quiet({OOPS_BINARY, "run", "hanoi", "--out", dir, "-q"});
+  EXPECT_GE(pid, 0);
   // the hanoi run takes many minutes; stop it once it has checkpointed
   for (int k = 0; k < 200 && !fs::exists(dir + "/checkpoint.json"); ++k)
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   std::this_thread::sleep_for(std::chrono::milliseconds(100));
   kill(pid, sig);
+  // the exit code, or minus the signal if the process died of it (not the same as exiting 128 + it)
   int status = 0;
   waitpid(pid, &status, 0);
   return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
