@@ -407,6 +407,11 @@ TEST(Errors, ImpossibleOptions) {
   expect_error(oops("resume /tmp --tasks 0"), {"--tasks"}, "resume --tasks 0");
   expect_error(oops("exec -e symmetry -n 0 c1"), {"--instance"}, "--instance 0");
   expect_error(oops("exec -e symmetry --max-time 0 c1"), {"--max-time"}, "--max-time 0");
+  // once saturated silently
+  expect_error(oops("exec -e symmetry --max-time 99999999999999999999 c1"),
+               {"--max-time", "more time units than oops counts"}, "--max-time past 2^63");
+  expect_error(oops("render --experiment snake -p c1 --max-time 1e30"), {"--max-time", "'1e30'"},
+               "render --max-time 1e30");
   expect_error(oops("run symmetry --frobnicate"), {"--frobnicate"}, "an unknown option");
   expect_error(oops("frobnicate"), {"unknown command 'frobnicate'"}, "an unknown command");
   expect_error(oops("report"), {"dir", "oops report --help"}, "a missing argument");
@@ -415,6 +420,8 @@ TEST(Errors, ImpossibleOptions) {
   const Outcome help = oops("run --help");
   EXPECT_EQ(help.code, 0);
   EXPECT_NE(help.out.find("--tasks"), std::string::npos);
+  // exec's default time limit is in its help
+  EXPECT_NE(oops("exec --help").out.find("=100000000000"), std::string::npos);
 }
 
 TEST(Errors, MissingGnuplotLeavesEarlierPlotsAndReport) {

@@ -73,9 +73,9 @@ nlohmann::json comparable_summary(const std::string& dir) {
 
 TEST(RunDir, NamesThatAreNoDirectoryNamesStayInsideRuns) {
   ScratchCwd cwd("names");
-  // a NUL, two levels up, a newline, a slash, only dots, nothing
+  // a NUL, two levels up, a newline, a slash, only dots (an empty name is an error of the file)
   for (const char* name :
-       {"\"a\\u0000b\"", "\"../../escaped\"", "\"two\\nlines\"", "\"x/y\"", "\"..\"", "\"\""}) {
+       {"\"a\\u0000b\"", "\"../../escaped\"", "\"two\\nlines\"", "\"x/y\"", "\"..\""}) {
     const Experiment x = parse_experiment(tiny_experiment(name), "inline");
     // twice: the second run of the same second gets another directory (the NUL once made this
     // search spin forever)

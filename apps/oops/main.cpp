@@ -2,6 +2,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <charconv>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -177,6 +178,19 @@ const CLI::Validator kAtLeastOne(
     },
     "N>=1");
 
+// --max-time T: a time in units, 1..2^63-1; a larger number is an error, not a saturated limit
+const CLI::Validator kTimeUnits(
+    [](std::string& s) -> std::string {
+      int64_t v = 0;
+      const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+      if (ec == std::errc::result_out_of_range)
+        return "'" + s + "' is more time units than oops counts (at most 9223372036854775807)";
+      if (ec != std::errc() || end != s.data() + s.size() || v < 1)
+        return "must be a whole number of time units of at least 1, not '" + s + "'";
+      return {};
+    },
+    "1..2^63-1");
+
 struct RenderArgs {
   std::string dir, experiment, program, domain;
   int64_t task = 0, instance = 0;
@@ -304,7 +318,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(int64_t{1}, int64_t{1} << 40));
   exec->add_option("--domain", domain, "which task family of the experiment (default: its last)");
   exec->add_option("--max-time", max_time, "time limit in units")
-      ->check(CLI::Range(Time{1}, INT64_MAX))
+      ->check(kTimeUnits)
       ->capture_default_str();
   exec->add_flag("--trace", trace, "print every executed instruction like the paper's Table 1");
   exec->add_flag("--json", json, "print the outcome as one JSON object");
@@ -364,7 +378,8 @@ int main(int argc, char** argv) {
       "--instance,-n", ra.instance, "walk required in mm (default: the experiment's stop_m)");
   rend->add_option("--domain", ra.domain,
                    "which task family of the experiment (default: its last)");
-  rend->add_option("--max-time", ra.max_time, "time limit in units for --program [100000]");
+  rend->add_option("--max-time", ra.max_time, "time limit in units for --program [100000]")
+      ->check(kTimeUnits);
   rend->add_option("--out,-o", ra.opt.png,
                    "the filmstrip PNG (default for a run: DIR/render/task-K.png)");
   rend->add_option("--video", ra.opt.video,
