@@ -14,7 +14,7 @@ option(OOPS_FUZZ "build the libFuzzer targets (needs clang)" OFF)
 option(OOPS_BENCH "build the Google Benchmark targets" ON)
 option(OOPS_SWITCH_DISPATCH "interpreter dispatch by switch instead of computed goto" OFF)
 
-add_compile_options(-Wall -Wextra)
+add_compile_options(-Wall -Wextra -Wshadow)
 if(OOPS_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)

@@ -398,10 +398,10 @@ Experiment parse_experiment(const std::string& text, const std::string& source_n
     if (!st) throw Error(w.at(s) + ": [search] must be a table");
     check_keys(*st, {"variant", "incremental", "max_phase"}, "[search]", w);
     if (const toml::node* v = st->get("variant")) {
-      std::string name = v->value_or(std::string());
-      if (name == "universal")
+      std::string variant = v->value_or(std::string());
+      if (variant == "universal")
         x.search.variant = Variant::UNIVERSAL;
-      else if (name == "newest")
+      else if (variant == "newest")
         x.search.variant = Variant::NEWEST;
       else
         throw Error(w.at(v) + ": search variant must be \"universal\" or \"newest\"");

@@ -11,12 +11,12 @@ namespace oops {
 
 class Exec {
  public:
-  Exec(const Model& m, Tape& tp, UndoLog& log, Time& t, Time limit)
+  Exec(const Model& m, Tape& tp, UndoLog& undo, Time& time, Time budget_end)
       : model(m),
         tape(tp),
-        log(log),
-        t(t),
-        limit(limit),
+        log(undo),
+        t(time),
+        limit(budget_end),
         cells_(tp.cells()),
         ds_(tp.cells() + tp.ds0()),
         dom_(tp.cells() + tp.dom0()) {}

@@ -432,14 +432,14 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
         NEED(2);
         Program p;
         if (!m.frozen_program(DS(dp - 1), qp, &p)) HALT("insq: no such program");
-        const Value d = dp - 2, at = rel(base, DS(dp));
-        if (at < 0 || at > d) HALT("insq: position outside the data stack");
+        const Value d = dp - 2, above = rel(base, DS(dp));
+        if (above < 0 || above > d) HALT("insq: position outside the data stack");
         const Value len = p.end - p.start + 1 > 0 ? p.end - p.start + 1 : 0;
         if (len > ds_cap - d) HALT("data stack overflow");
-        const Value cost = len + (d - at);
+        const Value cost = len + (d - above);
         CHARGE(cost > 1 ? cost : 1);
-        for (Value k = d; k > at; --k) SETDS(k + len, DS(k));
-        for (Value k = 0; k < len; ++k) SETDS(at + 1 + k, code[p.start + k]);
+        for (Value k = d; k > above; --k) SETDS(k + len, DS(k));
+        for (Value k = 0; k < len; ++k) SETDS(above + 1 + k, code[p.start + k]);
         SETDP(d + len);
         NEXT;
       }
