@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "comparable_summary.hpp"
 #include "run/run.hpp"
 #include "shell.hpp"
 
@@ -44,14 +45,7 @@ nlohmann::json summary(const std::string& dir) {
   std::ifstream in(dir + "/summary.json");
   nlohmann::json j;
   in >> j;
-  // what may differ after a resume (docs/runs.md): wall times, and the work actually executed
-  for (auto& t : j["tasks"]) {
-    t.erase("wall_s");
-    t.erase("work");
-  }
-  j["totals"].erase("wall_s");
-  j["totals"].erase("work");
-  return j;
+  return oops_test::comparable(j);
 }
 
 const nlohmann::json& reference() {

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "comparable_summary.hpp"
 #include "core/hash.hpp"
 #include "domains/registry.hpp"
 #include "run/run.hpp"
@@ -61,14 +62,15 @@ RunOptions quiet_options(const std::string& out = "") {
 }
 
 nlohmann::json comparable_summary(const std::string& dir) {
-  nlohmann::json j = read_summary(dir);
-  for (auto& t : j["tasks"]) {
-    t.erase("wall_s");
-    t.erase("work");
-  }
-  j["totals"].erase("wall_s");
-  j["totals"].erase("work");
-  return j;
+  return oops_test::comparable(read_summary(dir));
+}
+
+// What a kill -9 before the first checkpoint leaves: the experiment copy and the event log so far.
+void make_run_without_checkpoint(const std::string& dir, const Experiment& x,
+                                 const std::string& events) {
+  fs::create_directories(dir);
+  std::ofstream(dir + "/experiment.toml") << x.text;
+  std::ofstream(dir + "/events.jsonl") << events;
 }
 
 TEST(RunDir, NamesThatAreNoDirectoryNamesStayInsideRuns) {
@@ -98,10 +100,7 @@ TEST(RunDir, ResumeWithoutCheckpointStartsTheRunAgain) {
   ScratchCwd cwd("nocheckpoint");
   const Experiment x = parse_experiment(tiny_experiment("\"t\""), "inline");
   const std::string ref = run_experiment(x, quiet_options("ref"));
-  // what a kill -9 in the first milliseconds leaves: the experiment copy and an empty event log
-  fs::create_directories("dead");
-  { std::ofstream("dead/experiment.toml") << x.text; }
-  { std::ofstream("dead/events.jsonl"); }
+  make_run_without_checkpoint("dead", x, "");  // killed in its first milliseconds
   resume_experiment("dead", quiet_options());
   EXPECT_TRUE(fs::exists("dead/checkpoint.json"));
   EXPECT_EQ(comparable_summary("dead"), comparable_summary(ref));
@@ -113,13 +112,10 @@ TEST(RunDir, ARestartedRunKeepsItsTasksLimit) {
   RunOptions two = quiet_options("ref");
   two.max_tasks = 2;
   const std::string ref = run_experiment(x, two);
-  // killed after its start event, before the first checkpoint
-  fs::create_directories("dead");
-  { std::ofstream("dead/experiment.toml") << x.text; }
-  {
-    std::ofstream("dead/events.jsonl") << "{\"event\":\"run_started\",\"experiment\":\"symmetry\","
-                                          "\"max_tasks\":2,\"tasks\":30}\n{\"ev";
-  }
+  // killed after its start event (and in the middle of the next line), before the first checkpoint
+  make_run_without_checkpoint("dead", x,
+                              "{\"event\":\"run_started\",\"experiment\":\"symmetry\","
+                              "\"max_tasks\":2,\"tasks\":30}\n{\"ev");
   resume_experiment("dead", quiet_options());
   EXPECT_EQ(comparable_summary("dead"), comparable_summary(ref));
 }

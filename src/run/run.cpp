@@ -137,7 +137,7 @@ std::string dir_name_of(const std::string& name) {
   for (char c : name) {
     const bool keep =
         std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '+' || c == '-';
-    d += keep && static_cast<unsigned char>(c) < 128 ? c : '_';
+    d += keep ? c : '_';  // isalnum is ASCII only: oops never sets a locale
     if (d.size() == 64) break;
   }
   while (!d.empty() && d.front() == '.') d.erase(d.begin());

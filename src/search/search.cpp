@@ -765,10 +765,11 @@ void Searcher::restore(const SearchState& st) {
       bad("a discovered program lies outside the frozen code or out of order");
     after = p.end;
   }
-  const bool a_last_ok = st.discovered.empty()
-                             ? st.a_last == m_.a_last
-                             : std::any_of(st.discovered.begin(), st.discovered.end(),
-                                           [&](const Program& p) { return p.start == st.a_last; });
+  const bool a_last_ok =
+      st.discovered.empty()
+          ? st.a_last == lsearch_base_ + 1  // none found yet: the first free address
+          : std::any_of(st.discovered.begin(), st.discovered.end(),
+                        [&](const Program& p) { return p.start == st.a_last; });
   if (!a_last_ok) bad("a_last is no program's start");
   if (st.next > st.tasks.size()) bad("the next task lies beyond the task list");
   if (st.next_phase < 1 || st.next_phase > 62) bad("the next phase is out of range");
