@@ -96,7 +96,7 @@ oops_layer(experiment SOURCES src/experiment/experiment.cpp DEPENDS machine)
 target_link_libraries(oops_experiment PRIVATE tomlplusplus::tomlplusplus)
 # src/search: Try and the OOPS driver
 find_package(Threads REQUIRED)
-oops_layer(search SOURCES src/search/search.cpp DEPENDS experiment)
+oops_layer(search SOURCES src/search/search.cpp src/search/memory.cpp DEPENDS experiment)
 target_link_libraries(oops_search PUBLIC Threads::Threads)
 # src/render: a headless OpenGL context (EGL), images (PNG), videos (ffmpeg), and the interface a
 # domain implements to draw its runs
@@ -114,7 +114,7 @@ target_link_libraries(oops_domains PRIVATE mujoco::mujoco)
 # src/run: oops exec, run directories and checkpoints, plots, report, scorecard, bench, sweep,
 # render
 oops_layer(run SOURCES src/run/exec.cpp src/run/run.cpp src/run/plot.cpp src/run/report.cpp
-                       src/run/scorecard.cpp src/run/replay.cpp src/run/bench.cpp
+                       src/run/scorecard.cpp src/run/memory_budget.cpp src/run/replay.cpp src/run/bench.cpp
                        src/run/sweep.cpp src/run/render_run.cpp
                DEPENDS search domains)
 

@@ -174,7 +174,7 @@ TEST(Plot, DrawsTheRunsCharts) {
     EXPECT_EQ(index, summary["tasks"][k]["index"].get<int64_t>());
     EXPECT_EQ(T, summary["tasks"][k]["T"].get<int64_t>());
   }
-  EXPECT_FALSE(fs::exists(d + "/plots/.drawing-" + std::to_string(::getpid())));
+  EXPECT_FALSE(fs::exists(d + "/.plots-drawing-" + std::to_string(::getpid())));
 }
 
 // a summary.json as a domain with results writes it; the plot reads nothing else

@@ -12,6 +12,7 @@
 #include "domains/registry.hpp"
 #include "run/bench.hpp"
 #include "run/exec.hpp"
+#include "run/memory_budget.hpp"
 #include "run/plot.hpp"
 #include "run/render_run.hpp"
 #include "run/replay.hpp"
@@ -24,12 +25,14 @@ using namespace oops;
 namespace {
 
 int cmd_exec(const std::string& experiment, int64_t instance, const std::string& domain,
-             const std::string& program, Time max_time, bool trace, bool json) {
+             const std::string& program, Time max_time, bool trace, bool json, uint64_t memory) {
   Experiment x = load_experiment(experiment);
   size_t family = x.family_of(domain);
   // no --instance: the domain's choice (its family's first instance unless it says otherwise)
   if (instance == 0)
     instance = x.families[family].domain->default_instance(x.families[family].first);
+  x.families[family].domain->check_instance(instance);
+  check_memory(x, estimate_task_memory(x, family, instance), memory);
   TableTrace tracer(stdout);
   if (trace) std::printf("%s\n", TableTrace::header().c_str());
   ExecOutcome o = execute_programs(x, split_programs(program), family, instance, max_time,
@@ -191,6 +194,21 @@ const CLI::Validator kTimeUnits(
     },
     "1..2^63-1");
 
+// --memory SIZE: an amount of memory, 512M, 8G, ... (run/memory_budget.hpp)
+const CLI::Validator kMemorySize(
+    [](std::string& s) -> std::string {
+      try {
+        parse_bytes(s);
+      } catch (const Error& e) {
+        return e.what();
+      }
+      return {};
+    },
+    "SIZE");
+constexpr const char* kMemoryHelp =
+    "the most memory the tapes may take, e.g. 8G (default: this machine's memory); checked "
+    "against an estimate from the experiment's [limits] before the search starts";
+
 struct RenderArgs {
   std::string dir, experiment, program, domain;
   int64_t task = 0, instance = 0;
@@ -240,6 +258,7 @@ int cmd_render(RenderArgs a) {
 
   if (from_run) {
     RunTask rt = load_run_task(a.dir, static_cast<size_t>(a.task));
+    std::string made_folder;  // DIR/render if this command made it: removed again on a failure
     if (a.opt.png.empty()) {
       // DIR/render/task-K.png, in a folder made only once the video (if any) can be made too
       render::RenderOptions video_only;
@@ -247,12 +266,18 @@ int cmd_render(RenderArgs a) {
       render::check_outputs(video_only);
       const std::string out = a.dir + "/render";
       std::error_code ec;
-      std::filesystem::create_directories(out, ec);
+      if (std::filesystem::create_directories(out, ec)) made_folder = out;
       if (ec) throw Error(out + ": cannot create (" + ec.message() + ")");
       a.opt.png = out + "/task-" + std::to_string(a.task) + ".png";
     }
-    render::RenderResult r =
-        render::render_run(rt.x, rt.setup, rt.family, rt.instance, rt.T, a.opt);
+    render::RenderResult r;
+    try {
+      r = render::render_run(rt.x, rt.setup, rt.family, rt.instance, rt.T, a.opt);
+    } catch (...) {
+      std::error_code ec;
+      if (!made_folder.empty()) std::filesystem::remove(made_folder, ec);  // only if empty
+      throw;
+    }
     const nlohmann::json& res = r.outcome.results;
     // the domain words its results (render::Drawable; render_run has checked that it is one)
     const auto& drawable = dynamic_cast<const render::Drawable&>(*rt.x.families[rt.family].domain);
@@ -310,6 +335,7 @@ int main(int argc, char** argv) {
   int64_t instance = 0;  // 0: not given
   Time max_time = 100000000000;
   bool trace = false, json = false;
+  std::string memory;  // --memory: empty = this machine's
   CLI::App* exec = app.add_subcommand("exec", "run a program on one task instance");
   exec->add_option("--experiment,-e", experiment, "experiment name or TOML file")->required();
   exec->add_option("--instance,-n", instance,
@@ -322,6 +348,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   exec->add_flag("--trace", trace, "print every executed instruction like the paper's Table 1");
   exec->add_flag("--json", json, "print the outcome as one JSON object");
+  exec->add_option("--memory", memory, kMemoryHelp)->check(kMemorySize);
   exec->add_option("program", program, "program text; 'p1 | p2 | p3' freezes p1, p2 and runs p3")
       ->required();
 
@@ -342,6 +369,7 @@ int main(int argc, char** argv) {
   runc->add_flag("--quiet,-q", quiet, "no per-task lines");
   runc->add_option("--threads,-j", threads, "search threads (the results do not depend on it)")
       ->check(CLI::Range(1, 256));
+  runc->add_option("--memory", memory, kMemoryHelp)->check(kMemorySize);
 
   CLI::App* resume =
       app.add_subcommand("resume", "continue a stopped or killed run from its checkpoint");
@@ -350,6 +378,7 @@ int main(int argc, char** argv) {
   resume->add_flag("--quiet,-q", quiet, "no per-task lines");
   resume->add_option("--threads,-j", threads, "search threads (the results do not depend on it)")
       ->check(CLI::Range(1, 256));
+  resume->add_option("--memory", memory, kMemoryHelp)->check(kMemorySize);
 
   CLI::App* show = app.add_subcommand("show", "print a run directory's summary as a table");
   show->add_option("dir", run_dir, "run directory")->required();
@@ -464,7 +493,9 @@ int main(int argc, char** argv) {
   }
 
   try {
-    if (*exec) return cmd_exec(experiment, instance, domain, program, max_time, trace, json);
+    const uint64_t memory_budget = memory.empty() ? 0 : parse_bytes(memory);
+    if (*exec)
+      return cmd_exec(experiment, instance, domain, program, max_time, trace, json, memory_budget);
     if (*instr) return cmd_instructions(experiment, domain);
     if (*runc) {
       Experiment x = load_experiment(experiment);
@@ -476,6 +507,7 @@ int main(int argc, char** argv) {
       opt.quiet = quiet;
       opt.catch_signals = true;
       opt.threads = threads;
+      opt.memory_budget = memory_budget;
       std::string dir = run_experiment(x, opt);
       std::printf("run directory: %s\n", dir.c_str());
       return stop_signal() ? 128 + stop_signal() : 0;  // as a shell reports a command it stopped
@@ -487,6 +519,7 @@ int main(int argc, char** argv) {
       opt.quiet = quiet;
       opt.catch_signals = true;
       opt.threads = threads;
+      opt.memory_budget = memory_budget;
       resume_experiment(run_dir, opt);
       return stop_signal() ? 128 + stop_signal() : 0;
     }
@@ -509,6 +542,12 @@ int main(int argc, char** argv) {
     if (*report) return cmd_report(run_dir, report_out);
   } catch (const Error& e) {
     print_error(e.what());
+    return 2;
+  } catch (const std::bad_alloc&) {
+    // a run names its directory and task itself (run.cpp); anything else lands here
+    print_error(
+        "out of memory: the experiment's [limits] or --threads need more than this machine "
+        "gave (docs/reliability.md, \"Bounds\")");
     return 2;
   } catch (const std::exception& e) {
     // not expected (a file system or JSON failure the code did not foresee): still one line

@@ -4,11 +4,15 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <optional>
 #include <sstream>
+
+#include "core/files.hpp"
 
 namespace oops {
 
@@ -384,6 +388,7 @@ Experiment parse_experiment(const std::string& text, const std::string& source_n
           throw Error(w.at(n) + ": limit '" + key + "' = " + std::to_string(v) + " is not in " +
                       std::to_string(lo) + ".." + std::to_string(hi));
         *field = v;
+        x.limit_sources[key] = w.at(n);
       }
     };
     cap("ds", &x.limits.ds, 8, int64_t{1} << 28);
@@ -507,11 +512,10 @@ Experiment load_experiment(const std::string& name_or_path, const DomainList& do
       throw Error("no experiment '" + name_or_path + "' (not a file, and no experiments/" +
                   name_or_path + ".toml)");
   }
-  std::ifstream in(path);
-  if (!in) throw Error(path.string() + ": cannot read");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_experiment(ss.str(), path.string(), domains);
+  std::string text;
+  if (!read_file_capped(path.string(), kMaxExperimentFileBytes, &text))
+    throw Error(path.string() + ": cannot read (" + std::strerror(errno) + ")");
+  return parse_experiment(text, path.string(), domains);
 }
 
 Language Experiment::language() const {

@@ -54,6 +54,8 @@ struct Experiment {
   std::map<std::string, Token> pins;
   std::vector<std::string> declarations;
   Limits limits;
+  // where each [limits] key the file sets was set ("FILE:LINE"), for messages about them
+  std::map<std::string, std::string> limit_sources;
   Semantics semantics;  // [semantics]: the reconstruction's choices about instructions
   SearchOptions search;
   std::vector<TaskFamily> families;

@@ -29,6 +29,12 @@ Tape::Tape(const Limits& limits, int32_t max_token, int64_t domain_cells)
   if (!cells_) throw std::bad_alloc();
 }
 
+int64_t Tape::cells_for(const Limits& limits, int32_t max_token, int64_t domain_cells) {
+  // the constructor's layout, summed (tests/undo_test.cpp checks that they agree)
+  return HEADER + (limits.ds + 1) + (limits.Ds + 1) + 3 * (limits.cs + 1) + 3 * (limits.fns + 1) +
+         limits.pats * (int64_t{max_token} + 2) + domain_cells;
+}
+
 Tape::~Tape() { std::free(cells_); }
 
 Tape::Tape(Tape&& o) noexcept

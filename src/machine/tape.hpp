@@ -131,6 +131,8 @@ class Tape {
   // A zeroed tape for a language whose largest token number is max_token, with domain_cells cells
   // for the domain's state. Untouched capacity costs no memory (calloc maps zero pages lazily).
   Tape(const Limits& limits, int32_t max_token, int64_t domain_cells);
+  // The number of cells such a tape has; with sizeof(Cell), its memory once every cell is used.
+  static int64_t cells_for(const Limits& limits, int32_t max_token, int64_t domain_cells);
   ~Tape();
   Tape(const Tape&) = delete;
   Tape& operator=(const Tape&) = delete;

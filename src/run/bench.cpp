@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "core/files.hpp"
 #include "core/hash.hpp"
 #include "domains/registry.hpp"
 #include "machine/domain.hpp"
@@ -237,11 +238,12 @@ std::string default_signatures_file() {
 }
 
 nlohmann::json load_signatures(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw Error(path + ": cannot read the recorded signatures");
+  std::string text;
+  if (!read_file_capped(path, kMaxRunFileBytes, &text))
+    throw Error(path + ": cannot read the recorded signatures");
   nlohmann::json j;
   try {
-    in >> j;
+    j = nlohmann::json::parse(text);
   } catch (const std::exception& e) {
     throw Error(path + ": malformed (" + e.what() + ")");
   }

@@ -250,24 +250,23 @@ void write_text(const std::string& path, const std::string& text) {
 
 }  // namespace
 
-std::vector<Plot> write_plots(const std::string& dir) {
+PlotDrawing::PlotDrawing(const std::string& dir) : dir_(dir) {
   const nlohmann::json summary = read_summary(dir);
   const std::string where = dir + "/summary.json";
   if (summary["tasks"].empty()) throw Error(where + ": no tasks to plot");
   const std::string experiment = summary["experiment"].value("name", std::string("run"));
   const Table table = make_table(summary["tasks"], where);
 
-  // draw in a temporary folder beside the plots, then move the finished files into place
-  const std::string plots = dir + "/plots";
-  const std::string tmp = plots + "/.drawing-" + std::to_string(::getpid());
+  // drawn beside plots/, not in it: a failure leaves no trace, not even an empty plots/
+  folder_ = dir + "/.plots-drawing-" + std::to_string(::getpid());
   std::error_code ec;
-  fs::create_directories(tmp, ec);
-  if (ec) throw Error(tmp + ": cannot create (" + ec.message() + ")");
-  std::vector<Plot> out;
+  fs::remove_all(folder_, ec);  // left by a process of the same number that was killed
+  if (!fs::create_directory(folder_, ec) || ec)
+    throw Error(folder_ + ": cannot create (" + ec.message() + ")");
   try {
-    write_text(tmp + "/tasks.tsv", table.tsv);
-    write_text(tmp + "/plots.gp", script(table, experiment));
-    run_gnuplot(tmp);
+    write_text(folder_ + "/tasks.tsv", table.tsv);
+    write_text(folder_ + "/plots.gp", script(table, experiment));
+    run_gnuplot(folder_);
     std::vector<std::pair<std::string, std::string>> made = {
         {"search.png",
          "The phase T in which each task was solved (filled: a fresh program, open: a prolongation "
@@ -278,21 +277,43 @@ std::vector<Plot> write_plots(const std::string& dir) {
                       table.distances
                           ? "The distance each task required and the distance its solution reached."
                           : "The domain's numeric results per task."});
-    for (const auto& [file, caption] : made)
-      if (!fs::is_regular_file(tmp + "/" + file) || fs::file_size(tmp + "/" + file) == 0)
-        throw Error(tmp + "/plots.gp: gnuplot wrote no " + file);
-    for (const char* file : {"tasks.tsv", "plots.gp", "gnuplot.log"})
-      fs::rename(tmp + "/" + file, plots + "/" + file);
     for (const auto& [file, caption] : made) {
-      fs::rename(tmp + "/" + file, plots + "/" + file);
-      out.push_back({plots + "/" + file, caption});
+      if (!fs::is_regular_file(folder_ + "/" + file) || fs::file_size(folder_ + "/" + file) == 0)
+        throw Error(folder_ + "/plots.gp: gnuplot wrote no " + file);
+      plots_.push_back({folder_ + "/" + file, caption});
     }
   } catch (...) {
-    fs::remove_all(tmp, ec);
+    fs::remove_all(folder_, ec);
     throw;
   }
-  fs::remove_all(tmp, ec);
+}
+
+PlotDrawing::~PlotDrawing() {
+  std::error_code ec;
+  if (!folder_.empty()) fs::remove_all(folder_, ec);
+}
+
+std::vector<Plot> PlotDrawing::commit() {
+  const std::string plots = dir_ + "/plots";
+  std::error_code ec;
+  fs::create_directories(plots, ec);
+  if (ec) throw Error(plots + ": cannot create (" + ec.message() + ")");
+  std::vector<Plot> out;
+  try {
+    for (const char* file : {"tasks.tsv", "plots.gp", "gnuplot.log"})
+      fs::rename(folder_ + "/" + file, plots + "/" + file);
+    for (const Plot& p : plots_) {
+      const std::string name = fs::path(p.file).filename().string();
+      fs::rename(p.file, plots + "/" + name);
+      out.push_back({plots + "/" + name, p.caption});
+    }
+  } catch (const fs::filesystem_error& e) {
+    throw Error(plots + ": cannot move the plots in (" + e.code().message() + ")");
+  }
+  plots_ = out;
   return out;
 }
+
+std::vector<Plot> write_plots(const std::string& dir) { return PlotDrawing(dir).commit(); }
 
 }  // namespace oops

@@ -11,13 +11,31 @@ struct Plot {
   std::string caption;  // what it shows, one sentence
 };
 
-// Draws the run in `dir` (its summary.json) as PNG files in dir/plots/: search.png (the phase T
-// and the programs tested per task), time.png (time units and wall seconds per task) and, where
-// the domain reports distances (result keys ending in "_m"), distance.png, or else results.png
-// with its other numeric results (e.g. Hanoi's moves); none for a domain without such results.
-// Also leaves the data (tasks.tsv) and the gnuplot script (plots.gp) there. Draws into a
-// temporary folder first, so a failure leaves earlier plots as they were. Throws Error if the
-// summary is unusable, gnuplot is not installed, or gnuplot fails.
+// The plots of the run in `dir` (its summary.json), drawn but not yet in place: PNG files
+// search.png (the phase T and the programs tested per task), time.png (time units and wall
+// seconds per task) and, where the domain reports distances (result keys ending in "_m"),
+// distance.png, or else results.png with its other numeric results (e.g. Hanoi's moves); none for
+// a domain without such results. With them the data (tasks.tsv) and the gnuplot script
+// (plots.gp). They are drawn in a temporary folder of `dir`: commit() moves them into dir/plots/;
+// destroyed before, they vanish, so a command that fails after drawing (oops report) leaves the
+// directory as it was. Throws Error if the summary is unusable, gnuplot is not installed, or
+// gnuplot fails.
+class PlotDrawing {
+ public:
+  explicit PlotDrawing(const std::string& dir);
+  ~PlotDrawing();
+  PlotDrawing(const PlotDrawing&) = delete;
+  PlotDrawing& operator=(const PlotDrawing&) = delete;
+
+  const std::vector<Plot>& plots() const { return plots_; }  // where they are now
+  std::vector<Plot> commit();                                // into dir/plots/; where they are
+
+ private:
+  std::string dir_, folder_;
+  std::vector<Plot> plots_;
+};
+
+// Draws and commits: the plots in dir/plots/, earlier ones replaced only if all were drawn.
 std::vector<Plot> write_plots(const std::string& dir);
 
 }  // namespace oops

@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "core/files.hpp"
 #include "domains/registry.hpp"
 
 namespace oops {
@@ -12,12 +13,11 @@ namespace fs = std::filesystem;
 namespace {
 
 nlohmann::json read_summary(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw Error(path + ": cannot read (not a run directory?)");
+  std::string text;
+  if (!read_file_capped(path, kMaxRunFileBytes, &text))
+    throw Error(path + ": cannot read (not a run directory?)");
   try {
-    nlohmann::json j;
-    in >> j;
-    return j;
+    return nlohmann::json::parse(text);
   } catch (const std::exception& e) {
     throw Error(path + ": malformed (" + e.what() + ")");
   }

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "core/files.hpp"
 #include "domains/registry.hpp"
 #include "render/render.hpp"
 #include "run/exec.hpp"
@@ -101,11 +102,9 @@ std::string base64(const std::string& bytes) {
 }
 
 std::string read_bytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path + ": cannot read");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
+  std::string bytes;
+  if (!read_file_capped(path, kMaxRunFileBytes, &bytes)) throw Error(path + ": cannot read");
+  return bytes;
 }
 
 std::string data_uri(const std::string& path, const char* mime) {
@@ -237,10 +236,11 @@ std::pair<size_t, int64_t> task_of(const nlohmann::json& t, const std::string& d
   if (t.contains("family") && t.contains("instance"))
     return {t["family"].get<size_t>(), t["instance"].get<int64_t>()};
   const std::string cp = dir + "/checkpoint.json";
-  std::ifstream in(cp);
   nlohmann::json j;
   try {
-    in >> j;
+    std::string text;
+    if (!read_file_capped(cp, kMaxRunFileBytes, &text)) throw Error(cp + ": cannot read");
+    j = nlohmann::json::parse(text);
     const auto& entry = j.at("search").at("tasks").at(t.at("index").get<size_t>() - 1);
     return {entry.at(0).get<size_t>(), entry.at(1).get<int64_t>()};
   } catch (const std::exception&) {
@@ -360,7 +360,9 @@ std::string write_report(const std::string& dir, const std::string& out_file) {
   } catch (const nlohmann::json::exception& e) {
     throw Error(where + ": incomplete (" + e.what() + ")");
   }
-  const std::vector<Plot> plots = write_plots(dir);
+  // drawn aside, and put in place only once the page is written (a failure changes nothing)
+  PlotDrawing drawing(dir);
+  const std::vector<Plot>& plots = drawing.plots();
   const std::vector<Media> media = render_files(dir);
   const nlohmann::json& exp = summary["experiment"];
   const nlohmann::json& tasks = summary["tasks"];
@@ -494,6 +496,7 @@ std::string write_report(const std::string& dir, const std::string& out_file) {
     throw Error(where + ": incomplete (" + e.what() + ")");
   }
   write_file_atomic(out, h.str());
+  drawing.commit();
   return out;
 }
 

@@ -6,16 +6,20 @@
 #include <unistd.h>
 
 #include <cctype>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
+#include "core/files.hpp"
 #include "core/hash.hpp"
 #include "domains/registry.hpp"
+#include "run/memory_budget.hpp"
 #include "run/scorecard.hpp"
 
 namespace oops {
@@ -23,20 +27,30 @@ namespace oops {
 namespace fs = std::filesystem;
 
 void write_file_atomic(const std::string& path, const std::string& text) {
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) throw Error(path + ": is a directory (give a file name)");
   const std::string tmp = path + ".tmp";
-  int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  if (fd < 0) throw Error(tmp + ": cannot write");
+  int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw Error(tmp + ": cannot write (" + std::strerror(errno) + ")");
+  // a failure removes the half-written copy: the file at `path` stays as it was
+  auto fail = [&](const std::string& what) {
+    const std::string why = std::strerror(errno);
+    if (fd >= 0) ::close(fd);
+    ::unlink(tmp.c_str());
+    throw Error(what + " (" + why + ")");
+  };
   size_t done = 0;
   while (done < text.size()) {
     ssize_t k = ::write(fd, text.data() + done, text.size() - done);
-    if (k <= 0) {
-      ::close(fd);
-      throw Error(tmp + ": write failed");
-    }
+    if (k < 0 && errno == EINTR) continue;
+    if (k <= 0) fail(tmp + ": write failed");
     done += static_cast<size_t>(k);
   }
-  if (::fsync(fd) != 0 || ::close(fd) != 0) throw Error(tmp + ": write failed");
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw Error(path + ": cannot replace");
+  if (::fsync(fd) != 0) fail(tmp + ": write failed");
+  const int closed = ::close(fd);
+  fd = -1;
+  if (closed != 0) fail(tmp + ": write failed");
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) fail(path + ": cannot replace");
 }
 
 namespace {
@@ -361,11 +375,12 @@ nlohmann::json checkpoint_json(const Experiment& x, const Searcher& s, const nlo
 
 // Reads and checks a checkpoint; returns its body (without the checksum).
 nlohmann::json read_checkpoint(const std::string& path, const Experiment& x) {
-  std::ifstream in(path);
-  if (!in) throw Error(path + ": cannot read (no checkpoint: was this run started by oops run?)");
+  std::string text;
+  if (!read_file_capped(path, kMaxRunFileBytes, &text))
+    throw Error(path + ": cannot read (no checkpoint: was this run started by oops run?)");
   nlohmann::json j;
   try {
-    in >> j;
+    j = nlohmann::json::parse(text);
   } catch (const std::exception&) {
     throw Error(path + ": corrupted (not valid JSON)");
   }
@@ -456,7 +471,16 @@ class RunLoop : public Recorder {
     checkpoint();
     const size_t limit = opt_.max_tasks ? opt_.max_tasks : SIZE_MAX;
     while (!s_.finished() && tasks_.size() < limit) {
-      TaskResult r = s_.solve_next();
+      TaskResult r;
+      try {
+        r = s_.solve_next();
+      } catch (const std::bad_alloc&) {
+        // the last checkpoint (this task's last phase boundary) stays as it was
+        event({{"event", "run_failed"}, {"reason", "out of memory"}});
+        throw Error(dir_ + ": out of memory in task " + std::to_string(tasks_.size() + 1) +
+                    " (its last checkpoint is kept): oops resume " + dir_ +
+                    " with fewer --threads, or where there is more memory");
+      }
       if (r.stopped) break;
       if (r.solved) frozen(s_.model().a_frozen, s_.model().a_last, r.index);
       set_task_count(s_.task_count());  // an adaptive sequence grows as it is solved
@@ -510,7 +534,9 @@ namespace {
 // The --tasks of the last start of the run recorded in DIR/events.jsonl (0: none recorded); lines
 // that are not JSON (a write cut short by a kill) are skipped.
 size_t max_tasks_started_with(const std::string& dir) {
-  std::ifstream in(dir + "/events.jsonl");
+  std::string text;
+  if (!read_file_capped(dir + "/events.jsonl", kMaxRunFileBytes, &text)) return 0;
+  std::istringstream in(text);
   size_t n = 0;
   for (std::string line; std::getline(in, line);) {
     const nlohmann::json e = nlohmann::json::parse(line, nullptr, false);
@@ -525,6 +551,8 @@ size_t max_tasks_started_with(const std::string& dir) {
 }  // namespace
 
 std::string run_experiment(const Experiment& x, const RunOptions& opt) {
+  check_memory(x, estimate_memory(x, opt.threads, opt.max_tasks),
+               opt.memory_budget);  // before anything is written
   std::string dir = opt.out_dir.empty() ? new_run_dir(x.name) : opt.out_dir;
   if (fs::exists(dir) && !fs::is_empty(dir))
     throw Error(dir + ": already exists and is not empty (choose another --out, or oops resume " +
@@ -557,6 +585,7 @@ void resume_experiment(const std::string& dir, const RunOptions& opt) {
     // searched that counts, so the run starts again from the experiment it holds
     RunOptions o = opt;
     if (!o.max_tasks) o.max_tasks = max_tasks_started_with(dir);
+    check_memory(x, estimate_memory(x, o.threads, o.max_tasks), o.memory_budget);
     RunLoop run(x, dir, o);
     if (!opt.quiet)
       std::fprintf(stderr, "oops: %s has no checkpoint yet: starting its run again\n", dir.c_str());
@@ -570,6 +599,7 @@ void resume_experiment(const std::string& dir, const RunOptions& opt) {
   nlohmann::json cp = read_checkpoint(cp_path, x);
   RunOptions o = opt;
   if (!o.max_tasks) o.max_tasks = cp.value("max_tasks", size_t{0});  // the run's own --tasks
+  check_memory(x, estimate_memory(x, o.threads, o.max_tasks), o.memory_budget);
   RunLoop run(x, dir, o);
   try {
     run.searcher().restore(state_from(cp.at("search")));
@@ -605,11 +635,12 @@ void resume_experiment(const std::string& dir, const RunOptions& opt) {
 nlohmann::json read_summary(const std::string& dir) {
   const std::string path = dir + "/summary.json";
   if (!fs::is_directory(dir)) throw Error(dir + ": no such run directory");
-  std::ifstream in(path);
-  if (!in) throw Error(path + ": cannot read (not a run directory, or no task finished yet?)");
+  std::string text;
+  if (!read_file_capped(path, kMaxRunFileBytes, &text))
+    throw Error(path + ": cannot read (not a run directory, or no task finished yet?)");
   nlohmann::json j;
   try {
-    in >> j;
+    j = nlohmann::json::parse(text);
   } catch (const std::exception& e) {
     throw Error(path + ": malformed (" + e.what() + ")");
   }

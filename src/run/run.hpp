@@ -18,6 +18,9 @@ struct RunOptions {
   bool progress = false;       // live one-line progress display on stderr
   bool quiet = false;          // no per-task lines on stdout
   int threads = 1;             // search threads; results do not depend on it
+  // bytes the run's tapes may take at most (0: this machine's memory), checked before it starts
+  // against the estimate from the experiment's limits (run/memory_budget.hpp)
+  uint64_t memory_budget = 0;
 };
 
 // Runs the experiment's task sequence, writing the run directory (summary.json, events.jsonl,

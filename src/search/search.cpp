@@ -46,7 +46,8 @@ struct Searcher::Parallel {
   bool emitting = true;  // the coordinator may still hand out jobs
   std::atomic<size_t> first_solved{SIZE_MAX};
   std::atomic<bool> stop{false};
-  std::string error;  // a worker's exception, rethrown by the coordinator
+  std::string error;           // a worker's exception, rethrown by the coordinator
+  bool out_of_memory = false;  // a worker's std::bad_alloc, rethrown as it is
 };
 
 namespace {
@@ -530,6 +531,12 @@ bool Searcher::search_parallel(Addr qp, Addr start, const std::vector<size_t>& r
         }
         try {
           ws->run_job(par, i, *job);
+        } catch (const std::bad_alloc&) {
+          // rethrown as it is by the driver, for the caller to name (the run says what to do)
+          std::lock_guard<std::mutex> lk(par.mu);
+          par.out_of_memory = true;
+          par.stop = true;
+          ++par.finished;
         } catch (const std::exception& e) {
           std::lock_guard<std::mutex> lk(par.mu);
           if (par.error.empty()) par.error = e.what();
@@ -546,8 +553,11 @@ bool Searcher::search_parallel(Addr qp, Addr start, const std::vector<size_t>& r
   cut_ = false;
   bool own = false;
   std::string error;
+  bool out_of_memory = false;
   try {
     own = try_prefix(qp, ring, first, 0, P);
+  } catch (const std::bad_alloc&) {
+    out_of_memory = true;  // the workers are stopped and joined below, then it is rethrown
   } catch (const std::exception& e) {
     error = e.what();
   }
@@ -557,7 +567,8 @@ bool Searcher::search_parallel(Addr qp, Addr start, const std::vector<size_t>& r
   {
     std::unique_lock<std::mutex> lk(par.mu);
     par.emitting = false;
-    if (!error.empty() || stopped_) par.stop = true;
+    par.out_of_memory = par.out_of_memory || out_of_memory;
+    if (!error.empty() || stopped_ || out_of_memory) par.stop = true;
     par.work_cv.notify_all();
     // wait for the jobs, reporting progress meanwhile
     while (par.finished < par.jobs.size() && !par.stop) {
@@ -577,6 +588,7 @@ bool Searcher::search_parallel(Addr qp, Addr start, const std::vector<size_t>& r
   }
   par.work_cv.notify_all();
   for (std::thread& th : threads) th.join();
+  if (par.out_of_memory) throw std::bad_alloc();
   if (error.empty()) error = par.error;
   if (!error.empty()) throw Error(error);
   if (stopped_) return false;
