@@ -15,6 +15,13 @@ option(OOPS_BENCH "build the Google Benchmark targets" ON)
 option(OOPS_SWITCH_DISPATCH "interpreter dispatch by switch instead of computed goto" OFF)
 
 add_compile_options(-Wall -Wextra -Wshadow)
+# GCC's -Wconversion: narrowing (int64 to int, integer to double) is written out where meant.
+# Not clang's (the libFuzzer build), whose -Wconversion also takes in -Wsign-conversion.
+# -Wno-restrict: GCC 12 warns falsely in libstdc++'s std::string copies at -O3 (language.cpp,
+# sweep.cpp: "accessing 9223372036854775810 or more bytes").
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  add_compile_options(-Wconversion -Wno-restrict)
+endif()
 if(OOPS_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)

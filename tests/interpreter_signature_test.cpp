@@ -80,13 +80,14 @@ void sign(const char* experiment, int programs, uint64_t seed, Hash& h) {
     lim.pats = 1 + below(4);
     Model m(x.language(), lim);
     const Token max_token = m.lang.max_token();
-    auto random_tokens = [&](int len) {
+    auto random_tokens = [&](int64_t len) {
       std::vector<Token> p;
-      for (int i = 0; i < len; ++i) p.push_back(below(16) == 0 ? 0 : 1 + below(max_token));
+      for (int64_t i = 0; i < len; ++i)
+        p.push_back(below(16) == 0 ? 0 : static_cast<Token>(1 + below(max_token)));
       return p;
     };
     // frozen programs q^1, q^2: random ones or published solvers
-    for (int k = below(3); k > 0; --k) {
+    for (int64_t k = below(3); k > 0; --k) {
       const std::vector<Token> p =
           below(2) ? m.lang.parse(SOLVERS[below(2)]) : random_tokens(1 + below(12));
       const Addr start = m.freeze(p);

@@ -77,7 +77,7 @@ struct Picture {
     const int want[3] = {static_cast<int>(colour >> 16), static_cast<int>(colour >> 8 & 255),
                          static_cast<int>(colour & 255)};
     for (size_t k = 0; k + 2 < rgb.size(); k += 3) {
-      bool near = (k / 3) % width >= left * width;
+      bool near = static_cast<double>((k / 3) % width) >= left * static_cast<double>(width);
       for (int c = 0; c < 3 && near; ++c) near = std::abs(rgb[k + c] - want[c]) <= 24;
       n += near;
     }
@@ -195,7 +195,7 @@ std::string summary_with(const std::vector<nlohmann::json>& results) {
                         {"try_calls", 100 * k},
                         {"instructions", 1000 * k},
                         {"time_units", 5000 * k},
-                        {"wall_s", 0.5 * k}};
+                        {"wall_s", 0.5 * static_cast<double>(k)}};
     t.update(r);
     tasks.push_back(t);
     ++k;

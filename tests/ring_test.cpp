@@ -70,7 +70,7 @@ void check_experiment(const char* experiment, const char* solver_1, int programs
     std::vector<Token> prog;
     if (below(4) == 0) prog = m.lang.parse(solver_1);
     for (int64_t k = 1 + below(20); k > 0; --k)
-      prog.push_back(below(16) == 0 ? 0 : 1 + below(max_token));
+      prog.push_back(below(16) == 0 ? 0 : static_cast<Token>(1 + below(max_token)));
     const Addr start = m.a_frozen + 1;
     for (size_t k = 0; k < prog.size(); ++k) m.set_code(start + static_cast<Addr>(k), prog[k]);
     m.running_start = start;

@@ -246,9 +246,9 @@ nlohmann::json Snake::results(const Tape& tp) const {
 std::string Snake::note(const Tape& tp) const {
   const int64_t d = tp.dom0();
   char buf[160];
-  std::snprintf(buf, sizeof buf, "nose at (%.3f, %.3f, %.3f) m, walked %.3f m",
-                tp.get(d + NOSE) / 1e6, tp.get(d + NOSE + 1) / 1e6, tp.get(d + NOSE + 2) / 1e6,
-                tp.get(d + WALK) / 1e6);
+  auto metres = [&](int64_t cell) { return static_cast<double>(tp.get(d + cell)) / 1e6; };  // µm
+  std::snprintf(buf, sizeof buf, "nose at (%.3f, %.3f, %.3f) m, walked %.3f m", metres(NOSE),
+                metres(NOSE + 1), metres(NOSE + 2), metres(WALK));
   return buf;
 }
 
