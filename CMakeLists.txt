@@ -94,9 +94,11 @@ endif()
 # src/experiment: the experiment model (the search's input) and its TOML loader
 oops_layer(experiment SOURCES src/experiment/experiment.cpp DEPENDS machine)
 target_link_libraries(oops_experiment PRIVATE tomlplusplus::tomlplusplus)
-# src/search: Try and the OOPS driver
+# src/search: Try, the OOPS driver, the phase backends and the merge of a split phase
 find_package(Threads REQUIRED)
-oops_layer(search SOURCES src/search/search.cpp src/search/memory.cpp DEPENDS experiment)
+oops_layer(search SOURCES src/search/search.cpp src/search/try.cpp src/search/threads.cpp
+                          src/search/merge.cpp src/search/memory.cpp
+                   DEPENDS experiment)
 target_link_libraries(oops_search PUBLIC Threads::Threads)
 # src/render: a headless OpenGL context (EGL), images (PNG), videos (ffmpeg), and the interface a
 # domain implements to draw its runs

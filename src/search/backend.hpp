@@ -1,0 +1,36 @@
+// A phase backend runs one half phase's Try (docs/search.md, "Phase backends"): in this thread
+// (SequentialBackend), split over worker threads (ThreadBackend, threads.hpp), or elsewhere. The
+// driver calls it and knows no more; a backend that splits the search uses Try's hooks
+// (SubtreeSink for the coordinator, Try::run_job for a worker), the plain-data PhaseSetup, Job and
+// JobResult (job.hpp), and merge_phase (merge.hpp), so that its result is the sequential one.
+#pragma once
+
+#include <cstdint>
+
+#include "search/try.hpp"
+
+namespace oops {
+
+class PhaseBackend {
+ public:
+  virtual ~PhaseBackend() = default;
+  // Searches the half phase `h` on `root`, the driver's Try, whose tapes begin_half() initialised
+  // and whose monitor is the driver's (a stop request, progress). Returns whether it was solved;
+  // root's counters, code, a_frozen and solved results are then those of root.search() on its
+  // own, and root.stopped() says whether the search was stopped before its end.
+  virtual bool search(Try& root, const HalfPhase& h, TryMonitor& monitor) = 0;
+  // Drops what it keeps between phases (workers' tapes), e.g. after a restore.
+  virtual void reset() {}
+  // Jobs handed out and solutions found in jobs, over all its searches (tests).
+  virtual uint64_t jobs_handed_out() const { return 0; }
+  virtual uint64_t solutions_from_jobs() const { return 0; }
+};
+
+class SequentialBackend final : public PhaseBackend {
+ public:
+  bool search(Try& root, const HalfPhase& h, TryMonitor& /*monitor*/) override {
+    return root.search(h.root, h.ring, h.first, 0, h.P);
+  }
+};
+
+}  // namespace oops

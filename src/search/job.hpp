@@ -1,0 +1,52 @@
+// The pieces of a split phase as plain data (docs/search.md, "Phase backends"): what every worker
+// of a phase needs, one job, and its result. No pointers into a searcher, so that a backend may
+// copy them to another thread or send them to another process.
+#pragma once
+
+#include <cstddef>
+#include <nlohmann/json.hpp>
+#include <vector>
+
+#include "core/types.hpp"
+#include "experiment/experiment.hpp"
+#include "machine/model.hpp"
+#include "search/stats.hpp"
+
+namespace oops {
+
+// One half of a phase as the coordinator searches it: the code and programs it starts from, the
+// tasks, T, and the root of its Try. A worker made from the same experiment and given this
+// searches every job of the phase exactly as the coordinator would.
+struct PhaseSetup {
+  std::vector<Token> code;  // the coordinator's q, code[0] unused (as Model::code)
+  Addr a_frozen = 0, a_last = 0;
+  std::vector<Program> discovered;
+  Addr running_start = 0;   // the start the tapes were initialised for
+  std::vector<Task> tasks;  // the task list so far (an adaptive family grows it)
+  Time T = 0;
+  Addr root = 0;  // the Try's qp
+  std::vector<size_t> ring;
+  size_t first = 0;  // the ring's task that runs first
+  double P = 0;      // the root's probability
+  bool continue_root = true;
+};
+
+// A job: the prefix q[root+1..qp] from the phase's root to a parent, and a batch of that parent's
+// children (in ascending token order) whose subtrees the job searches, in the order the sequential
+// search would.
+struct Job {
+  std::vector<Token> path;
+  std::vector<Token> batch;
+  SearchStats before;  // the coordinator's counters when it handed the job out (for the merge)
+};
+
+// What a worker reports for one job.
+struct JobResult {
+  bool finished = false;  // false: cancelled or stopped before its end (its counters are partial)
+  bool solved = false;
+  SearchStats stats;                    // the counters of the job's subtrees
+  std::vector<Token> solution;          // q[root+1 .. a_frozen] when solved
+  std::vector<nlohmann::json> results;  // the solved tapes' results, by task (when solved)
+};
+
+}  // namespace oops

@@ -1,0 +1,441 @@
+#include "search/try.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace oops {
+
+namespace {
+// a root run goes in chunks of at least this many instructions (continue_root)
+constexpr int64_t kRootChunk = int64_t{1} << 16;
+}  // namespace
+
+Try::Try(const Experiment& x) : x_(x), m_(x.language(), x.limits), tasks_(x.tasks()) {
+  tapes_.resize(tasks_.size());
+  for (size_t f = 0; f < x.families.size(); ++f) {
+    patterns_.push_back(x.initial_pattern(m_.lang, f));
+    const std::vector<Value>& p = patterns_.back();
+    TokenLevels tl;
+    for (Token z = 1; z < static_cast<Token>(p.size()); ++z)
+      if (p[z] > 0 &&
+          std::find(tl.numerator.begin(), tl.numerator.end(), p[z]) == tl.numerator.end())
+        tl.numerator.push_back(p[z]);
+    std::sort(tl.numerator.rbegin(), tl.numerator.rend());
+    for (size_t k = 0; k < tl.numerator.size(); ++k) {
+      std::vector<std::pair<Token, int>> list;
+      for (Token z = 1; z < static_cast<Token>(p.size()); ++z) {
+        auto at = std::find(tl.numerator.begin(), tl.numerator.end(), p[z]);
+        if (p[z] >= tl.numerator[k])
+          list.push_back({z, static_cast<int>(at - tl.numerator.begin())});
+      }
+      tl.at_least.push_back(std::move(list));
+    }
+    levels_.push_back(std::move(tl));
+  }
+  rings_.resize(64);
+  path_epochs_.resize(rings_.size());
+}
+
+void Try::set_tasks(const std::vector<Task>& tasks) {
+  tasks_ = tasks;
+  tapes_.clear();
+  tapes_.resize(tasks_.size());
+}
+
+void Try::add_task(const Task& task) {
+  tasks_.push_back(task);
+  tapes_.resize(tasks_.size());
+}
+
+Tape& Try::tape(size_t task) {
+  if (!tapes_[task]) {
+    const Task& t = tasks_[task];
+    tapes_[task] = std::make_unique<Tape>(
+        make_task_tape(m_.limits, m_.lang.max_token(), x_.families[t.family].domain, t.instance));
+  }
+  return *tapes_[task];
+}
+
+void Try::init_tape(size_t task, Addr ip) {
+  init_task_tape(tape(task), ip, patterns_[tasks_[task].family]);
+}
+
+Time Try::limit_of(double P) const {
+  const double budget = P * static_cast<double>(T_);
+  if (budget >= 9.0e18) return INT64_MAX;
+  return static_cast<Time>(budget);  // floor: t <= P*T  <=>  t <= floor(P*T) for integer t
+}
+
+void Try::prepare_ring(const std::vector<size_t>& ring) {
+  for (size_t k : ring) tape(k);
+  tape_ptrs_.resize(tapes_.size());
+  for (size_t k = 0; k < tapes_.size(); ++k) tape_ptrs_[k] = tapes_[k].get();
+  largest_seen_.resize(tapes_.size());
+  ring_runner_ = ring_runner(tape_ptrs_.data(), ring.data(), ring.size());
+}
+
+bool Try::search(Addr qp, const std::vector<size_t>& ring, size_t first, Time t, double P,
+                 SubtreeSink* sink) {
+  prepare_ring(ring);
+  rings_[0] = ring;
+  sink_ = sink;
+  cut_ = false;
+  bool done;
+  try {
+    done = try_rec(qp, 0, rings_[0].data(), ring.size(), first, t, P);
+  } catch (...) {
+    sink_ = nullptr;
+    throw;
+  }
+  sink_ = nullptr;
+  cut_ = false;
+  return done;
+}
+
+// Try (docs/search.md; the OOPS paper's Method 4.1). `ring` (n tasks) is the ring of this
+// invocation: the parent's, shared until a task of it is solved, then a copy in rings_[depth].
+// Between the loop and the final undo this invocation writes no tape cell (only q[qp+1]), so epoch
+// stamps stand in for the paper's marks (docs/search.md, "Try").
+bool Try::try_rec(Addr qp, size_t depth, const size_t* ring, size_t n, size_t pos, Time t,
+                  double P) {
+  if (depth + 1 >= rings_.size()) {
+    rings_.resize(rings_.size() * 2);
+    path_epochs_.resize(rings_.size());
+  }
+  ++stats_.try_calls;
+  const size_t mark = log_.mark();
+  log_.next_epoch();
+  path_epochs_[depth] = log_.epoch();
+  const Time limit = limit_of(P);
+  const Time t0 = t;
+  const uint64_t steps0 = stats_.instructions;
+  bool done = false, request = false;
+
+  // step 1: run the ring, one instruction per task in turn, until a request, a halt, an
+  // interruption, or every task is solved (the ring runner takes the turns and stops at the first
+  // of these but a solved task of several, with ring[pos] the task it stopped at); the root of a
+  // single task may continue where the previous phase's root run stopped
+  const bool root_run = depth == 0 && n == 1 && root_continuable(ring[0]);
+  while (n > 0 && t <= limit) {
+    RunResult res;
+    if (root_run) [[unlikely]]
+      res = run_root(qp, ring[0], t, t0, limit, mark, steps0);
+    else
+      res = ring_runner_(m_, qp, log_, t, limit, tape_ptrs_.data(), ring, n, pos, INT64_MAX,
+                         stats_.instructions, nullptr);
+    if (res.stop == Stop::SOLVED) {
+      if (n == 1) {
+        // every task is solved: freeze (the tapes still show the solved states; record them)
+        done = true;
+        m_.a_frozen = qp;
+        for (size_t k : solved_ring_) solved_results_[k] = tapes_[k]->domain->results(*tapes_[k]);
+        n = 0;
+        break;
+      }
+      std::vector<size_t>& own = rings_[depth];
+      if (ring != own.data()) own.assign(ring, ring + n);
+      own.erase(own.begin() + static_cast<std::ptrdiff_t>(pos));
+      ring = own.data();
+      if (--n == pos) pos = 0;
+      continue;
+    }
+    request = res.stop == Stop::REQUEST;
+    break;
+  }
+  if (stats_.instructions > steps0) ++stats_.tests;
+  stats_.time_units += t - t0;
+  if ((++progress_tick_ & 4095) == 0) {
+    if (monitor_) {
+      if (monitor_->should_stop()) stopped_ = true;
+      monitor_->progress(stats_);
+    }
+  }
+
+  // step 3: the requesting task prices each token with its own current distribution
+  if (stopped_) request = false;  // unwind: every level still restores its tapes
+  const Tape* rt = request ? tapes_[ring[pos]].get() : nullptr;
+  if (job_ && depth <= job_->path.size()) [[unlikely]] {
+    // a worker replaying its job: along the path to the job's parent, then the job's children,
+    // each priced as the coordinator did
+    if (!request) {
+      if (!stopped_) throw Error("parallel search: a job's replay did not reach its request");
+    } else if (depth < job_->path.size()) {
+      const Token z = job_->path[depth];
+      m_.set_code(qp + 1, z);
+      done = try_rec(qp + 1, depth + 1, ring, n, pos, t, child_p(*rt, z, P));
+    } else {
+      const SearchStats before = stats_;
+      for (size_t i = 0; i < job_->batch.size() && !done && !stopped_; ++i) {
+        const Token z = job_->batch[i];
+        m_.set_code(qp + 1, z);
+        done = try_rec(qp + 1, depth + 1, ring, n, pos, t, child_p(*rt, z, P));
+      }
+      job_stats_ = stats_ - before;
+    }
+  } else if (request && rt->get(Tape::CURP) == 0 && rt->get(Tape::BIASED) == 0 &&
+             levels_[tasks_[ring[pos]].family].numerator.size() <= kMaxLevels) {
+    // the requesting task still has its initial distribution: only the precomputed list of
+    // tokens whose numerator fits the budget is visited (same children, same order)
+    const TokenLevels& tl = levels_[tasks_[ring[pos]].family];
+    const double sum = static_cast<double>(rt->denominator());
+    double lp[kMaxLevels];
+    int fit = -1;
+    for (size_t k = 0; k < tl.numerator.size(); ++k) {
+      lp[k] = P * (static_cast<double>(tl.numerator[k]) / sum);
+      if (limit_of(lp[k]) < t) break;
+      fit = static_cast<int>(k);
+    }
+    if (fit >= 0) {
+      const auto& list = tl.at_least[static_cast<size_t>(fit)];
+      for (size_t i = 0; i < list.size() && !done && !stopped_ && !cut_; ++i) {
+        const Token z = list[i].first;
+        const double pz = lp[static_cast<size_t>(list[i].second)];
+        if (sink_) [[unlikely]] {
+          const SubtreeSink::Says says = sink_->child(*this, qp, depth, z, pz);
+          if (says != SubtreeSink::Says::SEARCH) {
+            heed(says);
+            continue;
+          }
+        }
+        m_.set_code(qp + 1, z);
+        done = try_rec(qp + 1, depth + 1, ring, n, pos, t, pz);
+      }
+    }
+  } else if (request) {
+    // a changed distribution: the children whose numerator is at least the smallest that fits
+    const double sum = static_cast<double>(rt->denominator());
+    auto fits = [&](Value num) { return limit_of(P * (static_cast<double>(num) / sum)) >= t; };
+    // children restore the pattern before they return, so it can be read in place
+    const Cell* numerators = rt->cells() + rt->pat0(rt->get(Tape::CURP)) + 1;
+    const Token max_token = m_.lang.max_token();
+    // whether a child fits is monotone in its numerator: if the largest does not fit (as at most
+    // of the search's leaves), no child does
+    const Value largest = largest_numerator(ring[pos], *rt, depth);
+    if (largest > 0 && fits(largest)) {
+      const Value least = least_fitting(largest, fits, t, sum, P);
+      // most tokens share a numerator, so a child's probability is computed once per run of them
+      Value last_num = 0;
+      double pz = 0;
+      for (Token z = 1; z <= max_token; ++z) {
+        const Value num = numerators[z].v;
+        if (num < least) continue;  // also every unused token number (least >= 1)
+        if (done || stopped_ || cut_) break;
+        if (num != last_num) {
+          last_num = num;
+          pz = P * (static_cast<double>(num) / sum);
+        }
+        if (sink_) [[unlikely]] {
+          const SubtreeSink::Says says = sink_->child(*this, qp, depth, z, pz);
+          if (says != SubtreeSink::Says::SEARCH) {
+            heed(says);
+            continue;
+          }
+        }
+        m_.set_code(qp + 1, z);
+        done = try_rec(qp + 1, depth + 1, ring, n, pos, t, pz);
+      }
+    }
+  }
+  if (sink_) [[unlikely]]
+    heed(sink_->end_children(*this, qp, depth, !done && !stopped_ && !cut_));
+
+  // step 4: restore everything this invocation changed
+  log_.undo_to(mark);
+  return done;
+}
+
+// continue_root. In the prolongation half the root prefix is the most recent program, frozen,
+// run on the newest task; a universal solver may run for many phases before T/2 covers it, and
+// each phase would run it again from the start until the budget interrupts it. Execution is
+// deterministic and, on a tape whose domain keeps nothing outside its cells and reads no budget
+// (Domain::continuable), does not depend on the limit except where it stops. So the root runs in
+// chunks of instructions (the loop stops a chunk at an instruction boundary: the instruction and
+// its goal test done), the cells the run wrote (all logged since the root's mark) are kept with
+// their values, the time and the instruction count at the last boundary, and the next root run of
+// the same task, start, code and programs writes them back through the log and goes on from there
+// if its limit covers that time. At most one chunk is run again. What the root decides and every
+// counter as the paper counts them (tests, Try calls, instructions, time units) are those of the
+// run from the start; skipped_ counts what was not executed (TaskResult::work).
+bool Try::root_continuable(size_t task) const {
+  const Tape& tp = *tape_ptrs_[task];
+  return continue_root_ && root_fresh_ && !tp.world && tp.domain && tp.domain->continuable();
+}
+
+RunResult Try::run_root(Addr qp, size_t task, Time& t, Time t0, Time limit, size_t mark,
+                        uint64_t steps0) {
+  Tape& tp = *tape_ptrs_[task];
+  RootSnapshot& r = root_;
+  bool same_run =
+      r.valid && r.task == task && r.which.family == tasks_[task].family &&
+      r.which.instance == tasks_[task].instance && r.qp == qp && r.start == m_.running_start &&
+      r.discovered == m_.discovered &&
+      std::equal(r.code.begin(), r.code.end(), m_.code.begin() + 1, m_.code.begin() + qp + 1);
+  if (same_run && r.t <= limit - t0) {
+    for (const auto& [i, v] : r.cells) log_.set(tp.cells()[i], v);
+    t = t0 + r.t;
+    stats_.instructions += r.instructions;
+    skipped_.instructions += r.instructions;
+    skipped_.time_units += r.t;
+  }
+  const size_t ring[] = {task};
+  size_t pos = 0;
+  for (;;) {
+    // chunks grow with the cells written, so that keeping them costs little beside running them
+    const int64_t chunk = std::max(kRootChunk, 4 * static_cast<int64_t>(log_.mark() - mark));
+    const RunResult res = ring_runner_(m_, qp, log_, t, limit, tape_ptrs_.data(), ring, 1, pos,
+                                       chunk, stats_.instructions, nullptr);
+    if (res.stop != Stop::STEPS) return res;
+    r.valid = false;
+    if (!same_run) {
+      r.task = task;
+      r.which = tasks_[task];
+      r.qp = qp;
+      r.start = m_.running_start;
+      r.code.assign(m_.code.begin() + 1, m_.code.begin() + qp + 1);
+      r.discovered = m_.discovered;
+      same_run = true;
+    }
+    r.t = t - t0;
+    r.instructions = stats_.instructions - steps0;
+    r.cells.clear();
+    for (const UndoLog::Entry* e = log_.since(mark); e < log_.top(); ++e)
+      r.cells.push_back({e->cell - tp.cells(), e->cell->v});
+    r.valid = true;
+    // a long run checks for a stop between chunks too
+    if (poll_stop()) {
+      stopped_ = true;
+      return {Stop::INTERRUPT, nullptr};
+    }
+  }
+}
+
+Value Try::largest_numerator(size_t task, const Tape& tp, size_t depth) {
+  const Cell* numerators = tp.cells() + tp.pat0(tp.get(Tape::CURP)) + 1;
+  auto scan = [&] {
+    Value largest = 0;
+    for (Token z = 1; z <= m_.lang.max_token(); ++z) largest = std::max(largest, numerators[z].v);
+    return largest;
+  };
+  // Pattern 0 changes only by a bias instruction while it is current, which counts itself in
+  // BIASED, and along one path of the search tree BIASED only grows: pattern 0 is the one an
+  // invocation on the path saw if BIASED is what it was then.
+  if (tp.get(Tape::CURP) != 0) return scan();
+  const Value biased = tp.get(Tape::BIASED);
+  std::vector<LargestNumerator>& seen = largest_seen_[task];
+  // entries of invocations that are no longer on the path are on top (they came later)
+  while (!seen.empty() &&
+         (seen.back().depth > depth || path_epochs_[seen.back().depth] != seen.back().epoch))
+    seen.pop_back();
+  if (!seen.empty() && seen.back().biased == biased) return seen.back().largest;
+  const Value largest = scan();
+  seen.push_back({path_epochs_[depth], depth, biased, largest});
+  return largest;
+}
+
+template <class Fits>
+Value Try::least_fitting(Value largest, const Fits& fits, Time t, double sum, double P) const {
+  // fits(largest) holds and fits is monotone: first a guess from the budget rule (t <= P num/sum
+  // T), taken if it is the exact boundary, else a binary search; both only ask fits()
+  const double guess = std::ceil(static_cast<double>(t) * sum / (P * static_cast<double>(T_)));
+  if (guess >= 1 && guess <= static_cast<double>(largest)) {
+    const Value g = static_cast<Value>(guess);
+    if (fits(g) && (g == 1 || !fits(g - 1))) return g;
+  }
+  if (fits(1)) return 1;
+  Value lo = 1, hi = largest;  // !fits(lo), fits(hi)
+  while (hi - lo > 1) {
+    const Value mid = lo + (hi - lo) / 2;
+    (fits(mid) ? hi : lo) = mid;
+  }
+  return hi;
+}
+
+double Try::child_p(const Tape& requester, Token z, double P) {
+  return P * (static_cast<double>(requester.numerator(z)) /
+              static_cast<double>(requester.denominator()));
+}
+
+void Try::begin_half(const HalfPhase& h) {
+  for (size_t k : h.ring) init_tape(k, h.start);
+  m_.running_start = h.start;
+  solved_ring_ = h.ring;
+  solved_results_.resize(tasks_.size());  // called on its own (bench, tests), no task has set it
+  root_fresh_ = true;
+}
+
+PhaseSetup Try::setup(const HalfPhase& h) const {
+  PhaseSetup s;
+  s.code = m_.code;
+  s.a_frozen = m_.a_frozen;
+  s.a_last = m_.a_last;
+  s.discovered = m_.discovered;
+  s.running_start = m_.running_start;
+  s.tasks = tasks_;
+  s.T = T_;
+  s.root = h.root;
+  s.ring = h.ring;
+  s.first = h.first;
+  s.P = h.P;
+  s.continue_root = continue_root_;
+  return s;
+}
+
+void Try::adopt(const PhaseSetup& s) {
+  m_.code = s.code;
+  m_.a_frozen = s.a_frozen;
+  m_.a_last = s.a_last;
+  m_.discovered = s.discovered;
+  bool same_tasks = tasks_.size() <= s.tasks.size();
+  for (size_t k = 0; same_tasks && k < tasks_.size(); ++k)
+    same_tasks = tasks_[k].family == s.tasks[k].family && tasks_[k].instance == s.tasks[k].instance;
+  if (!same_tasks) tapes_.clear();  // tapes of the same tasks are kept (re-initialised below)
+  tasks_ = s.tasks;
+  tapes_.resize(tasks_.size());
+  T_ = s.T;
+  continue_root_ = s.continue_root;
+  begin_half({s.root, s.running_start, s.ring, s.first, s.P});
+  // every job undoes all it did: its root starts on the initial tapes
+  solved_results_.assign(tasks_.size(), nlohmann::json());
+}
+
+JobResult Try::run_job(const PhaseSetup& s, const Job& job, TryMonitor* monitor) {
+  job_ = &job;
+  job_stats_ = {};
+  stopped_ = false;
+  monitor_ = monitor;
+  sink_ = nullptr;
+  const Addr frozen = m_.a_frozen;
+  prepare_ring(s.ring);
+  rings_[0] = s.ring;
+  bool done = false;
+  try {
+    done = try_rec(s.root, 0, rings_[0].data(), s.ring.size(), s.first, 0, s.P);
+  } catch (...) {
+    job_ = nullptr;
+    monitor_ = nullptr;
+    throw;
+  }
+  JobResult r;
+  r.finished = !stopped_;
+  r.stats = job_stats_;
+  if (done) {
+    r.solved = true;
+    r.solution.assign(m_.code.begin() + s.root + 1, m_.code.begin() + m_.a_frozen + 1);
+    r.results = solved_results_;
+    m_.a_frozen = frozen;
+    solved_results_.assign(tasks_.size(), nlohmann::json());
+  }
+  job_ = nullptr;
+  monitor_ = nullptr;
+  stopped_ = false;
+  return r;
+}
+
+void Try::take_solution(const HalfPhase& h, const JobResult& r) {
+  for (size_t i = 0; i < r.solution.size(); ++i)
+    m_.set_code(h.root + 1 + static_cast<Addr>(i), r.solution[i]);
+  m_.a_frozen = h.root + static_cast<Addr>(r.solution.size());
+  for (size_t k : h.ring) solved_results_[k] = r.results[k];
+}
+
+}  // namespace oops
