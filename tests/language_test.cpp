@@ -44,6 +44,7 @@ TEST(Language, PrimitiveTable) {
     EXPECT_EQ(find_primitive(lower(p.name)), &p);
     EXPECT_GE(p.pops, 0);
     EXPECT_GE(p.pushes, -1);
+    EXPECT_NE(*p.cost, '\0') << p.name;
   }
   EXPECT_EQ(primitives().size(), 84u);  // the X lines of instructions.def
   EXPECT_EQ(find_primitive("PUSHDP")->op, Op::DP2DS);
@@ -53,6 +54,23 @@ TEST(Language, PrimitiveTable) {
   EXPECT_EQ(find_primitive("nosuch"), nullptr);
   EXPECT_EQ(find_primitive(""), nullptr);
   EXPECT_EQ(find_primitive("1toD"), nullptr);  // a domain instruction, not a primitive
+}
+
+TEST(Language, CostColumn) {
+  EXPECT_EQ(leading_cost("1"), 1);
+  EXPECT_EQ(leading_cost("12"), 12);
+  EXPECT_EQ(leading_cost("1 + cost of instruction n"), 1);
+  EXPECT_EQ(leading_cost("n"), -1);
+  EXPECT_EQ(leading_cost(""), -1);
+  // the rows that do not cost 1: those docs/semantics.md lists under "Costs"
+  std::set<std::string> counted;
+  for (const PrimitiveInfo& p : primitives())
+    if (std::string(p.cost) != "1") counted.insert(std::string(p.name) + ": " + p.cost);
+  EXPECT_EQ(counted,
+            (std::set<std::string>{
+                "boostq: program length", "cpn: n", "cpnb: n", "deln: cells moved",
+                "exec: 1 + cost of instruction n", "find: cells inspected", "getq: program length",
+                "insq: length + cells shifted", "mvn: n", "powr: y", "pushpat: number of tokens"}));
 }
 
 // ---------------------------------------------------------------------------------------------

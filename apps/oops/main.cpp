@@ -98,38 +98,8 @@ int cmd_instructions(const std::string& experiment, const std::string& domain) {
           group = p.group;
           pops = std::to_string(p.pops);
           pushes = p.pushes < 0 ? "var" : std::to_string(p.pushes);
+          cost = p.cost;
         }
-      switch (ti.op) {
-        case Op::POWR:
-          cost = "y";
-          break;
-        case Op::CPN:
-        case Op::CPNB:
-        case Op::MVN:
-          cost = "n";
-          break;
-        case Op::GETQ:
-        case Op::BOOSTQ:
-          cost = "program length";
-          break;
-        case Op::INSQ:
-          cost = "length + cells shifted";
-          break;
-        case Op::FIND:
-          cost = "cells inspected";
-          break;
-        case Op::DELN:
-          cost = "cells moved";
-          break;
-        case Op::PUSHPAT:
-          cost = "number of tokens";
-          break;
-        case Op::EXEC:
-          cost = "1 + cost of instruction n";
-          break;
-        default:
-          break;
-      }
     }
     std::printf("%4d  %-10s %-10s %5s %5s  %-10.6f %s\n", z, ti.name.c_str(), group.c_str(),
                 pops.c_str(), pushes.c_str(),

@@ -12,15 +12,6 @@ std::string lower(std::string_view s) {
   return r;
 }
 
-const std::vector<PrimitiveInfo>& primitives() {
-  static const std::vector<PrimitiveInfo> table = {
-#define X(id, name, group, pops, pushes) {Op::id, name, #group, pops, pushes},
-#include "lang/instructions.def"
-#undef X
-  };
-  return table;
-}
-
 const PrimitiveInfo* find_primitive(std::string_view name) {
   std::string n = lower(name);
   // the decl listings and the snake trace use these spellings (docs/semantics.md, "Stack

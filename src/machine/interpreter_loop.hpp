@@ -219,7 +219,7 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
 #if defined(__GNUC__) && !defined(OOPS_SWITCH_DISPATCH)
   static const void* const jump_table[] = {
       &&L_NONE,
-#define X(id, name, group, pops, pushes) &&L_##id,
+#define X(id, name, group, pops, pushes, check, cost) &&L_##id,
 #include "lang/instructions.def"
 #undef X
       &&L_DECLARED, &&L_DOMAIN, &&L_QUOTED, &&L_COUNT};
