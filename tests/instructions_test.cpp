@@ -1446,6 +1446,42 @@ TEST(Instructions, PushersFillTheDataStackExactlyToItsCapacity) {
                      // popf, poppat
 }
 
+// Where the loop checks a row's pops and pushes (instructions.def, "check") decides a halt's
+// reason when two checks fail: a LATER row's own check comes first, a FIRST row's stack check
+// before everything else.
+TEST(Instructions, StackChecksComeWhereTheTableSays) {
+  int n = 0;
+  for (const PrimitiveInfo& p : primitives()) {
+    if (p.check != StackCheck::LATER || p.pops != 0) continue;
+    ++n;
+    SCOPED_TRACE(p.name);
+    // fromD, intopf, outopf, popf, poppat on a full ds: no Ds entry, function or second pattern
+    Rig own(full_language(), p.name);
+    own.fill_ds(small_limits().ds);
+    RunResult res = own.run(1000, 1);
+    ASSERT_EQ(res.stop, Stop::HALT);
+    EXPECT_STRNE(res.reason, "data stack overflow");
+    Rig full(full_language(), p.name);
+    enable_pushers(full);
+    full.fill_ds(small_limits().ds);
+    res = full.run(1000, 1);
+    ASSERT_EQ(res.stop, Stop::HALT);
+    EXPECT_STREQ(res.reason, "data stack overflow");
+  }
+  EXPECT_EQ(n, 5);
+  // toD on an empty ds and a full Ds
+  Rig tod(full_language(), "toD");
+  tod.fill_Ds(small_limits().Ds);
+  RunResult res = tod.run(1000, 1);
+  ASSERT_EQ(res.stop, Stop::HALT);
+  EXPECT_STREQ(res.reason, "data stack underflow");
+  // rt0, LATER in the case it shares with ret: its argument before the frame
+  Rig rt0(full_language(), "rt0");
+  res = rt0.run(1000, 1);
+  ASSERT_EQ(res.stop, Stop::HALT);
+  EXPECT_STREQ(res.reason, "data stack underflow");
+}
+
 TEST(Instructions, GoalTestCostIsChargedAfterTheInstruction) {
   // with budget for the instruction but not for its goal test, the instruction runs and the test
   // interrupts the prefix

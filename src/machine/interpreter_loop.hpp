@@ -7,12 +7,15 @@
 //
 // Every case follows the same order: check legality (reading only), pre-charge the cost, then
 // write. So an instruction that halts or is interrupted leaves the tape untouched except for the
-// advanced ip, and the prefix ends there (Try restores the ip with everything else).
+// advanced ip, and the prefix ends there (Try restores the ip with everything else). The checks of
+// a primitive's pops and pushes and its constant cost come from its row of instructions.def (CASE,
+// STACK_CHECK, COST); the rest of its checks and its writes are its case's.
 #pragma once
 
 #include <cassert>
 #include <iterator>
 #include <limits>
+#include <string_view>
 
 #include "machine/exec.hpp"
 #include "machine/interpreter.hpp"
@@ -65,6 +68,34 @@ inline Value floor_div(Value x, Value y) {
   Value q = x / y;
   if ((x % y != 0) && ((x < 0) != (y < 0))) --q;
   return q;
+}
+
+// The stack checks that instructions.def gives op (none for the loop's own ops: NONE, DECLARED,
+// DOMAIN, QUOTED, COUNT): the values it needs on ds, the room it needs above them, and whether its
+// case starts with them (check FIRST).
+struct StackChecks {
+  int need = 0, room = 0;
+  bool first = true;
+  constexpr bool operator==(const StackChecks&) const = default;
+};
+constexpr StackChecks stack_checks(Op op) {
+  if (!is_primitive(op)) return {};
+  const PrimitiveInfo& p = primitive(op);
+  return {p.pops, p.pushes > p.pops ? p.pushes - p.pops : 0, p.check == StackCheck::FIRST};
+}
+
+// The cost that instructions.def gives op where it is a number, or its constant part.
+template <Op op>
+constexpr Time fixed_cost() {
+  constexpr Time c = leading_cost(primitive(op).cost);
+  static_assert(c >= 0, "instructions.def gives this instruction no constant cost");
+  return c;
+}
+
+// Whether two instructions that share a case have the same row apart from their names.
+constexpr bool same_contract(Op a, Op b) {
+  return stack_checks(a) == stack_checks(b) &&
+         std::string_view(primitive(a).cost) == primitive(b).cost;
 }
 
 }  // namespace loop_detail
@@ -166,6 +197,20 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
   if (dp < (k)) HALT("data stack underflow")
 #define ROOM(k) \
   if (dp + (k) > ds_cap) HALT("data stack overflow")
+// The checks of ID's pops and pushes (instructions.def): CASE starts its case with them where the
+// row says FIRST; a LATER case puts STACK_CHECK where they belong.
+#define STACK_CHECKS_(ID)                            \
+  do {                                               \
+    constexpr StackChecks s_ = stack_checks(Op::ID); \
+    if constexpr (s_.need > 0) NEED(s_.need);        \
+    if constexpr (s_.room > 0) ROOM(s_.room);        \
+  } while (0)
+#define STACK_CHECK(ID)                                                                \
+  do {                                                                                 \
+    static_assert(!stack_checks(Op::ID).first, #ID ": instructions.def checks FIRST"); \
+    STACK_CHECKS_(ID);                                                                 \
+  } while (0)
+#define COST(ID) (fixed_cost<Op::ID>())  // the constant cost in ID's row
 #define DS(k) (ds[k].v)
 #define SETDS(k, x) log.set(ds[k], (x))
 // dp and the ip live in their locals between instructions: they are written to their cells
@@ -225,11 +270,28 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
       &&L_DECLARED, &&L_DOMAIN, &&L_QUOTED, &&L_COUNT};
   static_assert(std::size(jump_table) == static_cast<size_t>(Op::COUNT) + 1);
 #define DISPATCH(o) goto* jump_table[static_cast<int>(o)];
-#define CASE(ID) L_##ID:
+#define LABEL(ID) L_##ID:
 #else
 #define DISPATCH(o) switch (o)
-#define CASE(ID) case Op::ID:
+#define LABEL(ID) case Op::ID:
 #endif
+// The case of instruction ID, or of two with the same contract, starting with the stack checks
+// that their row says come first.
+#define CASE(ID) \
+  LABEL(ID)      \
+  if constexpr (stack_checks(Op::ID).first) STACK_CHECKS_(ID);
+#define CASE2(A, B)                                                            \
+  LABEL(A)                                                                     \
+  LABEL(B)                                                                     \
+  do {                                                                         \
+    static_assert(same_contract(Op::A, Op::B), #A ", " #B ": different rows"); \
+  } while (0);                                                                 \
+  if constexpr (stack_checks(Op::A).first) STACK_CHECKS_(A);
+// An instruction whose stack effect says all but its value: the shape of its case, held to its row
+// of instructions.def.
+#define SHAPE(ID, pops_, pushes_)                                                           \
+  static_assert(primitive(Op::ID).pops == (pops_) && primitive(Op::ID).pushes == (pushes_), \
+                #ID ": instructions.def gives another stack effect")
 #define NEXT goto step_done  // the instruction is done: on to the goal test
 
   SYNC();
@@ -279,33 +341,36 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
         HALT("executed a value that is no instruction");
       CASE(QUOTED)
       quoted:
-        // quote mode: the token is pushed as a number instead of being executed
+        // quote mode: the token is pushed as a number instead of being executed (no row of
+        // instructions.def: its check and cost are the loop's)
         ROOM(1);
         CHARGE(1);
         SETDS(dp + 1, z);
         SETDP(dp + 1);
         NEXT;
 
-#define CONST(ID, val)  \
-  CASE(ID)              \
-    ROOM(1);            \
-    CHARGE(1);          \
+// ( -- val )
+#define PUSH(ID, val)   \
+  CASE(ID) {            \
+    SHAPE(ID, 0, 1);    \
+    CHARGE(COST(ID));   \
     SETDS(dp + 1, val); \
     SETDP(dp + 1);      \
-    NEXT;
-      CONST(C0, 0) CONST(C1, 1) CONST(C2, 2) CONST(C3, 3) CONST(C4, 4) CONST(C5, 5)
-      CONST(C6, 6) CONST(C7, 7) CONST(C8, 8) CONST(C9, 9)
-      CONST(M1, -1) CONST(M2, -2) CONST(M3, -3) CONST(M4, -4) CONST(M5, -5) CONST(M6, -6)
-      CONST(M7, -7) CONST(M8, -8) CONST(M9, -9)
-#undef CONST
+    NEXT;               \
+  }
+      PUSH(C0, 0) PUSH(C1, 1) PUSH(C2, 2) PUSH(C3, 3) PUSH(C4, 4) PUSH(C5, 5)
+      PUSH(C6, 6) PUSH(C7, 7) PUSH(C8, 8) PUSH(C9, 9)
+      PUSH(M1, -1) PUSH(M2, -2) PUSH(M3, -3) PUSH(M4, -4) PUSH(M5, -5) PUSH(M6, -6)
+      PUSH(M7, -7) PUSH(M8, -8) PUSH(M9, -9)
 
+// ( x -- r ): expr sets r, false on overflow
 #define UNARY(ID, expr)                       \
   CASE(ID) {                                  \
-    NEED(1);                                  \
+    SHAPE(ID, 1, 1);                          \
     const Value x = DS(dp);                   \
     Value r;                                  \
     if (!(expr)) HALT("arithmetic overflow"); \
-    CHARGE(1);                                \
+    CHARGE(COST(ID));                         \
     SETDS(dp, r);                             \
     NEXT;                                     \
   }
@@ -313,15 +378,15 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
       UNARY(DEC, sub_ok(x, 1, &r))
       UNARY(BY2, mul_ok(x, 2, &r))
       UNARY(NEG, sub_ok(0, x, &r))
-#undef UNARY
 
+// ( x y -- r ): expr sets r, false on overflow
 #define BINARY(ID, expr)                      \
   CASE(ID) {                                  \
-    NEED(2);                                  \
+    SHAPE(ID, 2, 1);                          \
     const Value x = DS(dp - 1), y = DS(dp);   \
     Value r;                                  \
     if (!(expr)) HALT("arithmetic overflow"); \
-    CHARGE(1);                                \
+    CHARGE(COST(ID));                         \
     SETDS(dp - 1, r);                         \
     SETDP(dp - 1);                            \
     NEXT;                                     \
@@ -335,12 +400,12 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
 // x op y where the operands' order matters: y is the top unless the semantics put x there
 #define ORDERED_BINARY(ID, expr)                                                \
   CASE(ID) {                                                                    \
-    NEED(2);                                                                    \
+    SHAPE(ID, 2, 1);                                                            \
     const bool swap_ = lang.semantics().first_operand_on_top;                   \
     const Value x = DS(swap_ ? dp : dp - 1), y = DS(swap_ ? dp - 1 : dp);       \
     Value r;                                                                    \
     if (!(expr)) HALT("arithmetic overflow");                                   \
-    CHARGE(1);                                                                  \
+    CHARGE(COST(ID));                                                           \
     SETDS(dp - 1, r);                                                           \
     SETDP(dp - 1);                                                              \
     NEXT;                                                                       \
@@ -351,18 +416,16 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
 #undef ORDERED_BINARY
 
       CASE(DIV) {
-        NEED(2);
         const bool swap_ = lang.semantics().first_operand_on_top;
         const Value x = DS(swap_ ? dp : dp - 1), y = DS(swap_ ? dp - 1 : dp);
         if (y == 0) HALT("division by zero");
         if (x == VMIN && y == -1) HALT("arithmetic overflow");
-        CHARGE(1);
+        CHARGE(COST(DIV));
         SETDS(dp - 1, floor_div(x, y));
         SETDP(dp - 1);
         NEXT;
       }
       CASE(POWR) {
-        NEED(2);
         const bool swap_ = lang.semantics().first_operand_on_top;
         const Value x = DS(swap_ ? dp : dp - 1), y = DS(swap_ ? dp - 1 : dp);
         if (y < 0) HALT("powr with a negative exponent");
@@ -373,20 +436,17 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
         SETDP(dp - 1);
         NEXT;
       }
-      CASE(NOT) {
-        NEED(1);
-        CHARGE(1);
-        SETDS(dp, DS(dp) <= 0);
-        NEXT;
-      }
+      UNARY(NOT, (r = x <= 0, true))
+#undef UNARY
 
+// ( x1 x2 y1 y2 -- r1 r2 ): expr1 sets r1, expr2 r2, false on overflow
 #define VEC2(ID, expr1, expr2)                                                  \
   CASE(ID) {                                                                    \
-    NEED(4);                                                                    \
+    SHAPE(ID, 4, 2);                                                            \
     const Value x1 = DS(dp - 3), x2 = DS(dp - 2), y1 = DS(dp - 1), y2 = DS(dp); \
     Value r1, r2;                                                               \
     if (!(expr1) || !(expr2)) HALT("arithmetic overflow");                      \
-    CHARGE(1);                                                                  \
+    CHARGE(COST(ID));                                                           \
     SETDS(dp - 3, r1);                                                          \
     SETDS(dp - 2, r2);                                                          \
     SETDP(dp - 2);                                                              \
@@ -397,26 +457,22 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
       VEC2(SUB2, sub_ok(x1, x2, &r1), sub_ok(y1, y2, &r2))
 #undef VEC2
       CASE(NEG2) {
-        NEED(2);
         const Value x1 = DS(dp - 1), x2 = DS(dp);
         if (x1 == VMIN || x2 == VMIN) HALT("arithmetic overflow");
-        CHARGE(1);
+        CHARGE(COST(NEG2));
         SETDS(dp - 1, -x1);
         SETDS(dp, -x2);
         NEXT;
       }
-      CASE(PUSHONE2) {
-        ROOM(2);
-        CHARGE(1);
+      CASE(PUSHONE2)
+        CHARGE(COST(PUSHONE2));
         SETDS(dp + 1, 1);
         SETDS(dp + 2, 1);
         SETDP(dp + 2);
         NEXT;
-      }
 
       // pushing code
       CASE(GETQ) {
-        NEED(1);
         Program p;
         if (!m.frozen_program(DS(dp), qp, &p)) HALT("getq: no such program");
         const Value len = p.end - p.start + 1 > 0 ? p.end - p.start + 1 : 0;
@@ -429,7 +485,6 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
       }
       CASE(INSQ) {
         const Value base = BASE_;
-        NEED(2);
         Program p;
         if (!m.frozen_program(DS(dp - 1), qp, &p)) HALT("insq: no such program");
         const Value d = dp - 2, above = rel(base, DS(dp));
@@ -446,7 +501,6 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
 
       // editing strings
       CASE(CPN) {
-        NEED(1);
         const Value cnt = DS(dp), d = dp - 1;
         if (cnt < 0 || cnt > d) HALT("cpn: count outside the data stack");
         if (cnt > ds_cap - d) HALT("data stack overflow");
@@ -457,7 +511,6 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
       }
       CASE(CPNB) {
         const Value base = BASE_;
-        NEED(1);
         const Value cnt = DS(dp), d = dp - 1;
         if (cnt < 0 || rel(base, cnt) > d) HALT("cpnb: count outside the data stack");
         if (cnt > ds_cap - d) HALT("data stack overflow");
@@ -466,16 +519,12 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
         SETDP(d + cnt);
         NEXT;
       }
-      CASE(UP) {
-        NEED(1);
-        ROOM(1);
-        CHARGE(1);
+      CASE(UP)
+        CHARGE(COST(UP));
         SETDS(dp + 1, DS(dp));
         SETDP(dp + 1);
         NEXT;
-      }
       CASE(FIND) {
-        NEED(1);
         const Value x = DS(dp), d = dp - 1;
         Value k = d;
         while (k >= 1 && DS(k) != x) --k;
@@ -486,7 +535,6 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
       }
       CASE(MVN) {
         const Value base = BASE_;
-        NEED(3);
         const Value a = rel(base, DS(dp - 2)), b = rel(base, DS(dp - 1)), cnt = DS(dp), d = dp - 3;
         if (cnt < 0) HALT("mvn: negative count");
         if (cnt > 0 && (a < 1 || a > d - cnt + 1 || b < 1 || b > d - cnt + 1))
@@ -501,7 +549,6 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
       }
       CASE(DELN) {
         const Value base = BASE_;
-        NEED(2);
         const Value s = rel(base, DS(dp - 1)), cnt = DS(dp), d = dp - 2;
         if (cnt < 0) HALT("deln: negative count");
         if (cnt > 0 && (s < 1 || s > d - cnt + 1)) HALT("deln: range outside the data stack");
@@ -514,54 +561,36 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
 
       // simple stack manipulators
       CASE(DEL)
-        NEED(1);
-        CHARGE(1);
+        CHARGE(COST(DEL));
         SETDP(dp - 1);
         NEXT;
       CASE(CLEAR)
-        CHARGE(1);
+        CHARGE(COST(CLEAR));
         SETDP(0);
         NEXT;
-      CASE(DP2DS)
-        ROOM(1);
-        CHARGE(1);
-        SETDS(dp + 1, dp + 1);
-        SETDP(dp + 1);
-        NEXT;
+      PUSH(DP2DS, dp + 1)
       CASE(SETDP) {
-        NEED(1);
         const Value x = DS(dp);
         if (x < 0 || x > ds_cap) HALT("setdp: outside the data stack");
-        CHARGE(1);
+        CHARGE(COST(SETDP));
         SETDP(x);
         NEXT;
       }
-      CASE(IP2DS)
-        ROOM(1);
-        CHARGE(1);
-        SETDS(dp + 1, ip);  // ip has been advanced: the next instruction
-        SETDP(dp + 1);
-        NEXT;
-      CASE(BASE)
-        ROOM(1);
-        CHARGE(1);
-        SETDS(dp + 1, BASE_);
-        SETDP(dp + 1);
-        NEXT;
+      PUSH(IP2DS, ip)  // ip has been advanced: the next instruction
+      PUSH(BASE, BASE_)
       CASE(FROMD) {
         const Value Dp = V(Tape::DDP);
         if (Dp < 1) HALT("Ds is empty");
-        ROOM(1);
-        CHARGE(1);
+        STACK_CHECK(FROMD);
+        CHARGE(COST(FROMD));
         SETDS(dp + 1, V(tp.Ds0() + Dp));
         SETDP(dp + 1);
         NEXT;
       }
       CASE(TOD) {
-        NEED(1);
         const Value Dp = V(Tape::DDP);
         if (Dp >= tp.limits().Ds) HALT("Ds overflow");
-        CHARGE(1);
+        CHARGE(COST(TOD));
         SET(tp.Ds0() + Dp + 1, DS(dp));
         SET(Tape::DDP, Dp + 1);
         SETDP(dp - 1);
@@ -570,22 +599,16 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
       CASE(DELD) {
         const Value Dp = V(Tape::DDP);
         if (Dp < 1) HALT("Ds is empty");
-        CHARGE(1);
+        CHARGE(COST(DELD));
         SET(Tape::DDP, Dp - 1);
         NEXT;
       }
-      CASE(TOPF)
-        ROOM(1);
-        CHARGE(1);
-        SETDS(dp + 1, V(Tape::FNP));
-        SETDP(dp + 1);
-        NEXT;
-      CASE(INTOPF)
-      CASE(OUTOPF) {
+      PUSH(TOPF, V(Tape::FNP))
+      CASE2(INTOPF, OUTOPF) {
         const Value fnp = V(Tape::FNP);
         if (fnp < 1) HALT("no self-made function");
-        ROOM(1);
-        CHARGE(1);
+        STACK_CHECK(INTOPF);
+        CHARGE(COST(INTOPF));
         const int64_t field = op == Op::INTOPF ? 1 : 2;  // in or out of function fnp
         SETDS(dp + 1, V(fns0 + 3 * fnp + field));
         SETDP(dp + 1);
@@ -594,18 +617,17 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
       CASE(POPF) {
         const Value fnp = V(Tape::FNP);
         if (fnp < 1) HALT("no self-made function");
-        ROOM(1);
-        CHARGE(1);
+        STACK_CHECK(POPF);
+        CHARGE(COST(POPF));
         SETDS(dp + 1, fnp);
         SETDP(dp + 1);
         SET(Tape::FNP, fnp - 1);
         NEXT;
       }
       CASE(XMN) {
-        NEED(2);
         const Value a = DS(dp - 1), b = DS(dp), d = dp - 2;
         if (a < 1 || a > d || b < 1 || b > d) HALT("xmn: index outside the data stack");
-        CHARGE(1);
+        CHARGE(COST(XMN));
         const Value va = DS(d - a + 1), vb = DS(d - b + 1);
         SETDS(d - a + 1, vb);
         SETDS(d - b + 1, va);
@@ -613,8 +635,7 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
         NEXT;
       }
       CASE(EX) {
-        NEED(2);
-        CHARGE(1);
+        CHARGE(COST(EX));
         const Value x = DS(dp - 1), y = DS(dp);
         SETDS(dp - 1, y);
         SETDS(dp, x);
@@ -622,10 +643,9 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
       }
       CASE(XMNB) {
         const Value base = BASE_;
-        NEED(2);
         const Value a = rel(base, DS(dp - 1)), b = rel(base, DS(dp)), d = dp - 2;
         if (a < 1 || a > d || b < 1 || b > d) HALT("xmnb: index outside the data stack");
-        CHARGE(1);
+        CHARGE(COST(XMNB));
         const Value va = DS(a), vb = DS(b);
         SETDS(a, vb);
         SETDS(b, va);
@@ -633,70 +653,68 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
         NEXT;
       }
       CASE(OUTN) {
-        NEED(1);
         const Value k = DS(dp), d = dp - 1;
         if (k < 1 || k > d) HALT("outn: index outside the data stack");
-        CHARGE(1);
+        CHARGE(COST(OUTN));
         SETDS(dp, DS(d - k + 1));
         NEXT;
       }
       CASE(OUTB) {
         const Value base = BASE_;
-        NEED(1);
         const Value i = rel(base, DS(dp)), d = dp - 1;
         if (i < 1 || i > d) HALT("outb: index outside the data stack");
-        CHARGE(1);
+        CHARGE(COST(OUTB));
         SETDS(dp, DS(i));
         NEXT;
       }
       CASE(INN) {
-        NEED(1);
         const Value k = DS(dp), d = dp - 1;
         if (k < 1 || k > d) HALT("inn: index outside the data stack");
-        CHARGE(1);
+        CHARGE(COST(INN));
         SETDS(d - k + 1, DS(d));
         SETDP(d);
         NEXT;
       }
       CASE(INNB) {
         const Value base = BASE_;
-        NEED(1);
         const Value i = rel(base, DS(dp)), d = dp - 1;
         if (i < 1 || i > d) HALT("innb: index outside the data stack");
-        CHARGE(1);
+        CHARGE(COST(INNB));
         SETDS(i, DS(d));
         SETDP(d);
         NEXT;
       }
+#undef PUSH
 
       // control
       CASE(JMP1) {
-        NEED(2);
         const Value a = DS(dp - 1), cond = DS(dp);
         if (cond > 0 && (a < lowest_target || a > qp + 1)) HALT("jmp1: target outside the code");
-        CHARGE(1);
+        CHARGE(COST(JMP1));
         if (cond > 0) SETIP(a);
         SETDP(dp - 2);
         NEXT;
       }
       CASE(PIP) {
-        NEED(1);
         const Value a = DS(dp);
         if (a < lowest_target || a > qp + 1) HALT("pip: target outside the code");
-        CHARGE(1);
+        CHARGE(COST(PIP));
         SETIP(a);
         SETDP(dp - 1);
         NEXT;
       }
-      CASE(RET)
-      CASE(RT0) {
+      // one case for both rows: ret has no stack check, rt0 puts its own below
+      LABEL(RET)
+      LABEL(RT0) {
+        static_assert(stack_checks(Op::RET).need == 0 && stack_checks(Op::RET).room == 0);
+        static_assert(COST(RET) == COST(RT0));  // a returning rt0 is charged as ret
         const Value base = BASE_;
         Value d = dp;
         if (op == Op::RT0) {
-          NEED(1);
+          STACK_CHECK(RT0);
           d = dp - 1;
           if (lang.semantics().rt0_nonpositive ? DS(dp) > 0 : DS(dp) != 0) {
-            CHARGE(1);
+            CHARGE(COST(RT0));
             SETDP(d);
             NEXT;
           }
@@ -704,7 +722,7 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
         if (cp < 1) HALT("ret in the main program");
         const Value out = fr[2].v;
         if (out >= 0 && d - base < out) HALT("ret: fewer results than the call promised");
-        CHARGE(1);
+        CHARGE(COST(RET));
         if (out >= 0) {
           for (Value k = 1; k <= out; ++k) SETDS(base + k, DS(d - out + k));
           d = base + out;
@@ -714,24 +732,21 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
         NEXT;
       }
       CASE(EXEC) {
-        NEED(1);
         const Value x = DS(dp);
         if (!valid(x)) HALT("exec: no such instruction");
-        CHARGE(1);
+        CHARGE(COST(EXEC));  // its own unit; the executed instruction charges its cost
         SETDP(dp - 1);
         z = static_cast<Token>(x);
         op = ops[z];  // exec is never quoted, so the quote table does not apply
         goto dispatch;
       }
-      CASE(BSF)
-      CASE(BSJMP) {
+      CASE2(BSF, BSJMP) {
         const Value base = BASE_;
-        NEED(1);
         const Value k = DS(dp), d = dp - 1;
         const Value cell = rel(rel(base, k), 1);
         if (k < 0 || cell < 1 || cell > d) HALT("bsf: no code above that entry");
         if (op == Op::BSF && cp >= cs_cap) HALT("call stack overflow");
-        CHARGE(1);
+        CHARGE(COST(BSF));
         SETDP(d);
         if (op == Op::BSF) {
           Cell* const nf = fr + 3;
@@ -745,16 +760,15 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
         NEXT;
       }
       CASE(QOT)
-        CHARGE(1);
+        CHARGE(COST(QOT));
         SET(Tape::QUOTE, quoting ? 0 : 1);
         quoting = !quoting;
         dec = quoting ? lang.quoted_ops() : ops;
         NEXT;
       CASE(DEF) {
-        NEED(2);
         const Value fnp = V(Tape::FNP);
         if (fnp >= tp.limits().fns) HALT("too many self-made functions");
-        CHARGE(1);
+        CHARGE(COST(DEF));
         const int64_t f = fns0 + 3 * (fnp + 1);
         SET(f, next);
         SET(f + 1, DS(dp - 1));
@@ -765,14 +779,13 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
       }
       CASE(DOF) {
         const Value base = BASE_;
-        NEED(1);
         const Value f = DS(dp), d = dp - 1;
         if (f < 1 || f > V(Tape::FNP)) HALT("dof: no such self-made function");
         const int64_t fi = fns0 + 3 * f;
         const Value in = V(fi + 1), out = V(fi + 2);
         if (in > d) HALT("dof: missing inputs");
         if (cp >= cs_cap) HALT("call stack overflow");
-        CHARGE(1);
+        CHARGE(COST(DOF));
         SETDP(d);
         Cell* const nf = fr + 3;
         SETC(nf, V(fi));
@@ -783,11 +796,10 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
       }
       CASE(OLDQ) {
         const Value base = BASE_;
-        NEED(1);
         Program p;
         if (!m.discovered_program(DS(dp), qp, &p)) HALT("oldq: no such program");
         if (cp >= cs_cap) HALT("call stack overflow");
-        CHARGE(1);
+        CHARGE(COST(OLDQ));
         SETDP(dp - 1);
         Cell* const nf = fr + 3;
         SETC(nf, p.start);
@@ -797,6 +809,7 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
         NEXT;
       }
       CASE(DECLARED) {
+        // no row of instructions.def: the checks and the cost are the declaration's
         const Value base = BASE_;
         const DeclaredProgram& p = lang.declared()[static_cast<size_t>(lang.info(z).aux)];
         if (p.m > dp) HALT("declared program: missing inputs");
@@ -811,23 +824,21 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
       }
 
       // bias-shifting
-      CASE(INCQ)
-      CASE(DECQ) {
-        NEED(1);
+      CASE2(INCQ, DECQ) {
         const Value i = DS(dp);
         if (!valid(i)) HALT("incQ/decQ: no such token");
         const int64_t pat = tp.pat0(V(Tape::CURP));
         const Value num = V(pat + 1 + i), sum = V(pat), nonzero = V(pat + 1);
         if (op == Op::INCQ) {
           if (sum == VMAX) HALT("probability overflow");
-          CHARGE(1);
+          CHARGE(COST(INCQ));
           SET(pat + 1 + i, num + 1);
           SET(pat, sum + 1);
           if (num == 0) SET(pat + 1, nonzero + 1);
         } else {
           if (num < 1) HALT("decQ: probability already zero");
           if (num == 1 && nonzero <= 2) HALT("decQ: fewer than two tokens would remain");
-          CHARGE(1);
+          CHARGE(COST(DECQ));
           SET(pat + 1 + i, num - 1);
           SET(pat, sum - 1);
           if (num == 1) SET(pat + 1, nonzero - 1);
@@ -836,7 +847,6 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
         NEXT;
       }
       CASE(BOOSTQ) {
-        NEED(1);
         Program p;
         if (!m.discovered_program(DS(dp), qp, &p)) HALT("boostq: no such program");
         const Value len = p.end - p.start + 1 > 0 ? p.end - p.start + 1 : 0;
@@ -872,18 +882,17 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
       CASE(POPPAT) {
         const Value patp = V(Tape::PATP);
         if (patp < 1 || patp - 1 < V(Tape::CURP)) HALT("poppat: pattern in use or none left");
-        ROOM(1);
-        CHARGE(1);
+        STACK_CHECK(POPPAT);
+        CHARGE(COST(POPPAT));
         SETDS(dp + 1, patp);
         SETDP(dp + 1);
         SET(Tape::PATP, patp - 1);
         NEXT;
       }
       CASE(SETPAT) {
-        NEED(1);
         const Value x = DS(dp);
         if (x < 0 || x > V(Tape::PATP)) HALT("setpat: no such pattern");
-        CHARGE(1);
+        CHARGE(COST(SETPAT));
         SET(Tape::CURP, x);
         SETDP(dp - 1);
         NEXT;
@@ -949,6 +958,9 @@ done:
 #undef CHARGE
 #undef NEED
 #undef ROOM
+#undef STACK_CHECKS_
+#undef STACK_CHECK
+#undef COST
 #undef DS
 #undef SETDS
 #undef SETDP
@@ -962,7 +974,10 @@ done:
 #undef BASE_
 #undef EXIT
 #undef DISPATCH
+#undef LABEL
 #undef CASE
+#undef CASE2
+#undef SHAPE
 #undef NEXT
   // clang-format on
 }
