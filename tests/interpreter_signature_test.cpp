@@ -86,13 +86,9 @@ void sign(const char* experiment, int programs, uint64_t seed, Hash& h) {
       return p;
     };
     // frozen programs q^1, q^2: random ones or published solvers
-    for (int k = below(3); k > 0; --k) {
-      const std::vector<Token> p =
-          below(2) ? m.lang.parse(SOLVERS[below(2)]) : random_tokens(1 + below(12));
-      const Addr start = m.freeze(p);
-      m.a_last = start;
-      m.record_solution(start);
-    }
+    std::vector<std::vector<Token>> found;
+    for (int k = below(3); k > 0; --k)
+      found.push_back(below(2) ? m.lang.parse(SOLVERS[below(2)]) : random_tokens(1 + below(12)));
     // the program under test: random tokens (0 = a gap), often around a published solver
     std::vector<Token> prog;
     const int64_t mode = below(4);
@@ -102,10 +98,9 @@ void sign(const char* experiment, int programs, uint64_t seed, Hash& h) {
       const std::vector<Token> s = m.lang.parse(SOLVERS[below(3)]);
       prog.insert(prog.begin() + below(prog.size()), s.begin(), s.end());
     }
-    const Addr start = m.a_frozen + 1;
-    for (size_t k = 0; k < prog.size(); ++k) m.set_code(start + static_cast<Addr>(k), prog[k]);
-    m.running_start = start;
-    const Addr qp = start + static_cast<Addr>(prog.size()) - 1 - (below(4) == 0 ? below(3) : 0);
+    const Program program = m.setup_programs(found, prog);
+    const Addr start = program.start;
+    const Addr qp = program.end - (below(4) == 0 ? below(3) : 0);
 
     const int64_t n = 1 + below(experiment[0] == 'h' ? 6 : 8);
     Tape tp = make_task_tape(lim, max_token, x.families[family].domain, n);

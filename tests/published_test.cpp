@@ -139,24 +139,16 @@ TEST(Published, HanoiPrefixBoostsTheSymmetrySolver) {
   const size_t family = x.family_of("hanoi");
   Model m(x.language(), x.limits);
   ASSERT_EQ(m.lang.n_tokens(), 73);
-  for (const char* p : {kP5, kSolver}) {
-    Addr s = m.freeze(m.lang.parse(p));
-    m.a_last = s;
-    m.record_solution(s);
-  }
-  const Addr start = m.a_frozen + 1;
-  auto h = m.lang.parse(kHanoi);
-  for (size_t k = 0; k < h.size(); ++k) m.set_code(start + static_cast<Addr>(k), h[k]);
-  m.running_start = start;
+  const Program h =
+      m.setup_programs({m.lang.parse(kP5), m.lang.parse(kSolver)}, m.lang.parse(kHanoi));
   Tape tp = make_task_tape(m.limits, m.lang.max_token(), x.families[family].domain, 3);
-  init_task_tape(tp, start, x.initial_pattern(m.lang, family));
+  init_task_tape(tp, h.start, x.initial_pattern(m.lang, family));
   for (const char* w : {"c3", "dec", "boostq"}) EXPECT_EQ(tp.numerator(m.lang.token(w)), 74) << w;
   EXPECT_EQ(tp.denominator(), 511);
   UndoLog log;
   Time t = 0;
   uint64_t steps = 0;
-  ASSERT_EQ(run(m, start + static_cast<Addr>(h.size()) - 1, tp, log, t, 1000, 3, steps).stop,
-            Stop::STEPS);
+  ASSERT_EQ(run(m, h.end, tp, log, t, 1000, 3, steps).stop, Stop::STEPS);
   EXPECT_EQ(tp.denominator(), 876);
   for (const char* w : {"defnp", "c4", "calltp", "c3", "c5", "endnp"})
     EXPECT_EQ(tp.numerator(m.lang.token(w)), 74) << w;

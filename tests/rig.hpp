@@ -75,16 +75,11 @@ struct Rig {
       const std::vector<std::string>& frozen = {}, Limits lim = small_limits(),
       const std::vector<Value>* pattern = nullptr)
       : m(std::move(lang), lim) {
-    for (const std::string& f : frozen) {
-      Addr s = m.freeze(m.lang.parse(f));
-      m.a_last = s;
-      m.record_solution(s);
-    }
-    start = m.a_frozen + 1;
-    std::vector<Token> toks = m.lang.parse(program);
-    for (size_t k = 0; k < toks.size(); ++k) m.set_code(start + static_cast<Addr>(k), toks[k]);
-    qp = start + static_cast<Addr>(toks.size()) - 1;
-    m.running_start = start;
+    std::vector<std::vector<Token>> found;
+    for (const std::string& f : frozen) found.push_back(m.lang.parse(f));
+    const Program p = m.setup_programs(found, m.lang.parse(program));
+    start = p.start;
+    qp = p.end;
     std::vector<Value> pat;
     if (pattern) {
       pat = *pattern;

@@ -71,10 +71,9 @@ void check_experiment(const char* experiment, const char* solver_1, int programs
     if (below(4) == 0) prog = m.lang.parse(solver_1);
     for (int64_t k = 1 + below(20); k > 0; --k)
       prog.push_back(below(16) == 0 ? 0 : 1 + below(max_token));
-    const Addr start = m.a_frozen + 1;
-    for (size_t k = 0; k < prog.size(); ++k) m.set_code(start + static_cast<Addr>(k), prog[k]);
-    m.running_start = start;
-    const Addr qp = start + static_cast<Addr>(prog.size()) - 1 - (below(3) == 0 ? below(3) : 0);
+    const Program program = m.setup_programs({}, prog);
+    const Addr start = program.start;
+    const Addr qp = program.end - (below(3) == 0 ? below(3) : 0);
 
     const size_t n_tapes = 1 + static_cast<size_t>(below(4));
     const int64_t path = below(4);  // 0, 1: the compiled goal test; 2: virtual; 3: a mix

@@ -60,10 +60,7 @@ struct Bench {
         start(m.a_frozen + 1),
         qp(0),
         tp(make_task_tape(m.limits, m.lang.max_token(), x.families[0].domain, n)) {
-    std::vector<Token> code = m.lang.parse(program);
-    for (size_t k = 0; k < code.size(); ++k) m.set_code(start + static_cast<Addr>(k), code[k]);
-    qp = start + static_cast<Addr>(code.size()) - 1;
-    m.running_start = start;
+    qp = m.setup_programs({}, m.lang.parse(program)).end;
     init_task_tape(tp, start, x.initial_pattern(m.lang, 0));
     for (size_t k = 0; k < inputs.size(); ++k)
       tp.init_set(tp.ds0() + 1 + static_cast<int64_t>(k), inputs[k]);

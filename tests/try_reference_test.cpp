@@ -135,18 +135,9 @@ bool expect_same_phases(const Experiment& x, const SearchState& st, const std::v
 // workload hanoi-ring-34): a ring of three tapes whose distributions boostq and incQ change.
 TEST(TryReference, HanoiRingOfThreeWithChangedDistributions) {
   const Experiment x = load_experiment("hanoi");
-  const Model m(x.language(), x.limits);
-  SearchState st;
-  st.tasks = x.tasks();
-  st.code.assign(m.code.begin() + 1, m.code.begin() + m.a_frozen + 1);
-  for (const char* p : {"defnp 2toD grt c2 c2 endnp delD endnp 2toD", "defnp c1 calltp c2 endnp",
-                        "mvdsk c3 boostq dec c3 dec c3 mvdsk c3 mvdsk c3 mvdsk"}) {
-    const Addr start = static_cast<Addr>(st.code.size()) + 1;
-    for (Token z : m.lang.parse(p)) st.code.push_back(z);
-    st.discovered.push_back({start, static_cast<Addr>(st.code.size())});
-  }
-  st.a_frozen = static_cast<Addr>(st.code.size());
-  st.a_last = st.discovered.back().start;
+  SearchState st =
+      state_after(x, {"defnp 2toD grt c2 c2 endnp delD endnp 2toD", "defnp c1 calltp c2 endnp",
+                      "mvdsk c3 boostq dec c3 dec c3 mvdsk c3 mvdsk c3 mvdsk"});
   std::vector<size_t> ring;
   for (size_t k = 0; k < st.tasks.size() && ring.size() < 3; ++k)
     if (st.tasks[k].family == x.family_of("hanoi")) ring.push_back(k);
@@ -157,12 +148,7 @@ TEST(TryReference, HanoiRingOfThreeWithChangedDistributions) {
 // The first 1^n2^n task from the start, up to the phase that solves it.
 TEST(TryReference, SymmetryFirstTaskUpToItsSolution) {
   const Experiment x = load_experiment("symmetry");
-  const Model m(x.language(), x.limits);
-  SearchState st;
-  st.tasks = x.tasks();
-  st.code.assign(m.code.begin() + 1, m.code.begin() + m.a_frozen + 1);
-  st.a_frozen = m.a_frozen;
-  st.a_last = m.a_last;
+  const SearchState st = state_after(x, {});
   EXPECT_TRUE(expect_same_phases(x, st, {0}, st.a_frozen + 1, st.a_frozen, 0.5, {17, 18}, 400));
 }
 

@@ -206,19 +206,15 @@ class RandomPrograms {
   // One trial: a model with 0..2 random frozen programs, a random program, 1..3 nested marks.
   void trial(bool tape_code, Stats& st) {
     Model m(*lang_, x_.limits);
-    for (size_t k = pick(3); k > 0; --k) {
-      Addr s = m.freeze(tokens(1 + pick(6)));
-      m.a_last = s;
-      m.record_solution(s);
-    }
+    std::vector<std::vector<Token>> found;
+    for (size_t k = pick(3); k > 0; --k) found.push_back(tokens(1 + pick(6)));
     const size_t family = pick(2);
     const int64_t n = 1 + static_cast<int64_t>(pick(4));
     const int64_t dp0 = family == 0 ? 1 : 4;
-    const Addr start = m.a_frozen + 1;
-    std::vector<Token> prog = tape_code ? tape_code_program(dp0) : tokens(1 + pick(30));
-    Addr qp = start - 1;
-    for (Token z : prog) m.set_code(++qp, z);
-    m.running_start = start;
+    const std::vector<Token> prog = tape_code ? tape_code_program(dp0) : tokens(1 + pick(30));
+    const Program program = m.setup_programs(found, prog);
+    const Addr start = program.start;
+    Addr qp = program.end;
 
     Tape tp = make_task_tape(m.limits, m.lang.max_token(), x_.families[family].domain, n);
     init_task_tape(tp, start, x_.initial_pattern(m.lang, family));
@@ -332,15 +328,10 @@ TEST(UndoProperty, PublishedSolverRestoresTheTape) {
   Experiment x = load_experiment("hanoi");
   x.limits = small_limits();
   Model m(x.language(), x.limits);
-  for (const char* p : {"defnp 2toD grt c2 c2 endnp", "defnp c1 calltp c2 endnp"}) {
-    Addr s = m.freeze(m.lang.parse(p));
-    m.a_last = s;
-    m.record_solution(s);
-  }
-  const Addr start = m.a_frozen + 1;
-  auto h = m.lang.parse("c3 dec boostq defnp c4 calltp c3 c5 calltp endnp");
-  for (size_t k = 0; k < h.size(); ++k) m.set_code(start + static_cast<Addr>(k), h[k]);
-  const Addr qp = start + static_cast<Addr>(h.size()) - 1;
+  const Program h = m.setup_programs(
+      {m.lang.parse("defnp 2toD grt c2 c2 endnp"), m.lang.parse("defnp c1 calltp c2 endnp")},
+      m.lang.parse("c3 dec boostq defnp c4 calltp c3 c5 calltp endnp"));
+  const Addr start = h.start, qp = h.end;
   const size_t family = x.family_of("hanoi");
   Tape tp = make_task_tape(m.limits, m.lang.max_token(), x.families[family].domain, 6);
   init_task_tape(tp, start, x.initial_pattern(m.lang, family));

@@ -52,4 +52,17 @@ void Model::record_solution(Addr start) {
     discovered.back().end = a_frozen;
 }
 
+Program Model::setup_programs(const std::vector<std::vector<Token>>& found,
+                              const std::vector<Token>& current) {
+  for (const std::vector<Token>& p : found) {
+    const Addr start = freeze(p);
+    a_last = start;
+    record_solution(start);
+  }
+  const Addr start = a_frozen + 1;
+  for (size_t k = 0; k < current.size(); ++k) set_code(start + static_cast<Addr>(k), current[k]);
+  running_start = start;
+  return {start, start + static_cast<Addr>(current.size()) - 1};
+}
+
 }  // namespace oops

@@ -47,6 +47,13 @@ struct Model {
   // Records a solution frozen at a_frozen whose program starts at `start` (a new q^n if start is
   // a new start address, else q^n grows).
   void record_solution(Addr start);
+  // The set-up of a program run outside the search (oops exec, bench, tests): freezes each of
+  // `found` after a_frozen in turn as the search freezes a fresh solution (a_last at its start, a
+  // new q^1, q^2, ...), then writes `current` after them, unfrozen, as the program under test
+  // (running_start at its start). Returns where `current` lies: {start, qp}, qp = start - 1 if it
+  // is empty.
+  Program setup_programs(const std::vector<std::vector<Token>>& found,
+                         const std::vector<Token>& current);
 };
 
 }  // namespace oops

@@ -25,26 +25,10 @@ const char* const kHanoiSolver = "c3 dec boostq defnp c4 calltp c3 c5 calltp end
 
 PreparedProgram::PreparedProgram(const std::string& experiment,
                                  const std::vector<std::string>& programs, int64_t n)
-    : x(load_experiment(experiment)) {
-  model = std::make_unique<Model>(x.language(), x.limits);
-  Model& m = *model;
-  std::vector<std::vector<Token>> parsed;
-  for (const std::string& p : programs) parsed.push_back(m.lang.parse(p));
-  for (size_t k = 0; k + 1 < parsed.size(); ++k) {
-    const Addr start = m.freeze(parsed[k]);
-    m.a_last = start;
-    m.record_solution(start);
-  }
-  const Addr start = m.a_frozen + 1;
-  for (size_t k = 0; k < parsed.back().size(); ++k)
-    m.set_code(start + static_cast<Addr>(k), parsed.back()[k]);
-  qp = start + static_cast<Addr>(parsed.back().size()) - 1;
-  m.running_start = start;
+    : x(load_experiment(experiment)), setup(setup_programs(x, programs)) {
   const size_t family = x.families.size() - 1;
   domain = x.families[family].domain;
-  domain->check_instance(n);
-  tape = std::make_unique<Tape>(make_task_tape(m.limits, m.lang.max_token(), domain, n));
-  init_task_tape(*tape, start, x.initial_pattern(m.lang, family));
+  tape = std::make_unique<Tape>(task_tape(x, setup, family, n));
 }
 
 RunResult PreparedProgram::run_once(UndoLog& log, Time limit, bool stepwise, Time& t,
@@ -53,7 +37,7 @@ RunResult PreparedProgram::run_once(UndoLog& log, Time limit, bool stepwise, Tim
   steps = 0;
   RunResult r;
   do {
-    r = run(*model, qp, *tape, log, t, limit, stepwise ? 1 : INT64_MAX, steps);
+    r = run(setup.m, setup.qp, *tape, log, t, limit, stepwise ? 1 : INT64_MAX, steps);
   } while (r.stop == Stop::STEPS);
   return r;
 }
@@ -162,18 +146,8 @@ BenchResult hanoi_ring_workload(int phase, int threads) {
   Searcher s(x);
   s.set_threads(threads);
   const size_t family = x.family_of("hanoi");
-  SearchState st;
-  st.tasks = x.tasks();
-  const Model& m = s.model();
-  st.code.assign(m.code.begin() + 1, m.code.begin() + m.a_frozen + 1);
-  for (const char* p : {"defnp 2toD grt c2 c2 endnp delD endnp 2toD", kSymmetrySolver,
-                        "mvdsk c3 boostq dec c3 dec c3 mvdsk c3 mvdsk c3 mvdsk"}) {
-    const Addr start = static_cast<Addr>(st.code.size()) + 1;
-    for (Token z : m.lang.parse(p)) st.code.push_back(z);
-    st.discovered.push_back({start, static_cast<Addr>(st.code.size())});
-  }
-  st.a_frozen = static_cast<Addr>(st.code.size());
-  st.a_last = st.discovered.back().start;
+  SearchState st = state_after(x, {"defnp 2toD grt c2 c2 endnp delD endnp 2toD", kSymmetrySolver,
+                                   "mvdsk c3 boostq dec c3 dec c3 mvdsk c3 mvdsk c3 mvdsk"});
   std::vector<size_t> ring;
   for (size_t k = 0; k < st.tasks.size() && ring.size() < 3; ++k)
     if (st.tasks[k].family == family) ring.push_back(k);

@@ -13,6 +13,7 @@
 #include "experiment/experiment.hpp"
 #include "machine/interpreter.hpp"
 #include "machine/model.hpp"
+#include "run/exec.hpp"
 
 namespace oops {
 
@@ -23,10 +24,10 @@ extern const char* const kHanoiP5;
 extern const char* const kSymmetrySolver;
 extern const char* const kHanoiSolver;
 
-// A program ready to run on one task as `oops exec` runs it (execute_programs): every program but
-// the last is frozen as q^1, q^2, ...; the last one is placed after them and runs on instance n of
-// the experiment's last family. Built once, run many times: run_once() leaves the tape as the run
-// left it, and the caller undoes it through the log (as Try does).
+// A program ready to run on one task as `oops exec` runs it (setup_programs and task_tape): every
+// program but the last is frozen as q^1, q^2, ...; the last one is placed after them and runs on
+// instance n of the experiment's last family. Built once, run many times: run_once() leaves the
+// tape as the run left it, and the caller undoes it through the log (as Try does).
 struct PreparedProgram {
   PreparedProgram(const std::string& experiment, const std::vector<std::string>& programs,
                   int64_t n);
@@ -36,9 +37,8 @@ struct PreparedProgram {
   RunResult run_once(UndoLog& log, Time limit, bool stepwise, Time& t, uint64_t& steps);
 
   Experiment x;
-  std::unique_ptr<Model> model;
+  ProgramSetup setup;
   std::unique_ptr<Tape> tape;
-  Addr qp = 0;
   const Domain* domain = nullptr;
 };
 

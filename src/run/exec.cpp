@@ -22,29 +22,28 @@ std::vector<std::string> split_programs(const std::string& text) {
 ProgramSetup setup_programs(const Experiment& x, const std::vector<std::string>& programs) {
   if (programs.empty()) throw Error("no program given");
   ProgramSetup s{Model(x.language(), x.limits)};
-  Model& m = s.m;
-  std::vector<std::vector<Token>> parsed;
-  for (const std::string& p : programs) parsed.push_back(m.lang.parse(p));
-  for (size_t k = 0; k + 1 < parsed.size(); ++k) {
-    Addr start = m.freeze(parsed[k]);
-    m.a_last = start;
-    m.record_solution(start);
-  }
-  s.start = m.a_frozen + 1;
-  for (size_t k = 0; k < parsed.back().size(); ++k)
-    m.set_code(s.start + static_cast<Addr>(k), parsed.back()[k]);
-  s.qp = s.start + static_cast<Addr>(parsed.back().size()) - 1;
-  m.running_start = s.start;
+  std::vector<std::vector<Token>> found;
+  for (const std::string& p : programs) found.push_back(s.m.lang.parse(p));
+  const std::vector<Token> current = std::move(found.back());
+  found.pop_back();
+  const Program p = s.m.setup_programs(found, current);
+  s.start = p.start;
+  s.qp = p.end;
   return s;
+}
+
+Tape task_tape(const Experiment& x, const ProgramSetup& s, size_t family, int64_t n) {
+  const TaskFamily& f = x.families.at(family);
+  f.domain->check_instance(n);
+  Tape tp = make_task_tape(s.m.limits, s.m.lang.max_token(), f.domain, n);
+  init_task_tape(tp, s.start, x.initial_pattern(s.m.lang, family));
+  return tp;
 }
 
 ExecOutcome execute(const Experiment& x, const ProgramSetup& s, size_t family, int64_t n,
                     Time max_time, TraceSink* trace, const std::function<void(Tape&)>& prepare) {
   const Model& m = s.m;
-  const TaskFamily& f = x.families.at(family);
-  f.domain->check_instance(n);
-  Tape tp = make_task_tape(m.limits, m.lang.max_token(), f.domain, n);
-  init_task_tape(tp, s.start, x.initial_pattern(m.lang, family));
+  Tape tp = task_tape(x, s, family, n);
   if (prepare) prepare(tp);
 
   UndoLog log;
@@ -56,7 +55,7 @@ ExecOutcome execute(const Experiment& x, const ProgramSetup& s, size_t family, i
   out.stop = r.stop;
   if (r.reason) out.reason = r.reason;
   out.time_units = t;
-  out.results = f.domain->results(tp);
+  out.results = x.families[family].domain->results(tp);
   return out;
 }
 

@@ -26,9 +26,14 @@ struct ProgramSetup {
   Addr start = 0, qp = 0;
 };
 
-// Freezes every program of `programs` but the last one after the initial code, one after another
-// (each becomes a self-discovered program q^1, q^2, ...), and places the last one after them.
+// Model::setup_programs from program texts, on the experiment's initial code: every program of
+// `programs` but the last is frozen as a self-discovered program q^1, q^2, ..., and the last one is
+// placed after them as the program under test. Throws Error for no program or a bad text.
 ProgramSetup setup_programs(const Experiment& x, const std::vector<std::string>& programs);
+
+// The tape of instance n of `family` (checked against the domain), initialised for the program of
+// `s`: what execute() runs it on.
+Tape task_tape(const Experiment& x, const ProgramSetup& s, size_t family, int64_t n);
 
 // Runs the program of `s` from its start on instance n of `family` for at most max_time units.
 // `prepare`, if given, sees the initialised task tape just before the run (e.g. to watch its

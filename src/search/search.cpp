@@ -54,7 +54,26 @@ namespace {
 constexpr size_t kJobsAhead = 256;
 // a root run goes in chunks of at least this many instructions (continue_root)
 constexpr int64_t kRootChunk = int64_t{1} << 16;
+
+// the frozen part of `m`, as a SearchState holds it
+void put_frozen(const Model& m, SearchState& st) {
+  st.code.assign(m.code.begin() + 1, m.code.begin() + m.a_frozen + 1);
+  st.a_frozen = m.a_frozen;
+  st.a_last = m.a_last;
+  st.discovered = m.discovered;
+}
 }  // namespace
+
+SearchState state_after(const Experiment& x, const std::vector<std::string>& found) {
+  Model m(x.language(), x.limits);
+  std::vector<std::vector<Token>> programs;
+  for (const std::string& p : found) programs.push_back(m.lang.parse(p));
+  m.setup_programs(programs, {});
+  SearchState st;
+  put_frozen(m, st);
+  st.tasks = x.tasks();
+  return st;
+}
 
 bool Searcher::job_cancelled(const Parallel& par, size_t index) {
   return par.stop.load(std::memory_order_relaxed) ||
@@ -730,10 +749,7 @@ Work Searcher::task_work() const {
 
 SearchState Searcher::state() const {
   SearchState st;
-  st.code.assign(m_.code.begin() + 1, m_.code.begin() + m_.a_frozen + 1);
-  st.a_frozen = m_.a_frozen;
-  st.a_last = m_.a_last;
-  st.discovered = m_.discovered;
+  put_frozen(m_, st);
   st.tasks = tasks_;
   st.next = next_;
   st.stats = stats_;

@@ -89,6 +89,11 @@ struct SearchState {
   double task_wall_s = 0;  // the current task's wall time so far (reported only)
 };
 
+// The state of a search of `x` before its first task, with the programs `found` frozen after the
+// declared code as self-discovered ones (Model::setup_programs): where a test or a bench workload
+// (hanoi-ring-34) starts a phase of a later task.
+SearchState state_after(const Experiment& x, const std::vector<std::string>& found);
+
 class Searcher {
  public:
   explicit Searcher(const Experiment& x, SearchObserver* observer = nullptr);

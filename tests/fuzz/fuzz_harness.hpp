@@ -154,17 +154,13 @@ inline std::string check_case(const uint8_t* data, size_t size) {
   }
 
   Model m(*E.lang, E.x.limits);
+  std::vector<std::vector<Token>> found;
   size_t next = 0;
-  for (; next < n_frozen && next + 1 < seg.size(); ++next) {
-    if (seg[next].empty()) continue;
-    const Addr s = m.freeze(seg[next]);
-    m.a_last = s;
-    m.record_solution(s);
-  }
-  const Addr start = m.a_frozen + 1;
-  Addr qp = start - 1;
-  for (Token z : seg[next++]) m.set_code(++qp, z);
-  m.running_start = start;
+  for (; next < n_frozen && next + 1 < seg.size(); ++next)
+    if (!seg[next].empty()) found.push_back(seg[next]);  // an empty segment freezes nothing
+  const Program program = m.setup_programs(found, seg[next++]);
+  const Addr start = program.start;
+  Addr qp = program.end;
   const Addr qp0 = qp;
 
   Tape tp = make_task_tape(m.limits, m.lang.max_token(), E.x.families[family].domain, n);
