@@ -113,9 +113,10 @@ oops_layer(domains SOURCES src/domains/registry.cpp src/domains/symmetry/symmetr
 target_link_libraries(oops_domains PRIVATE mujoco::mujoco)
 # src/run: oops exec, run directories and checkpoints, plots, report, scorecard, bench, sweep,
 # render
-oops_layer(run SOURCES src/run/exec.cpp src/run/run.cpp src/run/plot.cpp src/run/report.cpp
-                       src/run/scorecard.cpp src/run/replay.cpp src/run/bench.cpp
-                       src/run/sweep.cpp src/run/render_run.cpp
+oops_layer(run SOURCES src/run/exec.cpp src/run/run.cpp src/run/checkpoint.cpp src/run/summary.cpp
+                       src/run/atomic_file.cpp src/run/text.cpp src/run/plot.cpp
+                       src/run/report.cpp src/run/scorecard.cpp src/run/replay.cpp
+                       src/run/bench.cpp src/run/sweep.cpp src/run/render_run.cpp
                DEPENDS search domains)
 
 add_executable(oops apps/oops/main.cpp)

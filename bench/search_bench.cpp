@@ -25,24 +25,21 @@ std::string recorded_signature(const std::string& name) {
 
 void search_workload(benchmark::State& state, const std::string& name) {
   const std::string want = recorded_signature(name);
-  uint64_t try_calls = 0, tests = 0;
-  Time units = 0;
+  SearchStats total;
   for (auto _ : state) {
     const BenchResult r = run_bench_workload(name);
     if (!want.empty() && r.signature != want) {
       state.SkipWithError(("signature " + r.signature + ", recorded " + want).c_str());
       return;
     }
-    try_calls += r.try_calls;
-    tests += r.tests;
-    units += r.time_units;
+    total = total + r.stats;
   }
   state.counters["try/s"] =
-      benchmark::Counter(static_cast<double>(try_calls), benchmark::Counter::kIsRate);
+      benchmark::Counter(static_cast<double>(total.try_calls), benchmark::Counter::kIsRate);
   state.counters["tests/s"] =
-      benchmark::Counter(static_cast<double>(tests), benchmark::Counter::kIsRate);
+      benchmark::Counter(static_cast<double>(total.tests), benchmark::Counter::kIsRate);
   state.counters["units/s"] =
-      benchmark::Counter(static_cast<double>(units), benchmark::Counter::kIsRate);
+      benchmark::Counter(static_cast<double>(total.time_units), benchmark::Counter::kIsRate);
 }
 
 // 1^n2^n, tasks 1..5 (about 28 million Try calls).

@@ -30,8 +30,9 @@ TEST(Bench, WorkloadsRepeatTheirSignature) {
   const BenchResult b = run_bench_workload("hanoi-solver-20");
   EXPECT_EQ(a.signature, b.signature);
   EXPECT_EQ(a.signature.size(), 16u);
-  EXPECT_EQ(a.time_units, 49282946);  // the published solver's time (bench/interpreter_bench.cpp)
-  EXPECT_EQ(a.instructions, 19922912u);
+  EXPECT_EQ(a.stats.time_units,
+            49282946);  // the published solver's time (bench/interpreter_bench.cpp)
+  EXPECT_EQ(a.stats.instructions, 19922912u);
   EXPECT_EQ(a.counters["results"]["moves"], 1048575);
   const nlohmann::json recorded = load_signatures(default_signatures_file())["workloads"];
   EXPECT_EQ(recorded["hanoi-solver-20"]["signature"], a.signature);

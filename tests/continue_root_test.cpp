@@ -63,10 +63,9 @@ void expect_same_task(const TaskResult& a, const TaskResult& b, const char* what
   EXPECT_EQ(a.search, b.search) << what;
   EXPECT_EQ(a.start, b.start) << what;
   EXPECT_EQ(a.program, b.program) << what;
-  EXPECT_EQ(a.stats.try_calls, b.stats.try_calls) << what;
-  EXPECT_EQ(a.stats.tests, b.stats.tests) << what;
-  EXPECT_EQ(a.stats.instructions, b.stats.instructions) << what;
-  EXPECT_EQ(a.stats.time_units, b.stats.time_units) << what;
+  SearchStats::fields(
+      [&](const char* name, auto x, auto y) { EXPECT_EQ(x, y) << what << ": " << name; }, a.stats,
+      b.stats);
   EXPECT_EQ(a.results, b.results) << what;
 }
 

@@ -17,6 +17,7 @@
 #include "core/hash.hpp"
 #include "domains/registry.hpp"
 #include "run/run.hpp"
+#include "run/summary.hpp"
 #include "shell.hpp"
 
 namespace oops {

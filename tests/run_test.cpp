@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "domains/registry.hpp"
+#include "run/summary.hpp"
 
 namespace oops {
 namespace {

@@ -15,7 +15,7 @@
 #include <sstream>
 
 #include "domains/registry.hpp"
-#include "run/run.hpp"
+#include "run/summary.hpp"
 
 namespace oops {
 namespace {

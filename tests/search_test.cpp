@@ -4,7 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "domains/registry.hpp"
-#include "run/run.hpp"
+#include "run/summary.hpp"
 
 namespace oops {
 namespace {

@@ -15,7 +15,7 @@
 #include "domains/registry.hpp"
 #include "machine/interpreter.hpp"
 #include "run/exec.hpp"
-#include "run/run.hpp"
+#include "run/summary.hpp"
 #include "search/search.hpp"
 
 namespace oops {

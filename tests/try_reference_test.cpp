@@ -116,10 +116,9 @@ bool expect_same_phases(const Experiment& x, const SearchState& st, const std::v
     PlainTry plain(x, st, start, ring);
     const bool plain_solved = plain.run_phase(Time{1} << phase, ring, ring.size() - 1, P);
     EXPECT_EQ(solved, plain_solved) << "phase " << phase;
-    EXPECT_EQ(s.stats().try_calls, plain.stats().try_calls) << "phase " << phase;
-    EXPECT_EQ(s.stats().tests, plain.stats().tests) << "phase " << phase;
-    EXPECT_EQ(s.stats().instructions, plain.stats().instructions) << "phase " << phase;
-    EXPECT_EQ(s.stats().time_units, plain.stats().time_units) << "phase " << phase;
+    SearchStats::fields([&](const char* name, auto a,
+                            auto b) { EXPECT_EQ(a, b) << "phase " << phase << ": " << name; },
+                        s.stats(), plain.stats());
     EXPECT_GE(s.stats().try_calls, least_try_calls)
         << "phase " << phase << " searches too little to tell";
     if (solved && plain_solved) {

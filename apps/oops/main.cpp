@@ -17,6 +17,7 @@
 #include "run/replay.hpp"
 #include "run/report.hpp"
 #include "run/run.hpp"
+#include "run/summary.hpp"
 #include "run/sweep.hpp"
 
 using namespace oops;

@@ -9,8 +9,9 @@
 #include "core/hash.hpp"
 #include "domains/registry.hpp"
 #include "machine/domain.hpp"
+#include "run/atomic_file.hpp"
 #include "run/exec.hpp"
-#include "run/run.hpp"
+#include "run/text.hpp"
 #include "search/search.hpp"
 
 namespace oops {
@@ -74,11 +75,11 @@ BenchResult program_workload(const std::string& experiment,
       untimed = seconds_since(u0);
     }
     log.undo_to(mark);
-    if (k > 0 && (t != b.time_units / k || steps != b.instructions / k))
+    if (k > 0 && (t != b.stats.time_units / k || steps != b.stats.instructions / k))
       throw Error("bench: run " + std::to_string(k + 1) +
                   " of the same program took other time units");
-    b.time_units += t;
-    b.instructions += steps;
+    b.stats.time_units += t;
+    b.stats.instructions += steps;
   }
   b.wall_s = seconds_since(t0) - untimed;
   if (p.tape->hash() != initial) throw Error("bench: the undo log did not restore the tape");
@@ -88,8 +89,8 @@ BenchResult program_workload(const std::string& experiment,
                 {"run_instructions", steps},
                 {"results", results},
                 {"tape_hash", hex64(final_hash)},
-                {"time_units", b.time_units},
-                {"instructions", b.instructions}};
+                {"time_units", b.stats.time_units},
+                {"instructions", b.stats.instructions}};
   return b;
 }
 
@@ -103,32 +104,21 @@ BenchResult search_workload(const std::string& experiment, size_t tasks, int thr
   const auto t0 = std::chrono::steady_clock::now();
   while (list.size() < tasks && !s.finished()) {
     const TaskResult r = s.solve_next();
-    list.push_back({{"index", r.index},
-                    {"name", r.name},
-                    {"solved", r.solved},
-                    {"T", r.T},
-                    {"search", r.search},
-                    {"start", r.start},
-                    {"program", s.model().lang.format(r.program)},
-                    {"tests", r.stats.tests},
-                    {"try_calls", r.stats.try_calls},
-                    {"instructions", r.stats.instructions},
-                    {"time_units", r.stats.time_units},
-                    {"results", r.results}});
+    nlohmann::json task = {{"index", r.index},
+                           {"name", r.name},
+                           {"solved", r.solved},
+                           {"T", r.T},
+                           {"search", r.search},
+                           {"start", r.start},
+                           {"program", s.model().lang.format(r.program)},
+                           {"results", r.results}};
+    put_fields(task, r.stats);
+    list.push_back(task);
   }
   b.wall_s = seconds_since(t0);
-  const SearchStats& st = s.stats();
-  b.time_units = st.time_units;
-  b.try_calls = st.try_calls;
-  b.tests = st.tests;
-  b.instructions = st.instructions;
-  b.counters = {{"tasks", list},
-                {"try_calls", st.try_calls},
-                {"tests", st.tests},
-                {"instructions", st.instructions},
-                {"time_units", st.time_units},
-                {"a_frozen", s.model().a_frozen},
-                {"a_last", s.model().a_last}};
+  b.stats = s.stats();
+  b.counters = {{"tasks", list}, {"a_frozen", s.model().a_frozen}, {"a_last", s.model().a_last}};
+  put_fields(b.counters, b.stats);
   nlohmann::json stats = nlohmann::json::object();
   for (const TaskFamily& f : x.families) {
     const nlohmann::json st_f = f.domain->statistics();
@@ -158,17 +148,9 @@ BenchResult hanoi_ring_workload(int phase, int threads) {
   const auto t0 = std::chrono::steady_clock::now();
   const bool solved = s.search_phase(st.a_frozen, st.a_frozen + 1, ring, ring.size() - 1, 0.5);
   b.wall_s = seconds_since(t0);
-  const SearchStats& ss = s.stats();
-  b.time_units = ss.time_units;
-  b.try_calls = ss.try_calls;
-  b.tests = ss.tests;
-  b.instructions = ss.instructions;
-  b.counters = {{"phase", phase},
-                {"solved", solved},
-                {"try_calls", ss.try_calls},
-                {"tests", ss.tests},
-                {"instructions", ss.instructions},
-                {"time_units", ss.time_units}};
+  b.stats = s.stats();
+  b.counters = {{"phase", phase}, {"solved", solved}};
+  put_fields(b.counters, b.stats);
   return b;
 }
 
@@ -225,19 +207,6 @@ nlohmann::json load_signatures(const std::string& path) {
 }
 
 namespace {
-
-std::string si(double v) {
-  char buf[32];
-  if (v < 1e4)
-    std::snprintf(buf, sizeof buf, "%.0f", v);
-  else if (v < 1e6)
-    std::snprintf(buf, sizeof buf, "%.1fk", v / 1e3);
-  else if (v < 1e9)
-    std::snprintf(buf, sizeof buf, "%.1fM", v / 1e6);
-  else
-    std::snprintf(buf, sizeof buf, "%.2fG", v / 1e9);
-  return buf;
-}
 
 std::string count(uint64_t v) { return v ? std::to_string(v) : "-"; }
 
@@ -313,10 +282,11 @@ int run_bench(const BenchOptions& opt, std::FILE* out) {
         check = "ok";
       }
     }
-    const double rate = best.wall_s > 0 ? static_cast<double>(best.time_units) / best.wall_s : 0;
+    const SearchStats& c = best.stats;
+    const double rate = best.wall_s > 0 ? static_cast<double>(c.time_units) / best.wall_s : 0;
     if (opt.json) {
       nlohmann::json j = {
-          {"name", name},           {"signature", best.signature}, {"time_units", best.time_units},
+          {"name", name},           {"signature", best.signature}, {"time_units", c.time_units},
           {"wall_s", best.wall_s},  {"units_per_s", rate},         {"repeat", opt.repeat},
           {"threads", opt.threads}, {"counters", best.counters}};
       if (!best.statistics.is_null()) j["statistics"] = best.statistics;
@@ -324,9 +294,9 @@ int run_bench(const BenchOptions& opt, std::FILE* out) {
       std::fprintf(out, "%s\n", j.dump().c_str());
     } else {
       std::fprintf(out, "%-20s %-16s %12s %12s %14llu %14lld %9.3f %10s%s%s\n", name.c_str(),
-                   best.signature.c_str(), count(best.try_calls).c_str(), count(best.tests).c_str(),
-                   static_cast<unsigned long long>(best.instructions),
-                   static_cast<long long>(best.time_units), best.wall_s, si(rate).c_str(),
+                   best.signature.c_str(), count(c.try_calls).c_str(), count(c.tests).c_str(),
+                   static_cast<unsigned long long>(c.instructions),
+                   static_cast<long long>(c.time_units), best.wall_s, si(rate).c_str(),
                    opt.check ? "  " : "", check.c_str());
     }
     std::fflush(out);

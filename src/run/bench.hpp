@@ -14,6 +14,7 @@
 #include "machine/interpreter.hpp"
 #include "machine/model.hpp"
 #include "run/exec.hpp"
+#include "search/search.hpp"
 
 namespace oops {
 
@@ -47,10 +48,11 @@ struct PreparedProgram {
 struct BenchResult {
   std::string name;
   nlohmann::json counters;
-  std::string signature;                                // 16 hex digits
-  Time time_units = 0;                                  // the virtual time the workload spends
-  uint64_t try_calls = 0, tests = 0, instructions = 0;  // 0 where it runs no search
-  double wall_s = 0;                                    // wall time (reported only)
+  std::string signature;  // 16 hex digits
+  // what the workload counted: its virtual time and instructions; try_calls and tests are 0 where
+  // it runs no search
+  SearchStats stats;
+  double wall_s = 0;          // wall time (reported only)
   nlohmann::json statistics;  // the domains' statistics (Domain::statistics), or null
 };
 

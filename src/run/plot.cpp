@@ -14,7 +14,7 @@
 #include <sstream>
 
 #include "core/types.hpp"
-#include "run/run.hpp"
+#include "run/summary.hpp"
 
 extern char** environ;
 
@@ -23,18 +23,6 @@ namespace oops {
 namespace fs = std::filesystem;
 
 namespace {
-
-// the fields every task entry of summary.json has; the others are the domain's results
-const char* const kCommonFields[] = {"index",        "name",       "family", "instance",
-                                     "solved",       "T",          "search", "start",
-                                     "program",      "new_tokens", "tests",  "try_calls",
-                                     "instructions", "time_units", "work",   "wall_s"};
-
-bool common_field(const std::string& key) {
-  for (const char* k : kCommonFields)
-    if (key == k) return true;
-  return false;
-}
 
 bool ends_with(const std::string& s, const std::string& tail) {
   return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
@@ -72,7 +60,7 @@ Table make_table(const nlohmann::json& tasks, const std::string& where) {
   for (const auto& task : tasks) {
     if (!task.is_object()) throw Error(where + ": a task entry is not an object");
     for (const auto& [k, v] : task.items()) {
-      if (common_field(k) || !v.is_number()) continue;
+      if (common_task_field(k) || !v.is_number()) continue;
       std::vector<std::string>& keys = ends_with(k, "_m") ? distance_keys : other_keys;
       if (std::find(keys.begin(), keys.end(), k) == keys.end()) keys.push_back(k);
     }

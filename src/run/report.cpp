@@ -9,10 +9,12 @@
 
 #include "domains/registry.hpp"
 #include "render/render.hpp"
+#include "run/atomic_file.hpp"
 #include "run/exec.hpp"
 #include "run/plot.hpp"
-#include "run/run.hpp"
 #include "run/scorecard.hpp"
+#include "run/summary.hpp"
+#include "run/text.hpp"
 
 namespace oops {
 
@@ -112,11 +114,7 @@ std::string data_uri(const std::string& path, const char* mime) {
   return std::string("data:") + mime + ";base64," + base64(read_bytes(path));
 }
 
-std::string phase(Time T) {
-  int k = 0;
-  while (k < 62 && (Time{1} << k) < T) ++k;
-  return "2<sup>" + std::to_string(k) + "</sup>";
-}
+std::string phase(Time T) { return "2<sup>" + std::to_string(phase_exponent(T)) + "</sup>"; }
 
 std::vector<std::string> words(const std::string& s) {
   std::vector<std::string> out;
@@ -158,16 +156,6 @@ std::string cell(const nlohmann::json& v) {
   std::string s = v.dump();
   if (s.size() > 40) s = s.substr(0, 37) + "...";
   return escape(s);
-}
-
-const char* kCommon[] = {"index",        "name",       "family", "instance",
-                         "solved",       "T",          "search", "start",
-                         "program",      "new_tokens", "tests",  "try_calls",
-                         "instructions", "time_units", "work",   "wall_s"};
-
-bool is_common(const std::string& key) {
-  return std::find_if(std::begin(kCommon), std::end(kCommon),
-                      [&](const char* k) { return key == k; }) != std::end(kCommon);
 }
 
 const char* kStyle = R"css(
@@ -388,7 +376,7 @@ std::string write_report(const std::string& dir, const std::string& out_file) {
     std::vector<std::string> result_keys;
     for (const auto& t : tasks)
       for (const auto& [k, v] : t.items())
-        if (!is_common(k) &&
+        if (!common_task_field(k) &&
             std::find(result_keys.begin(), result_keys.end(), k) == result_keys.end())
           result_keys.push_back(k);
     // single numbers first (distances, moves), lists after them

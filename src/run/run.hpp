@@ -1,13 +1,11 @@
-// `oops run` and `oops show`: a run is a directory (docs/runs.md) holding summary.json (the
-// experiment and one entry per task) and events.jsonl (one JSON object per search event).
+// `oops run` and `oops resume`: the run loop, which searches an experiment's task sequence and
+// keeps its run directory (docs/runs.md): events.jsonl (one JSON object per search event), the
+// checkpoint (run/checkpoint.hpp) and the summary (run/summary.hpp).
 #pragma once
 
-#include <nlohmann/json.hpp>
 #include <string>
-#include <vector>
 
 #include "experiment/experiment.hpp"
-#include "search/search.hpp"
 
 namespace oops {
 
@@ -35,19 +33,5 @@ void resume_experiment(const std::string& dir, const RunOptions& opt);
 // The signal (SIGINT or SIGTERM) that stopped the last run_experiment or resume_experiment with
 // catch_signals, or 0 if none did.
 int stop_signal();
-
-// The summary of a search so far (deterministic except the wall_s fields); `tasks` holds the
-// task_json() entries of the finished tasks.
-nlohmann::json make_summary(const Searcher& s, const nlohmann::json& tasks);
-nlohmann::json task_json(const Language& lang, const TaskResult& r);
-
-// Reads a run directory's summary.json; throws Error naming the file if the directory or the file
-// is missing, unreadable, not JSON, or lacks the experiment or the task list.
-nlohmann::json read_summary(const std::string& dir);
-// Prints a run directory's summary.json as a table; throws Error if it is missing or malformed.
-void show_run(const std::string& dir, std::FILE* out);
-
-// Writes `text` to `path` atomically (temporary file, fsync, rename).
-void write_file_atomic(const std::string& path, const std::string& text);
 
 }  // namespace oops

@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <functional>
 
+#include "run/text.hpp"
+
 namespace oops {
 
 namespace {
@@ -14,10 +16,9 @@ using nlohmann::json;
 // this run's value of a check that has no task to be judged on (the fact's reason says why)
 const char* const kNoTask = "-";
 
-std::string phase_text(int64_t T) {
-  int k = 0;
-  while (k < 62 && (int64_t{1} << k) < T) ++k;
-  return (int64_t{1} << k) == T ? "2^" + std::to_string(k) : std::to_string(T);
+// a T that is a power of two as its phase, 2^k; another as its number
+std::string t_text(int64_t T) {
+  return (int64_t{1} << phase_exponent(T)) == T ? phase_text(T) : std::to_string(T);
 }
 
 // printf's %g of v with `digits` significant digits, its exponent as in 2.6e10 (not 2.6e+10)
@@ -180,10 +181,10 @@ FactScore score_fact(const PaperFact& f, const json& summary, bool complete) {
       return std::pair{v, v == *f.frozen_as};
     });
   if (f.T)
-    judge.each("T", phase_text(*f.T), [&](const json& t) {
+    judge.each("T", t_text(*f.T), [&](const json& t) {
       const bool solved = t.at("solved").get<bool>();
       const int64_t T = t.at("T").get<int64_t>();
-      return std::pair{(solved ? "" : "given up at ") + phase_text(T), solved && T == *f.T};
+      return std::pair{(solved ? "" : "given up at ") + t_text(T), solved && T == *f.T};
     });
   if (f.max_time_units)
     judge.sum("time units", "time_units",

@@ -8,8 +8,9 @@
 #include <sstream>
 
 #include "domains/registry.hpp"
-#include "run/run.hpp"
 #include "run/scorecard.hpp"
+#include "run/summary.hpp"
+#include "run/text.hpp"
 #include "search/search.hpp"
 
 namespace oops {
@@ -85,12 +86,6 @@ void reorder(toml::array& list, const std::string& spec, const std::string& key)
   }
 }
 
-std::string phase(Time T) {
-  int k = 0;
-  while (k < 62 && (Time{1} << k) < T) ++k;
-  return "2^" + std::to_string(k);
-}
-
 struct VariantResult {
   std::vector<std::string> values;
   std::vector<TaskResult> tasks;
@@ -118,8 +113,8 @@ std::string scorecard_cell(const std::vector<FactScore>& scores) {
 }
 
 std::string cell(const Language& lang, const TaskResult& r) {
-  if (!r.solved) return "given up after " + phase(r.T);
-  std::string c = (r.search == "fresh" ? "F " : "P ") + phase(r.T);
+  if (!r.solved) return "given up after " + phase_text(r.T);
+  std::string c = (r.search == "fresh" ? "F " : "P ") + phase_text(r.T);
   if (r.search == "fresh")
     c += " " + lang.format(r.program);
   else if (!r.new_tokens.empty())

@@ -743,8 +743,7 @@ namespace oops {
 
 Work Searcher::task_work() const {
   const SearchStats counted = stats_ - task_base_;
-  return {counted.instructions - (skipped_.instructions - task_skipped_base_.instructions),
-          counted.time_units - (skipped_.time_units - task_skipped_base_.time_units)};
+  return Work::counted(counted) - (skipped_ - task_skipped_base_);
 }
 
 SearchState Searcher::state() const {
@@ -799,9 +798,10 @@ void Searcher::restore(const SearchState& st) {
   }
   const SearchStats& a = st.stats;
   const SearchStats& b = st.task_stats;
-  if (b.tests > a.tests || b.try_calls > a.try_calls || b.instructions > a.instructions ||
-      b.time_units > a.time_units || a.time_units < 0 || b.time_units < 0)
-    bad("the task's counters exceed the run's");
+  bool exceeds = a.time_units < 0 || b.time_units < 0;
+  SearchStats::fields([&](const char*, auto all, auto task) { exceeds = exceeds || task > all; }, a,
+                      b);
+  if (exceeds) bad("the task's counters exceed the run's");
   if (st.task_work.instructions > b.instructions || st.task_work.time_units > b.time_units ||
       st.task_work.time_units < 0)
     bad("the task's work exceeds its counters");
@@ -824,8 +824,7 @@ void Searcher::restore(const SearchState& st) {
     resume_phase_ = st.next_phase;
     task_base_ = stats_ - st.task_stats;
     // the task's work so far stands as what it skipped (a resumed root run starts afresh)
-    skipped_ = {st.task_stats.instructions - st.task_work.instructions,
-                st.task_stats.time_units - st.task_work.time_units};
+    skipped_ = Work::counted(st.task_stats) - st.task_work;
     task_skipped_base_ = {};
     task_wall_ = st.task_wall_s;
   }

@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <csignal>
+#include <functional>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -19,19 +20,35 @@
 
 namespace oops {
 
+// a op b field by field, for a record with a field list (SearchStats, Work)
+template <class R, class Op>
+R combine_fields(const R& a, const R& b, Op op) {
+  R r = a;
+  R::fields([&](const char*, auto& x, const auto& y) { x = op(x, y); }, r, b);
+  return r;
+}
+
 struct SearchStats {
   uint64_t try_calls = 0;     // Try invocations (docs/search.md, "Counts")
   uint64_t tests = 0;         // Try invocations that executed at least one instruction
   uint64_t instructions = 0;  // instructions executed
   Time time_units = 0;        // virtual time charged, summed over all prefixes
 
+  // The list of the counters, with their names in the run files: calls f(name, c.field...) for
+  // each field, in the order above, with that field of each of `c` (none: f(name) alone). Their
+  // JSON (put_fields), the sums and the checks walk it rather than name the fields again.
+  template <class F, class... C>
+  static void fields(F&& f, C&... c) {
+    f("try_calls", c.try_calls...);
+    f("tests", c.tests...);
+    f("instructions", c.instructions...);
+    f("time_units", c.time_units...);
+  }
   SearchStats operator+(const SearchStats& o) const {
-    return {try_calls + o.try_calls, tests + o.tests, instructions + o.instructions,
-            time_units + o.time_units};
+    return combine_fields(*this, o, std::plus<>());
   }
   SearchStats operator-(const SearchStats& o) const {
-    return {try_calls - o.try_calls, tests - o.tests, instructions - o.instructions,
-            time_units - o.time_units};
+    return combine_fields(*this, o, std::minus<>());
   }
 };
 
@@ -41,7 +58,40 @@ struct SearchStats {
 struct Work {
   uint64_t instructions = 0;
   Time time_units = 0;
+
+  // the fields, as SearchStats::fields
+  template <class F, class... W>
+  static void fields(F&& f, W&... w) {
+    f("instructions", w.instructions...);
+    f("time_units", w.time_units...);
+  }
+  // all that `s` counted, as if nothing was skipped
+  static Work counted(const SearchStats& s) { return {s.instructions, s.time_units}; }
+  Work operator+(const Work& o) const { return combine_fields(*this, o, std::plus<>()); }
+  Work operator-(const Work& o) const { return combine_fields(*this, o, std::minus<>()); }
 };
+
+// A record with a field list (SearchStats, Work) in JSON: put_fields writes each field into the
+// object j beside what it holds (a task's entry in summary.json holds its counters so), and
+// get_fields reads them back (nlohmann's exception for a missing or mistyped one).
+template <class R>
+void put_fields(nlohmann::json& j, const R& r) {
+  R::fields([&](const char* name, const auto& v) { j[name] = v; }, r);
+}
+template <class R>
+void get_fields(const nlohmann::json& j, R& r) {
+  R::fields([&](const char* name, auto& v) { v = j.at(name).get<std::decay_t<decltype(v)>>(); }, r);
+}
+inline void to_json(nlohmann::json& j, const SearchStats& s) {
+  j = nlohmann::json::object();
+  put_fields(j, s);
+}
+inline void from_json(const nlohmann::json& j, SearchStats& s) { get_fields(j, s); }
+inline void to_json(nlohmann::json& j, const Work& w) {
+  j = nlohmann::json::object();
+  put_fields(j, w);
+}
+inline void from_json(const nlohmann::json& j, Work& w) { get_fields(j, w); }
 
 struct TaskResult {
   size_t index = 0;  // 1-based position in the task sequence

@@ -1,0 +1,207 @@
+#include "run/summary.hpp"
+
+#include <filesystem>
+#include <fstream>
+
+#include "domains/registry.hpp"
+#include "run/atomic_file.hpp"
+#include "run/scorecard.hpp"
+#include "run/text.hpp"
+
+namespace oops {
+
+namespace fs = std::filesystem;
+
+nlohmann::json task_json(const Language& lang, const TaskResult& r) {
+  nlohmann::json j = {{"index", r.index},
+                      {"name", r.name},
+                      {"family", r.task.family},
+                      {"instance", r.task.instance},
+                      {"solved", r.solved},
+                      {"T", r.T},
+                      {"search", r.solved ? nlohmann::json(r.search) : nlohmann::json(nullptr)},
+                      {"start", r.start},
+                      {"program", lang.format(r.program)},
+                      {"new_tokens", lang.format(r.new_tokens)},
+                      {"work", r.work},
+                      {"wall_s", r.wall_s}};
+  put_fields(j, r.stats);  // the counters sit in the entry itself, as in the totals
+  // the domain's results (moves, distances, ...) sit beside the common fields
+  if (r.results.is_object())
+    for (const auto& [k, v] : r.results.items())
+      if (!j.contains(k)) j[k] = v;
+  return j;
+}
+
+bool common_task_field(const std::string& key) {
+  for (const char* k : {"index", "name", "family", "instance", "solved", "T", "search", "start",
+                        "program", "new_tokens", "work", "wall_s"})
+    if (key == k) return true;
+  bool counter = false;
+  SearchStats::fields([&](const char* k) { counter = counter || key == k; });
+  return counter;
+}
+
+nlohmann::json make_summary(const Searcher& s, const nlohmann::json& tasks) {
+  const Experiment& x = s.experiment();
+  const Model& m = s.model();
+  SearchStats total;
+  Work work;
+  double wall = 0;
+  for (const auto& t : tasks) {
+    const SearchStats counted = t.get<SearchStats>();
+    total = total + counted;
+    // a summary written before `work` was reported: the work is what was counted
+    work = work + (t.contains("work") ? t["work"].get<Work>() : Work::counted(counted));
+    wall += t.at("wall_s").get<double>();
+  }
+  // the frozen code, program by program
+  nlohmann::json code = nlohmann::json::array();
+  for (const DeclaredProgram& d : m.lang.declared())
+    code.push_back({{"kind", "declared"},
+                    {"name", d.name},
+                    {"start", d.start},
+                    {"end", d.end},
+                    {"text", m.lang.format(d.body)}});
+  for (size_t k = 0; k < m.discovered.size(); ++k) {
+    const Program& p = m.discovered[k];
+    std::vector<Token> body(m.code.begin() + p.start, m.code.begin() + p.end + 1);
+    code.push_back({{"kind", "discovered"},
+                    {"name", "q^" + std::to_string(k + 1)},
+                    {"start", p.start},
+                    {"end", p.end},
+                    {"text", m.lang.format(body)}});
+  }
+  nlohmann::json exp = {
+      {"name", x.name},
+      {"description", x.description},
+      {"variant", x.search.variant == Variant::UNIVERSAL ? "universal" : "newest"},
+      {"incremental", x.search.incremental},
+      {"tokens", m.lang.n_tokens()},
+      {"task_count", s.task_count()}};
+  // the domains' options (e.g. which robot model), where an experiment gives any
+  nlohmann::json options = nlohmann::json::array();
+  bool any_options = false;
+  for (const TaskFamily& f : x.families) {
+    options.push_back(f.options);
+    any_options = any_options || !f.options.empty();
+  }
+  if (any_options) exp["options"] = options;
+  nlohmann::json totals = {{"tasks_solved", s.tasks_done()}, {"work", work}, {"wall_s", wall}};
+  put_fields(totals, total);
+  return {{"experiment", exp},      {"tasks", tasks},     {"totals", totals},
+          {"a_frozen", m.a_frozen}, {"a_last", m.a_last}, {"frozen_code", code}};
+}
+
+namespace {
+
+// The domains' statistics (Domain::statistics: caches and the like), which may differ between
+// runs of the same experiment, beside the summary's deterministic fields. A report name that
+// two families give is suffixed with the later family's number.
+void add_statistics(nlohmann::json& summary, const Experiment& x) {
+  for (size_t f = 0; f < x.families.size(); ++f) {
+    bool seen = false;  // families that share a domain object share its statistics
+    for (size_t g = 0; g < f; ++g) seen = seen || x.families[g].domain == x.families[f].domain;
+    if (seen) continue;
+    const nlohmann::json st = x.families[f].domain->statistics();
+    if (!st.is_object()) continue;
+    for (const auto& [k, v] : st.items())
+      summary[summary.contains(k) ? k + "_" + std::to_string(f + 1) : k] = v;
+  }
+}
+
+}  // namespace
+
+void write_summary(const std::string& dir, const Searcher& s, const nlohmann::json& tasks) {
+  nlohmann::json summary = make_summary(s, tasks);
+  add_statistics(summary, s.experiment());
+  write_file_atomic(dir + "/summary.json", summary.dump(2) + "\n");
+}
+
+void print_statistics(const Experiment& x, std::FILE* out) {
+  nlohmann::json reports = nlohmann::json::object();
+  add_statistics(reports, x);
+  for (const auto& [name, report] : reports.items()) {
+    std::string line = name;
+    line += ':';
+    if (!report.is_object()) {
+      line += ' ';
+      line += report.dump();
+    } else
+      for (const auto& [k, v] : report.items()) {
+        line += line.back() == ':' ? " " : ", ";
+        line += k;
+        line += ' ';
+        char buf[32];
+        if (v.is_number_float() && k.ends_with("rate"))
+          std::snprintf(buf, sizeof buf, "%.1f%%", 100 * v.get<double>());
+        else if (v.is_number_float())
+          std::snprintf(buf, sizeof buf, "%g", v.get<double>());
+        line += v.is_number_float() ? std::string(buf) : v.dump();
+      }
+    std::fprintf(out, "%s\n", line.c_str());
+  }
+}
+
+nlohmann::json read_summary(const std::string& dir) {
+  const std::string path = dir + "/summary.json";
+  if (!fs::is_directory(dir)) throw Error(dir + ": no such run directory");
+  std::ifstream in(path);
+  if (!in) throw Error(path + ": cannot read (not a run directory, or no task finished yet?)");
+  nlohmann::json j;
+  try {
+    in >> j;
+  } catch (const std::exception& e) {
+    throw Error(path + ": malformed (" + e.what() + ")");
+  }
+  // the fields every reader relies on; the rest is checked where it is read
+  if (!j.is_object() || !j.contains("experiment") || !j["experiment"].is_object() ||
+      !j.contains("tasks") || !j["tasks"].is_array())
+    throw Error(path + ": incomplete (no 'experiment' object or 'tasks' array)");
+  return j;
+}
+
+void show_run(const std::string& dir, std::FILE* out) {
+  nlohmann::json j = read_summary(dir);
+  // the published facts from the run's own copy of its experiment, read before anything is
+  // printed, so that a broken copy prints nothing but its error
+  const std::string copy = dir + "/experiment.toml";
+  const bool has_copy = fs::exists(copy);
+  const std::vector<PaperFact> facts =
+      has_copy ? load_experiment(copy).paper : std::vector<PaperFact>{};
+  try {
+    const std::string scorecard = scorecard_text(score_run(facts, j));
+    std::fprintf(out, "%s: %s\n", j.at("experiment").at("name").get<std::string>().c_str(),
+                 j.at("experiment").at("description").get<std::string>().c_str());
+    std::fprintf(out, "%3s  %-14s %-6s %-6s %-12s %5s %12s %14s %9s  %s\n", "#", "task", "solved",
+                 "T", "search", "start", "tests", "time units", "wall s", "new tokens");
+    for (const auto& t : j.at("tasks")) {
+      std::fprintf(out, "%3d  %-14s %-6s %-6s %-12s %5lld %12llu %14lld %9.2f  %s\n",
+                   t.at("index").get<int>(), t.at("name").get<std::string>().c_str(),
+                   t.at("solved").get<bool>() ? "yes" : "NO",
+                   phase_text(t.at("T").get<Time>()).c_str(),
+                   t.at("search").is_null() ? "-" : t.at("search").get<std::string>().c_str(),
+                   static_cast<long long>(t.at("start").get<Addr>()),
+                   static_cast<unsigned long long>(t.at("tests").get<uint64_t>()),
+                   static_cast<long long>(t.at("time_units").get<Time>()),
+                   t.at("wall_s").get<double>(), t.at("new_tokens").get<std::string>().c_str());
+    }
+    const auto& tot = j.at("totals");
+    std::fprintf(out, "solved %d tasks; %llu tests, %lld time units, %.2f s\nfrozen code:\n",
+                 tot.at("tasks_solved").get<int>(),
+                 static_cast<unsigned long long>(tot.at("tests").get<uint64_t>()),
+                 static_cast<long long>(tot.at("time_units").get<Time>()),
+                 tot.at("wall_s").get<double>());
+    for (const auto& p : j.at("frozen_code"))
+      std::fprintf(out, "  %-8s %3lld-%-3lld %s\n", p.at("name").get<std::string>().c_str(),
+                   static_cast<long long>(p.at("start").get<Addr>()),
+                   static_cast<long long>(p.at("end").get<Addr>()),
+                   p.at("text").get<std::string>().c_str());
+    if (!has_copy) std::fprintf(out, "(no %s: nothing to compare with the paper)\n", copy.c_str());
+    std::fprintf(out, "%s", scorecard.c_str());
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(dir + "/summary.json: incomplete (" + e.what() + ")");
+  }
+}
+
+}  // namespace oops

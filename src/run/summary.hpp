@@ -1,0 +1,35 @@
+// summary.json (docs/runs.md): the experiment, one entry per finished task, the totals and the
+// frozen code, written again after every task; `oops show` prints it as a table, and plot, report,
+// render and the scorecard read it.
+#pragma once
+
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "experiment/experiment.hpp"
+#include "search/search.hpp"
+
+namespace oops {
+
+// A finished task's entry: the common fields, and the domain's results beside them.
+nlohmann::json task_json(const Language& lang, const TaskResult& r);
+// Whether task_json writes `key` for every task (if not, it is one of the domain's results).
+bool common_task_field(const std::string& key);
+
+// The summary of a search so far (deterministic except the wall_s fields); `tasks` holds the
+// task_json() entries of the finished tasks.
+nlohmann::json make_summary(const Searcher& s, const nlohmann::json& tasks);
+// Writes DIR/summary.json: make_summary and the domains' statistics, which may differ between runs
+// of one experiment (Domain::statistics).
+void write_summary(const std::string& dir, const Searcher& s, const nlohmann::json& tasks);
+// Prints the domains' statistics, one line each, e.g. "physics_cache: hits 10, hit_rate 83.3%".
+void print_statistics(const Experiment& x, std::FILE* out);
+
+// Reads a run directory's summary.json; throws Error naming the file if the directory or the file
+// is missing, unreadable, not JSON, or lacks the experiment or the task list.
+nlohmann::json read_summary(const std::string& dir);
+// Prints a run directory's summary.json as a table; throws Error if it is missing or malformed.
+void show_run(const std::string& dir, std::FILE* out);
+
+}  // namespace oops
