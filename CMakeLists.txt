@@ -117,6 +117,7 @@ oops_layer(run SOURCES src/run/exec.cpp src/run/run.cpp src/run/checkpoint.cpp s
                        src/run/atomic_file.cpp src/run/text.cpp src/run/plot.cpp
                        src/run/report.cpp src/run/scorecard.cpp src/run/replay.cpp
                        src/run/bench.cpp src/run/sweep.cpp src/run/render_run.cpp
+                       src/run/commands.cpp
                DEPENDS search domains)
 
 add_executable(oops apps/oops/main.cpp)

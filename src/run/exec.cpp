@@ -61,6 +61,22 @@ ExecOutcome execute(const Experiment& x, const ProgramSetup& s, size_t family, i
 
 namespace {
 
+// the program asked for a token beyond its end (or ran out of steps, which execute() never sets)
+bool ended(Stop s) { return s == Stop::REQUEST || s == Stop::STEPS; }
+
+}  // namespace
+
+const char* outcome_text(Stop s) { return ended(s) ? "ended" : stop_name(s); }
+
+std::string outcome_line(const ExecOutcome& o) {
+  std::string line = outcome_text(o.stop);
+  if (o.stop == Stop::HALT) line += ": " + o.reason;
+  if (ended(o.stop)) line += " (the program asks for a token beyond its end)";
+  return line;
+}
+
+namespace {
+
 std::string format_line(const char* fmt, const char* a, const char* b, const char* c,
                         const char* d) {
   char buf[512];

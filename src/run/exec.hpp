@@ -46,6 +46,13 @@ ExecOutcome execute(const Experiment& x, const ProgramSetup& s, size_t family, i
 ExecOutcome execute_programs(const Experiment& x, const std::vector<std::string>& programs,
                              size_t family, int64_t n, Time max_time, TraceSink* trace = nullptr);
 
+// What a run of a program outside the search came to, as oops exec, oops render and the report say
+// it: stop_name's "solved", "halted" or "out of time", or "ended": the program asked for a token
+// beyond its end (execute() sets no step limit, so STEPS does not occur).
+const char* outcome_text(Stop s);
+// outcome_text with the halt's reason ("halted: REASON") or what "ended" means.
+std::string outcome_line(const ExecOutcome& o);
+
 // Splits "p1 | p2 | p3" into its programs.
 std::vector<std::string> split_programs(const std::string& text);
 

@@ -325,10 +325,7 @@ TraceExcerpt trace_excerpt(const Experiment& x, const std::vector<std::string>& 
   TraceExcerpt e;
   ExcerptTrace tracer(e, head, tail);
   ExecOutcome o = execute_programs(x, programs, family, n, max_time, &tracer);
-  e.outcome = o.stop == Stop::SOLVED      ? "solved"
-              : o.stop == Stop::HALT      ? "halted: " + o.reason
-              : o.stop == Stop::INTERRUPT ? "out of time"
-                                          : "ended (the program asks for a token beyond its end)";
+  e.outcome = outcome_line(o);
   e.time_units = o.time_units;
   e.steps = o.steps;
   e.start = o.start;

@@ -1,0 +1,215 @@
+#include "run/commands.hpp"
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <optional>
+
+#include "domains/registry.hpp"
+#include "run/exec.hpp"
+#include "run/plot.hpp"
+#include "run/render_run.hpp"
+#include "run/replay.hpp"
+#include "run/report.hpp"
+
+namespace oops {
+
+int cmd_exec(const std::string& experiment, int64_t instance, const std::string& domain,
+             const std::string& program, Time max_time, bool trace, bool json) {
+  Experiment x = load_experiment(experiment);
+  size_t family = x.family_of(domain);
+  // no --instance: the domain's choice (its family's first instance unless it says otherwise)
+  if (instance == 0)
+    instance = x.families[family].domain->default_instance(x.families[family].first);
+  TableTrace tracer(stdout);
+  if (trace) std::printf("%s\n", TableTrace::header().c_str());
+  ExecOutcome o = execute_programs(x, split_programs(program), family, instance, max_time,
+                                   trace ? &tracer : nullptr);
+  if (json) {
+    nlohmann::json j = {
+        {"outcome", outcome_text(o.stop)},
+        {"reason", o.stop == Stop::HALT ? nlohmann::json(o.reason) : nlohmann::json(nullptr)},
+        {"time_units", o.time_units},
+        {"steps", o.steps},
+        {"domain", x.families[family].domain->name()},
+        {"instance", instance},
+        {"start", o.start}};
+    for (auto& [k, v] : o.results.items()) j[k] = v;
+    std::cout << j.dump() << "\n";
+  } else {
+    std::printf("%s\n%s n = %lld, started at address %lld\ntime units: %lld\ninstructions: %llu\n",
+                outcome_line(o).c_str(), x.families[family].domain->name().c_str(),
+                static_cast<long long>(instance), static_cast<long long>(o.start),
+                static_cast<long long>(o.time_units), static_cast<unsigned long long>(o.steps));
+    for (auto& [k, v] : o.results.items()) std::printf("%s: %s\n", k.c_str(), v.dump().c_str());
+  }
+  return o.stop == Stop::SOLVED ? 0 : 1;
+}
+
+int cmd_instructions(const std::string& experiment, const std::string& domain) {
+  Experiment x = load_experiment(experiment);
+  Language lang = x.language();
+  size_t family = x.family_of(domain);
+  std::vector<Value> pat = x.initial_pattern(lang, family);
+  Value sum = 0;
+  for (Value v : pat) sum += v;
+  std::printf("%s: %d tokens (largest opcode %d); probabilities of the %s tasks\n", x.name.c_str(),
+              lang.n_tokens(), lang.max_token(), x.families[family].domain->name().c_str());
+  std::printf("%4s  %-10s %-10s %5s %5s  %-10s %s\n", "OC", "NAME", "GROUP", "POPS", "PUSH", "P",
+              "COST");
+  for (Token z = 1; z <= lang.max_token(); ++z) {
+    if (!lang.valid(z)) {
+      std::printf("%4d  (unused)\n", z);
+      continue;
+    }
+    const TokenInfo& ti = lang.info(z);
+    std::string group, cost = "1", pops = "?", pushes = "?";
+    if (ti.op == Op::DECLARED) {
+      const DeclaredProgram& d = lang.declared()[ti.aux];
+      group = "declared";
+      pops = std::to_string(d.m);
+      pushes = std::to_string(d.n);
+      cost = "1 + body; " + lang.format(d.body);
+    } else if (ti.op == Op::DOMAIN) {
+      const DomainInstruction& di = lang.domain_ops()[ti.aux];
+      group = "domain";
+      pops = std::to_string(di.pops);
+      pushes = std::to_string(di.pushes);
+      cost = "1; " + di.help;
+    } else {
+      for (const PrimitiveInfo& p : primitives())
+        if (p.op == ti.op) {
+          group = p.group;
+          pops = std::to_string(p.pops);
+          pushes = p.pushes < 0 ? "var" : std::to_string(p.pushes);
+        }
+      switch (ti.op) {
+        case Op::POWR:
+          cost = "y";
+          break;
+        case Op::CPN:
+        case Op::CPNB:
+        case Op::MVN:
+          cost = "n";
+          break;
+        case Op::GETQ:
+        case Op::BOOSTQ:
+          cost = "program length";
+          break;
+        case Op::INSQ:
+          cost = "length + cells shifted";
+          break;
+        case Op::FIND:
+          cost = "cells inspected";
+          break;
+        case Op::DELN:
+          cost = "cells moved";
+          break;
+        case Op::PUSHPAT:
+          cost = "number of tokens";
+          break;
+        case Op::EXEC:
+          cost = "1 + cost of instruction n";
+          break;
+        default:
+          break;
+      }
+    }
+    std::printf("%4d  %-10s %-10s %5s %5s  %-10.6f %s\n", z, ti.name.c_str(), group.c_str(),
+                pops.c_str(), pushes.c_str(),
+                static_cast<double>(pat[z]) / static_cast<double>(sum), cost.c_str());
+  }
+  return 0;
+}
+
+int cmd_plot(const std::string& dir) {
+  for (const Plot& p : write_plots(dir)) std::printf("%s\n", p.file.c_str());
+  return 0;
+}
+
+int cmd_report(const std::string& dir, const std::string& out) {
+  std::printf("%s\n", write_report(dir, out).c_str());
+  return 0;
+}
+
+int cmd_run(const std::string& experiment, bool lsearch, const RunOptions& opt) {
+  Experiment x = load_experiment(experiment);
+  if (lsearch) x.search.incremental = false;
+  const std::string dir = run_experiment(x, opt);
+  std::printf("run directory: %s\n", dir.c_str());
+  return stop_signal() ? 128 + stop_signal() : 0;
+}
+
+int cmd_resume(const std::string& dir, const RunOptions& opt) {
+  resume_experiment(dir, opt);
+  return stop_signal() ? 128 + stop_signal() : 0;
+}
+
+int cmd_render(RenderArgs a) {
+  const bool from_run = !a.dir.empty();
+  a.opt.max_snapshots = static_cast<size_t>(a.snapshots);
+
+  if (from_run) {
+    RunTask rt = load_run_task(a.dir, static_cast<size_t>(a.task));
+    if (a.opt.png.empty()) {
+      // DIR/render/task-K.png, in a folder made only once the video (if any) can be made too
+      render::RenderOptions video_only;
+      video_only.video = a.opt.video;
+      render::check_outputs(video_only);
+      const std::string out = a.dir + "/render";
+      std::error_code ec;
+      std::filesystem::create_directories(out, ec);
+      if (ec) throw Error(out + ": cannot create (" + ec.message() + ")");
+      a.opt.png = out + "/task-" + std::to_string(a.task) + ".png";
+    }
+    render::RenderResult r =
+        render::render_run(rt.x, rt.setup, rt.family, rt.instance, rt.T, a.opt);
+    const nlohmann::json& res = r.outcome.results;
+    // the domain words its results (render::Drawable; render_run has checked that it is one)
+    const auto& drawable = dynamic_cast<const render::Drawable&>(*rt.x.families[rt.family].domain);
+    std::printf("task %lld (%s): %s, from address %lld\n", static_cast<long long>(a.task),
+                rt.record.value("name", std::string()).c_str(),
+                rt.record.value("program", std::string()).c_str(),
+                static_cast<long long>(rt.setup.start));
+    std::printf("%s: %s (required %s), %.1f s simulated\n", outcome_text(r.outcome.stop),
+                drawable.drawn_text(res).c_str(), drawable.required_text(res).c_str(),
+                r.simulated_s);
+    // the replay is deterministic: anything else than the record means a changed model or code
+    if (r.outcome.stop != Stop::SOLVED || !drawable.replays(res, rt.record))
+      std::fprintf(stderr,
+                   "oops: warning: the replay differs from %s/summary.json (%s there): "
+                   "was the model or oops changed since the run?\n",
+                   a.dir.c_str(), drawable.recorded_text(rt.record).c_str());
+    std::printf("wrote %s (%zu of %zu snapshots)\n", a.opt.png.c_str(), r.shown, r.snapshots);
+    if (!a.opt.video.empty())
+      std::printf("wrote %s (%d frames)\n", a.opt.video.c_str(), r.video_frames);
+    return 0;
+  }
+
+  Experiment x = load_experiment(a.experiment);
+  const size_t family = x.family_of(a.domain);
+  if (!a.instance_given)
+    a.instance = x.families[family].domain->default_instance(x.families[family].first);
+  std::optional<ProgramSetup> s;
+  try {
+    s.emplace(setup_programs(x, split_programs(a.program)));
+  } catch (const Error& e) {
+    throw Error(std::string("render: --program: ") + e.what());
+  }
+  render::RenderResult r = render::render_run(x, *s, family, a.instance, a.max_time, a.opt);
+  const nlohmann::json& res = r.outcome.results;
+  std::printf("%s", outcome_text(r.outcome.stop));
+  if (r.outcome.stop == Stop::HALT) std::printf(": %s", r.outcome.reason.c_str());
+  const auto& drawable = dynamic_cast<const render::Drawable&>(*x.families[family].domain);
+  std::printf("\n%s (n = %lld: %s required), %.1f s simulated\n", drawable.drawn_text(res).c_str(),
+              static_cast<long long>(a.instance), drawable.required_text(res).c_str(),
+              r.simulated_s);
+  if (!a.opt.png.empty())
+    std::printf("wrote %s (%zu of %zu snapshots)\n", a.opt.png.c_str(), r.shown, r.snapshots);
+  if (!a.opt.video.empty())
+    std::printf("wrote %s (%d frames)\n", a.opt.video.c_str(), r.video_frames);
+  return 0;
+}
+
+}  // namespace oops

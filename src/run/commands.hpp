@@ -1,0 +1,41 @@
+// The bodies of the oops commands that are more than one library call: apps/oops/main.cpp parses
+// and checks the arguments, then calls one of these (or run_bench, run_sweep, show_run). Each
+// prints to stdout and returns the exit status; a failure is an Error.
+#pragma once
+
+#include <string>
+
+#include "render/render.hpp"
+#include "run/run.hpp"
+
+namespace oops {
+
+// `oops exec`: runs `program` ('p1 | p2 | p3' freezes p1 and p2) on one instance (0: the domain's
+// choice) and prints the outcome (as JSON with `json`) and, with `trace`, every instruction.
+// 0 if it solved the task, else 1.
+int cmd_exec(const std::string& experiment, int64_t instance, const std::string& domain,
+             const std::string& program, Time max_time, bool trace, bool json);
+// `oops instructions`: the opcode table of an experiment, with the initial probabilities of a
+// family's tasks.
+int cmd_instructions(const std::string& experiment, const std::string& domain);
+// `oops run` (LSEARCH instead of OOPS with `lsearch`) and `oops resume`: 128 + the signal that
+// stopped the run, as a shell reports a command it stopped, else 0.
+int cmd_run(const std::string& experiment, bool lsearch, const RunOptions& opt);
+int cmd_resume(const std::string& dir, const RunOptions& opt);
+// `oops plot` and `oops report`: print the files written.
+int cmd_plot(const std::string& dir);
+int cmd_report(const std::string& dir, const std::string& out);
+
+struct RenderArgs {
+  std::string dir, experiment, program, domain;
+  int64_t task = 0, instance = 0;
+  bool task_given = false, instance_given = false;
+  Time max_time = 100000;
+  int64_t snapshots = 40;
+  render::RenderOptions opt;
+};
+// `oops render DIR --task K` or `oops render --experiment E --program P`, its arguments checked
+// (main.cpp).
+int cmd_render(RenderArgs a);
+
+}  // namespace oops
