@@ -15,6 +15,13 @@ option(OOPS_BENCH "build the Google Benchmark targets" ON)
 option(OOPS_SWITCH_DISPATCH "interpreter dispatch by switch instead of computed goto" OFF)
 
 add_compile_options(-Wall -Wextra -Wshadow)
+# GCC's -Wconversion: narrowing (int64 to int, integer to double) is written out where meant.
+# Not clang's (the libFuzzer build), whose -Wconversion also takes in -Wsign-conversion.
+# -Wno-restrict: GCC 12 warns falsely in libstdc++'s std::string copies at -O3 (language.cpp,
+# sweep.cpp: "accessing 9223372036854775810 or more bytes").
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  add_compile_options(-Wconversion -Wno-restrict)
+endif()
 if(OOPS_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
@@ -94,9 +101,11 @@ endif()
 # src/experiment: the experiment model (the search's input) and its TOML loader
 oops_layer(experiment SOURCES src/experiment/experiment.cpp DEPENDS machine)
 target_link_libraries(oops_experiment PRIVATE tomlplusplus::tomlplusplus)
-# src/search: Try and the OOPS driver
+# src/search: Try, the OOPS driver, the phase backends and the merge of a split phase
 find_package(Threads REQUIRED)
-oops_layer(search SOURCES src/search/search.cpp DEPENDS experiment)
+oops_layer(search SOURCES src/search/search.cpp src/search/try.cpp src/search/threads.cpp
+                          src/search/merge.cpp src/search/memory.cpp
+                   DEPENDS experiment)
 target_link_libraries(oops_search PUBLIC Threads::Threads)
 # src/render: a headless OpenGL context (EGL), images (PNG), videos (ffmpeg), and the interface a
 # domain implements to draw its runs
@@ -115,9 +124,9 @@ target_link_libraries(oops_domains PRIVATE mujoco::mujoco)
 # render
 oops_layer(run SOURCES src/run/exec.cpp src/run/run.cpp src/run/checkpoint.cpp src/run/summary.cpp
                        src/run/atomic_file.cpp src/run/text.cpp src/run/plot.cpp
-                       src/run/report.cpp src/run/scorecard.cpp src/run/replay.cpp
-                       src/run/bench.cpp src/run/sweep.cpp src/run/render_run.cpp
-                       src/run/commands.cpp
+                       src/run/report.cpp src/run/scorecard.cpp src/run/memory_budget.cpp
+                       src/run/replay.cpp src/run/bench.cpp src/run/sweep.cpp
+                       src/run/render_run.cpp src/run/commands.cpp
                DEPENDS search domains)
 
 add_executable(oops apps/oops/main.cpp)

@@ -8,6 +8,7 @@
 
 #include "run/bench.hpp"
 #include "run/commands.hpp"
+#include "run/memory_budget.hpp"
 #include "run/summary.hpp"
 #include "run/sweep.hpp"
 
@@ -58,6 +59,21 @@ const CLI::Validator kTimeUnits(
     },
     "1..2^63-1");
 
+// --memory SIZE: an amount of memory, 512M, 8G, ... (run/memory_budget.hpp)
+const CLI::Validator kMemorySize(
+    [](std::string& s) -> std::string {
+      try {
+        parse_bytes(s);
+      } catch (const Error& e) {
+        return e.what();
+      }
+      return {};
+    },
+    "SIZE");
+constexpr const char* kMemoryHelp =
+    "the most memory the tapes may take, e.g. 8G (default: this machine's memory); checked "
+    "against an estimate from the experiment's [limits] before the search starts";
+
 // `oops render`'s arguments: which of its two forms, and the ranges (here, for one-line messages)
 void check_render_args(const RenderArgs& a) {
   const bool from_run = !a.dir.empty();
@@ -99,6 +115,7 @@ int main(int argc, char** argv) {
   int64_t instance = 0;  // 0: not given
   Time max_time = 100000000000;
   bool trace = false, json = false;
+  std::string memory;  // --memory: empty = this machine's
   CLI::App* exec = app.add_subcommand("exec", "run a program on one task instance");
   exec->add_option("--experiment,-e", experiment, "experiment name or TOML file")->required();
   exec->add_option("--instance,-n", instance,
@@ -111,6 +128,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   exec->add_flag("--trace", trace, "print every executed instruction like the paper's Table 1");
   exec->add_flag("--json", json, "print the outcome as one JSON object");
+  exec->add_option("--memory", memory, kMemoryHelp)->check(kMemorySize);
   exec->add_option("program", program, "program text; 'p1 | p2 | p3' freezes p1, p2 and runs p3")
       ->required();
 
@@ -131,6 +149,7 @@ int main(int argc, char** argv) {
   runc->add_flag("--quiet,-q", quiet, "no per-task lines");
   runc->add_option("--threads,-j", threads, "search threads (the results do not depend on it)")
       ->check(CLI::Range(1, 256));
+  runc->add_option("--memory", memory, kMemoryHelp)->check(kMemorySize);
 
   CLI::App* resume =
       app.add_subcommand("resume", "continue a stopped or killed run from its checkpoint");
@@ -139,6 +158,7 @@ int main(int argc, char** argv) {
   resume->add_flag("--quiet,-q", quiet, "no per-task lines");
   resume->add_option("--threads,-j", threads, "search threads (the results do not depend on it)")
       ->check(CLI::Range(1, 256));
+  resume->add_option("--memory", memory, kMemoryHelp)->check(kMemorySize);
 
   CLI::App* show = app.add_subcommand("show", "print a run directory's summary as a table");
   show->add_option("dir", run_dir, "run directory")->required();
@@ -253,7 +273,9 @@ int main(int argc, char** argv) {
   }
 
   try {
-    if (*exec) return cmd_exec(experiment, instance, domain, program, max_time, trace, json);
+    const uint64_t memory_budget = memory.empty() ? 0 : parse_bytes(memory);
+    if (*exec)
+      return cmd_exec(experiment, instance, domain, program, max_time, trace, json, memory_budget);
     if (*instr) return cmd_instructions(experiment, domain);
     if (*runc || *resume) {
       RunOptions opt;
@@ -263,6 +285,7 @@ int main(int argc, char** argv) {
       opt.quiet = quiet;
       opt.catch_signals = true;
       opt.threads = threads;
+      opt.memory_budget = memory_budget;
       return *runc ? cmd_run(experiment, lsearch, opt) : cmd_resume(run_dir, opt);
     }
     if (*rend) {
@@ -285,6 +308,12 @@ int main(int argc, char** argv) {
     if (*report) return cmd_report(run_dir, report_out);
   } catch (const Error& e) {
     print_error(e.what());
+    return 2;
+  } catch (const std::bad_alloc&) {
+    // a run names its directory and task itself (run.cpp); anything else lands here
+    print_error(
+        "out of memory: the experiment's [limits] or --threads need more than this machine "
+        "gave (docs/reliability.md, \"Bounds\")");
     return 2;
   } catch (const std::exception& e) {
     // not expected (a file system or JSON failure the code did not foresee): still one line

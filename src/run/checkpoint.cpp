@@ -1,7 +1,6 @@
 #include "run/checkpoint.hpp"
 
-#include <fstream>
-
+#include "core/files.hpp"
 #include "core/hash.hpp"
 #include "run/atomic_file.hpp"
 
@@ -68,11 +67,12 @@ void write_checkpoint(const std::string& dir, const Experiment& x, const Searche
 
 nlohmann::json read_checkpoint(const std::string& dir, const Experiment& x) {
   const std::string path = checkpoint_path(dir);
-  std::ifstream in(path);
-  if (!in) throw Error(path + ": cannot read (no checkpoint: was this run started by oops run?)");
+  std::string text;
+  if (!read_file_capped(path, kMaxRunFileBytes, &text))
+    throw Error(path + ": cannot read (no checkpoint: was this run started by oops run?)");
   nlohmann::json j;
   try {
-    in >> j;
+    j = nlohmann::json::parse(text);
   } catch (const std::exception&) {
     throw Error(path + ": corrupted (not valid JSON)");
   }

@@ -8,6 +8,7 @@
 
 #include "domains/registry.hpp"
 #include "run/exec.hpp"
+#include "run/memory_budget.hpp"
 #include "run/plot.hpp"
 #include "run/render_run.hpp"
 #include "run/replay.hpp"
@@ -16,12 +17,14 @@
 namespace oops {
 
 int cmd_exec(const std::string& experiment, int64_t instance, const std::string& domain,
-             const std::string& program, Time max_time, bool trace, bool json) {
+             const std::string& program, Time max_time, bool trace, bool json, uint64_t memory) {
   Experiment x = load_experiment(experiment);
   size_t family = x.family_of(domain);
   // no --instance: the domain's choice (its family's first instance unless it says otherwise)
   if (instance == 0)
     instance = x.families[family].domain->default_instance(x.families[family].first);
+  x.families[family].domain->check_instance(instance);
+  check_memory(x, estimate_task_memory(x, family, instance), memory);
   TableTrace tracer(stdout);
   if (trace) std::printf("%s\n", TableTrace::header().c_str());
   ExecOutcome o = execute_programs(x, split_programs(program), family, instance, max_time,
@@ -152,6 +155,7 @@ int cmd_render(RenderArgs a) {
 
   if (from_run) {
     RunTask rt = load_run_task(a.dir, static_cast<size_t>(a.task));
+    std::string made_folder;  // DIR/render if this command made it: removed again on a failure
     if (a.opt.png.empty()) {
       // DIR/render/task-K.png, in a folder made only once the video (if any) can be made too
       render::RenderOptions video_only;
@@ -159,12 +163,18 @@ int cmd_render(RenderArgs a) {
       render::check_outputs(video_only);
       const std::string out = a.dir + "/render";
       std::error_code ec;
-      std::filesystem::create_directories(out, ec);
+      if (std::filesystem::create_directories(out, ec)) made_folder = out;
       if (ec) throw Error(out + ": cannot create (" + ec.message() + ")");
       a.opt.png = out + "/task-" + std::to_string(a.task) + ".png";
     }
-    render::RenderResult r =
-        render::render_run(rt.x, rt.setup, rt.family, rt.instance, rt.T, a.opt);
+    render::RenderResult r;
+    try {
+      r = render::render_run(rt.x, rt.setup, rt.family, rt.instance, rt.T, a.opt);
+    } catch (...) {
+      std::error_code ec;
+      if (!made_folder.empty()) std::filesystem::remove(made_folder, ec);  // only if empty
+      throw;
+    }
     const nlohmann::json& res = r.outcome.results;
     // the domain words its results (render::Drawable; render_run has checked that it is one)
     const auto& drawable = dynamic_cast<const render::Drawable&>(*rt.x.families[rt.family].domain);

@@ -13,8 +13,9 @@ namespace oops {
 // `oops exec`: runs `program` ('p1 | p2 | p3' freezes p1 and p2) on one instance (0: the domain's
 // choice) and prints the outcome (as JSON with `json`) and, with `trace`, every instruction.
 // 0 if it solved the task, else 1.
+// `memory`: the --memory budget in bytes (0: this machine's), checked before it runs.
 int cmd_exec(const std::string& experiment, int64_t instance, const std::string& domain,
-             const std::string& program, Time max_time, bool trace, bool json);
+             const std::string& program, Time max_time, bool trace, bool json, uint64_t memory);
 // `oops instructions`: the opcode table of an experiment, with the initial probabilities of a
 // family's tasks.
 int cmd_instructions(const std::string& experiment, const std::string& domain);

@@ -11,10 +11,13 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
+#include "core/files.hpp"
 #include "domains/registry.hpp"
 #include "run/atomic_file.hpp"
 #include "run/checkpoint.hpp"
+#include "run/memory_budget.hpp"
 #include "run/scorecard.hpp"
 #include "run/summary.hpp"
 #include "run/text.hpp"
@@ -185,7 +188,16 @@ class RunLoop : public Recorder {
     checkpoint();
     const size_t limit = opt_.max_tasks ? opt_.max_tasks : SIZE_MAX;
     while (!s_.finished() && tasks_.size() < limit) {
-      TaskResult r = s_.solve_next();
+      TaskResult r;
+      try {
+        r = s_.solve_next();
+      } catch (const std::bad_alloc&) {
+        // the last checkpoint (this task's last phase boundary) stays as it was
+        event({{"event", "run_failed"}, {"reason", "out of memory"}});
+        throw Error(dir_ + ": out of memory in task " + std::to_string(tasks_.size() + 1) +
+                    " (its last checkpoint is kept): oops resume " + dir_ +
+                    " with fewer --threads, or where there is more memory");
+      }
       if (r.stopped) break;
       if (r.solved) frozen(s_.model().a_frozen, s_.model().a_last, r.index);
       set_task_count(s_.task_count());  // an adaptive sequence grows as it is solved
@@ -239,7 +251,9 @@ namespace {
 // The --tasks of the last start of the run recorded in DIR/events.jsonl (0: none recorded); lines
 // that are not JSON (a write cut short by a kill) are skipped.
 size_t max_tasks_started_with(const std::string& dir) {
-  std::ifstream in(dir + "/events.jsonl");
+  std::string text;
+  if (!read_file_capped(dir + "/events.jsonl", kMaxRunFileBytes, &text)) return 0;
+  std::istringstream in(text);
   size_t n = 0;
   for (std::string line; std::getline(in, line);) {
     const nlohmann::json e = nlohmann::json::parse(line, nullptr, false);
@@ -254,6 +268,8 @@ size_t max_tasks_started_with(const std::string& dir) {
 }  // namespace
 
 std::string run_experiment(const Experiment& x, const RunOptions& opt) {
+  check_memory(x, estimate_memory(x, opt.threads, opt.max_tasks),
+               opt.memory_budget);  // before anything is written
   std::string dir = opt.out_dir.empty() ? new_run_dir(x.name) : opt.out_dir;
   if (fs::exists(dir) && !fs::is_empty(dir))
     throw Error(dir + ": already exists and is not empty (choose another --out, or oops resume " +
@@ -285,6 +301,7 @@ void resume_experiment(const std::string& dir, const RunOptions& opt) {
     // searched that counts, so the run starts again from the experiment it holds
     RunOptions o = opt;
     if (!o.max_tasks) o.max_tasks = max_tasks_started_with(dir);
+    check_memory(x, estimate_memory(x, o.threads, o.max_tasks), o.memory_budget);
     RunLoop run(x, dir, o);
     if (!opt.quiet)
       std::fprintf(stderr, "oops: %s has no checkpoint yet: starting its run again\n", dir.c_str());
@@ -298,6 +315,7 @@ void resume_experiment(const std::string& dir, const RunOptions& opt) {
   nlohmann::json cp = read_checkpoint(dir, x);
   RunOptions o = opt;
   if (!o.max_tasks) o.max_tasks = cp.value("max_tasks", size_t{0});  // the run's own --tasks
+  check_memory(x, estimate_memory(x, o.threads, o.max_tasks), o.memory_budget);
   RunLoop run(x, dir, o);
   try {
     run.searcher().restore(cp.at("search").get<SearchState>());

@@ -1,8 +1,8 @@
 #include "run/summary.hpp"
 
 #include <filesystem>
-#include <fstream>
 
+#include "core/files.hpp"
 #include "domains/registry.hpp"
 #include "run/atomic_file.hpp"
 #include "run/scorecard.hpp"
@@ -146,11 +146,12 @@ void print_statistics(const Experiment& x, std::FILE* out) {
 nlohmann::json read_summary(const std::string& dir) {
   const std::string path = dir + "/summary.json";
   if (!fs::is_directory(dir)) throw Error(dir + ": no such run directory");
-  std::ifstream in(path);
-  if (!in) throw Error(path + ": cannot read (not a run directory, or no task finished yet?)");
+  std::string text;
+  if (!read_file_capped(path, kMaxRunFileBytes, &text))
+    throw Error(path + ": cannot read (not a run directory, or no task finished yet?)");
   nlohmann::json j;
   try {
-    in >> j;
+    j = nlohmann::json::parse(text);
   } catch (const std::exception& e) {
     throw Error(path + ": malformed (" + e.what() + ")");
   }
