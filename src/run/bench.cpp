@@ -10,8 +10,9 @@
 #include "core/hash.hpp"
 #include "domains/registry.hpp"
 #include "machine/domain.hpp"
+#include "run/atomic_file.hpp"
 #include "run/exec.hpp"
-#include "run/run.hpp"
+#include "run/text.hpp"
 #include "search/search.hpp"
 
 namespace oops {
@@ -26,26 +27,10 @@ const char* const kHanoiSolver = "c3 dec boostq defnp c4 calltp c3 c5 calltp end
 
 PreparedProgram::PreparedProgram(const std::string& experiment,
                                  const std::vector<std::string>& programs, int64_t n)
-    : x(load_experiment(experiment)) {
-  model = std::make_unique<Model>(x.language(), x.limits);
-  Model& m = *model;
-  std::vector<std::vector<Token>> parsed;
-  for (const std::string& p : programs) parsed.push_back(m.lang.parse(p));
-  for (size_t k = 0; k + 1 < parsed.size(); ++k) {
-    const Addr start = m.freeze(parsed[k]);
-    m.a_last = start;
-    m.record_solution(start);
-  }
-  const Addr start = m.a_frozen + 1;
-  for (size_t k = 0; k < parsed.back().size(); ++k)
-    m.set_code(start + static_cast<Addr>(k), parsed.back()[k]);
-  qp = start + static_cast<Addr>(parsed.back().size()) - 1;
-  m.running_start = start;
+    : x(load_experiment(experiment)), setup(setup_programs(x, programs)) {
   const size_t family = x.families.size() - 1;
   domain = x.families[family].domain;
-  domain->check_instance(n);
-  tape = std::make_unique<Tape>(make_task_tape(m.limits, m.lang.max_token(), domain, n));
-  init_task_tape(*tape, start, x.initial_pattern(m.lang, family));
+  tape = std::make_unique<Tape>(task_tape(x, setup, family, n));
 }
 
 RunResult PreparedProgram::run_once(UndoLog& log, Time limit, bool stepwise, Time& t,
@@ -54,7 +39,7 @@ RunResult PreparedProgram::run_once(UndoLog& log, Time limit, bool stepwise, Tim
   steps = 0;
   RunResult r;
   do {
-    r = run(*model, qp, *tape, log, t, limit, stepwise ? 1 : INT64_MAX, steps);
+    r = run(setup.m, setup.qp, *tape, log, t, limit, stepwise ? 1 : INT64_MAX, steps);
   } while (r.stop == Stop::STEPS);
   return r;
 }
@@ -91,11 +76,11 @@ BenchResult program_workload(const std::string& experiment,
       untimed = seconds_since(u0);
     }
     log.undo_to(mark);
-    if (k > 0 && (t != b.time_units / k || steps != b.instructions / k))
+    if (k > 0 && (t != b.stats.time_units / k || steps != b.stats.instructions / k))
       throw Error("bench: run " + std::to_string(k + 1) +
                   " of the same program took other time units");
-    b.time_units += t;
-    b.instructions += steps;
+    b.stats.time_units += t;
+    b.stats.instructions += steps;
   }
   b.wall_s = seconds_since(t0) - untimed;
   if (p.tape->hash() != initial) throw Error("bench: the undo log did not restore the tape");
@@ -105,8 +90,8 @@ BenchResult program_workload(const std::string& experiment,
                 {"run_instructions", steps},
                 {"results", results},
                 {"tape_hash", hex64(final_hash)},
-                {"time_units", b.time_units},
-                {"instructions", b.instructions}};
+                {"time_units", b.stats.time_units},
+                {"instructions", b.stats.instructions}};
   return b;
 }
 
@@ -120,32 +105,21 @@ BenchResult search_workload(const std::string& experiment, size_t tasks, int thr
   const auto t0 = std::chrono::steady_clock::now();
   while (list.size() < tasks && !s.finished()) {
     const TaskResult r = s.solve_next();
-    list.push_back({{"index", r.index},
-                    {"name", r.name},
-                    {"solved", r.solved},
-                    {"T", r.T},
-                    {"search", r.search},
-                    {"start", r.start},
-                    {"program", s.model().lang.format(r.program)},
-                    {"tests", r.stats.tests},
-                    {"try_calls", r.stats.try_calls},
-                    {"instructions", r.stats.instructions},
-                    {"time_units", r.stats.time_units},
-                    {"results", r.results}});
+    nlohmann::json task = {{"index", r.index},
+                           {"name", r.name},
+                           {"solved", r.solved},
+                           {"T", r.T},
+                           {"search", r.search},
+                           {"start", r.start},
+                           {"program", s.model().lang.format(r.program)},
+                           {"results", r.results}};
+    put_fields(task, r.stats);
+    list.push_back(task);
   }
   b.wall_s = seconds_since(t0);
-  const SearchStats& st = s.stats();
-  b.time_units = st.time_units;
-  b.try_calls = st.try_calls;
-  b.tests = st.tests;
-  b.instructions = st.instructions;
-  b.counters = {{"tasks", list},
-                {"try_calls", st.try_calls},
-                {"tests", st.tests},
-                {"instructions", st.instructions},
-                {"time_units", st.time_units},
-                {"a_frozen", s.model().a_frozen},
-                {"a_last", s.model().a_last}};
+  b.stats = s.stats();
+  b.counters = {{"tasks", list}, {"a_frozen", s.model().a_frozen}, {"a_last", s.model().a_last}};
+  put_fields(b.counters, b.stats);
   nlohmann::json stats = nlohmann::json::object();
   for (const TaskFamily& f : x.families) {
     const nlohmann::json st_f = f.domain->statistics();
@@ -163,18 +137,8 @@ BenchResult hanoi_ring_workload(int phase, int threads) {
   Searcher s(x);
   s.set_threads(threads);
   const size_t family = x.family_of("hanoi");
-  SearchState st;
-  st.tasks = x.tasks();
-  const Model& m = s.model();
-  st.code.assign(m.code.begin() + 1, m.code.begin() + m.a_frozen + 1);
-  for (const char* p : {"defnp 2toD grt c2 c2 endnp delD endnp 2toD", kSymmetrySolver,
-                        "mvdsk c3 boostq dec c3 dec c3 mvdsk c3 mvdsk c3 mvdsk"}) {
-    const Addr start = static_cast<Addr>(st.code.size()) + 1;
-    for (Token z : m.lang.parse(p)) st.code.push_back(z);
-    st.discovered.push_back({start, static_cast<Addr>(st.code.size())});
-  }
-  st.a_frozen = static_cast<Addr>(st.code.size());
-  st.a_last = st.discovered.back().start;
+  SearchState st = state_after(x, {"defnp 2toD grt c2 c2 endnp delD endnp 2toD", kSymmetrySolver,
+                                   "mvdsk c3 boostq dec c3 dec c3 mvdsk c3 mvdsk c3 mvdsk"});
   std::vector<size_t> ring;
   for (size_t k = 0; k < st.tasks.size() && ring.size() < 3; ++k)
     if (st.tasks[k].family == family) ring.push_back(k);
@@ -185,17 +149,9 @@ BenchResult hanoi_ring_workload(int phase, int threads) {
   const auto t0 = std::chrono::steady_clock::now();
   const bool solved = s.search_phase(st.a_frozen, st.a_frozen + 1, ring, ring.size() - 1, 0.5);
   b.wall_s = seconds_since(t0);
-  const SearchStats& ss = s.stats();
-  b.time_units = ss.time_units;
-  b.try_calls = ss.try_calls;
-  b.tests = ss.tests;
-  b.instructions = ss.instructions;
-  b.counters = {{"phase", phase},
-                {"solved", solved},
-                {"try_calls", ss.try_calls},
-                {"tests", ss.tests},
-                {"instructions", ss.instructions},
-                {"time_units", ss.time_units}};
+  b.stats = s.stats();
+  b.counters = {{"phase", phase}, {"solved", solved}};
+  put_fields(b.counters, b.stats);
   return b;
 }
 
@@ -253,19 +209,6 @@ nlohmann::json load_signatures(const std::string& path) {
 }
 
 namespace {
-
-std::string si(double v) {
-  char buf[32];
-  if (v < 1e4)
-    std::snprintf(buf, sizeof buf, "%.0f", v);
-  else if (v < 1e6)
-    std::snprintf(buf, sizeof buf, "%.1fk", v / 1e3);
-  else if (v < 1e9)
-    std::snprintf(buf, sizeof buf, "%.1fM", v / 1e6);
-  else
-    std::snprintf(buf, sizeof buf, "%.2fG", v / 1e9);
-  return buf;
-}
 
 std::string count(uint64_t v) { return v ? std::to_string(v) : "-"; }
 
@@ -341,10 +284,11 @@ int run_bench(const BenchOptions& opt, std::FILE* out) {
         check = "ok";
       }
     }
-    const double rate = best.wall_s > 0 ? static_cast<double>(best.time_units) / best.wall_s : 0;
+    const SearchStats& c = best.stats;
+    const double rate = best.wall_s > 0 ? static_cast<double>(c.time_units) / best.wall_s : 0;
     if (opt.json) {
       nlohmann::json j = {
-          {"name", name},           {"signature", best.signature}, {"time_units", best.time_units},
+          {"name", name},           {"signature", best.signature}, {"time_units", c.time_units},
           {"wall_s", best.wall_s},  {"units_per_s", rate},         {"repeat", opt.repeat},
           {"threads", opt.threads}, {"counters", best.counters}};
       if (!best.statistics.is_null()) j["statistics"] = best.statistics;
@@ -352,9 +296,9 @@ int run_bench(const BenchOptions& opt, std::FILE* out) {
       std::fprintf(out, "%s\n", j.dump().c_str());
     } else {
       std::fprintf(out, "%-20s %-16s %12s %12s %14llu %14lld %9.3f %10s%s%s\n", name.c_str(),
-                   best.signature.c_str(), count(best.try_calls).c_str(), count(best.tests).c_str(),
-                   static_cast<unsigned long long>(best.instructions),
-                   static_cast<long long>(best.time_units), best.wall_s, si(rate).c_str(),
+                   best.signature.c_str(), count(c.try_calls).c_str(), count(c.tests).c_str(),
+                   static_cast<unsigned long long>(c.instructions),
+                   static_cast<long long>(c.time_units), best.wall_s, si(rate).c_str(),
                    opt.check ? "  " : "", check.c_str());
     }
     std::fflush(out);

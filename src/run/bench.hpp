@@ -13,6 +13,8 @@
 #include "experiment/experiment.hpp"
 #include "machine/interpreter.hpp"
 #include "machine/model.hpp"
+#include "run/exec.hpp"
+#include "search/search.hpp"
 
 namespace oops {
 
@@ -23,10 +25,10 @@ extern const char* const kHanoiP5;
 extern const char* const kSymmetrySolver;
 extern const char* const kHanoiSolver;
 
-// A program ready to run on one task as `oops exec` runs it (execute_programs): every program but
-// the last is frozen as q^1, q^2, ...; the last one is placed after them and runs on instance n of
-// the experiment's last family. Built once, run many times: run_once() leaves the tape as the run
-// left it, and the caller undoes it through the log (as Try does).
+// A program ready to run on one task as `oops exec` runs it (setup_programs and task_tape): every
+// program but the last is frozen as q^1, q^2, ...; the last one is placed after them and runs on
+// instance n of the experiment's last family. Built once, run many times: run_once() leaves the
+// tape as the run left it, and the caller undoes it through the log (as Try does).
 struct PreparedProgram {
   PreparedProgram(const std::string& experiment, const std::vector<std::string>& programs,
                   int64_t n);
@@ -36,9 +38,8 @@ struct PreparedProgram {
   RunResult run_once(UndoLog& log, Time limit, bool stepwise, Time& t, uint64_t& steps);
 
   Experiment x;
-  std::unique_ptr<Model> model;
+  ProgramSetup setup;
   std::unique_ptr<Tape> tape;
-  Addr qp = 0;
   const Domain* domain = nullptr;
 };
 
@@ -47,10 +48,11 @@ struct PreparedProgram {
 struct BenchResult {
   std::string name;
   nlohmann::json counters;
-  std::string signature;                                // 16 hex digits
-  Time time_units = 0;                                  // the virtual time the workload spends
-  uint64_t try_calls = 0, tests = 0, instructions = 0;  // 0 where it runs no search
-  double wall_s = 0;                                    // wall time (reported only)
+  std::string signature;  // 16 hex digits
+  // what the workload counted: its virtual time and instructions; try_calls and tests are 0 where
+  // it runs no search
+  SearchStats stats;
+  double wall_s = 0;          // wall time (reported only)
   nlohmann::json statistics;  // the domains' statistics (Domain::statistics), or null
 };
 

@@ -6,6 +6,29 @@
 
 namespace oops {
 
+namespace {
+
+// the frozen part of `m`, as a SearchState holds it
+void put_frozen(const Model& m, SearchState& st) {
+  st.code.assign(m.code.begin() + 1, m.code.begin() + m.a_frozen + 1);
+  st.a_frozen = m.a_frozen;
+  st.a_last = m.a_last;
+  st.discovered = m.discovered;
+}
+
+}  // namespace
+
+SearchState state_after(const Experiment& x, const std::vector<std::string>& found) {
+  Model m(x.language(), x.limits);
+  std::vector<std::vector<Token>> programs;
+  for (const std::string& p : found) programs.push_back(m.lang.parse(p));
+  m.setup_programs(programs, {});
+  SearchState st;
+  put_frozen(m, st);
+  st.tasks = x.tasks();
+  return st;
+}
+
 Searcher::Searcher(const Experiment& x, SearchObserver* observer)
     : x_(x), observer_(observer), try_(x) {
   try_.set_monitor(this);
@@ -170,18 +193,12 @@ TaskResult Searcher::solve_next() {
 namespace oops {
 
 Work Searcher::task_work() const {
-  const SearchStats counted = try_.stats() - task_base_;
-  return {counted.instructions - (try_.skipped().instructions - task_skipped_base_.instructions),
-          counted.time_units - (try_.skipped().time_units - task_skipped_base_.time_units)};
+  return Work::counted(try_.stats() - task_base_) - (try_.skipped() - task_skipped_base_);
 }
 
 SearchState Searcher::state() const {
-  const Model& m = try_.model();
   SearchState st;
-  st.code.assign(m.code.begin() + 1, m.code.begin() + m.a_frozen + 1);
-  st.a_frozen = m.a_frozen;
-  st.a_last = m.a_last;
-  st.discovered = m.discovered;
+  put_frozen(try_.model(), st);
   st.tasks = try_.tasks();
   st.next = next_;
   st.stats = try_.stats();
@@ -232,9 +249,10 @@ void Searcher::restore(const SearchState& st) {
   }
   const SearchStats& a = st.stats;
   const SearchStats& b = st.task_stats;
-  if (b.tests > a.tests || b.try_calls > a.try_calls || b.instructions > a.instructions ||
-      b.time_units > a.time_units || a.time_units < 0 || b.time_units < 0)
-    bad("the task's counters exceed the run's");
+  bool exceeds = a.time_units < 0 || b.time_units < 0;
+  SearchStats::fields([&](const char*, auto all, auto task) { exceeds = exceeds || task > all; }, a,
+                      b);
+  if (exceeds) bad("the task's counters exceed the run's");
   if (st.task_work.instructions > b.instructions || st.task_work.time_units > b.time_units ||
       st.task_work.time_units < 0)
     bad("the task's work exceeds its counters");
@@ -255,8 +273,7 @@ void Searcher::restore(const SearchState& st) {
     resume_phase_ = st.next_phase;
     task_base_ = try_.stats() - st.task_stats;
     // the task's work so far stands as what it skipped (a resumed root run starts afresh)
-    try_.skipped() = {st.task_stats.instructions - st.task_work.instructions,
-                      st.task_stats.time_units - st.task_work.time_units};
+    try_.skipped() = Work::counted(st.task_stats) - st.task_work;
     task_skipped_base_ = {};
     task_wall_ = st.task_wall_s;
   }

@@ -20,6 +20,28 @@
 
 namespace oops {
 
+// A record with a field list (SearchStats, Work) in JSON: put_fields writes each field into the
+// object j beside what it holds (a task's entry in summary.json holds its counters so), and
+// get_fields reads them back (nlohmann's exception for a missing or mistyped one).
+template <class R>
+void put_fields(nlohmann::json& j, const R& r) {
+  R::fields([&](const char* name, const auto& v) { j[name] = v; }, r);
+}
+template <class R>
+void get_fields(const nlohmann::json& j, R& r) {
+  R::fields([&](const char* name, auto& v) { v = j.at(name).get<std::decay_t<decltype(v)>>(); }, r);
+}
+inline void to_json(nlohmann::json& j, const SearchStats& s) {
+  j = nlohmann::json::object();
+  put_fields(j, s);
+}
+inline void from_json(const nlohmann::json& j, SearchStats& s) { get_fields(j, s); }
+inline void to_json(nlohmann::json& j, const Work& w) {
+  j = nlohmann::json::object();
+  put_fields(j, w);
+}
+inline void from_json(const nlohmann::json& j, Work& w) { get_fields(j, w); }
+
 struct TaskResult {
   size_t index = 0;  // 1-based position in the task sequence
   Task task{};
@@ -65,6 +87,11 @@ struct SearchState {
   Work task_work;          // the current task's work so far (reported only)
   double task_wall_s = 0;  // the current task's wall time so far (reported only)
 };
+
+// The state of a search of `x` before its first task, with the programs `found` frozen after the
+// declared code as self-discovered ones (Model::setup_programs): where a test or a bench workload
+// (hanoi-ring-34) starts a phase of a later task.
+SearchState state_after(const Experiment& x, const std::vector<std::string>& found);
 
 class Searcher : private TryMonitor {
  public:

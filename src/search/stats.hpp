@@ -3,10 +3,19 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 
 #include "core/types.hpp"
 
 namespace oops {
+
+// a op b field by field, for a record with a field list (SearchStats, Work)
+template <class R, class Op>
+R combine_fields(const R& a, const R& b, Op op) {
+  R r = a;
+  R::fields([&](const char*, auto& x, const auto& y) { x = op(x, y); }, r, b);
+  return r;
+}
 
 struct SearchStats {
   uint64_t try_calls = 0;     // Try invocations (docs/search.md, "Counts")
@@ -14,13 +23,22 @@ struct SearchStats {
   uint64_t instructions = 0;  // instructions executed
   Time time_units = 0;        // virtual time charged, summed over all prefixes
 
+  // The list of the counters, with their names in the run files: calls f(name, c.field...) for
+  // each field, in the order above, with that field of each of `c` (none: f(name) alone). Their
+  // JSON (put_fields, search.hpp), the sums and the checks walk it rather than name the fields
+  // again.
+  template <class F, class... C>
+  static void fields(F&& f, C&... c) {
+    f("try_calls", c.try_calls...);
+    f("tests", c.tests...);
+    f("instructions", c.instructions...);
+    f("time_units", c.time_units...);
+  }
   SearchStats operator+(const SearchStats& o) const {
-    return {try_calls + o.try_calls, tests + o.tests, instructions + o.instructions,
-            time_units + o.time_units};
+    return combine_fields(*this, o, std::plus<>());
   }
   SearchStats operator-(const SearchStats& o) const {
-    return {try_calls - o.try_calls, tests - o.tests, instructions - o.instructions,
-            time_units - o.time_units};
+    return combine_fields(*this, o, std::minus<>());
   }
   bool operator==(const SearchStats&) const = default;
 };

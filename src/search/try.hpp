@@ -24,6 +24,17 @@ namespace oops {
 struct Work {
   uint64_t instructions = 0;
   Time time_units = 0;
+
+  // the fields, as SearchStats::fields
+  template <class F, class... W>
+  static void fields(F&& f, W&... w) {
+    f("instructions", w.instructions...);
+    f("time_units", w.time_units...);
+  }
+  // all that `s` counted, as if nothing was skipped
+  static Work counted(const SearchStats& s) { return {s.instructions, s.time_units}; }
+  Work operator+(const Work& o) const { return combine_fields(*this, o, std::plus<>()); }
+  Work operator-(const Work& o) const { return combine_fields(*this, o, std::minus<>()); }
 };
 
 class Try;
