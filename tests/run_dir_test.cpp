@@ -107,6 +107,24 @@ TEST(RunDir, ResumeWithoutCheckpointStartsTheRunAgain) {
   EXPECT_EQ(comparable_summary("dead"), comparable_summary(ref));
 }
 
+// Killed between the first write's open and its rename: only experiment.toml.tmp, half written.
+// (Resume.AfterSigkillAtManyMoments met it now and then: run --out refused the directory.)
+TEST(RunDir, ADirectoryWithOnlyACutFirstWriteIsTakenAsEmpty) {
+  ScratchCwd cwd("cutwrite");
+  const Experiment x = parse_experiment(tiny_experiment("\"t\""), "inline");
+  const std::string ref = run_experiment(x, quiet_options("ref"));
+  fs::create_directories("cut");
+  std::ofstream("cut/experiment.toml.tmp") << x.text.substr(0, 40);
+  run_experiment(x, quiet_options("cut"));
+  EXPECT_FALSE(fs::exists("cut/experiment.toml.tmp"));
+  EXPECT_EQ(comparable_summary("cut"), comparable_summary(ref));
+  // anything else in it: still refused
+  fs::create_directories("other");
+  std::ofstream("other/notes.txt") << "mine";
+  EXPECT_THROW(run_experiment(x, quiet_options("other")), Error);
+  EXPECT_TRUE(fs::exists("other/notes.txt"));
+}
+
 TEST(RunDir, ARestartedRunKeepsItsTasksLimit) {
   ScratchCwd cwd("restartlimit");
   const Experiment x = load_experiment("symmetry");

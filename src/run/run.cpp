@@ -265,13 +265,25 @@ size_t max_tasks_started_with(const std::string& dir) {
   return n;
 }
 
+// Whether `dir` holds nothing but experiment.toml.tmp, which it then removes: a run killed
+// between its first write's open and rename kept nothing else, and no command could use such a
+// directory again otherwise (resume finds no experiment.toml, run a directory not empty).
+bool empty_but_a_cut_write(const std::string& dir) {
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec))
+    if (e.path().filename() != "experiment.toml.tmp") return false;
+  if (ec) return false;
+  fs::remove(fs::path(dir) / "experiment.toml.tmp", ec);
+  return !ec;
+}
+
 }  // namespace
 
 std::string run_experiment(const Experiment& x, const RunOptions& opt) {
   check_memory(x, estimate_memory(x, opt.threads, opt.max_tasks),
                opt.memory_budget);  // before anything is written
   std::string dir = opt.out_dir.empty() ? new_run_dir(x.name) : opt.out_dir;
-  if (fs::exists(dir) && !fs::is_empty(dir))
+  if (fs::exists(dir) && !fs::is_empty(dir) && !empty_but_a_cut_write(dir))
     throw Error(dir + ": already exists and is not empty (choose another --out, or oops resume " +
                 dir + ")");
   std::error_code ec;
