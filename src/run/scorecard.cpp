@@ -199,17 +199,24 @@ FactScore score_fact(const PaperFact& f, const json& summary, bool complete) {
   if (f.about_tests)
     judge.sum("tests", "tests", "about " + number_text(*f.about_tests),
               within_factor_2(*f.about_tests), *f.about_tests);
-  for (const auto& [key, want] : f.results.items())
+  // named references, not structured bindings: clang 14 (the fuzz build) cannot capture those
+  for (const auto& item : f.results.items()) {
+    const std::string& key = item.key();
+    const json& want = item.value();
     judge.each(key, value_text(want), [&](const json& t) {
       if (!t.contains(key)) return std::pair<std::string, bool>{"absent", false};
       return std::pair{value_text(t[key]), same_value(t[key], want)};
     });
-  for (const auto& [key, bound] : f.min_results.items())
+  }
+  for (const auto& item : f.min_results.items()) {
+    const std::string& key = item.key();
+    const json& bound = item.value();
     judge.each(key, "at least " + value_text(bound), [&](const json& t) {
       if (!t.contains(key)) return std::pair<std::string, bool>{"absent", false};
       return std::pair{value_text(t[key]),
                        t[key].is_number() && t[key].get<double>() >= bound.get<double>()};
     });
+  }
 
   if (!reached) return s;
   const auto holding =
