@@ -12,10 +12,34 @@ using Token = int32_t;  // an instruction number, 1..max_token
 using Addr = int64_t;   // unified code address: a > 0 is q[a]; a < 0 is the data-stack cell ds[-a]
 using Time = int64_t;   // virtual time in the cost model's units, never wall-clock time
 
-// A configuration, program text or file that cannot be used. The message names what is wrong.
+// A configuration, program text or file that cannot be used. The message names what is wrong, on
+// one line (docs/reliability.md, "One-line errors"): a control character it quotes from the input
+// (a newline in a declaration, say) is written as an escape, \n, \t or \xNN.
 class Error : public std::runtime_error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit Error(const std::string& what) : std::runtime_error(one_line(what)) {}
+  explicit Error(const char* what) : Error(std::string(what)) {}
+
+ private:
+  static std::string one_line(const std::string& s) {
+    std::string r;
+    for (const char c : s) {
+      const unsigned char u = static_cast<unsigned char>(c);
+      if (u >= 0x20 && u != 0x7f) {
+        r += c;
+      } else if (c == '\n') {
+        r += "\\n";
+      } else if (c == '\t') {
+        r += "\\t";
+      } else {
+        static const char hex[] = "0123456789abcdef";
+        r += "\\x";
+        r += hex[u >> 4];
+        r += hex[u & 15];
+      }
+    }
+    return r;
+  }
 };
 
 }  // namespace oops
