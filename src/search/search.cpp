@@ -202,9 +202,11 @@ SearchState Searcher::state() const {
   st.tasks = try_.tasks();
   st.next = next_;
   st.stats = try_.stats();
-  st.in_task = in_task_;
-  if (in_task_) {
-    st.next_phase = phase_;
+  // restored and not yet resumed (resume writes a checkpoint before it searches): the task stands
+  // where the restored checkpoint left it, not at its start
+  st.in_task = in_task_ || resume_phase_ > 0;
+  if (st.in_task) {
+    st.next_phase = in_task_ ? phase_ : resume_phase_;
     st.task_stats = try_.stats() - task_base_;
     st.task_work = task_work();
     st.task_wall_s = task_wall_;
