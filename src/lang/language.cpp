@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <map>
 #include <set>
 
 namespace oops {
@@ -13,15 +14,19 @@ std::string lower(std::string_view s) {
 }
 
 const PrimitiveInfo* find_primitive(std::string_view name) {
-  std::string n = lower(name);
-  // the decl listings and the snake trace use these spellings (docs/semantics.md, "Stack
-  // manipulators")
-  if (n == "pushdp") n = "dp2ds";
-  if (n == "intpf") n = "intopf";
-  if (n == "outpf") n = "outopf";
-  for (const PrimitiveInfo& p : primitives())
-    if (lower(p.name) == n) return &p;
-  return nullptr;
+  // by lower-case name, made once: every word of a program text is looked up here
+  static const std::map<std::string, const PrimitiveInfo*> by_name = [] {
+    std::map<std::string, const PrimitiveInfo*> m;
+    for (const PrimitiveInfo& p : primitives()) m.emplace(lower(p.name), &p);
+    // the decl listings and the snake trace use these spellings (docs/semantics.md, "Stack
+    // manipulators")
+    m.emplace("pushdp", m.at("dp2ds"));
+    m.emplace("intpf", m.at("intopf"));
+    m.emplace("outpf", m.at("outopf"));
+    return m;
+  }();
+  const auto it = by_name.find(lower(name));
+  return it == by_name.end() ? nullptr : it->second;
 }
 
 namespace {
