@@ -116,6 +116,11 @@ Language::Language(const std::vector<std::string>& names, const std::map<std::st
   std::vector<ParsedDecl> decls;
   for (const std::string& text : declarations) {
     decls.push_back(parse_decl(text));
+    // a program named pushdp would be declared but never called: the name means dp2ds
+    if (const PrimitiveInfo* p = find_primitive(decls.back().name);
+        p && lower(p->name) != lower(decls.back().name))
+      throw Error("declaration of '" + decls.back().name + "': '" + decls.back().name +
+                  "' is another name of the instruction '" + p->name + "'");
     TokenInfo e;
     e.op = Op::DECLARED;
     e.aux = static_cast<int32_t>(decls.size() - 1);
