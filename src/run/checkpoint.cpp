@@ -3,6 +3,8 @@
 #include "core/files.hpp"
 #include "core/hash.hpp"
 #include "run/atomic_file.hpp"
+#include "run/json_text.hpp"
+#include "run/summary.hpp"
 
 namespace oops {
 
@@ -32,17 +34,20 @@ void to_json(nlohmann::json& j, const SearchState& st) {
 
 void from_json(const nlohmann::json& j, SearchState& st) {
   st = SearchState{};
-  st.code = j.at("code").get<std::vector<Token>>();
-  st.a_frozen = j.at("a_frozen").get<Addr>();
-  st.a_last = j.at("a_last").get<Addr>();
-  for (const auto& p : j.at("discovered"))
-    st.discovered.push_back({p.at(0).get<Addr>(), p.at(1).get<Addr>()});
-  for (const auto& t : j.at("tasks"))
-    st.tasks.push_back({t.at(0).get<size_t>(), t.at(1).get<int64_t>()});
-  st.next = j.at("next").get<size_t>();
+  for (const auto& z : json_array(j.at("code"), "code"))
+    st.code.push_back(exact_integer<Token>(z, "code"));
+  st.a_frozen = exact_integer<Addr>(j.at("a_frozen"), "a_frozen");
+  st.a_last = exact_integer<Addr>(j.at("a_last"), "a_last");
+  for (const auto& p : json_array(j.at("discovered"), "discovered"))
+    st.discovered.push_back(
+        {exact_integer<Addr>(p.at(0), "discovered"), exact_integer<Addr>(p.at(1), "discovered")});
+  for (const auto& t : json_array(j.at("tasks"), "tasks"))
+    st.tasks.push_back(
+        {exact_integer<size_t>(t.at(0), "tasks"), exact_integer<int64_t>(t.at(1), "tasks")});
+  st.next = exact_integer<size_t>(j.at("next"), "next");
   st.stats = j.at("stats").get<SearchStats>();
   st.in_task = j.at("in_task").get<bool>();
-  st.next_phase = j.at("next_phase").get<int>();
+  st.next_phase = exact_integer<int>(j.at("next_phase"), "next_phase");
   st.task_stats = j.at("task_stats").get<SearchStats>();
   // a checkpoint written before `work` was reported: the work is what was counted
   st.task_work =
@@ -52,8 +57,8 @@ void from_json(const nlohmann::json& j, SearchState& st) {
 
 std::string checkpoint_path(const std::string& dir) { return dir + "/checkpoint.json"; }
 
-void write_checkpoint(const std::string& dir, const Experiment& x, const Searcher& s,
-                      const nlohmann::json& tasks, size_t max_tasks) {
+nlohmann::json checkpoint_json(const Experiment& x, const Searcher& s, const nlohmann::json& tasks,
+                               size_t max_tasks) {
   nlohmann::json body = {{"format", "oops-checkpoint"},
                          {"version", kCheckpointVersion},
                          {"experiment", x.name},
@@ -62,7 +67,12 @@ void write_checkpoint(const std::string& dir, const Experiment& x, const Searche
                          {"search", s.state()},
                          {"results", tasks}};
   body["checksum"] = hex64(fnv1a(body.dump()));
-  write_file_atomic(checkpoint_path(dir), body.dump() + "\n");
+  return body;
+}
+
+void write_checkpoint(const std::string& dir, const Experiment& x, const Searcher& s,
+                      const nlohmann::json& tasks, size_t max_tasks) {
+  write_file_atomic(checkpoint_path(dir), checkpoint_json(x, s, tasks, max_tasks).dump() + "\n");
 }
 
 nlohmann::json read_checkpoint(const std::string& dir, const Experiment& x) {
@@ -70,6 +80,13 @@ nlohmann::json read_checkpoint(const std::string& dir, const Experiment& x) {
   std::string text;
   if (!read_file_capped(path, kMaxRunFileBytes, &text))
     throw Error(path + ": cannot read (no checkpoint: was this run started by oops run?)");
+  return parse_checkpoint(text, path, x);
+}
+
+nlohmann::json parse_checkpoint(const std::string& text, const std::string& path,
+                                const Experiment& x) {
+  if (nested_too_deep(text))
+    throw Error(path + ": corrupted (nested deeper than " + std::to_string(kMaxJsonDepth) + ")");
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(text);
@@ -81,14 +98,43 @@ nlohmann::json read_checkpoint(const std::string& dir, const Experiment& x) {
   const std::string sum = j["checksum"];
   j.erase("checksum");
   if (hex64(fnv1a(j.dump())) != sum) throw Error(path + ": corrupted (checksum mismatch)");
-  if (j.value("format", "") != "oops-checkpoint") throw Error(path + ": not an oops checkpoint");
-  if (j.value("version", 0) != kCheckpointVersion)
-    throw Error(path + ": checkpoint format version " + std::to_string(j.value("version", 0)) +
+  // the header's fields read by their type: value() throws a JSON error on another type (a
+  // "format" of 34), get<int>() casts a float or a wider integer (a version 4294967297 became 1)
+  auto str = [&](const char* key) {
+    return j.contains(key) && j[key].is_string() ? j[key].get<std::string>() : std::string();
+  };
+  if (str("format") != "oops-checkpoint") throw Error(path + ": not an oops checkpoint");
+  const nlohmann::json version = j.contains("version") ? j["version"] : nlohmann::json(0);
+  if (!version.is_number_integer() || version != kCheckpointVersion)
+    throw Error(path + ": checkpoint format version " + version.dump() +
                 ", this oops reads version " + std::to_string(kCheckpointVersion));
-  if (j.value("experiment", "") != x.name || j.value("experiment_hash", "") != hex64(fnv1a(x.text)))
-    throw Error(path + ": checkpoint of another experiment (" +
-                j.value("experiment", std::string("?")) + ") or of a changed experiment file");
+  const std::string name = str("experiment");
+  if (name != x.name || str("experiment_hash") != hex64(fnv1a(x.text)))
+    throw Error(path + ": checkpoint of another experiment (" + (name.empty() ? "?" : name) +
+                ") or of a changed experiment file");
+  if (j.contains("max_tasks")) {
+    try {
+      exact_integer<size_t>(j["max_tasks"], "max_tasks");
+    } catch (const Error& e) {
+      throw Error(path + ": " + e.what());
+    }
+  }
   return j;
+}
+
+void restore_checkpoint(Searcher& s, nlohmann::json& tasks, const nlohmann::json& cp,
+                        const std::string& path) {
+  try {
+    s.restore(cp.at("search").get<SearchState>());
+    tasks = cp.at("results");
+    if (!tasks.is_array() || tasks.size() > s.tasks_done() + 1)
+      throw Error("results do not match the search state");
+    make_summary(s, tasks);  // every field a summary reads, of its type
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(path + ": incomplete (" + e.what() + ")");
+  } catch (const Error& e) {
+    throw Error(path + ": " + e.what());
+  }
 }
 
 }  // namespace oops

@@ -326,20 +326,10 @@ void resume_experiment(const std::string& dir, const RunOptions& opt) {
   }
   nlohmann::json cp = read_checkpoint(dir, x);
   RunOptions o = opt;
-  if (!o.max_tasks) o.max_tasks = cp.value("max_tasks", size_t{0});  // the run's own --tasks
+  if (!o.max_tasks) o.max_tasks = cp.value("max_tasks", size_t{0});  // --tasks (checked)
   check_memory(x, estimate_memory(x, o.threads, o.max_tasks), o.memory_budget);
   RunLoop run(x, dir, o);
-  try {
-    run.searcher().restore(cp.at("search").get<SearchState>());
-    run.tasks() = cp.at("results");
-    if (!run.tasks().is_array() || run.tasks().size() > run.searcher().tasks_done() + 1)
-      throw Error("results do not match the search state");
-    make_summary(run.searcher(), run.tasks());  // every field a summary reads, of its type
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(checkpoint_path(dir) + ": incomplete (" + e.what() + ")");
-  } catch (const Error& e) {
-    throw Error(checkpoint_path(dir) + ": " + e.what());
-  }
+  restore_checkpoint(run.searcher(), run.tasks(), cp, checkpoint_path(dir));
   const size_t done = run.tasks().size();
   if (run.searcher().finished() || (o.max_tasks && done >= o.max_tasks)) {
     // nothing to search: say so, and write summary.json again from the checkpoint (it may be lost)

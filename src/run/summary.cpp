@@ -5,6 +5,7 @@
 #include "core/files.hpp"
 #include "domains/registry.hpp"
 #include "run/atomic_file.hpp"
+#include "run/json_text.hpp"
 #include "run/scorecard.hpp"
 #include "run/text.hpp"
 
@@ -149,6 +150,12 @@ nlohmann::json read_summary(const std::string& dir) {
   std::string text;
   if (!read_file_capped(path, kMaxRunFileBytes, &text))
     throw Error(path + ": cannot read (not a run directory, or no task finished yet?)");
+  return parse_summary(text, path);
+}
+
+nlohmann::json parse_summary(const std::string& text, const std::string& path) {
+  if (nested_too_deep(text))
+    throw Error(path + ": malformed (nested deeper than " + std::to_string(kMaxJsonDepth) + ")");
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(text);
@@ -159,6 +166,39 @@ nlohmann::json read_summary(const std::string& dir) {
   if (!j.is_object() || !j.contains("experiment") || !j["experiment"].is_object() ||
       !j.contains("tasks") || !j["tasks"].is_array())
     throw Error(path + ": incomplete (no 'experiment' object or 'tasks' array)");
+  // and the integers, where present: the readers take them with get<integer>(), which casts a
+  // float (1e300 as an int64 is undefined behaviour)
+  auto integers = [&](const nlohmann::json& o, std::initializer_list<const char*> keys,
+                      const std::string& where) {
+    if (!o.is_object()) return;
+    for (const char* k : keys) {
+      if (!o.contains(k)) continue;
+      try {
+        if (o[k].is_number_unsigned())
+          exact_integer<uint64_t>(o[k], k);
+        else
+          exact_integer<int64_t>(o[k], k);
+      } catch (const Error& e) {
+        throw Error(path + ": " + where + e.what());
+      }
+    }
+  };
+  const auto counts = {"tests", "try_calls", "instructions", "time_units"};
+  integers(j["experiment"], {"tokens", "task_count"}, "experiment: ");
+  integers(j, {"a_frozen", "a_last"}, "");
+  for (size_t k = 0; k < j["tasks"].size(); ++k) {
+    const nlohmann::json& t = j["tasks"][k];
+    const std::string where = "task " + std::to_string(k + 1) + ": ";
+    integers(t, {"index", "family", "instance", "T", "start"}, where);
+    integers(t, counts, where);
+    if (t.is_object() && t.contains("work")) integers(t["work"], counts, where + "work: ");
+  }
+  if (j.contains("totals")) {
+    integers(j["totals"], {"tasks_solved"}, "totals: ");
+    integers(j["totals"], counts, "totals: ");
+  }
+  if (j.contains("frozen_code") && j["frozen_code"].is_array())
+    for (const nlohmann::json& p : j["frozen_code"]) integers(p, {"start", "end"}, "frozen_code: ");
   return j;
 }
 
@@ -170,6 +210,11 @@ void show_run(const std::string& dir, std::FILE* out) {
   const bool has_copy = fs::exists(copy);
   const std::vector<PaperFact> facts =
       has_copy ? load_experiment(copy).paper : std::vector<PaperFact>{};
+  print_summary(j, facts, dir + "/summary.json", has_copy ? "" : copy, out);
+}
+
+void print_summary(const nlohmann::json& j, const std::vector<PaperFact>& facts,
+                   const std::string& path, const std::string& no_copy, std::FILE* out) {
   try {
     const std::string scorecard = scorecard_text(score_run(facts, j));
     std::fprintf(out, "%s: %s\n", j.at("experiment").at("name").get<std::string>().c_str(),
@@ -198,10 +243,11 @@ void show_run(const std::string& dir, std::FILE* out) {
                    static_cast<long long>(p.at("start").get<Addr>()),
                    static_cast<long long>(p.at("end").get<Addr>()),
                    p.at("text").get<std::string>().c_str());
-    if (!has_copy) std::fprintf(out, "(no %s: nothing to compare with the paper)\n", copy.c_str());
+    if (!no_copy.empty())
+      std::fprintf(out, "(no %s: nothing to compare with the paper)\n", no_copy.c_str());
     std::fprintf(out, "%s", scorecard.c_str());
   } catch (const nlohmann::json::exception& e) {
-    throw Error(dir + "/summary.json: incomplete (" + e.what() + ")");
+    throw Error(path + ": incomplete (" + e.what() + ")");
   }
 }
 

@@ -32,4 +32,13 @@ nlohmann::json read_summary(const std::string& dir);
 // Prints a run directory's summary.json as a table; throws Error if it is missing or malformed.
 void show_run(const std::string& dir, std::FILE* out);
 
+// The two halves of the above from the file's text (the fuzz targets in tests/fuzz/ call them):
+// read_summary's checks, which also refuse integers that the readers could not take exactly,
+// naming `path` in their errors ...
+nlohmann::json parse_summary(const std::string& text, const std::string& path);
+// ... and show_run's table of a summary beside the experiment's facts; `no_copy`, if not empty, is
+// the missing experiment copy that the last line says there is nothing to compare with.
+void print_summary(const nlohmann::json& summary, const std::vector<PaperFact>& facts,
+                   const std::string& path, const std::string& no_copy, std::FILE* out);
+
 }  // namespace oops

@@ -7,9 +7,11 @@
 
 #include <chrono>
 #include <csignal>
+#include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "experiment/experiment.hpp"
@@ -22,14 +24,42 @@ namespace oops {
 
 // A record with a field list (SearchStats, Work) in JSON: put_fields writes each field into the
 // object j beside what it holds (a task's entry in summary.json holds its counters so), and
-// get_fields reads them back (nlohmann's exception for a missing or mistyped one).
+// get_fields reads them back (nlohmann's exception for a missing or mistyped one, an Error for an
+// integer out of its field's range).
 template <class R>
 void put_fields(nlohmann::json& j, const R& r) {
   R::fields([&](const char* name, const auto& v) { j[name] = v; }, r);
 }
+// An integer of a run file, read exactly: get<T>() casts whatever number it finds (a float beyond
+// T's range, 1e300, is undefined behaviour; 4294967297 as a 32-bit token became 1), so anything but
+// an integer in T's range is an Error naming the field. Run files may come from another version or
+// another person (docs/reliability.md).
+template <class T>
+T exact_integer(const nlohmann::json& j, const char* field) {
+  constexpr T lo = std::numeric_limits<T>::min(), hi = std::numeric_limits<T>::max();
+  if (j.is_number_unsigned()) {
+    if (j.get<uint64_t>() <= static_cast<uint64_t>(hi)) return static_cast<T>(j.get<uint64_t>());
+  } else if (j.is_number_integer()) {
+    const int64_t v = j.get<int64_t>();
+    if (v >= static_cast<int64_t>(lo) &&
+        (v < 0 || static_cast<uint64_t>(v) <= static_cast<uint64_t>(hi)))
+      return static_cast<T>(v);
+  }
+  throw Error(std::string("'") + field + "' is not an integer in " + std::to_string(lo) + ".." +
+              std::to_string(hi));
+}
+
 template <class R>
 void get_fields(const nlohmann::json& j, R& r) {
-  R::fields([&](const char* name, auto& v) { v = j.at(name).get<std::decay_t<decltype(v)>>(); }, r);
+  R::fields(
+      [&](const char* name, auto& v) {
+        using T = std::decay_t<decltype(v)>;
+        if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>)
+          v = exact_integer<T>(j.at(name), name);
+        else
+          v = j.at(name).get<T>();
+      },
+      r);
 }
 inline void to_json(nlohmann::json& j, const SearchStats& s) {
   j = nlohmann::json::object();

@@ -1,0 +1,33 @@
+#include "run/json_text.hpp"
+
+#include "core/types.hpp"
+
+namespace oops {
+
+bool nested_too_deep(const std::string& text) {
+  int depth = 0;
+  bool in_string = false;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (in_string) {
+      if (c == '\\')
+        ++i;
+      else if (c == '"')
+        in_string = false;
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > kMaxJsonDepth) return true;
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
+  return false;
+}
+
+const nlohmann::json& json_array(const nlohmann::json& j, const char* field) {
+  if (!j.is_array()) throw Error(std::string("'") + field + "' is not an array");
+  return j;
+}
+
+}  // namespace oops
