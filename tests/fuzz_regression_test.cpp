@@ -1,6 +1,8 @@
-// Replays the fuzz harness (tests/fuzz/fuzz_harness.hpp) on the inputs the fuzzer found worth
-// keeping (tests/fuzz/regressions/*), on the seed programs, and on random bytes, so that the
-// checks of the libFuzzer target also run in every ordinary test run.
+// Replays the fuzz harnesses (tests/fuzz/fuzz_harness.hpp for the interpreter, loader_harness.hpp
+// for the parsers and loaders) on the inputs the fuzzers found worth keeping
+// (tests/fuzz/regressions/<target>/), on seeds, and on random bytes, so that the checks of the
+// libFuzzer targets also run in every ordinary test run. A parser or loader case is kept with the
+// outcome it must have (CASE.expect: "value: ..." or "error: MESSAGE"), not only "no crash".
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -9,32 +11,12 @@
 #include <random>
 
 #include "fuzz/fuzz_harness.hpp"
+#include "fuzz/loader_harness.hpp"
 
 namespace oops::fuzz {
 namespace {
 
-std::vector<uint8_t> encode(uint8_t b0, uint16_t budget, uint8_t b3,
-                            const std::vector<std::string>& segments,
-                            const std::vector<uint8_t>& extra = {}) {
-  const Language& lang = *env().lang;
-  std::vector<uint8_t> v = {b0, static_cast<uint8_t>(budget & 0xff),
-                            static_cast<uint8_t>(budget >> 8), b3,
-                            static_cast<uint8_t>(extra.size())};
-  for (uint8_t b : extra) v.push_back(b);
-  for (size_t k = 0; k < segments.size(); ++k) {
-    if (k) v.push_back(0xF0);
-    for (Token z : lang.parse(segments[k])) v.push_back(static_cast<uint8_t>(z - 1));
-  }
-  return v;
-}
-
 std::string check(const std::vector<uint8_t>& v) { return check_case(v.data(), v.size()); }
-
-const char* kP5 =
-    "defnp 2toD grt c2 c2 endnp boostq delD delD bsf 2toD fromD delD delD delD fromD bsf by2 "
-    "bsf by2 fromD delD delD fromD cpnb bsf";
-const char* kSolver = "defnp c1 calltp c2 endnp";
-const char* kHanoi = "c3 dec boostq defnp c4 calltp c3 c5 calltp endnp";
 
 TEST(FuzzHarness, SeedPrograms) {
   EXPECT_EQ(check(encode(1 | (2 << 1), 0xffff, 2, {kP5, kSolver, kHanoi})), "");
@@ -87,7 +69,7 @@ TEST(FuzzHarness, InvariantsCatchBrokenTapes) {
 
 TEST(FuzzHarness, FoundInputs) {
   const std::filesystem::path dir =
-      std::filesystem::path(OOPS_SOURCE_DIR) / "tests" / "fuzz" / "regressions";
+      std::filesystem::path(OOPS_SOURCE_DIR) / "tests" / "fuzz" / "regressions" / "interpreter";
   ASSERT_TRUE(std::filesystem::is_directory(dir));
   int n = 0;
   for (const auto& f : std::filesystem::directory_iterator(dir)) {
@@ -111,6 +93,63 @@ TEST(FuzzHarness, RandomInputs) {
       if (v[i] >= 0xF0 && byte(rng) < 200) v[i] = static_cast<uint8_t>(v[i] % 73);
     const std::string e = check(v);
     ASSERT_EQ(e, "") << "input " << k;
+  }
+}
+
+std::string read_file(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+TEST(LoaderFuzz, FoundInputs) {
+  const std::filesystem::path root =
+      std::filesystem::path(OOPS_SOURCE_DIR) / "tests" / "fuzz" / "regressions";
+  int n = 0;
+  for (const char* target :
+       {"experiment", "program", "decl", "checkpoint", "checkpoint_raw", "summary"}) {
+    if (!std::filesystem::is_directory(root / target)) continue;
+    for (const auto& f : std::filesystem::directory_iterator(root / target)) {
+      const std::string name = f.path().filename().string();
+      if (!f.is_regular_file() || name.front() == '.' || f.path().extension() == ".expect")
+        continue;
+      const std::filesystem::path expect = f.path().string() + ".expect";
+      ASSERT_TRUE(std::filesystem::exists(expect)) << expect;
+      std::string want = read_file(expect);
+      while (!want.empty() && want.back() == '\n') want.pop_back();
+      EXPECT_EQ(to_string(run_case(target, read_file(f.path()))), want) << f.path();
+      ++n;
+    }
+  }
+  EXPECT_GT(n, 0);
+}
+
+// The seeds scripts/fuzz.sh starts the targets from are values.
+TEST(LoaderFuzz, Seeds) {
+  const std::filesystem::path dir = std::filesystem::path(OOPS_SOURCE_DIR) / "experiments";
+  for (const auto& f : std::filesystem::directory_iterator(dir)) {
+    if (f.path().extension() != ".toml") continue;
+    const Outcome o = experiment_case(read_file(f.path()));
+    EXPECT_EQ(o.kind, Outcome::VALUE) << f.path() << ": " << to_string(o);
+  }
+  // symmetry n = 3 (as oops exec -e symmetry -n 3), and fz declared as c1 c2 add
+  EXPECT_EQ(to_string(program_case(std::string(1, 2 << 2) + kSolver)),
+            "value: 5 tokens, solved, 167 units");
+  EXPECT_EQ(to_string(decl_case(std::string(1, '\0') + "c1 c2 add")),
+            "value: 74 tokens, fz at 1..3; 1 tokens, asks for a token, 46 units");
+}
+
+// Random text in each target: never a bug.
+TEST(LoaderFuzz, RandomInputs) {
+  std::mt19937_64 rng(2025);
+  const std::string alphabet = "decl(-1, 0)fz c1 c2 add qot ret\n[]{}=\"\\,.:#0123456789abcxyz";
+  std::uniform_int_distribution<size_t> pick(0, alphabet.size() - 1), len(0, 80);
+  for (int k = 0; k < 2000; ++k) {
+    std::string s(len(rng), ' ');
+    for (char& c : s) c = alphabet[pick(rng)];
+    for (const char* target : {"experiment", "program", "decl", "checkpoint", "summary"}) {
+      const Outcome o = run_case(target, s);
+      ASSERT_NE(o.kind, Outcome::BUG) << target << ": " << s << ": " << o.text;
+    }
   }
 }
 

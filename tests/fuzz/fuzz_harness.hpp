@@ -17,6 +17,7 @@
 // reproduce its outcome exactly (determinism). Tape invariants are checked after every level.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -132,6 +133,31 @@ inline std::string invariants(const Tape& tp, Addr qp) {
   }
   return "";
 }
+
+// The input of a case: byte 0 (family and n), the budget, byte 3 (frozen segments and slice), the
+// extra values (bytes for interesting_value) and the segments as program text.
+inline std::vector<uint8_t> encode(uint8_t b0, uint16_t budget, uint8_t b3,
+                                   const std::vector<std::string>& segments,
+                                   const std::vector<uint8_t>& extra = {}) {
+  const Language& lang = *env().lang;
+  std::vector<uint8_t> v = {b0, static_cast<uint8_t>(budget & 0xff),
+                            static_cast<uint8_t>(budget >> 8), b3,
+                            static_cast<uint8_t>(extra.size())};
+  for (uint8_t b : extra) v.push_back(b);
+  for (size_t k = 0; k < segments.size(); ++k) {
+    if (k) v.push_back(0xF0);
+    for (Token z : lang.parse(segments[k])) v.push_back(static_cast<uint8_t>(z - 1));
+  }
+  return v;
+}
+
+// The published programs (docs/fidelity.md): the fifth 1^n2^n program, the general 1^n2^n solver
+// and the Hanoi solver, which uses both.
+inline const char* const kP5 =
+    "defnp 2toD grt c2 c2 endnp boostq delD delD bsf 2toD fromD delD delD delD fromD bsf by2 "
+    "bsf by2 fromD delD delD fromD cpnb bsf";
+inline const char* const kSolver = "defnp c1 calltp c2 endnp";
+inline const char* const kHanoi = "c3 dec boostq defnp c4 calltp c3 c5 calltp endnp";
 
 // Runs one fuzz case; "" if every check held, else what failed.
 inline std::string check_case(const uint8_t* data, size_t size) {
