@@ -203,7 +203,13 @@ void parse_paper(const toml::node& n, const Where& w, const Language& lang, Expe
                 ": 'paper' must be an array of tables, one [[paper]] per published fact");
   // an adaptive family grows the sequence as it is solved: any task from 1 on may exist
   const bool open_ended = x.families.back().domain->adaptive();
-  const int64_t n_tasks = static_cast<int64_t>(x.tasks().size());
+  // counted, not listed: a few lines of [[tasks]] give millions of tasks (90 families of 10^5
+  // took the loader seconds and 150 MB only to count them)
+  int64_t n_tasks = 0;
+  for (const TaskFamily& f : x.families) {
+    const int64_t k = f.domain->adaptive() ? 1 : f.last - f.first + 1;  // as tasks() lists them
+    n_tasks = k > INT64_MAX - n_tasks ? INT64_MAX : n_tasks + k;
+  }
   for (const toml::node& e : *facts) {
     const toml::table& t = *e.as_table();
     check_keys(

@@ -4,7 +4,7 @@
 //   program      byte 0 picks an experiment, the rest is program text as `oops exec` takes it
 //   decl         byte 0 picks the form, the rest goes into a decl() of symmetry.toml's language
 //   checkpoint   checkpoint.json text -> resume's reading and restore (parse_checkpoint,
-//                restore_checkpoint), the checksum recomputed by the harness or left as it is
+//                restore_checkpoint), its experiment hash and checksum set by the harness or not
 //   summary      summary.json text -> oops show's reading and table, with the scorecard
 // The rule each checks (docs/reliability.md, "Fuzzing"): an input gives a value or an oops::Error
 // with a one-line message. Any other exception, or a value that does not survive its own round
@@ -105,7 +105,7 @@ inline std::string check_experiment(const Experiment& x) {
   check_names(lang);
   for (const DeclaredProgram& d : lang.declared())
     check_round_trip(lang, d.body, "declared program '" + d.name + "'");
-  require(!x.families.empty() && !x.tasks().empty(), "an experiment without tasks");
+  require(!x.families.empty(), "an experiment without tasks");
   for (size_t f = 0; f < x.families.size(); ++f) {
     const std::vector<Value> p = x.initial_pattern(lang, f);
     require(p.size() == static_cast<size_t>(lang.max_token()) + 1, "a pattern of another size");
