@@ -21,9 +21,10 @@
 
 #include "core/hash.hpp"
 #include "domains/registry.hpp"
+#include "run/checkpoint.hpp"
 #include "run/exec.hpp"
-#include "run/run.hpp"
 #include "run/scorecard.hpp"
+#include "run/summary.hpp"
 #include "search/search.hpp"
 
 namespace oops::fuzz {
