@@ -49,11 +49,21 @@ nlohmann::json make_summary(const Searcher& s, const nlohmann::json& tasks) {
   SearchStats total;
   Work work;
   double wall = 0;
+  // the entries may come from a checkpoint written by someone else: time units are summed only
+  // if the sum fits (signed overflow is undefined behaviour)
+  auto add_time = [](Time& sum, Time v) {
+    if (v < 0 || __builtin_add_overflow(sum, v, &sum))
+      throw Error("a task's time_units are negative or their sum overflows");
+  };
   for (const auto& t : tasks) {
     const SearchStats counted = t.get<SearchStats>();
-    total = total + counted;
     // a summary written before `work` was reported: the work is what was counted
-    work = work + (t.contains("work") ? t["work"].get<Work>() : Work::counted(counted));
+    const Work w = t.contains("work") ? t["work"].get<Work>() : Work::counted(counted);
+    Time time = total.time_units, work_time = work.time_units;
+    add_time(time, counted.time_units);
+    add_time(work_time, w.time_units);
+    total = total + counted;
+    work = work + w;
     wall += t.at("wall_s").get<double>();
   }
   // the frozen code, program by program

@@ -251,6 +251,9 @@ void Searcher::restore(const SearchState& st) {
   }
   const SearchStats& a = st.stats;
   const SearchStats& b = st.task_stats;
+  // a run stays far below 2^62 time units (2^44 is days of search); counters beyond could
+  // overflow as the resumed search adds to them
+  if (a.time_units > Time{1} << 62) bad("the run's time units exceed 2^62");
   bool exceeds = a.time_units < 0 || b.time_units < 0;
   SearchStats::fields([&](const char*, auto all, auto task) { exceeds = exceeds || task > all; }, a,
                       b);
