@@ -65,7 +65,10 @@ for t in "${targets[@]}"; do
   nice -n 10 "$bin" "${flags[@]}" ${FUZZ_FLAGS:-} "${dirs[@]}" >"$build/fuzz-$t.log" 2>&1 || rc=$?
   grep -E '^(#[0-9]+ +DONE|Done [0-9]+ runs|stat::number_of_executed_units|stat::average_exec_per_sec|==[0-9]+==ERROR|SUMMARY)' \
     "$build/fuzz-$t.log" || true
-  if [ $rc -ne 0 ]; then
+  if [ $rc -eq 72 ]; then  # libFuzzer's exit status when interrupted (Ctrl-C, SIGTERM)
+    echo "fuzz.sh: $t interrupted"
+    status=1
+  elif [ $rc -ne 0 ]; then
     echo "fuzz.sh: $t found something (exit $rc): $build/fuzz-$t.log, $findings/"
     status=1
   fi
