@@ -13,6 +13,7 @@ option(OOPS_SANITIZE "build with AddressSanitizer and UBSan" OFF)
 option(OOPS_FUZZ "build the libFuzzer targets (needs clang)" OFF)
 option(OOPS_BENCH "build the Google Benchmark targets" ON)
 option(OOPS_SWITCH_DISPATCH "interpreter dispatch by switch instead of computed goto" OFF)
+option(OOPS_PYTHON "build the Python package (python/, needs pybind11)" ON)
 
 add_compile_options(-Wall -Wextra -Wshadow)
 # GCC's -Wconversion: narrowing (int64 to int, integer to double) is written out where meant.
@@ -35,6 +36,28 @@ find_package(mujoco REQUIRED)
 # oops render: MuJoCo's renderer in a headless EGL context (libegl-dev, Mesa), PNG by libpng
 find_package(OpenGL REQUIRED COMPONENTS EGL)
 find_package(PNG REQUIRED)
+# the Python package (python/, docs/python.md): pybind11 from Debian (pybind11-dev), optional
+set(OOPS_PYTHON_PIC OFF)
+if(OOPS_PYTHON AND NOT OOPS_FUZZ)
+  # Debian's Python, whose packages (python3-pybind11, python3-pytest) the module is built and
+  # tested with, before any other python3 on the PATH (pyenv, conda); -DPython3_EXECUTABLE=...
+  # chooses another
+  if(NOT Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python3 COMPONENTS Interpreter Development)
+  find_package(pybind11 CONFIG)
+  if(pybind11_FOUND AND Python3_FOUND)
+    set(OOPS_PYTHON_PIC ON)
+    # position-independent layers for the module's shared object; no semantic interposition, so
+    # that the compiler may still inline and call directly what -fPIC would route through the PLT
+    if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+      add_compile_options(-fno-semantic-interposition)
+    endif()
+  else()
+    message(STATUS "oops: pybind11 or Python 3 not found: the Python package is not built")
+  endif()
+endif()
 
 # The layers, lowest first. Each is one library that links only the layers below it (DEPENDS)
 # and sees only their headers: its include root, build/layers/<layer>/, holds links to src/<l> for
@@ -76,6 +99,8 @@ function(oops_layer layer)
   endforeach()
   if(L_SOURCES)
     add_library(oops_${layer} STATIC ${L_SOURCES})
+    # the Python module links the layers into a shared object
+    set_target_properties(oops_${layer} PROPERTIES POSITION_INDEPENDENT_CODE ${OOPS_PYTHON_PIC})
     target_include_directories(oops_${layer} PUBLIC ${root})
     target_link_libraries(oops_${layer} PUBLIC ${libraries})
   else()
@@ -139,4 +164,7 @@ add_test(NAME layers COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/check-layers.sh ${
 add_subdirectory(tests)
 if(OOPS_BENCH)
   add_subdirectory(bench)
+endif()
+if(OOPS_PYTHON_PIC)
+  add_subdirectory(python)
 endif()

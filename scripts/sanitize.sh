@@ -6,7 +6,8 @@
 #   bash scripts/sanitize.sh           # the fast tests (a few minutes)
 #   bash scripts/sanitize.sh --all     # every test (slow: the physics and report tests too)
 #
-# -O1 keeps the build and the tests quick enough for CI; the benchmarks are left out.
+# -O1 keeps the build and the tests quick enough for CI; the benchmarks are left out, and the Python
+# package (an ASan module would need libasan preloaded into python3).
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
@@ -18,7 +19,7 @@ SLOW='^(PhysicsCache|ContinueRoot|ScorecardOfRuns|Render|RenderCli|Report|Bench|
 mkdir -p build-sanitize
 LOG=build-sanitize/build.log
 cmake -S . -B build-sanitize -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g1" \
-  -DOOPS_SANITIZE=ON -DOOPS_BENCH=OFF > "$LOG" 2>&1 || { cat "$LOG"; exit 1; }
+  -DOOPS_SANITIZE=ON -DOOPS_BENCH=OFF -DOOPS_PYTHON=OFF > "$LOG" 2>&1 || { cat "$LOG"; exit 1; }
 cmake --build build-sanitize -j2 >> "$LOG" 2>&1 || { tail -50 "$LOG"; exit 1; }
 
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1

@@ -16,6 +16,20 @@
 
 namespace oops {
 
+nlohmann::json exec_json(const Experiment& x, size_t family, int64_t instance,
+                         const ExecOutcome& o) {
+  nlohmann::json j = {
+      {"outcome", outcome_text(o.stop)},
+      {"reason", o.stop == Stop::HALT ? nlohmann::json(o.reason) : nlohmann::json(nullptr)},
+      {"time_units", o.time_units},
+      {"steps", o.steps},
+      {"domain", x.families[family].domain->name()},
+      {"instance", instance},
+      {"start", o.start}};
+  for (auto& [k, v] : o.results.items()) j[k] = v;
+  return j;
+}
+
 int cmd_exec(const std::string& experiment, int64_t instance, const std::string& domain,
              const std::string& program, Time max_time, bool trace, bool json, uint64_t memory) {
   Experiment x = load_experiment(experiment);
@@ -30,16 +44,7 @@ int cmd_exec(const std::string& experiment, int64_t instance, const std::string&
   ExecOutcome o = execute_programs(x, split_programs(program), family, instance, max_time,
                                    trace ? &tracer : nullptr);
   if (json) {
-    nlohmann::json j = {
-        {"outcome", outcome_text(o.stop)},
-        {"reason", o.stop == Stop::HALT ? nlohmann::json(o.reason) : nlohmann::json(nullptr)},
-        {"time_units", o.time_units},
-        {"steps", o.steps},
-        {"domain", x.families[family].domain->name()},
-        {"instance", instance},
-        {"start", o.start}};
-    for (auto& [k, v] : o.results.items()) j[k] = v;
-    std::cout << j.dump() << "\n";
+    std::cout << exec_json(x, family, instance, o).dump() << "\n";
   } else {
     std::printf("%s\n%s n = %lld, started at address %lld\ntime units: %lld\ninstructions: %llu\n",
                 outcome_line(o).c_str(), x.families[family].domain->name().c_str(),
@@ -50,49 +55,61 @@ int cmd_exec(const std::string& experiment, int64_t instance, const std::string&
   return o.stop == Stop::SOLVED ? 0 : 1;
 }
 
-int cmd_instructions(const std::string& experiment, const std::string& domain) {
-  Experiment x = load_experiment(experiment);
-  Language lang = x.language();
-  size_t family = x.family_of(domain);
-  std::vector<Value> pat = x.initial_pattern(lang, family);
+std::vector<InstructionRow> instruction_rows(const Experiment& x, size_t family) {
+  const Language lang = x.language();
+  const std::vector<Value> pat = x.initial_pattern(lang, family);
   Value sum = 0;
   for (Value v : pat) sum += v;
+  std::vector<InstructionRow> rows;
+  for (Token z = 1; z <= lang.max_token(); ++z) {
+    if (!lang.valid(z)) continue;
+    const TokenInfo& ti = lang.info(z);
+    InstructionRow row;
+    row.opcode = z;
+    row.name = ti.name;
+    row.probability = static_cast<double>(pat[z]) / static_cast<double>(sum);
+    if (ti.op == Op::DECLARED) {
+      const DeclaredProgram& d = lang.declared()[ti.aux];
+      row.group = "declared";
+      row.pops = std::to_string(d.m);
+      row.pushes = std::to_string(d.n);
+      row.cost = "1 + body; " + lang.format(d.body);
+    } else if (ti.op == Op::DOMAIN) {
+      const DomainInstruction& di = lang.domain_ops()[ti.aux];
+      row.group = "domain";
+      row.pops = std::to_string(di.pops);
+      row.pushes = std::to_string(di.pushes);
+      row.cost = "1; " + di.help;
+    } else {
+      for (const PrimitiveInfo& p : primitives())
+        if (p.op == ti.op) {
+          row.group = p.group;
+          row.pops = std::to_string(p.pops);
+          row.pushes = p.pushes < 0 ? "var" : std::to_string(p.pushes);
+          row.cost = p.cost;
+        }
+    }
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+int cmd_instructions(const std::string& experiment, const std::string& domain) {
+  Experiment x = load_experiment(experiment);
+  const Language lang = x.language();
+  const size_t family = x.family_of(domain);
   std::printf("%s: %d tokens (largest opcode %d); probabilities of the %s tasks\n", x.name.c_str(),
               lang.n_tokens(), lang.max_token(), x.families[family].domain->name().c_str());
   std::printf("%4s  %-10s %-10s %5s %5s  %-10s %s\n", "OC", "NAME", "GROUP", "POPS", "PUSH", "P",
               "COST");
-  for (Token z = 1; z <= lang.max_token(); ++z) {
-    if (!lang.valid(z)) {
-      std::printf("%4d  (unused)\n", z);
-      continue;
-    }
-    const TokenInfo& ti = lang.info(z);
-    std::string group, cost = "1", pops = "?", pushes = "?";
-    if (ti.op == Op::DECLARED) {
-      const DeclaredProgram& d = lang.declared()[ti.aux];
-      group = "declared";
-      pops = std::to_string(d.m);
-      pushes = std::to_string(d.n);
-      cost = "1 + body; " + lang.format(d.body);
-    } else if (ti.op == Op::DOMAIN) {
-      const DomainInstruction& di = lang.domain_ops()[ti.aux];
-      group = "domain";
-      pops = std::to_string(di.pops);
-      pushes = std::to_string(di.pushes);
-      cost = "1; " + di.help;
-    } else {
-      for (const PrimitiveInfo& p : primitives())
-        if (p.op == ti.op) {
-          group = p.group;
-          pops = std::to_string(p.pops);
-          pushes = p.pushes < 0 ? "var" : std::to_string(p.pushes);
-          cost = p.cost;
-        }
-    }
-    std::printf("%4d  %-10s %-10s %5s %5s  %-10.6f %s\n", z, ti.name.c_str(), group.c_str(),
-                pops.c_str(), pushes.c_str(),
-                static_cast<double>(pat[z]) / static_cast<double>(sum), cost.c_str());
+  Token next = 1;  // the opcodes without a token are listed as unused
+  for (const InstructionRow& r : instruction_rows(x, family)) {
+    for (; next < r.opcode; ++next) std::printf("%4d  (unused)\n", next);
+    std::printf("%4d  %-10s %-10s %5s %5s  %-10.6f %s\n", r.opcode, r.name.c_str(), r.group.c_str(),
+                r.pops.c_str(), r.pushes.c_str(), r.probability, r.cost.c_str());
+    next = r.opcode + 1;
   }
+  for (; next <= lang.max_token(); ++next) std::printf("%4d  (unused)\n", next);
   return 0;
 }
 

@@ -3,9 +3,12 @@
 // prints to stdout and returns the exit status; a failure is an Error.
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "render/render.hpp"
+#include "run/exec.hpp"
 #include "run/run.hpp"
 
 namespace oops {
@@ -16,6 +19,19 @@ namespace oops {
 // `memory`: the --memory budget in bytes (0: this machine's), checked before it runs.
 int cmd_exec(const std::string& experiment, int64_t instance, const std::string& domain,
              const std::string& program, Time max_time, bool trace, bool json, uint64_t memory);
+// `oops exec --json`'s object: the outcome, its reason, time units, steps, domain, instance,
+// start, and the domain's results beside them.
+nlohmann::json exec_json(const Experiment& x, size_t family, int64_t instance,
+                         const ExecOutcome& o);
+
+// One row of `oops instructions`: an opcode that has a token, with its stack effect, the initial
+// probability of its token in the family's tasks, and its cost as the table gives it.
+struct InstructionRow {
+  Token opcode = 0;
+  std::string name, group, pops, pushes, cost;  // pushes "var": it depends on its operands
+  double probability = 0;
+};
+std::vector<InstructionRow> instruction_rows(const Experiment& x, size_t family);
 // `oops instructions`: the opcode table of an experiment, with the initial probabilities of a
 // family's tasks.
 int cmd_instructions(const std::string& experiment, const std::string& domain);

@@ -11,6 +11,7 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 #include "core/files.hpp"
@@ -38,6 +39,7 @@ class Recorder : public SearchObserver {
   void event(nlohmann::json j) {
     events_ << j.dump() << "\n";
     events_.flush();
+    tell(j);
   }
   void task_started(const TaskResult& r) override {
     event({{"event", "task_started"}, {"task", r.index}, {"name", r.name}});
@@ -53,6 +55,15 @@ class Recorder : public SearchObserver {
   }
   void progress(const TaskResult& r, Time T, const SearchStats& s) override {
     show(r, T, s, false);
+    if (!opt_.on_event) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last_told_ < std::chrono::milliseconds(200)) return;
+    last_told_ = now;
+    tell({{"event", "progress"},
+          {"task", r.index},
+          {"T", T},
+          {"tests", s.tests},
+          {"time_units", s.time_units}});
   }
   void task_finished(const TaskResult& r) override {
     clear_line();
@@ -70,6 +81,8 @@ class Recorder : public SearchObserver {
     event({{"event", "frozen"}, {"task", task}, {"a_frozen", a_frozen}, {"a_last", a_last}});
   }
   void set_task_count(size_t n) { n_tasks_ = n; }
+  // What is asked of the run when on_event says stop (the run loop requests the search's stop).
+  std::function<void()> stop_request;
   void clear_line() {
     if (opt_.progress && shown_) std::fprintf(stderr, "\r\033[K");
     shown_ = false;
@@ -90,10 +103,14 @@ class Recorder : public SearchObserver {
     shown_ = true;
   }
 
+  void tell(const nlohmann::json& j) {
+    if (opt_.on_event && !opt_.on_event(j) && stop_request) stop_request();
+  }
+
   std::ofstream events_;
   RunOptions opt_;
   size_t n_tasks_;
-  std::chrono::steady_clock::time_point start_, last_{};
+  std::chrono::steady_clock::time_point start_, last_{}, last_told_{};
   bool shown_ = false;
 };
 
@@ -154,12 +171,39 @@ extern "C" void on_stop_signal(int sig) {
   if (g_running) g_running->request_stop();
 }
 
+// SIGINT and SIGTERM stop `s` while this lives; the handlers before it are put back however the
+// run ends (an error included: the Python module's own handler must come back).
+class StopSignals {
+ public:
+  explicit StopSignals(Searcher& s) {
+    g_stop_signal = 0;
+    g_running = &s;
+    struct sigaction sa {};
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, &old_int_);
+    sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~StopSignals() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+    g_running = nullptr;
+  }
+  StopSignals(const StopSignals&) = delete;
+  StopSignals& operator=(const StopSignals&) = delete;
+
+ private:
+  struct sigaction old_int_ {
+  }, old_term_{};
+};
+
 // Records events and checkpoints while a search runs; owns the loop over tasks.
 class RunLoop : public Recorder {
  public:
   RunLoop(const Experiment& x, const std::string& dir, const RunOptions& opt)
       : Recorder(dir, opt, x.tasks().size()), x_(x), dir_(dir), opt_(opt), s_(x, this) {
     s_.set_threads(opt.threads);
+    stop_request = [this] { s_.request_stop(); };
   }
 
   Searcher& searcher() { return s_; }
@@ -174,17 +218,8 @@ class RunLoop : public Recorder {
 
   // Runs tasks until the sequence ends, max_tasks are done, or a stop is requested.
   void loop() {
-    struct sigaction old_int {
-    }, old_term{};
-    if (opt_.catch_signals) {
-      g_stop_signal = 0;
-      g_running = &s_;
-      struct sigaction sa {};
-      sa.sa_handler = on_stop_signal;
-      sigemptyset(&sa.sa_mask);
-      sigaction(SIGINT, &sa, &old_int);
-      sigaction(SIGTERM, &sa, &old_term);
-    }
+    std::optional<StopSignals> signals;
+    if (opt_.catch_signals) signals.emplace(s_);
     checkpoint();
     const size_t limit = opt_.max_tasks ? opt_.max_tasks : SIZE_MAX;
     while (!s_.finished() && tasks_.size() < limit) {
@@ -223,14 +258,10 @@ class RunLoop : public Recorder {
     if (s_.stopped()) {
       checkpoint();
       event({{"event", "run_stopped"}, {"tasks_solved", s_.tasks_done()}});
-      std::fprintf(stderr, "oops: stopped; continue with: oops resume %s\n", dir_.c_str());
+      if (opt_.notices)
+        std::fprintf(stderr, "oops: stopped; continue with: oops resume %s\n", dir_.c_str());
     } else {
       event({{"event", "run_finished"}, {"tasks_solved", s_.tasks_done()}});
-    }
-    if (opt_.catch_signals) {
-      sigaction(SIGINT, &old_int, nullptr);
-      sigaction(SIGTERM, &old_term, nullptr);
-      g_running = nullptr;
     }
   }
 
@@ -315,7 +346,7 @@ void resume_experiment(const std::string& dir, const RunOptions& opt) {
     if (!o.max_tasks) o.max_tasks = max_tasks_started_with(dir);
     check_memory(x, estimate_memory(x, o.threads, o.max_tasks), o.memory_budget);
     RunLoop run(x, dir, o);
-    if (!opt.quiet)
+    if (!opt.quiet && opt.notices)
       std::fprintf(stderr, "oops: %s has no checkpoint yet: starting its run again\n", dir.c_str());
     run.event({{"event", "run_restarted"},
                {"experiment", x.name},
@@ -334,7 +365,7 @@ void resume_experiment(const std::string& dir, const RunOptions& opt) {
   if (run.searcher().finished() || (o.max_tasks && done >= o.max_tasks)) {
     // nothing to search: say so, and write summary.json again from the checkpoint (it may be lost)
     if (done > 0) run.write_summary();
-    if (!opt.quiet) {
+    if (!opt.quiet && opt.notices) {
       if (run.searcher().finished())
         std::fprintf(stderr, "oops: %s: the run has finished (%zu tasks); nothing to resume\n",
                      dir.c_str(), done);

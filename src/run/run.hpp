@@ -3,6 +3,8 @@
 // checkpoint (run/checkpoint.hpp) and the summary (run/summary.hpp).
 #pragma once
 
+#include <functional>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "experiment/experiment.hpp"
@@ -19,6 +21,14 @@ struct RunOptions {
   // bytes the run's tapes may take at most (0: this machine's memory), checked before it starts
   // against the estimate from the experiment's limits (run/memory_budget.hpp)
   uint64_t memory_budget = 0;
+  // the notes on stderr: the stop ("continue with: oops resume DIR") and resume's (off: the
+  // Python module, which raises or returns instead)
+  bool notices = true;
+  // Called with every event as it is written to events.jsonl, and with {"event": "progress", ...}
+  // (task, T, tests, time_units) at most five times a second while a phase runs; in the thread
+  // that called run_experiment/resume_experiment. Returning false stops the run as a signal does
+  // (the last checkpoint is kept).
+  std::function<bool(const nlohmann::json&)> on_event;
 };
 
 // Runs the experiment's task sequence, writing the run directory (summary.json, events.jsonl,

@@ -1,0 +1,203 @@
+"""oops: the Optimal Ordered Problem Solver from Python.
+
+The search runs in C++ (the same code as the ``oops`` command); Python gets its results as plain
+data: the run directory's summary.json as dicts, ``oops exec``'s outcome as a dict.
+
+    >>> import oops
+    >>> r = oops.run("symmetry", out="/tmp/sym", tasks=3)
+    >>> [t["T"] for t in r.tasks]
+    >>> oops.exec("symmetry", "defnp 2toD", instance=3)["outcome"]
+
+Errors are ``oops.Error`` with the command line's one-line message (``FILE:LINE: what``).
+Ctrl-C stops a run, keeps its checkpoint and raises KeyboardInterrupt; ``oops.resume(dir)``
+continues it. Nothing is printed unless a ``progress`` callback prints.
+
+See docs/python.md in the repository.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from typing import Any, Callable, Dict, List, Optional, Union
+
+from . import _oops
+
+Error = _oops.Error
+Error.__doc__ = "An oops error: a malformed experiment, program, run directory or argument."
+
+__all__ = ["Error", "Experiment", "Run", "run", "resume", "load", "exec", "instructions"]
+
+
+class Experiment:
+    """An experiment: a TOML file of instructions, limits and task families (docs/experiments.md).
+
+    ``Experiment("symmetry")`` loads experiments/symmetry.toml (searched in $OOPS_EXPERIMENTS,
+    ./experiments and the source tree) or a path; ``Experiment.from_toml(text)`` reads TOML text.
+    """
+
+    def __init__(self, name_or_path: Union[str, os.PathLike]):
+        self._x = _oops.load_experiment(os.fspath(name_or_path))
+
+    @classmethod
+    def from_toml(cls, text: str, source: str = "<string>") -> "Experiment":
+        """The experiment of TOML `text`; `source` names it in errors ("SOURCE:LINE: ...")."""
+        e = cls.__new__(cls)
+        e._x = _oops.parse_experiment(text, source)
+        return e
+
+    @property
+    def name(self) -> str:
+        return self._x.name
+
+    @property
+    def description(self) -> str:
+        return self._x.description
+
+    @property
+    def path(self) -> str:
+        """The file it was read from ("" for TOML text)."""
+        return self._x.path
+
+    @property
+    def text(self) -> str:
+        """Its TOML text, as a run directory keeps it."""
+        return self._x.text
+
+    @property
+    def task_count(self) -> int:
+        """The number of tasks of its sequence (an adaptive family counts its first)."""
+        return self._x.task_count()
+
+    @property
+    def domains(self) -> List[str]:
+        """The domain of each task family, in order."""
+        return self._x.domains()
+
+    def __repr__(self) -> str:
+        return f"oops.Experiment({self.name!r})"
+
+
+ExperimentLike = Union[Experiment, str, os.PathLike]
+
+
+def _experiment(x: ExperimentLike) -> Any:
+    return x._x if isinstance(x, Experiment) else Experiment(x)._x
+
+
+class Run:
+    """A run directory: its summary (summary.json) and events (events.jsonl), read when asked."""
+
+    def __init__(self, dir: Union[str, os.PathLike]):
+        self.dir = os.fspath(dir)
+
+    @property
+    def summary(self) -> Dict[str, Any]:
+        """summary.json as a dict: "experiment", "tasks", "totals", "frozen_code", ...
+
+        Raises oops.Error if the run has not finished a task yet (there is no summary)."""
+        return json.loads(_oops.read_summary(self.dir))
+
+    @property
+    def tasks(self) -> List[Dict[str, Any]]:
+        """One dict per finished task, with summary.json's fields (T, solved, program, tests,
+        time_units, ...); [] if none has finished."""
+        if not os.path.exists(os.path.join(self.dir, "summary.json")):
+            return []
+        return self.summary["tasks"]
+
+    def events(self) -> List[Dict[str, Any]]:
+        """events.jsonl as dicts (a line cut short by a kill is skipped)."""
+        out = []
+        try:
+            with open(os.path.join(self.dir, "events.jsonl"), encoding="utf-8") as f:
+                for line in f:
+                    try:
+                        out.append(json.loads(line))
+                    except ValueError:
+                        pass
+        except FileNotFoundError:
+            pass
+        return out
+
+    @property
+    def finished(self) -> bool:
+        """Whether the run's last start ran to its end (not stopped)."""
+        ends = [e["event"] for e in self.events() if e.get("event") in ("run_finished", "run_stopped")]
+        return bool(ends) and ends[-1] == "run_finished"
+
+    def __repr__(self) -> str:
+        return f"oops.Run({self.dir!r})"
+
+
+Progress = Callable[[Dict[str, Any]], Any]
+
+
+def _progress(callback: Optional[Progress]) -> Optional[Callable[[str], None]]:
+    if callback is None:
+        return None
+    return lambda text: callback(json.loads(text))
+
+
+def run(experiment: ExperimentLike, out: Optional[Union[str, os.PathLike]] = None,
+        tasks: Optional[int] = None, threads: int = 1,
+        progress: Optional[Progress] = None) -> Run:
+    """Runs an experiment's task sequence, as ``oops run``; returns its Run.
+
+    out: the run directory (must not exist or be empty; None: a new one under runs/).
+    tasks: stop after this many tasks (None: the whole sequence).
+    threads: search threads; the results do not depend on them.
+    progress: called with each event as it is written to events.jsonl (a dict with "event":
+        "task_started", "phase_finished", "solution_found", ...) and with {"event": "progress",
+        "task", "T", "tests", "time_units"} at most five times a second. An exception it raises
+        stops the run (its checkpoint is kept) and is raised again.
+    """
+    x = _experiment(experiment)
+    dir = _oops.run(x, None if out is None else os.fspath(out), tasks, threads,
+                    _progress(progress))
+    return Run(dir)
+
+
+def resume(dir: Union[str, os.PathLike], tasks: Optional[int] = None, threads: int = 1,
+           progress: Optional[Progress] = None) -> Run:
+    """Continues a stopped run from its checkpoint, as ``oops resume``; returns its Run.
+
+    tasks: as in run() (None: the limit the run was started with)."""
+    d = os.fspath(dir)
+    _oops.resume(d, tasks, threads, _progress(progress))
+    return Run(d)
+
+
+def load(dir: Union[str, os.PathLike]) -> Run:
+    """The Run of an existing run directory; raises oops.Error if it is none."""
+    d = os.fspath(dir)
+    if not os.path.isdir(d):
+        raise Error(f"{d}: no such run directory")
+    if not os.path.exists(os.path.join(d, "experiment.toml")):
+        raise Error(f"{d}/experiment.toml: missing (not a run directory?)")
+    return Run(d)
+
+
+def exec(experiment: ExperimentLike, program: str, instance: Optional[int] = None,
+         trace: bool = False, max_time: Optional[int] = None,
+         domain: str = "") -> Dict[str, Any]:
+    """Runs a program on one task instance without search, as ``oops exec``.
+
+    program: program text; "p1 | p2 | p3" freezes p1 and p2 first as q^1, q^2.
+    instance: the instance (None: the domain's choice).
+    trace: include "trace", one dict per instruction (ip, opcode, name, quoted, dp, ds top first).
+    max_time: time units at most (None: 10**11, as the command line).
+    domain: the task family's domain (""; the last family's).
+    Returns {"outcome": "solved" | "halted" | "out of time" | "ended", "reason", "time_units",
+    "steps", "domain", "instance", "start", ...the domain's results}.
+    """
+    x = _experiment(experiment)
+    text = _oops.exec(x, program, None if instance is None else int(instance), domain, trace,
+                      10**11 if max_time is None else int(max_time))
+    return json.loads(text)
+
+
+def instructions(experiment: ExperimentLike, domain: str = "") -> List[Dict[str, Any]]:
+    """The instruction table of ``oops instructions``: one dict per token (opcode, name, group,
+    pops, pushes, probability in the family's first tasks, cost)."""
+    return _oops.instructions(_experiment(experiment), domain)
