@@ -13,6 +13,7 @@ option(OOPS_SANITIZE "build with AddressSanitizer and UBSan" OFF)
 option(OOPS_FUZZ "build the libFuzzer targets (needs clang)" OFF)
 option(OOPS_BENCH "build the Google Benchmark targets" ON)
 option(OOPS_SWITCH_DISPATCH "interpreter dispatch by switch instead of computed goto" OFF)
+option(OOPS_MPI "the MPI phase backend (docs/cluster.md), if an MPI library is found" ON)
 
 add_compile_options(-Wall -Wextra -Wshadow)
 # GCC's -Wconversion: narrowing (int64 to int, integer to double) is written out where meant.
@@ -104,9 +105,28 @@ target_link_libraries(oops_experiment PRIVATE tomlplusplus::tomlplusplus)
 # src/search: Try, the OOPS driver, the phase backends and the merge of a split phase
 find_package(Threads REQUIRED)
 oops_layer(search SOURCES src/search/search.cpp src/search/try.cpp src/search/threads.cpp
+                          src/search/split.cpp src/search/wire.cpp src/search/mpi.cpp
                           src/search/merge.cpp src/search/memory.cpp
                    DEPENDS experiment)
 target_link_libraries(oops_search PUBLIC Threads::Threads)
+# MPI (OpenMPI: libopenmpi-dev): `mpirun -n N oops run` searches each large phase on all ranks
+# (src/search/mpi.cpp, docs/cluster.md). Optional: without it mpi.cpp is built without the
+# backend, and oops under mpirun runs as N separate processes would.
+set(OOPS_HAVE_MPI OFF)
+if(OOPS_MPI)
+  set(MPI_CXX_SKIP_MPICXX ON)  # the C API only, not the deprecated C++ bindings
+  find_package(MPI COMPONENTS CXX)
+  if(MPI_CXX_FOUND)
+    set(OOPS_HAVE_MPI ON)
+    target_link_libraries(oops_search PRIVATE MPI::MPI_CXX)
+    target_compile_definitions(oops_search PRIVATE OOPS_HAVE_MPI)
+    message(STATUS "oops: MPI backend on (MPI ${MPI_CXX_VERSION})")
+  else()
+    message(STATUS "oops: no MPI found: building without the MPI backend (docs/cluster.md)")
+  endif()
+else()
+  message(STATUS "oops: OOPS_MPI=OFF: building without the MPI backend")
+endif()
 # src/render: a headless OpenGL context (EGL), images (PNG), videos (ffmpeg), and the interface a
 # domain implements to draw its runs
 oops_layer(render SOURCES src/render/gl_context.cpp src/render/image.cpp src/render/video.cpp

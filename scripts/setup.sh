@@ -13,7 +13,9 @@ set -euo pipefail
 # oops report draw with it; chromium: the test that loads a report in a headless browser;
 # oops render: libegl-dev and libpng-dev to build, Mesa's EGL and its software OpenGL driver
 # (swrast/llvmpipe, in libgl1-mesa-dri) to draw without a display or GPU, ffmpeg for videos;
-# clang-format: .ci/run checks that the sources are formatted as .clang-format says)
+# clang-format: .ci/run checks that the sources are formatted as .clang-format says;
+# libopenmpi-dev and openmpi-bin: the MPI backend, mpirun -n N oops run (docs/cluster.md), and its
+# tests; without them oops builds without it)
 PACKAGES=(
   build-essential cmake ninja-build g++ clang clang-format
   googletest libgtest-dev libbenchmark-dev
@@ -21,6 +23,7 @@ PACKAGES=(
   libmujoco-dev libqhull-dev libgl-dev
   gnuplot-nox chromium libpng-dev
   libegl-dev libegl-mesa0 libgl1-mesa-dri ffmpeg
+  libopenmpi-dev openmpi-bin
 )
 
 die() {

@@ -150,6 +150,16 @@ int main(int argc, char** argv) {
   runc->add_option("--threads,-j", threads, "search threads (the results do not depend on it)")
       ->check(CLI::Range(1, 256));
   runc->add_option("--memory", memory, kMemoryHelp)->check(kMemorySize);
+  double split_fraction = 0, split_budget = 0;
+  const char* kSplitFractionHelp =
+      "subtrees below this fraction of a phase's probability become jobs for threads and MPI "
+      "ranks (default 1/4096; the results do not depend on it)";
+  const char* kSplitBudgetHelp =
+      "phases with a budget P*T below this many units run unsplit (default 2^20; the results do "
+      "not depend on it)";
+  runc->add_option("--split-fraction", split_fraction, kSplitFractionHelp)
+      ->check(CLI::Range(1e-12, 1.0));
+  runc->add_option("--split-budget", split_budget, kSplitBudgetHelp)->check(CLI::Range(0.0, 1e30));
 
   CLI::App* resume =
       app.add_subcommand("resume", "continue a stopped or killed run from its checkpoint");
@@ -159,6 +169,10 @@ int main(int argc, char** argv) {
   resume->add_option("--threads,-j", threads, "search threads (the results do not depend on it)")
       ->check(CLI::Range(1, 256));
   resume->add_option("--memory", memory, kMemoryHelp)->check(kMemorySize);
+  resume->add_option("--split-fraction", split_fraction, kSplitFractionHelp)
+      ->check(CLI::Range(1e-12, 1.0));
+  resume->add_option("--split-budget", split_budget, kSplitBudgetHelp)
+      ->check(CLI::Range(0.0, 1e30));
 
   CLI::App* show = app.add_subcommand("show", "print a run directory's summary as a table");
   show->add_option("dir", run_dir, "run directory")->required();
@@ -286,6 +300,8 @@ int main(int argc, char** argv) {
       opt.catch_signals = true;
       opt.threads = threads;
       opt.memory_budget = memory_budget;
+      opt.split_fraction = split_fraction;
+      opt.split_budget = split_budget;
       return *runc ? cmd_run(experiment, lsearch, opt) : cmd_resume(run_dir, opt);
     }
     if (*rend) {

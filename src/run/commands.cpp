@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -13,6 +14,7 @@
 #include "run/render_run.hpp"
 #include "run/replay.hpp"
 #include "run/report.hpp"
+#include "search/mpi.hpp"
 
 namespace oops {
 
@@ -106,16 +108,69 @@ int cmd_report(const std::string& dir, const std::string& out) {
   return 0;
 }
 
+namespace {
+
+// A rank > 0 of an MPI run (docs/cluster.md): it loads the experiment as rank 0 does, checks with
+// rank 0 that they agree, then serves rank 0's jobs until the run ends. It prints nothing and
+// writes no file; a failure to load is reported by rank 0.
+int serve_rank(Cluster& c, const std::function<Experiment()>& load, int threads) {
+  std::optional<Experiment> x;
+  std::string error;
+  try {
+    x.emplace(load());
+  } catch (const std::exception& e) {
+    error = e.what();
+  }
+  if (!c.agree(x ? experiment_id(*x) : "", threads, error)) return 2;
+  c.serve(*x, threads);
+  return 0;
+}
+
+}  // namespace
+
 int cmd_run(const std::string& experiment, bool lsearch, const RunOptions& opt) {
-  Experiment x = load_experiment(experiment);
-  if (lsearch) x.search.incremental = false;
-  const std::string dir = run_experiment(x, opt);
+  Cluster cluster;  // MPI, if an MPI launcher started this process
+  auto load = [&] {
+    Experiment x = load_experiment(experiment);
+    if (lsearch) x.search.incremental = false;
+    return x;
+  };
+  if (cluster.rank() > 0) return serve_rank(cluster, load, opt.threads);
+  Experiment x = load();
+  cluster.agree(experiment_id(x), opt.threads);
+  RunOptions o = opt;
+  o.cluster = &cluster;
+  const std::string dir = run_experiment(x, o);
   std::printf("run directory: %s\n", dir.c_str());
   return stop_signal() ? 128 + stop_signal() : 0;
 }
 
 int cmd_resume(const std::string& dir, const RunOptions& opt) {
-  resume_experiment(dir, opt);
+  Cluster cluster;
+  const std::string copy = dir + "/experiment.toml";
+  if (cluster.rank() > 0)
+    return serve_rank(
+        cluster,
+        [&] {
+          if (!std::filesystem::exists(copy))
+            throw Error(copy +
+                        ": not found on this rank (the run directory must be visible to "
+                        "every rank)");
+          return load_experiment(copy);
+        },
+        opt.threads);
+  RunOptions o = opt;
+  o.cluster = &cluster;
+  if (cluster.several()) {
+    // the ranks compare the run's experiment; a directory that holds none gets resume's own error
+    std::optional<Experiment> x;
+    try {
+      x.emplace(load_experiment(copy));
+    } catch (const Error&) {
+    }
+    if (x) cluster.agree(experiment_id(*x), opt.threads);
+  }
+  resume_experiment(dir, o);
   return stop_signal() ? 128 + stop_signal() : 0;
 }
 

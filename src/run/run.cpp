@@ -21,6 +21,7 @@
 #include "run/scorecard.hpp"
 #include "run/summary.hpp"
 #include "run/text.hpp"
+#include "search/mpi.hpp"
 
 namespace oops {
 
@@ -160,6 +161,10 @@ class RunLoop : public Recorder {
   RunLoop(const Experiment& x, const std::string& dir, const RunOptions& opt)
       : Recorder(dir, opt, x.tasks().size()), x_(x), dir_(dir), opt_(opt), s_(x, this) {
     s_.set_threads(opt.threads);
+    if (opt.split_fraction > 0 || opt.split_budget > 0)
+      s_.set_parallel_grain(opt.split_fraction > 0 ? opt.split_fraction : s_.split_fraction(),
+                            opt.split_budget > 0 ? opt.split_budget : s_.min_parallel_budget());
+    s_.set_cluster(opt.cluster);
   }
 
   Searcher& searcher() { return s_; }
@@ -222,10 +227,10 @@ class RunLoop : public Recorder {
     if (!opt_.quiet) print_statistics(x_, stderr);
     if (s_.stopped()) {
       checkpoint();
-      event({{"event", "run_stopped"}, {"tasks_solved", s_.tasks_done()}});
+      event(with_split_counts({{"event", "run_stopped"}, {"tasks_solved", s_.tasks_done()}}));
       std::fprintf(stderr, "oops: stopped; continue with: oops resume %s\n", dir_.c_str());
     } else {
-      event({{"event", "run_finished"}, {"tasks_solved", s_.tasks_done()}});
+      event(with_split_counts({{"event", "run_finished"}, {"tasks_solved", s_.tasks_done()}}));
     }
     if (opt_.catch_signals) {
       sigaction(SIGINT, &old_int, nullptr);
@@ -235,6 +240,16 @@ class RunLoop : public Recorder {
   }
 
  private:
+  // how this process's searches were split: jobs, and those sent to other ranks (docs/cluster.md)
+  nlohmann::json with_split_counts(nlohmann::json e) const {
+    e["jobs"] = s_.jobs_handed_out();
+    if (opt_.cluster && opt_.cluster->several()) {
+      e["ranks"] = opt_.cluster->size();
+      e["jobs_to_other_ranks"] = s_.jobs_sent_away();
+    }
+    return e;
+  }
+
   const Experiment& x_;
   std::string dir_;
   RunOptions opt_;

@@ -9,6 +9,8 @@
 
 namespace oops {
 
+class Cluster;
+
 struct RunOptions {
   std::string out_dir;         // empty: a new directory under runs/
   bool catch_signals = false;  // SIGINT/SIGTERM stop the search cleanly (the CLI sets this)
@@ -19,6 +21,13 @@ struct RunOptions {
   // bytes the run's tapes may take at most (0: this machine's memory), checked before it starts
   // against the estimate from the experiment's limits (run/memory_budget.hpp)
   uint64_t memory_budget = 0;
+  // How phases are split into jobs (0: the searcher's defaults): phases with a budget P*T below
+  // split_budget run unsplit, and subtrees below split_fraction of a phase's probability become
+  // jobs. Results do not depend on them (docs/cluster.md).
+  double split_fraction = 0, split_budget = 0;
+  // An MPI cluster whose rank 0 this process is (docs/cluster.md): the large phases are searched
+  // on all its ranks. nullptr: this process alone.
+  Cluster* cluster = nullptr;
 };
 
 // Runs the experiment's task sequence, writing the run directory (summary.json, events.jsonl,

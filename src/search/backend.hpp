@@ -24,6 +24,8 @@ class PhaseBackend {
   // Jobs handed out and solutions found in jobs, over all its searches (tests).
   virtual uint64_t jobs_handed_out() const { return 0; }
   virtual uint64_t solutions_from_jobs() const { return 0; }
+  // Jobs sent to other processes (MPI ranks > 0), over all its searches.
+  virtual uint64_t jobs_sent_away() const { return 0; }
 };
 
 class SequentialBackend final : public PhaseBackend {

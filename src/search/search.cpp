@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "search/mpi.hpp"
 #include "search/threads.hpp"
 
 namespace oops {
@@ -39,7 +40,9 @@ Searcher::Searcher(const Experiment& x, SearchObserver* observer)
 Searcher::~Searcher() = default;
 
 void Searcher::make_backend() {
-  if (threads_ > 1)
+  if (cluster_ && cluster_->several())
+    backend_ = cluster_->backend(x_, threads_, split_fraction_, min_parallel_budget_);
+  else if (threads_ > 1)
     backend_ = std::make_unique<ThreadBackend>(x_, threads_, split_fraction_, min_parallel_budget_);
   else
     backend_ = std::make_unique<SequentialBackend>();
@@ -47,6 +50,11 @@ void Searcher::make_backend() {
 
 void Searcher::set_threads(int n) {
   threads_ = n < 1 ? 1 : n;
+  make_backend();
+}
+
+void Searcher::set_cluster(Cluster* c) {
+  cluster_ = c;
   make_backend();
 }
 

@@ -93,6 +93,8 @@ struct SearchState {
 // (hanoi-ring-34) starts a phase of a later task.
 SearchState state_after(const Experiment& x, const std::vector<std::string>& found);
 
+class Cluster;
+
 class Searcher : private TryMonitor {
  public:
   explicit Searcher(const Experiment& x, SearchObserver* observer = nullptr);
@@ -125,8 +127,15 @@ class Searcher : private TryMonitor {
   // How the tree is split (tests): subtrees below split_fraction of a phase's probability become
   // jobs, and only phases with a budget P*T of at least min_budget are split.
   void set_parallel_grain(double split_fraction, double min_budget);
+  double split_fraction() const { return split_fraction_; }
+  double min_parallel_budget() const { return min_parallel_budget_; }
+  // Searches the large phases on every rank of `c` (MpiBackend, mpi.hpp; docs/cluster.md), this
+  // process being its rank 0, with set_threads() threads here; nullptr or a cluster of one rank:
+  // not. The results are the sequential search's.
+  void set_cluster(Cluster* c);
   uint64_t jobs_handed_out() const { return backend_->jobs_handed_out(); }
   uint64_t solutions_from_jobs() const { return backend_->solutions_from_jobs(); }
+  uint64_t jobs_sent_away() const { return backend_->jobs_sent_away(); }
 
   // One Try over prefixes of code[1..qp] (docs/search.md, "Try") on the tasks `ring` (indices into
   // the experiment's task list), starting with ring[first], from time t with probability P at the
@@ -161,6 +170,7 @@ class Searcher : private TryMonitor {
   Try try_;  // the code, the tasks and their tapes, the counters; the search of one half phase
   std::unique_ptr<PhaseBackend> backend_;
   int threads_ = 1;
+  Cluster* cluster_ = nullptr;
   double split_fraction_ = 1.0 / 4096;  // thousands of jobs per Try, none holding much of the work
   double min_parallel_budget_ = 1 << 20;  // smaller phases are not worth the threads
   size_t next_ = 0;

@@ -2,13 +2,11 @@
 // coordinator, this thread, searches the top of the tree with its Try and hands every subtree
 // below a probability out as a job, in the sequential order; worker threads, each with a Try of
 // its own, replay a job's path and search its batch; merge_phase gives the sequential search's
-// outcome and counters.
+// outcome and counters. The mechanism is search_split (split.hpp), shared with the MPI backend.
 #pragma once
 
-#include <memory>
-#include <vector>
-
 #include "search/backend.hpp"
+#include "search/split.hpp"
 
 namespace oops {
 
@@ -19,16 +17,15 @@ class ThreadBackend final : public PhaseBackend {
   ThreadBackend(const Experiment& x, int threads, double split_fraction, double min_budget);
   ~ThreadBackend() override;
   bool search(Try& root, const HalfPhase& h, TryMonitor& monitor) override;
-  void reset() override { workers_.clear(); }
-  uint64_t jobs_handed_out() const override { return jobs_handed_out_; }
-  uint64_t solutions_from_jobs() const override { return solutions_from_jobs_; }
+  void reset() override { workers_.reset(); }
+  uint64_t jobs_handed_out() const override { return counts_.jobs_handed_out; }
+  uint64_t solutions_from_jobs() const override { return counts_.solutions_from_jobs; }
 
  private:
-  const Experiment& x_;
   int threads_;
   double split_fraction_, min_budget_;
-  std::vector<std::unique_ptr<Try>> workers_;
-  uint64_t jobs_handed_out_ = 0, solutions_from_jobs_ = 0;
+  WorkerPool workers_;
+  SplitCounts counts_;
 };
 
 }  // namespace oops

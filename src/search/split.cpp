@@ -1,0 +1,310 @@
+#include "search/split.hpp"
+
+#include <iterator>
+#include <utility>
+
+namespace oops {
+
+namespace {
+
+// how many jobs the coordinator may queue ahead of the executors
+constexpr size_t kJobsAhead = 256;
+
+// A worker's monitor for one job: stop when the phase stops or an earlier job solved it.
+class JobMonitor final : public TryMonitor {
+ public:
+  JobMonitor(const JobQueue& q, size_t key) : q_(q), key_(key) {}
+  bool should_stop() override { return q_.cancelled(key_); }
+
+ private:
+  const JobQueue& q_;
+  size_t key_;
+};
+
+// The coordinator's sink: a small child joins its parent's batch, handed out as one job before
+// the next big subtree (searched here) and at the end of the children. Job i's `before` is the
+// coordinator's counters when it handed the job out, so the sequential search's counters at the
+// end of job i are before_i + the sum of jobs 0..i (merge_phase).
+class Coordinator final : public SubtreeSink {
+ public:
+  Coordinator(JobQueue& q, double split, TryMonitor& monitor, uint64_t& jobs_handed_out)
+      : q_(q), split_(split), monitor_(monitor), jobs_handed_out_(jobs_handed_out) {}
+
+  Says child(const Try& t, Addr qp, size_t depth, Token z, double pz) override {
+    if (batches_.size() <= depth) batches_.resize(depth + 1);
+    std::vector<Token>& batch = batches_[depth];
+    if (pz <= split_) {
+      batch.push_back(z);
+      return Says::TAKEN;
+    }
+    if (batch.empty()) return Says::SEARCH;
+    const Says says = hand_out(t, qp, batch);
+    batch.clear();
+    return says;
+  }
+
+  Says end_children(const Try& t, Addr qp, size_t depth, bool more) override {
+    if (depth >= batches_.size() || batches_[depth].empty()) return Says::SEARCH;
+    const Says says = more ? hand_out(t, qp, batches_[depth]) : Says::SEARCH;
+    batches_[depth].clear();
+    return says;
+  }
+
+ private:
+  Says hand_out(const Try& t, Addr qp, const std::vector<Token>& batch) {
+    while (q_.untaken() >= kJobsAhead && !q_.stopping() && q_.first_solved() == kNoJob) {
+      q_.wait_for_results(std::chrono::milliseconds(50));
+      if (monitor_.should_stop()) {
+        q_.stop();
+        return Says::STOP;
+      }
+    }
+    if (q_.first_solved() != kNoJob) return Says::CUT;  // no later job can matter
+    if (q_.stopping()) return Says::SEARCH;
+    const std::vector<Token>& code = t.model().code;
+    const size_t key = jobs_handed_out_in_phase_++;
+    q_.push({std::vector<Token>(code.begin() + q_.setup().root + 1, code.begin() + qp + 1), batch,
+             t.stats()},
+            key);
+    ++jobs_handed_out_;
+    return Says::SEARCH;
+  }
+
+  JobQueue& q_;
+  double split_;
+  TryMonitor& monitor_;
+  uint64_t& jobs_handed_out_;
+  size_t jobs_handed_out_in_phase_ = 0;      // the next job's index and key
+  std::vector<std::vector<Token>> batches_;  // each depth's children for its next job
+};
+
+}  // namespace
+
+void JobQueue::push(Job job, size_t key) {
+  {
+    std::lock_guard<std::mutex> lk(mu_);
+    jobs_.push_back(std::move(job));
+    keys_.push_back(key);
+    results_.emplace_back();
+  }
+  work_cv_.notify_one();
+}
+
+void JobQueue::close() {
+  {
+    std::lock_guard<std::mutex> lk(mu_);
+    closed_ = true;
+  }
+  work_cv_.notify_all();
+}
+
+size_t JobQueue::untaken() const {
+  std::lock_guard<std::mutex> lk(mu_);
+  return jobs_.size() - next_;
+}
+
+bool JobQueue::take(Taken& t) {
+  std::unique_lock<std::mutex> lk(mu_);
+  work_cv_.wait(lk, [&] { return next_ < jobs_.size() || closed_ || stop_; });
+  if (next_ >= jobs_.size() || stop_) return false;
+  t = {next_, keys_[next_], &jobs_[next_]};
+  ++next_;
+  return true;
+}
+
+bool JobQueue::try_take(Taken& t) {
+  std::lock_guard<std::mutex> lk(mu_);
+  if (next_ >= jobs_.size() || stop_) return false;
+  t = {next_, keys_[next_], &jobs_[next_]};
+  ++next_;
+  return true;
+}
+
+void JobQueue::deliver(size_t index, JobResult r) {
+  {
+    std::lock_guard<std::mutex> lk(mu_);
+    const bool solved = r.finished && r.solved;
+    results_[index] = std::move(r);
+    ++finished_;
+    if (track_deliveries_) delivered_.push_back(index);
+    if (solved) solved_at_locked(keys_[index]);
+  }
+  done_cv_.notify_all();
+}
+
+void JobQueue::solved_at(size_t key) {
+  std::lock_guard<std::mutex> lk(mu_);
+  solved_at_locked(key);
+}
+
+void JobQueue::solved_at_locked(size_t key) {
+  if (key < first_solved_.load()) first_solved_.store(key);
+}
+
+void JobQueue::fail(const std::string& error) {
+  {
+    std::lock_guard<std::mutex> lk(mu_);
+    if (error_.empty()) error_ = error;
+    stop_ = true;
+  }
+  done_cv_.notify_all();
+  work_cv_.notify_all();
+}
+
+void JobQueue::fail_out_of_memory() {
+  {
+    std::lock_guard<std::mutex> lk(mu_);
+    out_of_memory_ = true;
+    stop_ = true;
+  }
+  done_cv_.notify_all();
+  work_cv_.notify_all();
+}
+
+void JobQueue::stop() {
+  {
+    std::lock_guard<std::mutex> lk(mu_);
+    stop_ = true;
+  }
+  done_cv_.notify_all();
+  work_cv_.notify_all();
+}
+
+void JobQueue::wait_for_work(std::chrono::microseconds timeout) {
+  std::unique_lock<std::mutex> lk(mu_);
+  work_cv_.wait_for(lk, timeout, [&] { return next_ < jobs_.size() || closed_ || stop_; });
+}
+
+void JobQueue::wait_for_results(std::chrono::microseconds timeout) {
+  std::unique_lock<std::mutex> lk(mu_);
+  done_cv_.wait_for(lk, timeout);
+}
+
+void JobQueue::wait_for_delivery(std::chrono::microseconds timeout) {
+  std::unique_lock<std::mutex> lk(mu_);
+  done_cv_.wait_for(lk, timeout, [&] { return stop_ || !delivered_.empty(); });
+}
+
+bool JobQueue::all_delivered() const {
+  std::lock_guard<std::mutex> lk(mu_);
+  return finished_ == jobs_.size();
+}
+
+bool JobQueue::drained() const {
+  std::lock_guard<std::mutex> lk(mu_);
+  return stop_ || (closed_ && next_ == jobs_.size());
+}
+
+std::vector<size_t> JobQueue::newly_delivered() {
+  std::lock_guard<std::mutex> lk(mu_);
+  return std::exchange(delivered_, {});
+}
+
+SearchStats JobQueue::stats_so_far() const {
+  std::lock_guard<std::mutex> lk(mu_);
+  SearchStats s;
+  for (const JobResult& r : results_) s = s + r.stats;
+  return s;
+}
+
+std::string JobQueue::error() const {
+  std::lock_guard<std::mutex> lk(mu_);
+  return error_;
+}
+
+bool JobQueue::out_of_memory() const {
+  std::lock_guard<std::mutex> lk(mu_);
+  return out_of_memory_;
+}
+
+size_t JobQueue::key(size_t index) const {
+  std::lock_guard<std::mutex> lk(mu_);
+  return keys_[index];
+}
+
+std::vector<Job> JobQueue::take_jobs() {
+  std::lock_guard<std::mutex> lk(mu_);
+  return std::vector<Job>(std::make_move_iterator(jobs_.begin()),
+                          std::make_move_iterator(jobs_.end()));
+}
+
+std::vector<JobResult> JobQueue::take_results() {
+  std::lock_guard<std::mutex> lk(mu_);
+  return std::vector<JobResult>(std::make_move_iterator(results_.begin()),
+                                std::make_move_iterator(results_.end()));
+}
+
+void run_jobs(Try& w, JobQueue& q) {
+  JobQueue::Taken t;
+  while (q.take(t)) {
+    if (q.cancelled(t.key)) {
+      q.deliver(t.index, {});
+      continue;
+    }
+    try {
+      JobMonitor monitor(q, t.key);
+      q.deliver(t.index, w.run_job(q.setup(), *t.job, &monitor));
+    } catch (const std::bad_alloc&) {
+      // rethrown as it is by the driver, for the caller to name (the run says what to do)
+      q.fail_out_of_memory();
+      q.deliver(t.index, {});
+    } catch (const std::exception& e) {
+      q.fail(e.what());
+      q.deliver(t.index, {});
+    }
+  }
+}
+
+std::vector<std::thread> WorkerPool::start(JobQueue& q) {
+  while (workers_.size() < static_cast<size_t>(n_)) workers_.push_back(std::make_unique<Try>(x_));
+  for (auto& w : workers_) w->adopt(q.setup());
+  std::vector<std::thread> threads;
+  for (auto& w : workers_) threads.emplace_back([&w, &q] { run_jobs(*w, q); });
+  return threads;
+}
+
+bool search_split(Try& root, const HalfPhase& h, TryMonitor& monitor, double split, JobQueue& q,
+                  const std::function<std::vector<std::thread>(JobQueue&)>& start_executors,
+                  SplitCounts& counts) {
+  std::vector<std::thread> executors = start_executors(q);
+
+  // the top of the tree, here; the subtrees in the executors
+  bool own = false;
+  std::string error;
+  try {
+    Coordinator coordinator(q, split, monitor, counts.jobs_handed_out);
+    own = root.search(h.root, h.ring, h.first, 0, h.P, &coordinator);
+  } catch (const std::bad_alloc&) {
+    q.fail_out_of_memory();  // the executors are stopped and joined below, then it is rethrown
+  } catch (const std::exception& e) {
+    error = e.what();
+  }
+  const SearchStats own_end = root.stats();
+  q.close();
+  if (!error.empty() || root.stopped()) q.stop();
+  // wait for the jobs, reporting progress meanwhile
+  while (!q.all_delivered() && !q.stopping()) {
+    q.wait_for_results(std::chrono::milliseconds(200));
+    if (monitor.should_stop()) {
+      root.set_stopped(true);
+      q.stop();
+    }
+    if (!q.stopping()) monitor.progress(own_end + q.stats_so_far());
+  }
+  for (std::thread& th : executors) th.join();
+  if (q.out_of_memory()) throw std::bad_alloc();
+  if (error.empty()) error = q.error();
+  if (!error.empty()) throw Error(error);
+  if (root.stopped()) return false;
+
+  // merge: the sequential search's outcome and counters
+  const std::vector<JobResult> results = q.take_results();
+  const MergedPhase merged = merge_phase(q.take_jobs(), results, own_end, own);
+  root.stats() = merged.stats;
+  if (merged.job == kNoJob) return merged.solved;
+  ++counts.solutions_from_jobs;
+  root.take_solution(h, results[merged.job]);
+  return true;
+}
+
+}  // namespace oops

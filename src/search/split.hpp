@@ -1,0 +1,151 @@
+// A split half phase (docs/search.md, "Phase backends"), the one mechanism of every backend that
+// splits the search: the coordinator walks the top of the tree on the driver's Try as the
+// sequential search would and queues each subtree below a probability as a job, in depth-first
+// order; executors take the jobs in that order and deliver their results; merge_phase gives the
+// sequential search's outcome and counters. ThreadBackend's executors are worker threads
+// (run_jobs); MpiBackend's are those and a thread that sends jobs to the other ranks (mpi.cpp),
+// where each rank's worker threads run them from a JobQueue of its own.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstddef>
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "search/job.hpp"
+#include "search/merge.hpp"
+#include "search/try.hpp"
+
+namespace oops {
+
+// The jobs of one split half phase and their results. A job's key is its place in the
+// coordinator's order: on the coordinator, its index; a remote rank's queue holds the subsequence
+// of jobs sent to it, keyed by the coordinator's indices, so that "an earlier job solved" means
+// the same on every rank.
+class JobQueue {
+ public:
+  // track_deliveries: newly_delivered() lists the results delivered (a rank's receiver sends them
+  // back); off, nothing is kept for it.
+  explicit JobQueue(PhaseSetup setup, bool track_deliveries = false)
+      : setup_(std::move(setup)), track_deliveries_(track_deliveries) {}
+  const PhaseSetup& setup() const { return setup_; }
+
+  // The producer (the coordinator, or a rank's receiver): a job at the end, and the end of them.
+  void push(Job job, size_t key);
+  void close();
+  // How many jobs are queued and not taken yet (the coordinator keeps a bounded lead).
+  size_t untaken() const;
+
+  // Executors. take() blocks until a job is there (true) or none will come (false: closed and
+  // all taken, or stopped); try_take() does not block. `job` stays valid while more are pushed.
+  struct Taken {
+    size_t index = 0, key = 0;
+    const Job* job = nullptr;
+  };
+  bool take(Taken& t);
+  bool try_take(Taken& t);
+  // The result of job `index` (default-constructed, unfinished, for one cancelled before it ran).
+  void deliver(size_t index, JobResult r);
+  // An executor's failure: the phase stops, and the coordinator rethrows it.
+  void fail(const std::string& error);
+  void fail_out_of_memory();
+
+  // Whether job `key` can no longer matter: the phase stops, or an earlier job solved it.
+  bool cancelled(size_t key) const {
+    return stop_.load(std::memory_order_relaxed) ||
+           !job_needed(key, first_solved_.load(std::memory_order_relaxed));
+  }
+  void stop();
+  bool stopping() const { return stop_.load(); }
+  // A solution in job `key` found elsewhere (another rank): later jobs are cut.
+  void solved_at(size_t key);
+  size_t first_solved() const { return first_solved_.load(); }
+
+  // Waits (at most `timeout`): for a job to take, the end of the jobs or a stop (a sender to
+  // other ranks); for a result (the coordinator); for a tracked delivery or a stop (a rank's
+  // receiver).
+  void wait_for_work(std::chrono::microseconds timeout);
+  void wait_for_results(std::chrono::microseconds timeout);
+  void wait_for_delivery(std::chrono::microseconds timeout);
+  // Whether every job pushed has a result (jobs skipped or cancelled included).
+  bool all_delivered() const;
+  // Whether no job will be taken any more (closed and all taken, or stopped).
+  bool drained() const;
+  // The jobs delivered since the last call, by index, in the order delivered (a receiver sends
+  // their results back).
+  std::vector<size_t> newly_delivered();
+  // The counters of the results so far (progress).
+  SearchStats stats_so_far() const;
+  // The failure an executor reported ("" if none), and whether it ran out of memory.
+  std::string error() const;
+  bool out_of_memory() const;
+
+  // After all executors ended: the jobs and results, moved out.
+  std::vector<Job> take_jobs();
+  std::vector<JobResult> take_results();
+  JobResult& result(size_t index) { return results_[index]; }
+  size_t key(size_t index) const;
+
+ private:
+  void solved_at_locked(size_t key);
+
+  PhaseSetup setup_;
+  bool track_deliveries_;
+  mutable std::mutex mu_;
+  std::condition_variable work_cv_, done_cv_;
+  std::deque<Job> jobs_;  // a deque: a reference to a job stays valid while more come
+  std::deque<size_t> keys_;
+  std::deque<JobResult> results_;
+  std::vector<size_t> delivered_;  // delivered since the last newly_delivered() (if tracked)
+  size_t next_ = 0;                // the next job an executor takes
+  size_t finished_ = 0;            // jobs with a result
+  bool closed_ = false;
+  std::atomic<size_t> first_solved_{kNoJob};
+  std::atomic<bool> stop_{false};
+  std::string error_;
+  bool out_of_memory_ = false;
+};
+
+// A worker: takes the queue's jobs, one after another, and runs them on `w` (which has adopted
+// the queue's setup), until none will come. Failures go to the queue.
+void run_jobs(Try& w, JobQueue& q);
+
+// Worker Trys of one experiment, kept from phase to phase (with their tapes): for a split phase,
+// each adopts the queue's setup and runs its jobs (run_jobs) in a thread of its own.
+class WorkerPool {
+ public:
+  WorkerPool(const Experiment& x, int workers) : x_(x), n_(workers) {}
+  // The threads (none for a pool of 0), to be joined once the queue is drained.
+  std::vector<std::thread> start(JobQueue& q);
+  void reset() { workers_.clear(); }
+  int size() const { return n_; }
+
+ private:
+  const Experiment& x_;
+  int n_;
+  std::vector<std::unique_ptr<Try>> workers_;
+};
+
+// What a backend counts over its split phases (tests, and the MPI test's check that ranks > 0
+// really searched).
+struct SplitCounts {
+  uint64_t jobs_handed_out = 0, solutions_from_jobs = 0;
+};
+
+// Searches the half phase `h` split: `q` (made from root.setup(h)) receives a job for every
+// subtree whose probability is at most `split`; `start_executors` starts the threads that run
+// them (it gets the queue; they must end once q.drained() and their jobs are delivered). Returns
+// as root.search() on its own would (PhaseBackend::search), rethrowing an executor's failure.
+bool search_split(Try& root, const HalfPhase& h, TryMonitor& monitor, double split, JobQueue& q,
+                  const std::function<std::vector<std::thread>(JobQueue&)>& start_executors,
+                  SplitCounts& counts);
+
+}  // namespace oops
