@@ -16,3 +16,14 @@ endif()
 # oops only faster must keep every one
 add_test(NAME bench_signatures COMMAND oops bench --check)
 set_tests_properties(bench_signatures PROPERTIES TIMEOUT 600)
+
+# the MPI backend under mpirun (docs/cluster.md), only where CMake found MPI and its launcher
+if(OOPS_HAVE_MPI AND MPIEXEC_EXECUTABLE)
+  add_executable(oops_mpi_tests mpi/cluster_test.cpp)
+  target_link_libraries(oops_mpi_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main)
+  target_compile_definitions(oops_mpi_tests PRIVATE OOPS_BINARY="$<TARGET_FILE:oops>"
+                             OOPS_MPIEXEC="${MPIEXEC_EXECUTABLE}"
+                             OOPS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  add_dependencies(oops_mpi_tests oops)
+  gtest_discover_tests(oops_mpi_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+endif()

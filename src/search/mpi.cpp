@@ -312,7 +312,7 @@ class MpiBackend final : public PhaseBackend {
         if (q.drained() && none_in_flight) break;
         if (busy) {
           idle.reset();
-        } else if (room) {
+        } else if (room && !q.drained()) {
           q.wait_for_work(idle.next());  // a new job wakes it at once
         } else {
           idle.sleep();

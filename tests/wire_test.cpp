@@ -1,0 +1,137 @@
+// The pieces of a split phase as bytes (src/search/wire.hpp): every field survives the trip
+// exactly, garbled bytes are an Error, and a phase whose setup, jobs and results all travel as
+// bytes (as between MPI ranks, docs/cluster.md) ends exactly as the sequential search.
+#include "search/wire.hpp"
+
+#include <gtest/gtest.h>
+
+#include <thread>
+
+#include "domains/registry.hpp"
+#include "search/split.hpp"
+
+namespace oops {
+namespace {
+
+SearchStats some_stats(uint64_t k) {
+  return {k, 2 * k + 1, (uint64_t{1} << 63) + k, (Time{1} << 62) + static_cast<Time>(k)};
+}
+
+TEST(Wire, PhaseSetupRoundTrip) {
+  PhaseSetup s;
+  s.code = {0, 5, 7, 123, 2147483647};
+  s.a_frozen = 3;
+  s.a_last = 2;
+  s.discovered = {{1, 2}, {3, 3}};
+  s.running_start = 4;
+  s.tasks = {{0, 1}, {1, (int64_t{1} << 40) + 3}};
+  s.T = Time{1} << 50;
+  s.root = 3;
+  s.ring = {0, 1};
+  s.first = 1;
+  s.P = 0.5 * 0.1234567890123456789 / 3;  // not exact in decimal: it must come back bit for bit
+  s.continue_root = false;
+  const PhaseSetup d = decode_setup(encode(s));
+  EXPECT_EQ(d.code, s.code);
+  EXPECT_EQ(d.a_frozen, s.a_frozen);
+  EXPECT_EQ(d.a_last, s.a_last);
+  EXPECT_EQ(d.discovered, s.discovered);
+  EXPECT_EQ(d.running_start, s.running_start);
+  ASSERT_EQ(d.tasks.size(), 2u);
+  EXPECT_EQ(d.tasks[1].family, 1u);
+  EXPECT_EQ(d.tasks[1].instance, s.tasks[1].instance);
+  EXPECT_EQ(d.T, s.T);
+  EXPECT_EQ(d.root, s.root);
+  EXPECT_EQ(d.ring, s.ring);
+  EXPECT_EQ(d.first, s.first);
+  EXPECT_EQ(d.P, s.P);
+  EXPECT_EQ(d.continue_root, s.continue_root);
+}
+
+TEST(Wire, JobAndResultRoundTrip) {
+  const Job j{{4, 5, 6}, {7, 9, 11}, some_stats(17)};
+  const std::vector<uint8_t> keyed = encode_keyed(123456789012345ull, encode(j));
+  std::vector<uint8_t> body;
+  EXPECT_EQ(decode_key(keyed, body), 123456789012345ull);
+  const Job d = decode_job(body);
+  EXPECT_EQ(d.path, j.path);
+  EXPECT_EQ(d.batch, j.batch);
+  EXPECT_EQ(d.before, j.before);
+
+  JobResult r;
+  r.finished = true;
+  r.solved = true;
+  r.stats = some_stats(3);
+  r.solution = {8, 9};
+  r.results = {nlohmann::json(), nlohmann::json{{"reached_m", 0.1 + 0.2}, {"moves", 7}}};
+  const JobResult e = decode_result(encode(r));
+  EXPECT_TRUE(e.finished);
+  EXPECT_TRUE(e.solved);
+  EXPECT_EQ(e.stats, r.stats);
+  EXPECT_EQ(e.solution, r.solution);
+  EXPECT_EQ(e.results, r.results);
+}
+
+TEST(Wire, GarbledBytesAreAnError) {
+  const std::vector<uint8_t> job = encode(Job{{1}, {2}, {}});
+  EXPECT_THROW(decode_setup(job), Error);  // a job is no setup
+  EXPECT_THROW(decode_job({0xff, 0x00, 0x13}), Error);
+  EXPECT_THROW(decode_result(std::vector<uint8_t>(job.begin(), job.begin() + 3)), Error);
+  std::vector<uint8_t> body;
+  EXPECT_THROW(decode_key({1, 2, 3}, body), Error);
+}
+
+class NeverStop final : public TryMonitor {
+ public:
+  bool should_stop() override { return false; }
+};
+
+// search_split with executors that see the phase only as bytes, as a rank > 0 does: each adopts
+// the decoded setup and runs decoded jobs, and its results are decoded before the merge.
+TEST(Wire, APhaseThroughBytesEndsAsTheSequentialSearch) {
+  const Experiment x = load_experiment("symmetry");
+  for (int phase = 6; phase <= 13; ++phase) {
+    Try seq(x), coord(x);
+    const Addr root = seq.model().a_frozen;
+    const HalfPhase h{root, root + 1, {0}, 0, 1.0};
+    seq.set_T(Time{1} << phase);
+    coord.set_T(Time{1} << phase);
+    seq.begin_half(h);
+    const bool solved = seq.search(h.root, h.ring, h.first, 0, h.P);
+
+    coord.begin_half(h);
+    JobQueue q(coord.setup(h));
+    Try remote_a(x), remote_b(x);
+    SplitCounts counts;
+    NeverStop monitor;
+    const bool split_solved = search_split(
+        coord, h, monitor, h.P / 64, q,
+        [&](JobQueue& jobs) {
+          std::vector<std::thread> ts;
+          for (Try* w : {&remote_a, &remote_b})
+            ts.emplace_back([w, &jobs] {
+              const PhaseSetup setup = decode_setup(encode(jobs.setup()));
+              w->adopt(setup);
+              JobQueue::Taken t;
+              while (jobs.take(t)) {
+                const Job job = decode_job(encode(*t.job));
+                jobs.deliver(t.index, decode_result(encode(w->run_job(setup, job, nullptr))));
+              }
+            });
+          return ts;
+        },
+        counts);
+    EXPECT_EQ(split_solved, solved) << "phase " << phase;
+    EXPECT_EQ(coord.stats(), seq.stats()) << "phase " << phase;
+    EXPECT_GT(counts.jobs_handed_out, 0u) << "phase " << phase;
+    if (solved) {
+      ASSERT_EQ(coord.model().a_frozen, seq.model().a_frozen) << "phase " << phase;
+      for (Addr a = root + 1; a <= seq.model().a_frozen; ++a)
+        EXPECT_EQ(coord.model().code[static_cast<size_t>(a)],
+                  seq.model().code[static_cast<size_t>(a)]);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace oops
