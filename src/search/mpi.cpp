@@ -34,21 +34,6 @@ int launched_ranks() {
   return 0;
 }
 
-// What must be the same in every rank's binary for the ranks to search alike: the instruction
-// table (names, stack effects, costs), the wire format, the byte order and the compiler.
-std::string build_id() {
-  std::string s = "wire " + std::to_string(kWireVersion) + "\n";
-  for (const PrimitiveInfo& p : primitives())
-    s += std::string(p.name) + " " + p.group + " " + std::to_string(p.pops) + " " +
-         std::to_string(p.pushes) + " " + p.cost + "\n";
-  const uint32_t one = 1;
-  unsigned char first_byte;
-  std::memcpy(&first_byte, &one, 1);
-  s += first_byte == 1 ? "little-endian\n" : "big-endian\n";
-  s += __VERSION__;
-  return hex64(fnv1a(s));
-}
-
 }  // namespace
 
 std::string experiment_id(const Experiment& x) {
@@ -82,6 +67,21 @@ std::unique_ptr<PhaseBackend> Cluster::backend(const Experiment&, int, double, d
 #else
 
 namespace {
+
+// What must be the same in every rank's binary for the ranks to search alike: the instruction
+// table (names, stack effects, costs), the wire format, the byte order and the compiler.
+std::string build_id() {
+  std::string s = "wire " + std::to_string(kWireVersion) + "\n";
+  for (const PrimitiveInfo& p : primitives())
+    s += std::string(p.name) + " " + p.group + " " + std::to_string(p.pops) + " " +
+         std::to_string(p.pushes) + " " + p.cost + "\n";
+  const uint32_t one = 1;
+  unsigned char first_byte;
+  std::memcpy(&first_byte, &one, 1);
+  s += first_byte == 1 ? "little-endian\n" : "big-endian\n";
+  s += __VERSION__;
+  return hex64(fnv1a(s));
+}
 
 MPI_Comm g_comm = MPI_COMM_NULL;  // the run's own communicator (a duplicate of MPI_COMM_WORLD)
 
@@ -195,6 +195,10 @@ std::vector<uint8_t> bytes_of(const std::string& s) { return {s.begin(), s.end()
 std::string text_of(const std::vector<uint8_t>& b) { return {b.begin(), b.end()}; }
 std::vector<uint8_t> key_bytes(uint64_t key) { return encode_keyed(key, {}); }
 
+constexpr size_t kJobsAheadPerRank = 8;
+// the longest sleep between polls during a split phase
+constexpr std::chrono::microseconds kLongestPhasePoll{200};
+
 // Rank 0's backend: search_split with its own workers and a sender to the other ranks.
 class MpiBackend final : public PhaseBackend {
  public:
@@ -204,9 +208,10 @@ class MpiBackend final : public PhaseBackend {
         split_fraction_(split_fraction),
         min_budget_(min_budget),
         local_(x, threads[0] > 1 ? threads[0] : 0) {
-    // each rank holds one job beyond its threads, so that a thread that ends one finds the next
+    // each rank holds jobs beyond its threads, so that a thread that ends one finds the next
+    // without waiting for a message (small jobs take microseconds, a message tens of them)
     for (size_t r = 1; r < threads.size(); ++r)
-      capacity_.push_back(static_cast<size_t>(std::max(1, threads[r])) + 1);
+      capacity_.push_back(static_cast<size_t>(std::max(1, threads[r])) + kJobsAheadPerRank);
   }
 
   bool search(Try& root, const HalfPhase& h, TryMonitor& monitor) override {
@@ -243,7 +248,7 @@ class MpiBackend final : public PhaseBackend {
       std::vector<bool> dropped;  // by index: delivered as cancelled, a late result is dropped
       size_t cut_sent = kNoJob;
       bool stop_sent = false;
-      Backoff idle(std::chrono::milliseconds(1));
+      Backoff idle(kLongestPhasePoll);
       auto drop_if = [&](auto&& pred) {
         for (auto& jobs : in_flight)
           for (auto it = jobs.begin(); it != jobs.end();) {
@@ -437,7 +442,7 @@ void Cluster::serve(const Experiment& x, int threads) {
     if (m.tag != SETUP) throw Error("cluster: an unexpected message from rank 0");
     JobQueue q(decode_setup(m.bytes), true);
     std::vector<std::thread> workers = pool.start(q);
-    Backoff idle(std::chrono::milliseconds(1));
+    Backoff idle(kLongestPhasePoll);
     try {
       for (bool phase_over = false; !phase_over;) {
         bool busy = false;
