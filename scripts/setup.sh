@@ -15,7 +15,9 @@ set -euo pipefail
 # (swrast/llvmpipe, in libgl1-mesa-dri) to draw without a display or GPU, ffmpeg for videos;
 # clang-format: .ci/run checks that the sources are formatted as .clang-format says; the Python
 # package: pybind11-dev and python3-dev to build it, python3-pytest to test it, python3-venv to
-# install it into a virtual environment, docs/python.md)
+# install it into a virtual environment, docs/python.md; libopenmpi-dev and openmpi-bin: the MPI
+# backend, mpirun -n N oops run (docs/cluster.md), and its tests; without them oops builds without
+# it)
 PACKAGES=(
   build-essential cmake ninja-build g++ clang clang-format
   googletest libgtest-dev libbenchmark-dev
@@ -24,6 +26,7 @@ PACKAGES=(
   gnuplot-nox chromium libpng-dev
   libegl-dev libegl-mesa0 libgl1-mesa-dri ffmpeg
   pybind11-dev python3-dev python3-pytest python3-venv
+  libopenmpi-dev openmpi-bin
 )
 
 die() {

@@ -11,6 +11,8 @@
 
 namespace oops {
 
+class Cluster;
+
 struct RunOptions {
   std::string out_dir;         // empty: a new directory under runs/
   bool catch_signals = false;  // SIGINT/SIGTERM stop the search cleanly (the CLI sets this)
@@ -29,6 +31,13 @@ struct RunOptions {
   // that called run_experiment/resume_experiment. Returning false stops the run as a signal does
   // (the last checkpoint is kept).
   std::function<bool(const nlohmann::json&)> on_event;
+  // How phases are split into jobs (0: the searcher's defaults): phases with a budget P*T below
+  // split_budget run unsplit, and subtrees below split_fraction of a phase's probability become
+  // jobs. Results do not depend on them (docs/cluster.md).
+  double split_fraction = 0, split_budget = 0;
+  // An MPI cluster whose rank 0 this process is (docs/cluster.md): the large phases are searched
+  // on all its ranks. nullptr: this process alone.
+  Cluster* cluster = nullptr;
 };
 
 // Runs the experiment's task sequence, writing the run directory (summary.json, events.jsonl,
