@@ -15,7 +15,8 @@ set -euo pipefail
 # (swrast/llvmpipe, in libgl1-mesa-dri) to draw without a display or GPU, ffmpeg for videos;
 # clang-format: .ci/run checks that the sources are formatted as .clang-format says; the Python
 # package: pybind11-dev and python3-dev to build it, python3-pytest to test it, python3-venv to
-# install it into a virtual environment, docs/python.md; libopenmpi-dev and openmpi-bin: the MPI
+# install it into a virtual environment, python3-matplotlib and python3-nbformat for its example
+# script and notebook (examples/), docs/python.md; libopenmpi-dev and openmpi-bin: the MPI
 # backend, mpirun -n N oops run (docs/cluster.md), and its tests; without them oops builds without
 # it)
 PACKAGES=(
@@ -25,7 +26,7 @@ PACKAGES=(
   libmujoco-dev libqhull-dev libgl-dev
   gnuplot-nox chromium libpng-dev
   libegl-dev libegl-mesa0 libgl1-mesa-dri ffmpeg
-  pybind11-dev python3-dev python3-pytest python3-venv
+  pybind11-dev python3-dev python3-pytest python3-venv python3-matplotlib python3-nbformat
   libopenmpi-dev openmpi-bin
 )
 

@@ -26,7 +26,16 @@ from . import _oops
 Error = _oops.Error
 Error.__doc__ = "An oops error: a malformed experiment, program, run directory or argument."
 
-__all__ = ["Error", "Experiment", "Run", "run", "resume", "load", "exec", "instructions"]
+Tape = _oops.Tape
+Tape.__doc__ = """A task tape as a domain written in Python sees it (register_domain).
+
+n: the instance; dp, Dp: the depths of ds and Ds; ds(k), Ds(k): entry k (1 = bottom);
+ds_values(), Ds_values(): the whole stacks, bottom first; cells, cell(i): the domain's own cells
+(i = 0..cells-1, as many as state_cells(n) asked for). In init() only: push(v), push_D(v) and
+set_cell(i, v). A view is valid only during the call it is passed to."""
+
+__all__ = ["Error", "Experiment", "Run", "Tape", "run", "resume", "load", "exec", "instructions",
+           "register_domain", "domains"]
 
 
 class Experiment:
@@ -201,3 +210,33 @@ def instructions(experiment: ExperimentLike, domain: str = "") -> List[Dict[str,
     """The instruction table of ``oops instructions``: one dict per token (opcode, name, group,
     pops, pushes, probability in the family's first tasks, cost)."""
     return _oops.instructions(_experiment(experiment), domain)
+
+
+def register_domain(domain: Any, name: Optional[str] = None) -> None:
+    """Registers a task domain written in Python, for the experiments loaded after it.
+
+    `domain` is an object (or a class, made with no arguments) with
+        init(tape, n)       writes instance n's inputs: tape.push(v) onto ds, tape.push_D(v),
+                            tape.set_cell(i, v)
+        solved(tape)        the goal test after every instruction: a bool, or (bool, cost) with the
+                            time units it costs (default 1; the built-in domains charge the cells
+                            they read)
+    and optionally check_instance(n) (raise for no instance), state_cells(n) (how many cells of
+    its own a tape needs, default 0) and results(tape) (a dict for summary.json). Its `name`
+    attribute, or `name`, is what experiments give as `domain = "..."`.
+
+    Every call takes the GIL, so a Python domain searches far slower than a C++ one
+    (docs/python.md gives the figure). It must be deterministic, as every domain: the same
+    tape, the same answer. An exception it raises stops the run (the last checkpoint is kept)
+    and is raised as oops.Error once the run returns.
+    """
+    obj = domain() if isinstance(domain, type) else domain
+    n = name if name is not None else getattr(obj, "name", None)
+    if not isinstance(n, str) or not n:
+        raise Error("register_domain: give the domain a name (a `name` attribute or name=...)")
+    _oops.register_domain(n, obj)
+
+
+def domains() -> List[str]:
+    """The names of the registered domains: the built-in ones, then those of register_domain."""
+    return _oops.domain_names()

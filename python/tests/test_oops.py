@@ -5,6 +5,7 @@ import os
 import signal
 import subprocess
 import sys
+import tempfile
 import textwrap
 import threading
 import time
@@ -208,3 +209,32 @@ def test_help_and_docstrings():
               oops.Run):
         assert f.__doc__ and len(f.__doc__) > 40
     assert os.path.exists(os.path.join(os.path.dirname(oops.__file__), "__init__.pyi"))
+
+
+def test_the_example_script_plots_the_runs_phases(tmp_path):
+    pytest.importorskip("matplotlib")
+    script = os.path.join(os.path.dirname(__file__), "../../examples/symmetry_phases.py")
+    png = tmp_path / "t.png"
+    out = subprocess.run([sys.executable, script, "--tasks", "3", "--out", str(tmp_path / "r"),
+                          "--png", str(png)], capture_output=True, text=True, env=dict(os.environ))
+    assert out.returncode == 0, out.stderr
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    tasks = oops.load(tmp_path / "r").tasks
+    assert [line.split()[-1] for line in out.stdout.splitlines()[:3]] == [
+        f"2^{t['T'].bit_length() - 1}" for t in tasks]
+
+
+def test_the_notebook_runs(tmp_path, monkeypatch):
+    nbformat = pytest.importorskip("nbformat")
+    pytest.importorskip("matplotlib")
+    import matplotlib
+    matplotlib.use("Agg")
+    path = os.path.join(os.path.dirname(__file__), "../../examples/symmetry_phases.ipynb")
+    nb = nbformat.read(path, as_version=4)
+    nbformat.validate(nb)
+    monkeypatch.setattr(tempfile, "mkdtemp", lambda prefix="": str(tmp_path))
+    scope = {}
+    for cell in nb.cells:
+        if cell.cell_type == "code":
+            exec(compile(cell.source, path, "exec"), scope)
+    assert len(scope["run"].tasks) == 8 and len(scope["Ts"]) == 8

@@ -7,9 +7,24 @@
 
 namespace oops {
 
-const DomainList& domains() {
-  static const DomainList all = {&Symmetry::instance(), &Hanoi::instance(), &Snake::instance()};
+namespace {
+
+DomainList& registered() {
+  static DomainList all = {&Symmetry::instance(), &Hanoi::instance(), &Snake::instance()};
   return all;
+}
+
+}  // namespace
+
+const DomainList& domains() { return registered(); }
+
+void register_domain(std::shared_ptr<const Domain> d) {
+  static std::vector<std::shared_ptr<const Domain>> kept;  // domains() holds plain pointers
+  if (!d) throw Error("register_domain: no domain");
+  if (find_domain(d->name()))
+    throw Error("a domain called '" + d->name() + "' is registered already");
+  kept.push_back(d);
+  registered().push_back(d.get());
 }
 
 const Domain* find_domain(const std::string& name) { return find_domain(domains(), name); }

@@ -4,6 +4,7 @@
 // reach the plug-ins only through here.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,10 @@ namespace oops {
 
 // Every registered domain, and the one called `name` (nullptr if none).
 const DomainList& domains();
+// Adds a domain made at run time (a domain written in Python: docs/python.md) to domains(), for
+// the experiments loaded after it; it is kept for the life of the process. Throws Error if a
+// domain of its name exists. Not while a search runs (the list is not locked).
+void register_domain(std::shared_ptr<const Domain> d);
 const Domain* find_domain(const std::string& name);
 // The instructions of all registered domains (a language may name any of them; one executed on
 // another domain's tape halts).

@@ -1,0 +1,125 @@
+"""A task domain written in Python (oops.register_domain; docs/python.md)."""
+
+import os
+
+import pytest
+
+import oops
+
+
+class Affine:
+    """n -> 2n + 1: the input n on ds; solved when the top of ds is 2n + 1 (costs one unit)."""
+
+    name = "affine"
+
+    def check_instance(self, n):
+        if not 1 <= n <= 1000:
+            raise ValueError(f"n = {n} is not in 1..1000")
+
+    def init(self, tape, n):
+        tape.push(n)
+
+    def solved(self, tape):
+        return tape.dp >= 1 and tape.ds(tape.dp) == 2 * tape.n + 1
+
+    def results(self, tape):
+        return {"top": tape.ds(tape.dp) if tape.dp else None}
+
+
+class Faulty:
+    """Solves nothing, and raises once a program has pushed three values."""
+
+    name = "faulty"
+
+    def init(self, tape, n):
+        tape.push(n)
+
+    def solved(self, tape):
+        if tape.dp >= 3:
+            raise ZeroDivisionError("three values")
+        return False
+
+
+oops.register_domain(Affine)
+oops.register_domain(Faulty())
+
+LANGUAGE = """
+[language]
+instructions = ["c1", "c2", "inc", "dec", "add", "sub", "mul", "by2", "del", "ex"]
+"""
+
+
+def experiment(domain, first=1, last=4):
+    return oops.Experiment.from_toml(
+        f'name = "py-{domain}"\ndescription = "a domain written in Python"\n{LANGUAGE}\n'
+        f'[[tasks]]\ndomain = "{domain}"\ninstances = [{first}, {last}]\n', f"{domain}.toml")
+
+
+def comparable(summary):
+    for t in summary["tasks"]:
+        t.pop("wall_s", None)
+        t.pop("work", None)
+    summary["totals"].pop("wall_s", None)
+    summary["totals"].pop("work", None)
+    return summary
+
+
+def test_the_search_solves_a_python_domains_tasks(tmp_path):
+    assert "affine" in oops.domains() and oops.domains()[:3] == ["symmetry", "hanoi", "snake"]
+    x = experiment("affine")
+    r = oops.run(x, out=tmp_path / "one")
+    assert [t["solved"] for t in r.tasks] == [True] * 4
+    # each task's results come from results(): the top of ds is 2n + 1
+    assert [t["top"] for t in r.tasks] == [2 * t["instance"] + 1 for t in r.tasks]
+    # the last solution, run again without search, solves its instance as the search said
+    last = r.tasks[-1]
+    o = oops.exec(x, last["program"], instance=last["instance"])
+    assert o["outcome"] == "solved" and o["top"] == 2 * last["instance"] + 1
+    # deterministic, with the GIL taken by every worker thread too
+    again = oops.run(x, out=tmp_path / "two", threads=2)
+    assert comparable(again.summary) == comparable(r.summary)
+
+
+def test_its_instances_and_errors_are_checked():
+    with pytest.raises(oops.Error, match=r"affine: instance n = 0: .*not in 1\.\.1000"):
+        experiment("affine", first=0)
+    with pytest.raises(oops.Error, match="already"):
+        oops.register_domain(Affine)
+    with pytest.raises(oops.Error, match="no solved"):
+        oops.register_domain(type("NoGoal", (), {"name": "nogoal", "init": lambda s, t, n: None}))
+    with pytest.raises(oops.Error, match="name"):
+        oops.register_domain(type("Anonymous", (), {"init": None, "solved": None}))
+
+
+def test_an_exception_in_the_domain_stops_the_run_and_is_raised(tmp_path):
+    with pytest.raises(oops.Error, match=r"domain faulty: solved: ZeroDivisionError: three values"):
+        oops.run(experiment("faulty"), out=tmp_path / "f")
+    run = oops.load(tmp_path / "f")
+    assert not run.finished and os.path.exists(tmp_path / "f" / "checkpoint.json")
+    # the failure is not kept for the next call
+    assert oops.exec(experiment("affine"), "c2 mul inc", instance=3)["outcome"] == "solved"
+    with pytest.raises(oops.Error, match="three values"):
+        oops.exec(experiment("faulty"), "c1 c1 c1")
+
+
+def test_a_tape_view_is_only_valid_during_its_call():
+    kept = []
+
+    class Keeper:
+        name = "keeper"
+
+        def init(self, tape, n):
+            kept.append(tape)
+            tape.push(n)
+
+        def solved(self, tape):
+            with pytest.raises(oops.Error, match="only init"):
+                tape.push(1)
+            with pytest.raises(oops.Error, match="not in 1..dp"):
+                tape.ds(tape.dp + 1)
+            return True
+
+    oops.register_domain(Keeper)
+    assert oops.exec(experiment("keeper"), "c1", instance=1)["outcome"] == "solved"
+    with pytest.raises(oops.Error, match="after the call"):
+        kept[0].dp
