@@ -117,7 +117,8 @@ target_link_libraries(oops_render PRIVATE OpenGL::EGL PNG::PNG)
 oops_layer(domains SOURCES src/domains/registry.cpp src/domains/symmetry/symmetry.cpp
                            src/domains/hanoi/hanoi.cpp src/domains/snake/snake.cpp
                            src/domains/snake/world.cpp src/domains/snake/view.cpp
-                           src/domains/snake/drawing.cpp
+                           src/domains/snake/drawing.cpp src/domains/examples/examples.cpp
+                           src/domains/examples/example_files.cpp
                    DEPENDS experiment render)
 target_link_libraries(oops_domains PRIVATE mujoco::mujoco)
 # src/run: oops exec, run directories and checkpoints, plots, report, scorecard, bench, sweep,

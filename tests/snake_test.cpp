@@ -34,7 +34,7 @@ Experiment snake_experiment(const nlohmann::json& options = nlohmann::json::obje
   if (!options.empty()) {
     nlohmann::json o = x.families[0].options;
     for (auto& [k, v] : options.items()) o[k] = v;
-    x.families[0].configured = Snake::instance().configure(o);
+    x.families[0].configured = Snake::instance().configure(o, "");
     x.families[0].domain = x.families[0].configured.get();
     x.families[0].options = o;
   }
@@ -138,9 +138,9 @@ TEST(SnakeModel, BadModelsAreErrors) {
 }
 
 TEST(SnakeModel, ExperimentOptions) {
-  EXPECT_THROW(Snake::instance().configure({{"wings", 2}}), Error);
-  EXPECT_THROW(Snake::instance().configure({{"k", -1}}), Error);
-  EXPECT_THROW(Snake::instance().configure({{"model", "no-such-snake"}}), Error);
+  EXPECT_THROW(Snake::instance().configure({{"wings", 2}}, ""), Error);
+  EXPECT_THROW(Snake::instance().configure({{"k", -1}}, ""), Error);
+  EXPECT_THROW(Snake::instance().configure({{"model", "no-such-snake"}}, ""), Error);
   Experiment x = snake_experiment();
   const Snake& s = snake_of(x);
   EXPECT_EQ(s.config().k, 100);

@@ -1,6 +1,7 @@
 // The registered domains: adding a domain is one line here.
 #include "domains/registry.hpp"
 
+#include "domains/examples/examples.hpp"
 #include "domains/hanoi/hanoi.hpp"
 #include "domains/snake/snake.hpp"
 #include "domains/symmetry/symmetry.hpp"
@@ -8,7 +9,8 @@
 namespace oops {
 
 const DomainList& domains() {
-  static const DomainList all = {&Symmetry::instance(), &Hanoi::instance(), &Snake::instance()};
+  static const DomainList all = {&Symmetry::instance(), &Hanoi::instance(), &Snake::instance(),
+                                 &Examples::instance()};
   return all;
 }
 
@@ -20,8 +22,9 @@ Experiment load_experiment(const std::string& name_or_path) {
   return load_experiment(name_or_path, domains());
 }
 
-Experiment parse_experiment(const std::string& toml_text, const std::string& source_name) {
-  return parse_experiment(toml_text, source_name, domains());
+Experiment parse_experiment(const std::string& toml_text, const std::string& source_name,
+                            const std::string& dir) {
+  return parse_experiment(toml_text, source_name, domains(), dir);
 }
 
 }  // namespace oops

@@ -1,7 +1,7 @@
-// The registry: the built-in domains (symmetry, hanoi, snake), the one place that lists them, and
-// the experiment loader over them. Adding a domain is one line in registry.cpp. The layers below
-// (machine, experiment, search) take domains as a DomainList; the run layer and the command line
-// reach the plug-ins only through here.
+// The registry: the built-in domains (symmetry, hanoi, snake, examples), the one place that lists
+// them, and the experiment loader over them. Adding a domain is one line in registry.cpp. The
+// layers below (machine, experiment, search) take domains as a DomainList; the run layer and the
+// command line reach the plug-ins only through here.
 #pragma once
 
 #include <string>
@@ -21,6 +21,7 @@ std::vector<DomainInstruction> all_domain_instructions();
 
 // load_experiment and parse_experiment (experiment/experiment.hpp) with the registered domains.
 Experiment load_experiment(const std::string& name_or_path);
-Experiment parse_experiment(const std::string& toml_text, const std::string& source_name);
+Experiment parse_experiment(const std::string& toml_text, const std::string& source_name,
+                            const std::string& dir = "");
 
 }  // namespace oops

@@ -330,10 +330,24 @@ void parse_paper(const toml::node& n, const Where& w, const Language& lang, Expe
   }
 }
 
+// A run directory writes each data file at its path below itself: only a relative path without
+// ".." may be kept so (the domain checks its options; this guards every domain).
+void add_data_file(Experiment& x, DataFile file, const std::string& at) {
+  const fs::path p(file.path);
+  bool below = !p.empty() && p.is_relative();
+  for (const fs::path& part : p) below = below && part != "..";
+  if (!below)
+    throw Error(at + ": data file '" + file.path +
+                "' must be a relative path inside the experiment's folder");
+  for (const DataFile& d : x.data_files)
+    if (d.path == file.path) return;
+  x.data_files.push_back(std::move(file));
+}
+
 }  // namespace
 
 Experiment parse_experiment(const std::string& text, const std::string& source_name,
-                            const DomainList& domains) {
+                            const DomainList& domains, const std::string& dir) {
   Where w{source_name};
   toml::table root;
   try {
@@ -347,6 +361,7 @@ Experiment parse_experiment(const std::string& text, const std::string& source_n
              "the experiment", w);
   Experiment x;
   x.path = source_name;
+  x.dir = dir;
   x.known_domains = domains;
   x.text = text;
   const toml::node* name = root.get("name");
@@ -446,11 +461,18 @@ Experiment parse_experiment(const std::string& text, const std::string& source_n
       js << toml::json_formatter{*ot};
       f.options = nlohmann::json::parse(js.str());
       try {
-        f.configured = f.domain->configure(f.options);
+        f.configured = f.domain->configure(f.options, dir);
       } catch (const Error& e) {
         throw Error(w.at(o) + ": " + e.what());
       }
       if (f.configured) f.domain = f.configured.get();
+      for (DataFile& file : f.domain->data_files()) add_data_file(x, std::move(file), w.at(o));
+    }
+    try {
+      f.domain->check_limits(x.limits);
+    } catch (const Error& e) {
+      const toml::node* o = t->get("options");
+      throw Error(w.at(o ? o : t) + ": " + e.what());
     }
     const toml::node* in = t->get("instances");
     const toml::array* ia = in ? in->as_array() : nullptr;
@@ -515,7 +537,7 @@ Experiment load_experiment(const std::string& name_or_path, const DomainList& do
   std::string text;
   if (!read_file_capped(path.string(), kMaxExperimentFileBytes, &text))
     throw Error(path.string() + ": cannot read (" + std::strerror(errno) + ")");
-  return parse_experiment(text, path.string(), domains);
+  return parse_experiment(text, path.string(), domains, path.parent_path().string());
 }
 
 Language Experiment::language() const {

@@ -50,6 +50,9 @@ struct SearchOptions {
 struct Experiment {
   std::string name, description, path;
   std::string text;  // the TOML source, copied into each run directory
+  std::string dir;   // the folder files named in domain options are relative to ("": the current)
+  // the files the families' domains read (Domain::data_files), copied into each run directory
+  std::vector<DataFile> data_files;
   std::vector<std::string> instructions;
   std::map<std::string, Token> pins;
   std::vector<std::string> declarations;
@@ -74,10 +77,11 @@ struct Experiment {
 
 // Loads an experiment by name (experiments/<name>.toml, searched in $OOPS_EXPERIMENTS,
 // ./experiments and the source tree) or by path, its [[tasks]] naming domains of `domains`.
-// Throws Error naming the file, line and key of any problem. The registry
-// (domains/registry.hpp) has the same two functions with the built-in domains.
+// Throws Error naming the file, line and key of any problem. Files that domain options name are
+// relative to the experiment file's folder; parse_experiment takes that folder as `dir`. The
+// registry (domains/registry.hpp) has the same two functions with the built-in domains.
 Experiment load_experiment(const std::string& name_or_path, const DomainList& domains);
 Experiment parse_experiment(const std::string& toml_text, const std::string& source_name,
-                            const DomainList& domains);
+                            const DomainList& domains, const std::string& dir = "");
 
 }  // namespace oops

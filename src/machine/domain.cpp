@@ -2,7 +2,8 @@
 
 namespace oops {
 
-std::shared_ptr<const Domain> Domain::configure(const nlohmann::json& options) const {
+std::shared_ptr<const Domain> Domain::configure(const nlohmann::json& options,
+                                                const std::string& /*experiment_dir*/) const {
   if (options.is_null() || options.empty()) return nullptr;
   throw Error("domain '" + name() + "' takes no options");
 }

@@ -16,14 +16,29 @@
 
 namespace oops {
 
+// A file a configured domain read (the examples domain's JSONL or CSV), by its path relative to
+// the experiment file's folder, with its contents: a run directory keeps a copy at that path
+// beside its experiment.toml, so that resume, show and report load the same data.
+struct DataFile {
+  std::string path;
+  std::string text;
+};
+
 class Domain {
  public:
   virtual ~Domain() = default;
   virtual std::string name() const = 0;
   // A copy of this domain set up by the `options` table of an experiment's [[tasks]] entry (e.g.
   // which robot model to load), or nullptr to use this one as it is. Throws Error on an unknown or
-  // bad option. The default accepts no options.
-  virtual std::shared_ptr<const Domain> configure(const nlohmann::json& options) const;
+  // bad option. A file an option names is relative to `experiment_dir`, the experiment file's
+  // folder ("" is the current one). The default accepts no options.
+  virtual std::shared_ptr<const Domain> configure(const nlohmann::json& options,
+                                                  const std::string& experiment_dir) const;
+  // The files configure() read, which a run directory keeps (DataFile).
+  virtual std::vector<DataFile> data_files() const { return {}; }
+  // Throws Error if some instance cannot be set up within these capacities (e.g. more inputs
+  // than ds holds); the loader calls it once per family.
+  virtual void check_limits(const Limits& /*limits*/) const {}
   // Instructions this domain adds to the languages that name them.
   virtual std::vector<DomainInstruction> instructions() const { return {}; }
   // Throws Error if n is not an instance size of this domain.

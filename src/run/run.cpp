@@ -265,15 +265,33 @@ size_t max_tasks_started_with(const std::string& dir) {
   return n;
 }
 
-// Whether `dir` holds nothing but experiment.toml.tmp, which it then removes: a run killed
-// between its first write's open and rename kept nothing else, and no command could use such a
+// Whether `dir` holds nothing but what a first write that was cut leaves: experiment.toml.tmp and
+// the experiment's data files (written before experiment.toml), or their .tmp files. The .tmp
+// files are removed; the data files are written again. A run killed between its first write's
+// open and the rename of experiment.toml kept nothing else, and no command could use such a
 // directory again otherwise (resume finds no experiment.toml, run a directory not empty).
-bool empty_but_a_cut_write(const std::string& dir) {
+bool empty_but_a_cut_write(const std::string& dir, const Experiment& x) {
+  std::vector<fs::path> leftovers;
   std::error_code ec;
-  for (const auto& e : fs::directory_iterator(dir, ec))
-    if (e.path().filename() != "experiment.toml.tmp") return false;
+  for (auto e = fs::recursive_directory_iterator(dir, ec); !ec && e != fs::end(e);
+       e.increment(ec)) {
+    const std::string rel = fs::relative(e->path(), dir).generic_string();
+    if (e->is_directory()) {
+      bool holds_data = false;  // a folder of a data file's path
+      for (const DataFile& f : x.data_files)
+        holds_data = holds_data || fs::path(f.path).generic_string().rfind(rel + "/", 0) == 0;
+      if (!holds_data) return false;
+      continue;
+    }
+    bool cut = rel == "experiment.toml.tmp";
+    for (const DataFile& f : x.data_files)
+      cut = cut || rel == fs::path(f.path).generic_string() ||
+            rel == fs::path(f.path).generic_string() + ".tmp";
+    if (!cut) return false;
+    if (rel.size() > 4 && rel.substr(rel.size() - 4) == ".tmp") leftovers.push_back(e->path());
+  }
   if (ec) return false;
-  fs::remove(fs::path(dir) / "experiment.toml.tmp", ec);
+  for (const fs::path& p : leftovers) fs::remove(p, ec);
   return !ec;
 }
 
@@ -283,13 +301,20 @@ std::string run_experiment(const Experiment& x, const RunOptions& opt) {
   check_memory(x, estimate_memory(x, opt.threads, opt.max_tasks),
                opt.memory_budget);  // before anything is written
   std::string dir = opt.out_dir.empty() ? new_run_dir(x.name) : opt.out_dir;
-  if (fs::exists(dir) && !fs::is_empty(dir) && !empty_but_a_cut_write(dir))
+  if (fs::exists(dir) && !fs::is_empty(dir) && !empty_but_a_cut_write(dir, x))
     throw Error(dir + ": already exists and is not empty (choose another --out, or oops resume " +
                 dir + ")");
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw Error(dir + ": cannot create (" + ec.message() + ")");
   RunLock lock(dir);
+  // the data files first: a directory with experiment.toml is a run that resume can load
+  for (const DataFile& f : x.data_files) {
+    const fs::path p = fs::path(dir) / f.path;
+    fs::create_directories(p.parent_path(), ec);
+    if (ec) throw Error(p.parent_path().string() + ": cannot create (" + ec.message() + ")");
+    write_file_atomic(p.string(), f.text);
+  }
   write_file_atomic(dir + "/experiment.toml", x.text);
 
   RunLoop run(x, dir, opt);

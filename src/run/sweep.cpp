@@ -206,7 +206,7 @@ void run_sweep(const SweepOptions& opt, std::FILE* out) {
       label += (i ? ", " : "") + opt.axes[i].key + " = " + opt.axes[i].values[g[i]];
     try {
       variants.push_back(
-          parse_experiment(text, base.path + (label.empty() ? "" : " [" + label + "]")));
+          parse_experiment(text, base.path + (label.empty() ? "" : " [" + label + "]"), base.dir));
     } catch (const Error& e) {
       throw Error(std::string("sweep variant: ") + e.what());
     }

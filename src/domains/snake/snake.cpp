@@ -154,7 +154,8 @@ const snake::Robot& Snake::robot() const {
   return *robot_;
 }
 
-std::shared_ptr<const Domain> Snake::configure(const nlohmann::json& options) const {
+std::shared_ptr<const Domain> Snake::configure(const nlohmann::json& options,
+                                               const std::string& /*experiment_dir*/) const {
   if (options.is_null() || options.empty()) return nullptr;
   if (!options.is_object()) throw Error("snake options must be a table");
   SnakeConfig c = cfg_;

@@ -49,7 +49,8 @@ class Snake final : public Domain, public render::Drawable {
   ~Snake() override;
 
   std::string name() const override { return "snake"; }
-  std::shared_ptr<const Domain> configure(const nlohmann::json& options) const override;
+  std::shared_ptr<const Domain> configure(const nlohmann::json& options,
+                                          const std::string& experiment_dir) const override;
   std::vector<DomainInstruction> instructions() const override;
   void check_instance(int64_t n) const override;
   int64_t state_cells(int64_t /*n*/) const override { return CELLS; }

@@ -1,0 +1,59 @@
+// A task family given by input/output examples (docs/domains.md, "The examples domain"): task k
+// pushes example k's inputs onto ds (or Ds) and is solved when the stack's top holds the example's
+// outputs. The examples come from the experiment file or from a JSONL or CSV file beside it.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "machine/domain.hpp"
+
+namespace oops {
+
+// One example: the values pushed before the run and those expected on top after it, both bottom
+// first (the last value is the top of the stack).
+struct Example {
+  std::vector<Value> in, out;
+  bool operator==(const Example&) const = default;
+};
+
+struct ExamplesConfig {
+  std::vector<Example> examples;
+  bool on_Ds = false;        // inputs and outputs on Ds instead of ds
+  bool exact_stack = false;  // the stack must hold the outputs and nothing below them
+  std::vector<DataFile> files;
+};
+
+class Examples final : public Domain {
+ public:
+  // The registered domain, without examples: every family configures its own.
+  static const Examples& instance();
+  explicit Examples(ExamplesConfig config = {});
+  std::string name() const override { return "examples"; }
+  std::shared_ptr<const Domain> configure(const nlohmann::json& options,
+                                          const std::string& experiment_dir) const override;
+  std::vector<DataFile> data_files() const override { return config_.files; }
+  void check_limits(const Limits& limits) const override;
+  void check_instance(int64_t n) const override;
+  void init(Tape& tp, int64_t n) const override;
+  bool solved(const Tape& tp, Time* cost) const override;
+  nlohmann::json results(const Tape& tp) const override;
+
+  const ExamplesConfig& config() const { return config_; }
+  // example n (1-based), which check_instance accepted
+  const Example& example(int64_t n) const { return config_.examples[static_cast<size_t>(n - 1)]; }
+
+ private:
+  ExamplesConfig config_;
+};
+
+// The readers of the three forms (example_files.cpp). Each throws Error with a one-line message:
+// an inline list's names the example ("example 3: ..."), a file's "FILE:LINE: ...".
+// `list`: the options' `examples`, an array of {in = ..., out = ...}.
+std::vector<Example> examples_from_json(const nlohmann::json& list);
+// One JSON object {"in": ..., "out": ...} per line; empty lines are skipped.
+std::vector<Example> examples_from_jsonl(const std::string& text, const std::string& file);
+// A header naming each column `in` or `out`, then one example per line of integers.
+std::vector<Example> examples_from_csv(const std::string& text, const std::string& file);
+
+}  // namespace oops
