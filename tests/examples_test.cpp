@@ -329,6 +329,27 @@ TEST(Examples, RunDirectoryKeepsTheDataFileForResume) {
   EXPECT_EQ(summary["tasks"][2]["expected"], (std::vector<Value>{25}));
 }
 
+// A run killed while writing its first files (the data files come before experiment.toml) left a
+// directory that a new run may take; one with anything else in it is refused.
+TEST(Examples, ACutFirstWriteOfDataFilesIsTakenAsEmpty) {
+  const std::string d = scratch("cut");
+  write(d + "/exp/data/sq.jsonl", "{\"in\": 2, \"out\": 4}\n");
+  write(d + "/exp/x.toml", experiment_text("file = \"data/sq.jsonl\"", 1));
+  const Experiment x = load_experiment(d + "/exp/x.toml");
+  RunOptions opt;
+  opt.quiet = true;
+  opt.out_dir = d + "/run";
+  write(d + "/run/data/sq.jsonl.tmp", "{\"in\"");
+  write(d + "/run/data/sq.jsonl", "{}");
+  run_experiment(x, opt);
+  EXPECT_FALSE(fs::exists(d + "/run/data/sq.jsonl.tmp"));
+  EXPECT_EQ(load_experiment(d + "/run/experiment.toml").data_files[0].text, x.data_files[0].text);
+  opt.out_dir = d + "/other";
+  write(d + "/other/data/notes.txt", "mine");
+  EXPECT_NE(error_of([&] { run_experiment(x, opt); }).find("already exists and is not empty"),
+            std::string::npos);
+}
+
 // Every experiment shipped in experiments/ loads (with its data files beside it).
 TEST(Experiments, EveryShippedExperimentLoads) {
   size_t n = 0;
