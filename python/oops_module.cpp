@@ -115,7 +115,8 @@ class TapeView {
 // when the run returns.
 class PythonDomain final : public Domain {
  public:
-  PythonDomain(std::string name, py::object obj) : name_(std::move(name)), obj_(obj.release()) {
+  PythonDomain(std::string name, py::object obj)
+      : name_(std::move(name)), obj_(obj.release().ptr()) {
     // obj_ is never released: the domain lives for the process, past the interpreter's end
   }
   std::string name() const override { return name_; }
@@ -204,8 +205,9 @@ class PythonDomain final : public Domain {
   template <class F>
   void call(const char* what, Tape& tp, bool writable, F&& f) const {
     py::gil_scoped_acquire gil;
-    TapeView view(&tp, writable);
-    py::object handle = py::cast(&view, py::return_value_policy::reference);
+    // the view is Python's (the domain may keep it); once the call returns it reads no tape
+    py::object handle = py::cast(TapeView(&tp, writable));
+    TapeView* view = handle.cast<TapeView*>();
     try {
       f(handle);
     } catch (py::error_already_set& e) {
@@ -217,7 +219,7 @@ class PythonDomain final : public Domain {
     } catch (const nlohmann::json::exception& e) {
       fail(std::string(what) + ": " + e.what());
     }
-    view.invalidate();
+    view->invalidate();
   }
   void fail(const std::string& why) const {
     std::lock_guard<std::mutex> lock(mutex_);

@@ -128,8 +128,12 @@ TEST(LoaderFuzz, Seeds) {
   const std::filesystem::path dir = std::filesystem::path(OOPS_SOURCE_DIR) / "experiments";
   for (const auto& f : std::filesystem::directory_iterator(dir)) {
     if (f.path().extension() != ".toml") continue;
+    // an experiment that reads a data file beside it (the examples domain's file = ...) is one
+    // without the file in the fuzz target, which has its text only: an error naming the file
+    const bool reads_a_file = !load_experiment(f.path().string()).data_files.empty();
     const Outcome o = experiment_case(read_file(f.path()));
-    EXPECT_EQ(o.kind, Outcome::VALUE) << f.path() << ": " << to_string(o);
+    EXPECT_EQ(o.kind, reads_a_file ? Outcome::ERROR : Outcome::VALUE)
+        << f.path() << ": " << to_string(o);
   }
   // symmetry n = 3 (as oops exec -e symmetry -n 3), and fz declared as c1 c2 add
   EXPECT_EQ(to_string(program_case(std::string(1, 2 << 2) + kSolver)),

@@ -123,3 +123,35 @@ def test_a_tape_view_is_only_valid_during_its_call():
     assert oops.exec(experiment("keeper"), "c1", instance=1)["outcome"] == "solved"
     with pytest.raises(oops.Error, match="after the call"):
         kept[0].dp
+
+
+class Triangle:
+    """The examples domain's triangle family (experiments/examples-triangle.toml) in Python:
+    instance k is the k-th example, exact_stack, one entry read (one unit) per test."""
+
+    name = "triangle8"
+    inputs = [1, 2, 3, 4, 5, 6, 10, 20]
+
+    def check_instance(self, n):
+        if not 1 <= n <= 8:
+            raise ValueError(f"n = {n} is not in 1..8")
+
+    def init(self, tape, n):
+        tape.push(self.inputs[n - 1])
+
+    def solved(self, tape):
+        m = self.inputs[tape.n - 1]
+        return tape.dp == 1 and tape.ds(1) == m * (m + 1) // 2
+
+
+def test_a_python_domain_searches_as_the_same_domain_in_cpp(tmp_path):
+    oops.register_domain(Triangle)
+    text = oops.Experiment("examples-triangle").text
+    head = text[:text.index("[[tasks]]")]
+    py = oops.Experiment.from_toml(
+        head + '[[tasks]]\ndomain = "triangle8"\ninstances = [1, 8]\n', "triangle8.toml")
+    a = oops.run(py, out=tmp_path / "py").tasks
+    b = oops.run("examples-triangle", out=tmp_path / "cpp").tasks
+    keys = ["T", "search", "program", "tests", "try_calls", "instructions", "time_units"]
+    assert [[t[k] for k in keys] for t in a] == [[t[k] for k in keys] for t in b]
+    assert a[-1]["program"] == "up inc mul c2 div"
