@@ -1,7 +1,5 @@
 #include "experiment/experiment.hpp"
 
-#include <toml++/toml.h>
-
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
@@ -13,6 +11,7 @@
 #include <sstream>
 
 #include "core/files.hpp"
+#include "experiment/toml.hpp"
 
 namespace oops {
 
@@ -355,13 +354,7 @@ void add_data_file(Experiment& x, DataFile file, const std::string& at) {
 Experiment parse_experiment(const std::string& text, const std::string& source_name,
                             const DomainList& domains, const std::string& dir) {
   Where w{source_name};
-  toml::table root;
-  try {
-    root = toml::parse(text, source_name);
-  } catch (const toml::parse_error& e) {
-    throw Error(source_name + ":" + std::to_string(e.source().begin.line) + ": " +
-                std::string(e.description()));
-  }
+  toml::table root = parse_toml(text, source_name);
   check_keys(root,
              {"name", "description", "language", "limits", "search", "semantics", "tasks", "paper"},
              "the experiment", w);

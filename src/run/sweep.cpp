@@ -1,13 +1,12 @@
 #include "run/sweep.hpp"
 
-#include <toml++/toml.h>
-
 #include <algorithm>
 #include <chrono>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "domains/registry.hpp"
+#include "experiment/toml.hpp"
 #include "run/scorecard.hpp"
 #include "run/summary.hpp"
 #include "run/text.hpp"
@@ -51,6 +50,7 @@ toml::table value_node(const std::string& text) {
   try {
     return toml::parse("v = " + t);
   } catch (const toml::parse_error&) {
+  } catch (const TomlInternalCheck&) {
   }
   toml::table holder;
   if (t.size() >= 2 && t.front() == '[' && t.back() == ']') {
@@ -136,13 +136,7 @@ SweepAxis parse_axis(const std::string& arg) {
 
 std::string set_experiment_key(const std::string& text, const std::string& source,
                                const std::string& key, const std::string& value) {
-  toml::table root;
-  try {
-    root = toml::parse(text, source);
-  } catch (const toml::parse_error& e) {
-    throw Error(source + ":" + std::to_string(e.source().begin.line) + ": " +
-                std::string(e.description()));
-  }
+  toml::table root = parse_toml(text, source);
   const std::vector<std::string> path = split(key, '.');
   toml::node* at = &root;
   for (size_t i = 0; i + 1 < path.size(); ++i) {
