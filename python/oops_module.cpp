@@ -6,16 +6,20 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <array>
 #include <atomic>
 #include <csignal>
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "domains/registry.hpp"
 #include "machine/domain.hpp"
+#include "machine/exec.hpp"
 #include "run/commands.hpp"
 #include "run/exec.hpp"
 #include "run/run.hpp"
@@ -108,6 +112,104 @@ class TapeView {
   bool writable_;
 };
 
+// What an instruction of a Python domain gets (docs/python.md): the tape's data stack and the
+// domain's cells, read freely; charge(c) before any write (the contract of every domain
+// instruction, docs/domains.md); writes go through the undo log, so the search can take them back.
+// Valid only during its call.
+class ExecView {
+ public:
+  explicit ExecView(Exec* x) : x_(x) {}
+  void invalidate() { x_ = nullptr; }
+
+  int64_t n() const { return exec().tape.instance; }
+  int64_t dp() const { return exec().dp(); }
+  Value ds(int64_t k) const {
+    if (k < 1 || k > dp()) throw Error("x.ds(" + std::to_string(k) + "): not in 1..dp");
+    return exec().ds(k);
+  }
+  int64_t cells() const { return exec().tape.domain_cells(); }
+  Value cell(int64_t i) const {
+    check_cell(i);
+    return exec().dom(i);
+  }
+  Time budget_left() const { return exec().budget_left(); }
+  bool charge(Time c) {
+    if (c < 0) throw Error("x.charge: a negative cost");
+    if (interrupted_) throw Error("x.charge after a charge that failed");
+    if (!exec().charge(c)) interrupted_ = true;
+    charged_ = charged_ || !interrupted_;
+    return !interrupted_;
+  }
+  void set_ds(int64_t k, Value v) {
+    writable();
+    if (k < 1 || k > exec().tape.limits().ds)
+      throw Error("x.set_ds: no cell ds[" + std::to_string(k) + "]");
+    exec().set_ds(k, v);
+  }
+  void set_dp(int64_t d) {
+    writable();
+    if (d < 0 || d > exec().tape.limits().ds) throw Error("x.set_dp: not in 0..the ds limit");
+    exec().set_dp(d);
+  }
+  void set_cell(int64_t i, Value v) {
+    writable();
+    check_cell(i);
+    exec().set_dom(i, v);
+  }
+  // Marks the instruction illegal here (the prefix halts); returns None, for `return x.halt(...)`.
+  void halt(const std::string& why) {
+    if (charged_) throw Error("x.halt after x.charge: legality is checked first");
+    halt_reason_ = why;
+    halted_ = true;
+  }
+  bool halted() const { return halted_; }
+  bool interrupted() const { return interrupted_; }
+  const std::string& halt_reason() const { return halt_reason_; }
+
+ private:
+  Exec& exec() const {
+    if (!x_) throw Error("an instruction's view is used after its call");
+    return *x_;
+  }
+  void writable() {
+    if (halted_) throw Error("a write after x.halt");
+    if (!charged_) throw Error("a write before x.charge (or after one that failed)");
+  }
+  void check_cell(int64_t i) const {
+    if (i < 0 || i >= cells())
+      throw Error("cell " + std::to_string(i) + ": not in 0.." + std::to_string(cells() - 1));
+  }
+  Exec* x_;
+  bool charged_ = false, interrupted_ = false, halted_ = false;
+  std::string halt_reason_;
+};
+
+class PythonDomain;
+
+// The instructions of Python domains: DomainHandler is a plain function pointer, so each
+// instruction takes one of these slots, whose trampoline calls its Python function.
+constexpr int kPythonInstructionSlots = 64;
+struct PythonInstruction {
+  const PythonDomain* domain = nullptr;
+  PyObject* fn = nullptr;  // never released, as the domain's object
+};
+PythonInstruction g_slots[kPythonInstructionSlots];
+int g_slots_used = 0;
+
+Flow run_python_instruction(int slot, Exec& x);
+
+template <int K>
+Flow trampoline(Exec& x) {
+  return run_python_instruction(K, x);
+}
+template <int... K>
+constexpr std::array<DomainHandler, sizeof...(K)> make_trampolines(
+    std::integer_sequence<int, K...>) {
+  return {&trampoline<K>...};
+}
+constexpr auto kTrampolines =
+    make_trampolines(std::make_integer_sequence<int, kPythonInstructionSlots>());
+
 // A domain written in Python: an object with init(tape, n) and solved(tape), and optionally
 // check_instance(n), state_cells(n) and results(tape). Every call takes the GIL. An exception in
 // init, solved or results cannot unwind through the search: it is recorded (the goal test says
@@ -120,6 +222,52 @@ class PythonDomain final : public Domain {
     // obj_ is never released: the domain lives for the process, past the interpreter's end
   }
   std::string name() const override { return name_; }
+  std::vector<DomainInstruction> instructions() const override { return instructions_; }
+  // Takes the object's `instructions`: (name, function, pops, pushes, help) each, a slot each.
+  void take_instructions() {
+    py::handle obj(obj_);
+    if (!py::hasattr(obj, "instructions")) return;
+    for (py::handle item : obj.attr("instructions")) {
+      const py::tuple t = py::reinterpret_borrow<py::object>(item).cast<py::tuple>();
+      if (t.size() != 5)
+        throw Error("domain " + name_ + ": an instruction is (name, function, pops, pushes, help)");
+      if (g_slots_used == kPythonInstructionSlots)
+        throw Error("domain " + name_ + ": more than " + std::to_string(kPythonInstructionSlots) +
+                    " instructions of Python domains");
+      py::object fn = t[1];
+      if (!PyCallable_Check(fn.ptr()))
+        throw Error("domain " + name_ + ": instruction " + py::str(t[0]).cast<std::string>() +
+                    ": its function is not callable");
+      const int slot = g_slots_used++;
+      g_slots[slot] = {this, fn.release().ptr()};
+      instructions_.push_back({t[0].cast<std::string>(), kTrampolines[static_cast<size_t>(slot)],
+                               t[2].cast<int>(), t[3].cast<int>(), t[4].cast<std::string>()});
+    }
+  }
+  // A Python instruction's run on the tape of `x` (the trampolines' body).
+  Flow run_instruction(PyObject* fn, Exec& x) const {
+    if (failed_.load(std::memory_order_relaxed)) return x.halt("the Python domain failed");
+    py::gil_scoped_acquire gil;
+    py::object handle = py::cast(ExecView(&x));
+    ExecView* view = handle.cast<ExecView*>();
+    Flow flow = Flow::CONTINUE;
+    try {
+      const py::handle function(fn);  // (not "py::handle(fn)(handle)": a declaration of fn)
+      function(handle);
+      if (view->halted())
+        flow = x.halt(reason(view->halt_reason()));
+      else if (view->interrupted())
+        flow = Flow::INTERRUPT;
+    } catch (py::error_already_set& e) {
+      fail(std::string("instruction: ") + e.what());
+      flow = x.halt("the Python domain failed");
+    } catch (const py::cast_error& e) {
+      fail(std::string("instruction: ") + e.what());
+      flow = x.halt("the Python domain failed");
+    }
+    view->invalidate();
+    return flow;
+  }
 
   void check_instance(int64_t n) const override {
     py::gil_scoped_acquire gil;
@@ -227,12 +375,26 @@ class PythonDomain final : public Domain {
     failed_ = true;
   }
 
+  // Exec::halt keeps a pointer to its reason: the reasons are kept here (at most 1000 distinct)
+  const char* reason(const std::string& why) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (reasons_.size() >= 1000 && !reasons_.count(why)) return "halted by the Python domain";
+    return reasons_.insert(why).first->c_str();
+  }
+
   std::string name_;
   PyObject* obj_;
+  std::vector<DomainInstruction> instructions_;
+  mutable std::set<std::string> reasons_;
   mutable std::mutex mutex_;
   mutable std::string failure_;
   mutable std::atomic<bool> failed_{false};
 };
+
+Flow run_python_instruction(int slot, Exec& x) {
+  const PythonInstruction& p = g_slots[slot];
+  return p.domain->run_instruction(p.fn, x);
+}
 
 // The Python domains registered so far (register_domain keeps them for the process).
 std::vector<PythonDomain*>& python_domains() {
@@ -260,7 +422,9 @@ void register_python_domain(const std::string& name, py::object obj) {
   for (const char* required : {"init", "solved"})
     if (!py::hasattr(obj, required))
       throw Error("domain " + name + ": the object has no " + required + "() method");
+  if (find_domain(name)) throw Error("a domain called '" + name + "' is registered already");
   auto d = std::make_shared<PythonDomain>(name, obj);
+  d->take_instructions();
   register_domain(d);
   python_domains().push_back(d.get());
 }
@@ -435,6 +599,18 @@ PYBIND11_MODULE(_oops, m) {
       .def("push", &TapeView::push)
       .def("push_D", &TapeView::push_D)
       .def("set_cell", &TapeView::set_cell);
+  py::class_<ExecView>(m, "Exec")
+      .def_property_readonly("n", &ExecView::n)
+      .def_property_readonly("dp", &ExecView::dp)
+      .def("ds", &ExecView::ds)
+      .def_property_readonly("cells", &ExecView::cells)
+      .def("cell", &ExecView::cell)
+      .def("budget_left", &ExecView::budget_left)
+      .def("charge", &ExecView::charge)
+      .def("set_ds", &ExecView::set_ds)
+      .def("set_dp", &ExecView::set_dp)
+      .def("set_cell", &ExecView::set_cell)
+      .def("halt", &ExecView::halt);
   m.def("register_domain", &register_python_domain);
   m.def("domain_names", [] {
     std::vector<std::string> names;

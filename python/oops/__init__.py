@@ -34,7 +34,12 @@ ds_values(), Ds_values(): the whole stacks, bottom first; cells, cell(i): the do
 (i = 0..cells-1, as many as state_cells(n) asked for). In init() only: push(v), push_D(v) and
 set_cell(i, v). A view is valid only during the call it is passed to."""
 
-__all__ = ["Error", "Experiment", "Run", "Tape", "run", "resume", "load", "exec", "instructions",
+Exec = _oops.Exec
+Exec.__doc__ = """What an instruction of a Python domain gets (register_domain): n, dp, ds(k),
+cells, cell(i), budget_left(); halt(why) (before any charge), charge(cost) -> bool, then
+set_ds(k, v), set_dp(d), set_cell(i, v). Valid only during the call."""
+
+__all__ = ["Error", "Experiment", "Run", "Tape", "Exec", "run", "resume", "load", "exec", "instructions",
            "register_domain", "domains"]
 
 
@@ -222,7 +227,10 @@ def register_domain(domain: Any, name: Optional[str] = None) -> None:
                             time units it costs (default 1; the built-in domains charge the cells
                             they read)
     and optionally check_instance(n) (raise for no instance), state_cells(n) (how many cells of
-    its own a tape needs, default 0) and results(tape) (a dict for summary.json). Its `name`
+    its own a tape needs, default 0), results(tape) (a dict for summary.json) and instructions,
+    a list of (name, function, pops, pushes, help): function(x) gets an oops.Exec, checks
+    legality first (return x.halt("why")), then calls x.charge(cost) (False: return), then
+    writes with x.set_ds, x.set_dp, x.set_cell (undone by the search as needed). Its `name`
     attribute, or `name`, is what experiments give as `domain = "..."`.
 
     Every call takes the GIL, so a Python domain searches far slower than a C++ one

@@ -155,3 +155,74 @@ def test_a_python_domain_searches_as_the_same_domain_in_cpp(tmp_path):
     keys = ["T", "search", "program", "tests", "try_calls", "instructions", "time_units"]
     assert [[t[k] for k in keys] for t in a] == [[t[k] for k in keys] for t in b]
     assert a[-1]["program"] == "up inc mul c2 div"
+
+
+def twice(x):
+    """( v -- 2v ), as the built-in by2: legality first, then the charge, then the logged write."""
+    if x.dp < 1:
+        return x.halt("ds is empty")
+    v = x.ds(x.dp)
+    if not -(2**62) <= v < 2**62:
+        return x.halt("overflow")
+    if not x.charge(1):
+        return
+    x.set_ds(x.dp, 2 * v)
+
+
+class AffineWithTwice:
+    """The examples domain's affine family (experiments/examples-affine.toml) in Python, with its
+    own instruction `twice` in place of by2."""
+
+    name = "affine8twice"
+    inputs = [1, 2, 3, 4, 5, 10, 0, -4]
+    instructions = [("twice", twice, 1, 1, "( v -- 2v ) doubles the top of ds")]
+
+    def check_instance(self, n):
+        if not 1 <= n <= 8:
+            raise ValueError(f"n = {n} is not in 1..8")
+
+    def init(self, tape, n):
+        tape.push(self.inputs[n - 1])
+
+    def solved(self, tape):
+        return tape.dp == 1 and tape.ds(1) == 2 * self.inputs[tape.n - 1] + 1
+
+
+def test_a_python_domains_instruction_is_searched_and_undone_as_a_builtin_one(tmp_path):
+    oops.register_domain(AffineWithTwice)
+    text = oops.Experiment("examples-affine").text
+    head = text[:text.index("[[tasks]]")].replace('"by2"', '"twice"')
+    py = oops.Experiment.from_toml(
+        head + '[[tasks]]\ndomain = "affine8twice"\ninstances = [1, 8]\n', "twice.toml")
+    assert "twice" in [r["name"] for r in oops.instructions(py)]
+    a = oops.run(py, out=tmp_path / "py").tasks
+    b = oops.run("examples-affine", out=tmp_path / "cpp").tasks
+    keys = ["T", "search", "tests", "try_calls", "instructions", "time_units"]
+    assert [[t[k] for k in keys] for t in a] == [[t[k] for k in keys] for t in b]
+    assert [t["program"] for t in a] == [t["program"].replace("by2", "twice") for t in b]
+    assert a[-1]["program"] == "twice inc"
+    # illegal use halts the prefix with the instruction's reason
+    o = oops.exec(py, "del twice", instance=1)
+    assert o["outcome"] == "halted" and o["reason"] == "ds is empty"
+
+
+def test_a_python_instruction_that_breaks_the_contract_is_an_error():
+    def write_first(x):
+        x.set_ds(x.dp, 0)
+
+    class Careless:
+        name = "careless"
+        instructions = [("wrfirst", write_first, 1, 1, "writes before charging")]
+
+        def init(self, tape, n):
+            tape.push(n)
+
+        def solved(self, tape):
+            return False
+
+    oops.register_domain(Careless)
+    x = oops.Experiment.from_toml(
+        'name = "c"\ndescription = "c"\n[language]\ninstructions = ["c1", "wrfirst"]\n'
+        '[[tasks]]\ndomain = "careless"\ninstances = [1, 2]\n', "c.toml")
+    with pytest.raises(oops.Error, match="domain careless: instruction: .*a write before x.charge"):
+        oops.exec(x, "wrfirst", instance=1)
