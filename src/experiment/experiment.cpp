@@ -46,9 +46,9 @@ std::vector<std::string> string_list(const toml::table& t, const char* key, cons
 }
 
 int64_t integer(const toml::node& n, const std::string& key, const Where& w) {
-  auto v = n.value<int64_t>();
-  if (!v || !n.is_integer()) throw Error(w.at(&n) + ": '" + key + "' must be an integer");
-  return *v;
+  // is_integer first: toml++'s value<int64_t>() of a float casts it (331e300: undefined behaviour)
+  if (!n.is_integer()) throw Error(w.at(&n) + ": '" + key + "' must be an integer");
+  return n.as_integer()->get();
 }
 
 void check_keys(const toml::table& t, std::initializer_list<const char*> allowed,
