@@ -114,8 +114,10 @@ def test_ctrl_c_stops_keeps_the_checkpoint_and_raises_keyboard_interrupt(tmp_pat
     run = oops.load(out)
     assert not run.finished and 1 <= len(run.tasks) < 12
     assert run.events()[-1]["event"] == "run_stopped"
-    resumed = oops.resume(out, tasks=5)
-    assert comparable(resumed.summary) == comparable(cli_summary(tmp_path, "symmetry", "--tasks", "5"))
+    more = len(run.tasks) + 2
+    resumed = oops.resume(out, tasks=more)
+    assert comparable(resumed.summary) == comparable(
+        cli_summary(tmp_path, "symmetry", "--tasks", str(more)))
 
 
 def test_the_search_releases_the_gil(tmp_path):
