@@ -13,19 +13,10 @@ import time
 import pytest
 
 import oops
+from summaries import comparable
 
 BUILD = os.environ.get("OOPS_BUILD_DIR", os.path.join(os.path.dirname(__file__), "../../build"))
 CLI = os.path.join(BUILD, "oops")
-
-
-def comparable(summary):
-    """A summary without what may differ between two runs of one experiment: wall times, work."""
-    for t in summary["tasks"]:
-        t.pop("wall_s", None)
-        t.pop("work", None)
-    summary["totals"].pop("wall_s", None)
-    summary["totals"].pop("work", None)
-    return summary
 
 
 def cli_summary(tmp_path, *args):

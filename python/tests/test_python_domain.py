@@ -5,6 +5,7 @@ import os
 import pytest
 
 import oops
+from summaries import comparable
 
 
 class Affine:
@@ -53,15 +54,6 @@ def experiment(domain, first=1, last=4):
     return oops.Experiment.from_toml(
         f'name = "py-{domain}"\ndescription = "a domain written in Python"\n{LANGUAGE}\n'
         f'[[tasks]]\ndomain = "{domain}"\ninstances = [{first}, {last}]\n', f"{domain}.toml")
-
-
-def comparable(summary):
-    for t in summary["tasks"]:
-        t.pop("wall_s", None)
-        t.pop("work", None)
-    summary["totals"].pop("wall_s", None)
-    summary["totals"].pop("work", None)
-    return summary
 
 
 def test_the_search_solves_a_python_domains_tasks(tmp_path):
@@ -125,19 +117,25 @@ def test_a_tape_view_is_only_valid_during_its_call():
         kept[0].dp
 
 
-class Triangle:
-    """The examples domain's triangle family (experiments/examples-triangle.toml) in Python:
-    instance k is the k-th example, exact_stack, one entry read (one unit) per test."""
+class ExampleFamily:
+    """A family of the examples domain in Python: instance k is input k on ds; solved(tape) is
+    the family's own (exact_stack: one entry read, one unit, as the C++ test charges)."""
 
-    name = "triangle8"
-    inputs = [1, 2, 3, 4, 5, 6, 10, 20]
+    inputs = []
 
     def check_instance(self, n):
-        if not 1 <= n <= 8:
-            raise ValueError(f"n = {n} is not in 1..8")
+        if not 1 <= n <= len(self.inputs):
+            raise ValueError(f"n = {n} is not in 1..{len(self.inputs)}")
 
     def init(self, tape, n):
         tape.push(self.inputs[n - 1])
+
+
+class Triangle(ExampleFamily):
+    """experiments/examples-triangle.toml in Python."""
+
+    name = "triangle8"
+    inputs = [1, 2, 3, 4, 5, 6, 10, 20]
 
     def solved(self, tape):
         m = self.inputs[tape.n - 1]
@@ -169,20 +167,13 @@ def twice(x):
     x.set_ds(x.dp, 2 * v)
 
 
-class AffineWithTwice:
-    """The examples domain's affine family (experiments/examples-affine.toml) in Python, with its
-    own instruction `twice` in place of by2."""
+class AffineWithTwice(ExampleFamily):
+    """experiments/examples-affine.toml in Python, with its own instruction `twice` in place of
+    by2."""
 
     name = "affine8twice"
     inputs = [1, 2, 3, 4, 5, 10, 0, -4]
     instructions = [("twice", twice, 1, 1, "( v -- 2v ) doubles the top of ds")]
-
-    def check_instance(self, n):
-        if not 1 <= n <= 8:
-            raise ValueError(f"n = {n} is not in 1..8")
-
-    def init(self, tape, n):
-        tape.push(self.inputs[n - 1])
 
     def solved(self, tape):
         return tape.dp == 1 and tape.ds(1) == 2 * self.inputs[tape.n - 1] + 1
