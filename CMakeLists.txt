@@ -131,7 +131,7 @@ target_link_libraries(oops_experiment PRIVATE tomlplusplus::tomlplusplus)
 find_package(Threads REQUIRED)
 oops_layer(search SOURCES src/search/search.cpp src/search/try.cpp src/search/threads.cpp
                           src/search/split.cpp src/search/wire.cpp src/search/mpi.cpp
-                          src/search/merge.cpp src/search/memory.cpp
+                          src/search/merge.cpp src/search/memory.cpp src/search/scaling.cpp
                    DEPENDS experiment)
 target_link_libraries(oops_search PUBLIC Threads::Threads)
 # MPI (OpenMPI: libopenmpi-dev): `mpirun -n N oops run` searches each large phase on all ranks
@@ -172,7 +172,7 @@ oops_layer(run SOURCES src/run/exec.cpp src/run/run.cpp src/run/checkpoint.cpp s
                        src/run/atomic_file.cpp src/run/json_text.cpp src/run/text.cpp src/run/plot.cpp
                        src/run/report.cpp src/run/scorecard.cpp src/run/memory_budget.cpp
                        src/run/replay.cpp src/run/bench.cpp src/run/sweep.cpp
-                       src/run/render_run.cpp src/run/commands.cpp
+                       src/run/render_run.cpp src/run/commands.cpp src/run/job_log.cpp
                DEPENDS search domains)
 
 add_executable(oops apps/oops/main.cpp)

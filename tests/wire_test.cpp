@@ -64,7 +64,9 @@ TEST(Wire, JobAndResultRoundTrip) {
   r.stats = some_stats(3);
   r.solution = {8, 9};
   r.results = {nlohmann::json(), nlohmann::json{{"reached_m", 0.1 + 0.2}, {"moves", 7}}};
+  r.wall_s = 1.0 / 3;
   const JobResult e = decode_result(encode(r));
+  EXPECT_EQ(e.wall_s, r.wall_s);
   EXPECT_TRUE(e.finished);
   EXPECT_TRUE(e.solved);
   EXPECT_EQ(e.stats, r.stats);
@@ -104,6 +106,9 @@ TEST(Wire, APhaseThroughBytesEndsAsTheSequentialSearch) {
     Try remote_a(x), remote_b(x);
     SplitCounts counts;
     NeverStop monitor;
+    const SearchStats before = coord.stats();
+    SplitPhaseLog log;
+    int logs = 0;
     const bool split_solved = search_split(
         coord, h, monitor, h.P / 64, q,
         [&](JobQueue& jobs) {
@@ -120,8 +125,28 @@ TEST(Wire, APhaseThroughBytesEndsAsTheSequentialSearch) {
             });
           return ts;
         },
-        counts);
+        counts,
+        [&](const SplitPhaseLog& l) {
+          log = l;
+          ++logs;
+        });
     EXPECT_EQ(split_solved, solved) << "phase " << phase;
+    // the job log accounts for every unit the sequential search counts: the coordinator's own up
+    // to the solving job's release, and the jobs up to it (all of them without one)
+    ASSERT_EQ(logs, 1);
+    EXPECT_EQ(log.jobs.size(), counts.jobs_handed_out);
+    EXPECT_EQ(log.solved, solved);
+    EXPECT_EQ(log.T, Time{1} << phase);
+    const size_t last = log.solved_job == kNoJob ? log.jobs.size() : log.solved_job + 1;
+    Time units = log.solved_job == kNoJob ? log.coordinator.time_units
+                                          : log.jobs[log.solved_job].released_units;
+    for (size_t i = 0; i < last; ++i) {
+      EXPECT_TRUE(log.jobs[i].finished);
+      EXPECT_LE(log.jobs[i].released_units, log.coordinator.time_units);
+      if (i > 0) EXPECT_GE(log.jobs[i].released_units, log.jobs[i - 1].released_units);
+      units += log.jobs[i].units;
+    }
+    EXPECT_EQ(units, (coord.stats() - before).time_units) << "phase " << phase;
     EXPECT_EQ(coord.stats(), seq.stats()) << "phase " << phase;
     EXPECT_GT(counts.jobs_handed_out, 0u) << "phase " << phase;
     if (solved) {

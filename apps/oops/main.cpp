@@ -8,6 +8,7 @@
 
 #include "run/bench.hpp"
 #include "run/commands.hpp"
+#include "run/job_log.hpp"
 #include "run/memory_budget.hpp"
 #include "run/summary.hpp"
 #include "run/sweep.hpp"
@@ -160,6 +161,11 @@ int main(int argc, char** argv) {
   runc->add_option("--split-fraction", split_fraction, kSplitFractionHelp)
       ->check(CLI::Range(1e-12, 1.0));
   runc->add_option("--split-budget", split_budget, kSplitBudgetHelp)->check(CLI::Range(0.0, 1e30));
+  std::string job_log;
+  const char* kJobLogHelp =
+      "append what each split phase's jobs cost to this file, one JSON line a half phase (for "
+      "oops scaling; docs/cluster.md)";
+  runc->add_option("--job-log", job_log, kJobLogHelp);
 
   CLI::App* resume =
       app.add_subcommand("resume", "continue a stopped or killed run from its checkpoint");
@@ -173,6 +179,25 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1e-12, 1.0));
   resume->add_option("--split-budget", split_budget, kSplitBudgetHelp)
       ->check(CLI::Range(0.0, 1e30));
+  resume->add_option("--job-log", job_log, kJobLogHelp);
+
+  std::string scaling_log;
+  ScalingOptions scaling_opt;
+  double latency_us = scaling_opt.latency_s * 1e6;
+  CLI::App* scaling = app.add_subcommand(
+      "scaling", "replay a job log's phases on simulated MPI ranks: speed-up and load balance");
+  scaling->add_option("log", scaling_log, "a job log (oops run --job-log FILE)")->required();
+  scaling->add_option("--ranks", scaling_opt.ranks, "the numbers of ranks to simulate")
+      ->check(CLI::Range(1, 1 << 20))
+      ->capture_default_str();
+  scaling->add_option("--threads,-j", scaling_opt.threads, "worker threads a rank [1]")
+      ->check(CLI::Range(1, 256));
+  scaling->add_flag("--wall", scaling_opt.wall,
+                    "replay the jobs' wall seconds instead of their time units");
+  scaling->add_option("--latency-us", latency_us, "one message, in microseconds [20]")
+      ->check(CLI::Range(0.0, 1e9));
+  scaling->add_option("--min-phase", scaling_opt.min_log2_T, "only phases with T >= 2^N")
+      ->check(CLI::Range(0, 62));
 
   CLI::App* show = app.add_subcommand("show", "print a run directory's summary as a table");
   show->add_option("dir", run_dir, "run directory")->required();
@@ -302,6 +327,7 @@ int main(int argc, char** argv) {
       opt.memory_budget = memory_budget;
       opt.split_fraction = split_fraction;
       opt.split_budget = split_budget;
+      opt.job_log = job_log;
       return *runc ? cmd_run(experiment, lsearch, opt) : cmd_resume(run_dir, opt);
     }
     if (*rend) {
@@ -311,6 +337,10 @@ int main(int argc, char** argv) {
       return cmd_render(ra);
     }
     if (*bench) return run_bench(bench_opt, stdout);
+    if (*scaling) {
+      scaling_opt.latency_s = latency_us * 1e-6;
+      return cmd_scaling(scaling_log, scaling_opt, stdout);
+    }
     if (*sweep) {
       for (const std::string& a : sweep_axes) sweep_opt.axes.push_back(parse_axis(a));
       run_sweep(sweep_opt, stdout);

@@ -18,6 +18,7 @@
 #include "domains/registry.hpp"
 #include "run/atomic_file.hpp"
 #include "run/checkpoint.hpp"
+#include "run/job_log.hpp"
 #include "run/memory_budget.hpp"
 #include "run/scorecard.hpp"
 #include "run/summary.hpp"
@@ -208,6 +209,10 @@ class RunLoop : public Recorder {
       s_.set_parallel_grain(opt.split_fraction > 0 ? opt.split_fraction : s_.split_fraction(),
                             opt.split_budget > 0 ? opt.split_budget : s_.min_parallel_budget());
     s_.set_cluster(opt.cluster);
+    if (!opt.job_log.empty()) {
+      job_log_.emplace(opt.job_log);
+      s_.set_job_log([this](const SplitPhaseLog& l) { job_log_->write(l, tasks_.size() + 1); });
+    }
     stop_request = [this] { s_.request_stop(); };
   }
 
@@ -286,6 +291,7 @@ class RunLoop : public Recorder {
   RunOptions opt_;
   Searcher s_;
   nlohmann::json tasks_ = nlohmann::json::array();
+  std::optional<JobLogFile> job_log_;
 };
 
 }  // namespace

@@ -35,6 +35,8 @@ struct RunOptions {
   // split_budget run unsplit, and subtrees below split_fraction of a phase's probability become
   // jobs. Results do not depend on them (docs/cluster.md).
   double split_fraction = 0, split_budget = 0;
+  // A file to append each split half phase's job costs to (run/job_log.hpp; empty: none).
+  std::string job_log;
   // An MPI cluster whose rank 0 this process is (docs/cluster.md): the large phases are searched
   // on all its ranks. nullptr: this process alone.
   Cluster* cluster = nullptr;

@@ -6,7 +6,9 @@
 #pragma once
 
 #include <cstdint>
+#include <utility>
 
+#include "search/job.hpp"
 #include "search/try.hpp"
 
 namespace oops {
@@ -26,6 +28,11 @@ class PhaseBackend {
   virtual uint64_t solutions_from_jobs() const { return 0; }
   // Jobs sent to other processes (MPI ranks > 0), over all its searches.
   virtual uint64_t jobs_sent_away() const { return 0; }
+  // Where a backend that splits gives what each split half phase cost (none: nowhere).
+  void set_job_log(JobLog log) { job_log_ = std::move(log); }
+
+ protected:
+  JobLog job_log_;
 };
 
 class SequentialBackend final : public PhaseBackend {

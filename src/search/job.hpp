@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstddef>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <vector>
 
@@ -47,6 +48,34 @@ struct JobResult {
   SearchStats stats;                    // the counters of the job's subtrees
   std::vector<Token> solution;          // q[root+1 .. a_frozen] when solved
   std::vector<nlohmann::json> results;  // the solved tapes' results, by task (when solved)
+  double wall_s = 0;  // wall seconds the executor spent on it (job logs; never merged)
 };
+
+// What one split half phase cost, job by job (docs/cluster.md, "Scaling"): the material of a
+// replay on simulated ranks (scaling.hpp). A job's units are its subtrees' virtual time as the
+// sequential search counts it; its release is the coordinator's own work (units, and busy wall
+// seconds, waits for the executors left out) since the phase began, when it handed the job out.
+struct JobCost {
+  Time units = 0;
+  uint64_t instructions = 0, tests = 0;
+  double wall_s = 0;
+  Time released_units = 0;
+  double released_wall_s = 0;
+  bool finished = false;  // false: cut or stopped (its counters are partial)
+};
+struct SplitPhaseLog {
+  Time T = 0;
+  Addr root = 0;
+  double P = 0, split = 0;  // the half's probability; jobs hold subtrees below `split`
+  size_t executors = 0;     // the threads (and senders) that ran the jobs here
+  bool solved = false;
+  size_t solved_job = SIZE_MAX;  // the job whose solution counts (SIZE_MAX: none, or the
+                                 // coordinator's own)
+  SearchStats coordinator;       // the coordinator's own work, all of it
+  double coordinator_wall_s = 0;
+  double wall_s = 0;          // the half phase, start to merge
+  std::vector<JobCost> jobs;  // in the sequential order
+};
+using JobLog = std::function<void(const SplitPhaseLog&)>;
 
 }  // namespace oops

@@ -195,7 +195,6 @@ std::vector<uint8_t> bytes_of(const std::string& s) { return {s.begin(), s.end()
 std::string text_of(const std::vector<uint8_t>& b) { return {b.begin(), b.end()}; }
 std::vector<uint8_t> key_bytes(uint64_t key) { return encode_keyed(key, {}); }
 
-constexpr size_t kJobsAheadPerRank = 8;
 // the longest sleep between polls during a split phase
 constexpr std::chrono::microseconds kLongestPhasePoll{200};
 
@@ -207,12 +206,8 @@ class MpiBackend final : public PhaseBackend {
       : cluster_(c),
         split_fraction_(split_fraction),
         min_budget_(min_budget),
-        local_(x, threads[0] > 1 ? threads[0] : 0) {
-    // each rank holds jobs beyond its threads, so that a thread that ends one finds the next
-    // without waiting for a message (small jobs take microseconds, a message tens of them)
-    for (size_t r = 1; r < threads.size(); ++r)
-      capacity_.push_back(static_cast<size_t>(std::max(1, threads[r])) + kJobsAheadPerRank);
-  }
+        local_(x, std::max(1, threads[0])),
+        remote_threads_(threads.begin() + 1, threads.end()) {}
 
   bool search(Try& root, const HalfPhase& h, TryMonitor& monitor) override {
     if (h.P * static_cast<double>(root.T()) < min_budget_ || !cluster_.broken().empty())
@@ -225,7 +220,7 @@ class MpiBackend final : public PhaseBackend {
           executors.emplace_back([this, &jobs] { send_to_ranks(jobs); });
           return executors;
         },
-        counts_);
+        counts_, job_log_);
   }
   void reset() override { local_.reset(); }
   uint64_t jobs_handed_out() const override { return counts_.jobs_handed_out; }
@@ -245,12 +240,16 @@ class MpiBackend final : public PhaseBackend {
       const std::vector<uint8_t> setup = encode(q.setup());
       for (int r = 1; r < n; ++r) out.send(r, SETUP, setup);
       std::vector<std::vector<size_t> > in_flight(static_cast<size_t>(n));
+      // each rank holds jobs beyond its threads, so that a thread that ends one finds the next
+      // without waiting for a message (small jobs take microseconds, a message tens of them)
+      RankLoads loads(remote_threads_);
       std::vector<bool> dropped;  // by index: delivered as cancelled, a late result is dropped
       size_t cut_sent = kNoJob;
       bool stop_sent = false;
       Backoff idle(kLongestPhasePoll);
       auto drop_if = [&](auto&& pred) {
-        for (auto& jobs : in_flight)
+        for (int r = 1; r < n; ++r) {
+          auto& jobs = in_flight[static_cast<size_t>(r)];
           for (auto it = jobs.begin(); it != jobs.end();) {
             if (!pred(*it)) {
               ++it;
@@ -260,7 +259,9 @@ class MpiBackend final : public PhaseBackend {
             dropped[*it] = true;
             q.deliver(*it, {});
             it = jobs.erase(it);
+            loads.returned(r);
           }
+        }
       };
       for (;;) {
         bool busy = false;
@@ -275,6 +276,7 @@ class MpiBackend final : public PhaseBackend {
           const auto it = std::find(jobs.begin(), jobs.end(), index);
           if (it != jobs.end()) {
             jobs.erase(it);
+            loads.returned(m.source);
             q.deliver(index, decode_result(body));
           } else if (index >= dropped.size() || !dropped[index]) {
             throw Error("cluster: rank " + std::to_string(m.source) +
@@ -293,23 +295,21 @@ class MpiBackend final : public PhaseBackend {
           drop_if([&](size_t index) { return !job_needed(index, solved); });
         }
         bool room = false;
-        for (int r = 1; r < n && !stop_sent; ++r) {
-          auto& jobs = in_flight[static_cast<size_t>(r)];
-          while (jobs.size() < capacity_[static_cast<size_t>(r - 1)]) {
-            JobQueue::Taken t;
-            if (!q.try_take(t)) {
-              room = true;
-              break;
-            }
-            busy = true;
-            if (q.cancelled(t.key)) {
-              q.deliver(t.index, {});
-              continue;
-            }
-            out.send(r, JOB, encode_keyed(t.key, encode(*t.job)));
-            jobs.push_back(t.index);
-            ++sent_away_;
+        for (int r = loads.pick(); r != 0 && !stop_sent; r = loads.pick()) {
+          JobQueue::Taken t;
+          if (!q.try_take(t)) {
+            room = true;
+            break;
           }
+          busy = true;
+          if (q.cancelled(t.key)) {
+            q.deliver(t.index, {});
+            continue;
+          }
+          out.send(r, JOB, encode_keyed(t.key, encode(*t.job)));
+          in_flight[static_cast<size_t>(r)].push_back(t.index);
+          loads.sent(r);
+          ++sent_away_;
         }
         out.progress();
         bool none_in_flight = true;
@@ -339,7 +339,7 @@ class MpiBackend final : public PhaseBackend {
   Cluster& cluster_;
   double split_fraction_, min_budget_;
   WorkerPool local_;
-  std::vector<size_t> capacity_;  // jobs in flight at most, per rank > 0
+  std::vector<int> remote_threads_;  // the worker threads of ranks 1, 2, ...
   SplitCounts counts_;
   std::atomic<uint64_t> sent_away_{0};
 };

@@ -46,6 +46,12 @@ void Searcher::make_backend() {
     backend_ = std::make_unique<ThreadBackend>(x_, threads_, split_fraction_, min_parallel_budget_);
   else
     backend_ = std::make_unique<SequentialBackend>();
+  backend_->set_job_log(job_log_);
+}
+
+void Searcher::set_job_log(JobLog log) {
+  job_log_ = std::move(log);
+  backend_->set_job_log(job_log_);
 }
 
 void Searcher::set_threads(int n) {

@@ -163,6 +163,8 @@ class Searcher : private TryMonitor {
   // process being its rank 0, with set_threads() threads here; nullptr or a cluster of one rank:
   // not. The results are the sequential search's.
   void set_cluster(Cluster* c);
+  // Gives what each split half phase cost, job by job, to `log` (docs/cluster.md, "Scaling").
+  void set_job_log(JobLog log);
   uint64_t jobs_handed_out() const { return backend_->jobs_handed_out(); }
   uint64_t solutions_from_jobs() const { return backend_->solutions_from_jobs(); }
   uint64_t jobs_sent_away() const { return backend_->jobs_sent_away(); }
@@ -201,6 +203,7 @@ class Searcher : private TryMonitor {
   std::unique_ptr<PhaseBackend> backend_;
   int threads_ = 1;
   Cluster* cluster_ = nullptr;
+  JobLog job_log_;
   double split_fraction_ = 1.0 / 4096;  // thousands of jobs per Try, none holding much of the work
   double min_parallel_budget_ = 1 << 20;  // smaller phases are not worth the threads
   size_t next_ = 0;

@@ -1,5 +1,6 @@
 #include "search/split.hpp"
 
+#include <algorithm>
 #include <iterator>
 #include <utility>
 
@@ -7,8 +8,10 @@ namespace oops {
 
 namespace {
 
-// how many jobs the coordinator may queue ahead of the executors
-constexpr size_t kJobsAhead = 256;
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
 
 // A worker's monitor for one job: stop when the phase stops or an earlier job solved it.
 class JobMonitor final : public TryMonitor {
@@ -27,8 +30,18 @@ class JobMonitor final : public TryMonitor {
 // end of job i are before_i + the sum of jobs 0..i (merge_phase).
 class Coordinator final : public SubtreeSink {
  public:
-  Coordinator(JobQueue& q, double split, TryMonitor& monitor, uint64_t& jobs_handed_out)
-      : q_(q), split_(split), monitor_(monitor), jobs_handed_out_(jobs_handed_out) {}
+  // releases (if not null): for each job, the coordinator's busy wall seconds since `start` when
+  // it handed the job out (the job log)
+  Coordinator(JobQueue& q, double split, TryMonitor& monitor, uint64_t& jobs_handed_out,
+              std::vector<double>* releases, Clock::time_point start)
+      : q_(q),
+        split_(split),
+        monitor_(monitor),
+        jobs_handed_out_(jobs_handed_out),
+        releases_(releases),
+        start_(start) {}
+  // Seconds spent waiting for the executors (the lead is bounded).
+  double waited_s() const { return waited_s_; }
 
   Says child(const Try& t, Addr qp, size_t depth, Token z, double pz) override {
     if (batches_.size() <= depth) batches_.resize(depth + 1);
@@ -52,17 +65,22 @@ class Coordinator final : public SubtreeSink {
 
  private:
   Says hand_out(const Try& t, Addr qp, const std::vector<Token>& batch) {
-    while (q_.untaken() >= kJobsAhead && !q_.stopping() && q_.first_solved() == kNoJob) {
-      q_.wait_for_results(std::chrono::milliseconds(50));
-      if (monitor_.should_stop()) {
-        q_.stop();
-        return Says::STOP;
+    if (q_.untaken() >= kJobsAhead) {
+      const Clock::time_point wait_start = Clock::now();
+      while (q_.untaken() >= kJobsAhead && !q_.stopping() && q_.first_solved() == kNoJob) {
+        q_.wait_for_results(std::chrono::milliseconds(50));
+        if (monitor_.should_stop()) {
+          q_.stop();
+          return Says::STOP;
+        }
       }
+      waited_s_ += seconds_since(wait_start);
     }
     if (q_.first_solved() != kNoJob) return Says::CUT;  // no later job can matter
     if (q_.stopping()) return Says::SEARCH;
     const std::vector<Token>& code = t.model().code;
     const size_t key = jobs_handed_out_in_phase_++;
+    if (releases_) releases_->push_back(seconds_since(start_) - waited_s_);
     q_.push({std::vector<Token>(code.begin() + q_.setup().root + 1, code.begin() + qp + 1), batch,
              t.stats()},
             key);
@@ -74,11 +92,41 @@ class Coordinator final : public SubtreeSink {
   double split_;
   TryMonitor& monitor_;
   uint64_t& jobs_handed_out_;
+  std::vector<double>* releases_;
+  Clock::time_point start_;
+  double waited_s_ = 0;
   size_t jobs_handed_out_in_phase_ = 0;      // the next job's index and key
   std::vector<std::vector<Token>> batches_;  // each depth's children for its next job
 };
 
 }  // namespace
+
+RankLoads::RankLoads(const std::vector<int>& threads) {
+  for (size_t i = 0; i < threads.size(); ++i) {
+    threads_.push_back(static_cast<size_t>(std::max(1, threads[i])));
+    in_flight_.push_back(0);
+    with_room_.insert({load(i), static_cast<int>(i + 1)});
+  }
+}
+
+int RankLoads::pick() const { return with_room_.empty() ? 0 : with_room_.begin()->second; }
+
+void RankLoads::sent(int rank) {
+  const size_t i = static_cast<size_t>(rank - 1);
+  with_room_.erase({load(i), rank});
+  ++in_flight_[i];
+  if (in_flight_[i] < threads_[i] + kJobsAheadPerRank) with_room_.insert({load(i), rank});
+}
+
+void RankLoads::returned(int rank) {
+  const size_t i = static_cast<size_t>(rank - 1);
+  if (in_flight_[i] == 0)
+    throw Error("cluster: a result from rank " + std::to_string(rank) +
+                " beyond the jobs it was sent");
+  with_room_.erase({load(i), rank});
+  --in_flight_[i];
+  with_room_.insert({load(i), rank});
+}
 
 void JobQueue::push(Job job, size_t key) {
   {
@@ -243,7 +291,10 @@ void run_jobs(Try& w, JobQueue& q) {
     }
     try {
       JobMonitor monitor(q, t.key);
-      q.deliver(t.index, w.run_job(q.setup(), *t.job, &monitor));
+      const Clock::time_point start = Clock::now();
+      JobResult r = w.run_job(q.setup(), *t.job, &monitor);
+      r.wall_s = seconds_since(start);
+      q.deliver(t.index, std::move(r));
     } catch (const std::bad_alloc&) {
       // rethrown as it is by the driver, for the caller to name (the run says what to do)
       q.fail_out_of_memory();
@@ -265,15 +316,22 @@ std::vector<std::thread> WorkerPool::start(JobQueue& q) {
 
 bool search_split(Try& root, const HalfPhase& h, TryMonitor& monitor, double split, JobQueue& q,
                   const std::function<std::vector<std::thread>(JobQueue&)>& start_executors,
-                  SplitCounts& counts) {
+                  SplitCounts& counts, const JobLog& log) {
+  const Clock::time_point start = Clock::now();
+  const SearchStats own_start = root.stats();
+  std::vector<double> releases;
+  double coordinator_wall_s = 0;
   std::vector<std::thread> executors = start_executors(q);
+  const size_t executor_count = executors.size();
 
   // the top of the tree, here; the subtrees in the executors
   bool own = false;
   std::string error;
   try {
-    Coordinator coordinator(q, split, monitor, counts.jobs_handed_out);
+    Coordinator coordinator(q, split, monitor, counts.jobs_handed_out, log ? &releases : nullptr,
+                            start);
     own = root.search(h.root, h.ring, h.first, 0, h.P, &coordinator);
+    coordinator_wall_s = seconds_since(start) - coordinator.waited_s();
   } catch (const std::bad_alloc&) {
     q.fail_out_of_memory();  // the executors are stopped and joined below, then it is rethrown
   } catch (const std::exception& e) {
@@ -299,7 +357,28 @@ bool search_split(Try& root, const HalfPhase& h, TryMonitor& monitor, double spl
 
   // merge: the sequential search's outcome and counters
   const std::vector<JobResult> results = q.take_results();
-  const MergedPhase merged = merge_phase(q.take_jobs(), results, own_end, own);
+  std::vector<Job> jobs = q.take_jobs();
+  const MergedPhase merged = merge_phase(jobs, results, own_end, own);
+  if (log) {
+    SplitPhaseLog l;
+    l.T = root.T();
+    l.root = h.root;
+    l.P = h.P;
+    l.split = split;
+    l.executors = executor_count;
+    l.solved = merged.solved;
+    l.solved_job = merged.job;
+    l.coordinator = own_end - own_start;
+    l.coordinator_wall_s = coordinator_wall_s;
+    l.wall_s = seconds_since(start);
+    l.jobs.reserve(jobs.size());
+    for (size_t i = 0; i < jobs.size(); ++i) {
+      const JobResult& r = results[i];
+      l.jobs.push_back({r.stats.time_units, r.stats.instructions, r.stats.tests, r.wall_s,
+                        (jobs[i].before - own_start).time_units, releases[i], r.finished});
+    }
+    log(l);
+  }
   root.stats() = merged.stats;
   if (merged.job == kNoJob) return merged.solved;
   ++counts.solutions_from_jobs;

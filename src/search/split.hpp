@@ -16,6 +16,7 @@
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
@@ -25,6 +26,36 @@
 #include "search/try.hpp"
 
 namespace oops {
+
+// The scheduling rule's constants (the MPI backend's, and its replay on simulated ranks,
+// scaling.hpp): the coordinator queues at most kJobsAhead jobs that no executor has taken, and
+// each rank > 0 holds at most its threads + kJobsAheadPerRank jobs (so that a thread that ends
+// one finds the next without waiting for a message).
+inline constexpr size_t kJobsAhead = 256;
+inline constexpr size_t kJobsAheadPerRank = 8;
+
+// Which rank > 0 the sender gives the next job (the MPI backend's rule, and its replay): the least
+// loaded one that has room, a rank's load being its jobs in flight beyond its threads (negative
+// while some of its threads are idle), ties going to the lowest rank. So every idle thread gets a
+// job before any rank gets its lead, and the leads, which no other rank can take once sent, stay
+// even: at the end of a phase no rank holds more than its share.
+class RankLoads {
+ public:
+  // threads[r] for the ranks r = 1..threads.size() (rank 0 runs its jobs from the queue itself)
+  explicit RankLoads(const std::vector<int>& threads);
+  // The rank for the next job (1-based), or 0 if none has room.
+  int pick() const;
+  void sent(int rank);      // a job went to `rank`
+  void returned(int rank);  // its result came back
+  size_t in_flight(int rank) const { return in_flight_[static_cast<size_t>(rank - 1)]; }
+
+ private:
+  long load(size_t i) const {
+    return static_cast<long>(in_flight_[i]) - static_cast<long>(threads_[i]);
+  }
+  std::vector<size_t> threads_, in_flight_;
+  std::set<std::pair<long, int>> with_room_;  // (load, rank) of the ranks below their capacity
+};
 
 // The jobs of one split half phase and their results. A job's key is its place in the
 // coordinator's order: on the coordinator, its index; a remote rank's queue holds the subsequence
@@ -144,8 +175,9 @@ struct SplitCounts {
 // subtree whose probability is at most `split`; `start_executors` starts the threads that run
 // them (it gets the queue; they must end once q.drained() and their jobs are delivered). Returns
 // as root.search() on its own would (PhaseBackend::search), rethrowing an executor's failure.
+// `log`, if set, is given what the half phase cost, job by job, once it is merged.
 bool search_split(Try& root, const HalfPhase& h, TryMonitor& monitor, double split, JobQueue& q,
                   const std::function<std::vector<std::thread>(JobQueue&)>& start_executors,
-                  SplitCounts& counts);
+                  SplitCounts& counts, const JobLog& log);
 
 }  // namespace oops

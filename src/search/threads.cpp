@@ -17,7 +17,7 @@ bool ThreadBackend::search(Try& root, const HalfPhase& h, TryMonitor& monitor) {
   JobQueue q(root.setup(h));
   return search_split(
       root, h, monitor, h.P * split_fraction_, q,
-      [this](JobQueue& jobs) { return workers_.start(jobs); }, counts_);
+      [this](JobQueue& jobs) { return workers_.start(jobs); }, counts_, job_log_);
 }
 
 }  // namespace oops

@@ -80,7 +80,8 @@ std::vector<uint8_t> encode(const JobResult& r) {
                    {"solved", r.solved},
                    {"stats", stats_json(r.stats)},
                    {"solution", r.solution},
-                   {"results", r.results}});
+                   {"results", r.results},
+                   {"wall_s", r.wall_s}});
 }
 
 PhaseSetup decode_setup(const std::vector<uint8_t>& bytes) {
@@ -121,6 +122,7 @@ JobResult decode_result(const std::vector<uint8_t>& bytes) {
     r.stats = stats_of(j.at("stats"));
     r.solution = j.at("solution").get<std::vector<Token>>();
     r.results = j.at("results").get<std::vector<json>>();
+    r.wall_s = j.at("wall_s").get<double>();
     return r;
   });
 }

@@ -1,0 +1,229 @@
+// The replay of a split phase on simulated ranks (src/search/scaling.hpp) and the job log it reads
+// (src/run/job_log.hpp; docs/cluster.md, "Scaling"): the schedule's makespan in cases worked out
+// by hand, the cut at a solution, the bounds a giant job and the coordinator set, and a run's log
+// that accounts for every job it handed out.
+#include "search/scaling.hpp"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "domains/registry.hpp"
+#include "run/job_log.hpp"
+#include "run/run.hpp"
+#include "search/split.hpp"
+
+namespace oops {
+namespace {
+
+namespace fs = std::filesystem;
+
+ReplayPhase equal_jobs(size_t n, double cost) {
+  ReplayPhase p;
+  p.jobs.assign(n, {cost, 0});
+  return p;
+}
+
+TEST(ClusterReplay, EqualJobsWithoutLatencyScaleUpToTheLeadsTail) {
+  // 6,000 jobs of one unit on `ranks` workers: every worker busy until the queue runs dry; then
+  // a rank > 0 may still hold its lead of kJobsAheadPerRank jobs, which no one else can take
+  EXPECT_DOUBLE_EQ(replay(equal_jobs(6000, 1.0), {1, 1, 0.0}).makespan, 6000);
+  for (int ranks : {2, 3, 64, 100}) {
+    const ReplayOutcome o = replay(equal_jobs(6000, 1.0), {ranks, 1, 0.0});
+    EXPECT_DOUBLE_EQ(o.sequential, 6000);
+    EXPECT_EQ(o.jobs, 6000u);
+    EXPECT_GE(o.makespan, std::ceil(6000.0 / ranks)) << ranks;
+    EXPECT_LE(o.makespan, std::ceil(6000.0 / ranks) + kJobsAheadPerRank) << ranks;
+    EXPECT_NEAR(o.speedup, 6000 / o.makespan, 1e-9);
+    EXPECT_NEAR(o.efficiency, o.speedup / ranks, 1e-9);
+  }
+  // threads share a rank's work as ranks do: 6,400 jobs on 16 ranks of 4 threads
+  const ReplayOutcome o = replay(equal_jobs(6400, 1.0), {16, 4, 0.0});
+  EXPECT_GE(o.makespan, 100);
+  EXPECT_LE(o.makespan, 100 + kJobsAheadPerRank);
+  EXPECT_GT(o.balance, 0.9);
+}
+
+TEST(ClusterReplay, AMessageEachWayDelaysARemoteJob) {
+  // rank 0's worker takes job 0 at once (done at 10); job 1 reaches rank 1 at 1, ends at 11, and
+  // its result is back at 12
+  ReplayPhase p;
+  p.jobs = {{10, 0}, {10, 0}};
+  const ReplayOutcome o = replay(p, {2, 1, 1.0});
+  EXPECT_DOUBLE_EQ(o.makespan, 12);
+  EXPECT_DOUBLE_EQ(o.speedup, 20.0 / 12);
+}
+
+TEST(ClusterReplay, TheLargestJobBoundsTheSpeedUp) {
+  ReplayPhase p = equal_jobs(999, 1.0);
+  p.jobs.insert(p.jobs.begin(), {1000, 0});  // half the work in the first job
+  const ReplayOutcome o = replay(p, {1024, 1, 0.0});
+  EXPECT_DOUBLE_EQ(o.makespan, 1000);
+  EXPECT_DOUBLE_EQ(o.speedup, 1999.0 / 1000);
+  EXPECT_LT(o.balance, 0.01);
+}
+
+TEST(ClusterReplay, TheCoordinatorsOwnWorkIsSerial) {
+  // jobs released one unit of the coordinator's work apart, and 500 more units after the last:
+  // however many ranks, the phase takes the coordinator's 1,500
+  ReplayPhase p;
+  for (int i = 0; i < 1000; ++i) p.jobs.push_back({0.5, static_cast<double>(i)});
+  p.coordinator = 1499;
+  const ReplayOutcome o = replay(p, {256, 1, 0.0});
+  EXPECT_DOUBLE_EQ(o.sequential, 1499 + 500);
+  EXPECT_DOUBLE_EQ(o.makespan, 1499);
+  // on one rank its worker runs the jobs beside the coordinator, each half a unit: 999.5 for the
+  // last one, 1499 for the coordinator
+  EXPECT_DOUBLE_EQ(replay(p, {1, 1, 0.0}).makespan, 1499);
+}
+
+TEST(ClusterReplay, TheCoordinatorWaitsWhileItsLeadIsFull) {
+  // one worker, jobs of 1 unit released at once: the coordinator hands out kJobsAhead, then one
+  // each time the worker takes one; nothing is lost and the worker never waits
+  const ReplayOutcome o = replay(equal_jobs(3 * kJobsAhead, 1.0), {1, 1, 0.0});
+  EXPECT_DOUBLE_EQ(o.makespan, 3.0 * kJobsAhead);
+}
+
+TEST(ClusterReplay, JobsAfterTheSolutionAreCut) {
+  ReplayPhase p = equal_jobs(100, 1.0);
+  for (size_t i = 0; i < p.jobs.size(); ++i) p.jobs[i].release = static_cast<double>(i) * 0.01;
+  p.jobs[40].cost = 50;  // jobs after 10 cannot matter, however long
+  p.solved_job = 10;
+  p.coordinator = 1e9;  // nor can the coordinator's work after the solving job's release
+  const ReplayOutcome o = replay(p, {4, 1, 0.0});
+  EXPECT_EQ(o.jobs, 11u);
+  EXPECT_DOUBLE_EQ(o.sequential, 0.1 + 11);
+  // rank 0's worker has job 0 (0..1); the sender gives the least loaded rank the next job as it
+  // comes: jobs 1, 2, 3 to ranks 1, 2, 3 (idle), 4, 5, 6 to them as their leads, ... job 10 to
+  // rank 1 as its fourth, which it ends at 0.01 + 4
+  EXPECT_NEAR(o.makespan, 4.01, 1e-9);
+}
+
+TEST(ClusterReplay, RefusesWhatNoScheduleHas) {
+  ReplayPhase p = equal_jobs(3, 1.0);
+  EXPECT_THROW(replay(p, {0, 1, 0.0}), Error);
+  EXPECT_THROW(replay(p, {2, 0, 0.0}), Error);
+  EXPECT_THROW(replay(p, {2, 1, -1.0}), Error);
+  p.jobs[2].release = -1;
+  EXPECT_THROW(replay(p, {2, 1, 0.0}), Error);
+}
+
+std::string temp_path(const std::string& name) {
+  return (fs::temp_directory_path() / ("oops-scaling-" + name + "-" + std::to_string(::getpid())))
+      .string();
+}
+
+TEST(JobLog, RoundTripAndMalformedLines) {
+  SplitPhaseLog l;
+  l.T = Time{1} << 40;
+  l.root = 33;
+  l.P = 0.25;
+  l.split = 0.25 / 4096;
+  l.executors = 2;
+  l.solved = true;
+  l.solved_job = 1;
+  l.coordinator = {5, 6, 7, 8};
+  l.coordinator_wall_s = 0.5;
+  l.wall_s = 2;
+  l.jobs = {{10, 11, 12, 0.1, 1, 0.01, true},
+            {20, 21, 22, 0.2, 3, 0.02, true},
+            {30, 31, 32, 0.3, 4, 0.03, false}};
+  const std::string path = temp_path("log");
+  fs::remove(path);
+  {
+    JobLogFile f(path);
+    f.write(l, 7);
+    f.write(l, 8);
+  }
+  const std::vector<LoggedPhase> back = read_job_log(path);
+  ASSERT_EQ(back.size(), 2u);
+  EXPECT_EQ(back[1].task, 8u);
+  const SplitPhaseLog& b = back[0].log;
+  EXPECT_EQ(b.T, l.T);
+  EXPECT_EQ(b.solved_job, 1u);
+  EXPECT_EQ(b.coordinator, l.coordinator);
+  ASSERT_EQ(b.jobs.size(), 3u);
+  EXPECT_EQ(b.jobs[1].units, 20);
+  EXPECT_EQ(b.jobs[1].released_units, 3);
+  EXPECT_DOUBLE_EQ(b.jobs[2].wall_s, 0.3);
+  EXPECT_FALSE(b.jobs[2].finished);
+
+  auto fails_with = [&](const std::string& text, const std::string& what) {
+    std::ofstream(path) << job_log_json(l, 1).dump() << "\n" << text << "\n";
+    try {
+      read_job_log(path);
+      ADD_FAILURE() << "accepted: " << text;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(path + ":2: "), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+    }
+  };
+  fails_with("{\"task\": 1", "not a JSON object");
+  fails_with("{\"task\": 1}", "not a job log line");
+  nlohmann::json j = job_log_json(l, 1);
+  j["solved_job"] = 3;
+  fails_with(j.dump(), "not one of its 3 jobs");
+  j = job_log_json(l, 1);
+  j["jobs"][1][6] = 0;  // the solving job unfinished: a stopped phase
+  fails_with(j.dump(), "did not finish");
+  j = job_log_json(l, 1);
+  j["jobs"][1][4] = 0;  // released before job 0
+  fails_with(j.dump(), "released before");
+  fs::remove(path);
+}
+
+// A run with --job-log: one line per split half phase, whose jobs are all the run handed out and
+// whose units add up with the unsplit phases' to the run's.
+TEST(JobLog, ARunLogsEveryJobItHandsOut) {
+  const Experiment x = load_experiment("symmetry");
+  RunOptions opt;
+  opt.quiet = true;
+  opt.notices = false;
+  opt.threads = 2;
+  opt.max_tasks = 3;
+  opt.split_budget = 1 << 12;
+  opt.split_fraction = 1.0 / 64;
+  opt.out_dir = temp_path("run");
+  opt.job_log = temp_path("run.jsonl");
+  fs::remove_all(opt.out_dir);
+  fs::remove(opt.job_log);
+  run_experiment(x, opt);
+
+  const std::vector<LoggedPhase> log = read_job_log(opt.job_log);
+  uint64_t jobs = 0;
+  for (const LoggedPhase& p : log) {
+    EXPECT_GE(p.task, 1u);
+    EXPECT_LE(p.task, 3u);
+    EXPECT_EQ(p.log.executors, 2u);
+    jobs += p.log.jobs.size();
+  }
+  std::ifstream ev(opt.out_dir + "/events.jsonl");
+  nlohmann::json finished;
+  for (std::string line; std::getline(ev, line);) {
+    const nlohmann::json e = nlohmann::json::parse(line);
+    if (e["event"] == "run_finished") finished = e;
+  }
+  ASSERT_TRUE(finished.is_object());
+  EXPECT_GT(jobs, 100u);
+  EXPECT_EQ(jobs, finished["jobs"].get<uint64_t>());
+
+  // and the replay of it runs: on one simulated rank no phase is faster than its work allows
+  for (const LoggedPhase& p : log) {
+    ReplayPhase r;
+    r.coordinator = static_cast<double>(p.log.coordinator.time_units);
+    r.solved_job = p.log.solved_job;
+    for (const JobCost& j : p.log.jobs)
+      r.jobs.push_back({static_cast<double>(j.units), static_cast<double>(j.released_units)});
+    const ReplayOutcome one = replay(r, {1, 1, 0.0});
+    EXPECT_LE(one.speedup, 2.0 + 1e-9);  // the coordinator's thread and one worker
+    EXPECT_GE(replay(r, {8, 1, 0.0}).speedup, one.speedup - 1e-9);
+  }
+  fs::remove_all(opt.out_dir);
+  fs::remove(opt.job_log);
+}
+
+}  // namespace
+}  // namespace oops
