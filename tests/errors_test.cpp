@@ -265,7 +265,7 @@ TEST(Errors, BrokenOrMissingModelIsOneLineAndNoPrompt) {
        "<mujoco>\n<worldbody>\n<body>\n<joint type=\"free\"/>\n<geom type=\"sphere\" "
        "size=\"0.1\"/>\n</body>\n"
        "</worldbody>\n</mujoco>\n",
-       {"nonose.xml", "not a snake robot", "nose"}},
+       {"nonose.xml", "not a usable robot", "nose"}},
       {"missing.xml", nullptr, {"missing.xml", "no snake model"}},
   };
   for (const Case& c : cases) {

@@ -96,9 +96,9 @@ TEST(SnakeModel, LoadsAndLandsUpright) {
     EXPECT_DOUBLE_EQ(robot->timestep(), 0.005);
     World w(robot, snake::Physics{});
     // landed: the nose tip on the ground where it was released (x, y), upright, at rest
-    EXPECT_NEAR(w.landed_nose()[0], nose_x, 0.01) << name;
-    EXPECT_NEAR(w.landed_nose()[1], 0.0, 0.01) << name;
-    EXPECT_NEAR(w.landed_nose()[2], 0.15, 0.01) << name;
+    EXPECT_NEAR(w.landed_position()[0], nose_x, 0.01) << name;
+    EXPECT_NEAR(w.landed_position()[1], 0.0, 0.01) << name;
+    EXPECT_NEAR(w.landed_position()[2], 0.15, 0.01) << name;
     EXPECT_LT(w.tilt_deg(), 1.0) << name;
     EXPECT_EQ(w.walk(), 0.0);
   }
@@ -281,7 +281,7 @@ TEST(ApplyForces, TumblingHalts) {
   Time t = 0;
   RunResult r = b.run_until(100000, &t);
   ASSERT_EQ(r.stop, Stop::HALT);
-  EXPECT_STREQ(r.reason, "ApplyForces: the snake tumbled");
+  EXPECT_STREQ(r.reason, "ApplyForces: the robot tumbled");
   EXPECT_GT(b.world().tilt_deg(), 40.0);
   // torques beyond the motors' range are clamped to it: 1000 acts like 100
   Bench c(x, "ApplyForces", {-1000, 1000});
@@ -491,7 +491,7 @@ TEST(PhysicsCache, AWorldCutShortRefusesToBeReadUntilRestored) {
   EXPECT_EQ(w.advance(steps / 2, steps / 2), End::BUDGET);
   EXPECT_EQ(w.held_steps(), steps / 2);
   EXPECT_TRUE(w.cut_short());
-  EXPECT_THROW(w.nose(), Error);
+  EXPECT_THROW(w.position(), Error);
   EXPECT_THROW(w.hold({0, 0}), Error);
   EXPECT_THROW(w.simulate(1), Error);
   w.restore(h2);

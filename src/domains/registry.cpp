@@ -12,7 +12,7 @@ namespace {
 
 DomainList& registered() {
   static DomainList all = {&Symmetry::instance(), &Hanoi::instance(), &Snake::instance(),
-                           &Examples::instance()};
+                           &Snake::robot_instance(), &Examples::instance()};
   return all;
 }
 

@@ -62,6 +62,9 @@ std::vector<InstructionRow> instruction_rows(const Experiment& x, size_t family)
   const std::vector<Value> pat = x.initial_pattern(lang, family);
   Value sum = 0;
   for (Value v : pat) sum += v;
+  // the family's configured domain says what its instructions take (a robot's ApplyForces pops one
+  // value per actuator of its model); the language has the registered domains' defaults
+  const std::vector<DomainInstruction> configured = x.families[family].domain->instructions();
   std::vector<InstructionRow> rows;
   for (Token z = 1; z <= lang.max_token(); ++z) {
     if (!lang.valid(z)) continue;
@@ -77,7 +80,10 @@ std::vector<InstructionRow> instruction_rows(const Experiment& x, size_t family)
       row.pushes = std::to_string(d.n);
       row.cost = "1 + body; " + lang.format(d.body);
     } else if (ti.op == Op::DOMAIN) {
-      const DomainInstruction& di = lang.domain_ops()[ti.aux];
+      const DomainInstruction* dp = &lang.domain_ops()[ti.aux];
+      for (const DomainInstruction& c : configured)
+        if (c.name == dp->name) dp = &c;
+      const DomainInstruction& di = *dp;
       row.group = "domain";
       row.pops = std::to_string(di.pops);
       row.pushes = std::to_string(di.pushes);

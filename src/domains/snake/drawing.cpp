@@ -49,7 +49,7 @@ class SnakeRecorder final : public render::Recorder, public snake::StepWatcher {
     world_ = dynamic_cast<snake::World*>(tp.world.get());
     if (!world_) throw Error("render: the task has no snake world");
     world_->watch(this);
-    landed_ = world_->landed_nose();
+    landed_ = world_->landed_position();
     for (std::optional<SnakeView>* v : {&shots_, &frames_})
       if (*v) (*v)->set_start(landed_.data());
     const mjData* d = world_->data();
@@ -95,9 +95,9 @@ class SnakeRecorder final : public render::Recorder, public snake::StepWatcher {
     const Value count = tp.get(tp.dom0() + Snake::COUNT);
     if (count == count_) return;
     count_ = count;
-    // the walk as the search saw it (the WALK cell, floored to um)
+    // the walk as the search saw it (the REACHED cell, floored to um)
     snapshot("ip " + address(force_ip_),
-             static_cast<double>(tp.get(tp.dom0() + Snake::WALK)) / 1e6);
+             static_cast<double>(tp.get(tp.dom0() + Snake::REACHED)) / 1e6);
   }
 
   void snapshot(const std::string& what, double walked) {

@@ -20,17 +20,18 @@ constexpr int64_t SLICE = 256;
 
 Value um(double metres) { return static_cast<Value>(std::floor(metres * 1e6)); }
 
-// ApplyForces(t_n .. t_2 t_1): pops one torque per hinge (t_1 on top drives hinge 1, the tail
-// side), holds them and simulates until the snake is at rest, tumbles, or the prefix's budget is
-// spent. Cost: 1 for the token, then ceil(steps * k / V), charged as the steps are simulated; the
-// simulation never goes past the budget (docs/semantics.md, "One instruction").
+// ApplyForces(t_n .. t_2 t_1): pops one value per actuator (t_1 on top drives actuator 1: the
+// snake's hinge 1, the tail side), holds them and simulates until the robot is at rest, tumbles, or
+// the prefix's budget is spent. Cost: 1 for the token, then ceil(steps * k / V), charged as the
+// steps are simulated; the simulation never goes past the budget (docs/semantics.md, "One
+// instruction").
 Flow apply_forces(Exec& x) {
   World* w = dynamic_cast<World*>(x.tape.world.get());
   const Snake* s = dynamic_cast<const Snake*>(x.tape.domain);
-  if (!w || !s) return x.halt("ApplyForces: this task has no snake");
-  const int n = w->robot().hinges();
+  if (!w || !s) return x.halt("ApplyForces: this task has no robot");
+  const int n = w->robot().actuators();
   const Value dp = x.dp();
-  if (dp < n) return x.halt("ApplyForces: needs one torque per hinge on ds");
+  if (dp < n) return x.halt("ApplyForces: needs one value per actuator on ds");
   if (!x.charge(1)) return Flow::INTERRUPT;
 
   double torques[snake::kMaxHinges];
@@ -51,22 +52,69 @@ Flow apply_forces(Exec& x) {
     if (e != End::BUDGET) break;
     if (w->held_steps() >= affordable) return Flow::INTERRUPT;
   }
-  if (e == End::TUMBLED) return x.halt("ApplyForces: the snake tumbled");
+  if (e == End::TUMBLED) return x.halt("ApplyForces: the robot tumbled");
   if (e == End::UNSTABLE) return x.halt("ApplyForces: the simulation broke down (MuJoCo warning)");
-  if (w->tilt_deg() > w->physics().tilt_deg) return x.halt("ApplyForces: the snake tumbled");
+  if (w->tilt_deg() > w->physics().tilt_deg) return x.halt("ApplyForces: the robot tumbled");
 
-  // at rest (or at the step cap): record where the nose is
-  const snake::Vec3 p = w->nose();
-  x.set_dom(Snake::WALK, um(std::hypot(p[0] - w->landed_nose()[0], p[1] - w->landed_nose()[1])));
+  // at rest (or at the step cap): record what the goal measures and where the point is
+  const snake::Vec3 p = w->position();
+  x.set_dom(Snake::REACHED, um(s->reached(*w)));
   x.set_dom(Snake::COUNT, x.dom(Snake::COUNT) + 1);
   for (int k = 0; k < 3; ++k)
-    x.set_dom(Snake::NOSE + k, static_cast<Value>(std::llround(p[k] * 1e6)));
+    x.set_dom(Snake::POSITION + k, static_cast<Value>(std::llround(p[k] * 1e6)));
   return Flow::CONTINUE;
 }
 
 double number(const nlohmann::json& v, const std::string& key) {
   if (!v.is_number()) throw Error("snake option '" + key + "' must be a number");
   return v.get<double>();
+}
+
+std::string name_in(const nlohmann::json& v, const std::string& key) {
+  if (!v.is_string() || v.get<std::string>().empty())
+    throw Error("snake option '" + key + "' must be a non-empty string");
+  return v.get<std::string>();
+}
+
+// position = { site = "nose" } or { body = "torso" }
+void parse_position(const nlohmann::json& v, snake::RobotParts& parts) {
+  const char* form = "snake option 'position' must be { site = \"NAME\" } or { body = \"NAME\" }";
+  if (!v.is_object() || v.size() != 1) throw Error(form);
+  const auto it = v.begin();
+  if (it.key() != "site" && it.key() != "body") throw Error(form);
+  parts.position_is_site = it.key() == "site";
+  parts.position = name_in(it.value(), "position." + it.key());
+}
+
+// tumble = "hinges", "none" or { body = "torso" }
+void parse_tumble(const nlohmann::json& v, SnakeConfig& c) {
+  const char* form = "snake option 'tumble' must be \"hinges\", \"none\" or { body = \"NAME\" }";
+  if (v.is_string()) {
+    if (v == "hinges")
+      c.physics.tumble = snake::Tumble::HINGES;
+    else if (v == "none")
+      c.physics.tumble = snake::Tumble::NONE;
+    else
+      throw Error(form);
+    return;
+  }
+  if (!v.is_object() || v.size() != 1 || !v.contains("body")) throw Error(form);
+  c.physics.tumble = snake::Tumble::BODY;
+  c.parts.tumble_body = name_in(v["body"], "tumble.body");
+}
+
+snake::Vec3 parse_axis(const nlohmann::json& v) {
+  const char* form = "snake option 'axis' must be three numbers, not all zero ([1, 0, 0])";
+  if (!v.is_array() || v.size() != 3) throw Error(form);
+  snake::Vec3 a;
+  for (size_t k = 0; k < 3; ++k) {
+    if (!v[k].is_number()) throw Error(form);
+    a[k] = v[k].get<double>();
+  }
+  const double n = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+  if (!(n > 0) || !std::isfinite(n)) throw Error(form);
+  for (double& x : a) x /= n;
+  return a;
 }
 
 int64_t integer(const nlohmann::json& v, const std::string& key, int64_t lo, int64_t hi) {
@@ -96,8 +144,14 @@ const Snake& Snake::instance() {
   return s;
 }
 
-Snake::Snake(SnakeConfig cfg, bool load_now) : cfg_(std::move(cfg)) {
-  if (load_now) robot();
+const Snake& Snake::robot_instance() {
+  static const Snake s(SnakeConfig{}, false, "robot");
+  return s;
+}
+
+Snake::Snake(SnakeConfig cfg, bool load_now, std::string name)
+    : cfg_(std::move(cfg)), name_(std::move(name)) {
+  if (load_now) arity_ = robot().actuators();
 }
 
 Snake::~Snake() {
@@ -150,7 +204,9 @@ nlohmann::json Snake::statistics() const {
 }
 
 const snake::Robot& Snake::robot() const {
-  std::call_once(loaded_, [this] { robot_ = snake::Robot::load(find_model(cfg_.model)); });
+  std::call_once(loaded_, [this] {
+    robot_ = snake::Robot::load(find_model(cfg_.model), cfg_.parts, cfg_.physics.tumble);
+  });
   return *robot_;
 }
 
@@ -158,6 +214,7 @@ std::shared_ptr<const Domain> Snake::configure(const nlohmann::json& options,
                                                const std::string& /*experiment_dir*/) const {
   if (options.is_null() || options.empty()) return nullptr;
   if (!options.is_object()) throw Error("snake options must be a table");
+  bool axis_given = false;
   SnakeConfig c = cfg_;
   for (const auto& [key, v] : options.items()) {
     if (key == "model") {
@@ -179,29 +236,69 @@ std::shared_ptr<const Domain> Snake::configure(const nlohmann::json& options,
       c.memo = integer(v, key, 0, 100000000);
     } else if (key == "tilt_deg") {
       c.physics.tilt_deg = number(v, key);
+    } else if (key == "position") {
+      parse_position(v, c.parts);
+    } else if (key == "goal") {
+      if (v == "walk")
+        c.goal = Goal::WALK;
+      else if (v == "along")
+        c.goal = Goal::ALONG;
+      else if (v == "height")
+        c.goal = Goal::HEIGHT;
+      else
+        throw Error("snake option 'goal' must be \"walk\", \"along\" or \"height\"");
+    } else if (key == "axis") {
+      c.axis = parse_axis(v);
+      axis_given = true;
+    } else if (key == "tumble") {
+      parse_tumble(v, c);
+    } else if (key == "growth") {
+      c.growth = number(v, key);
+    } else if (key == "margin_m") {
+      c.margin_m = number(v, key);
     } else {
       throw Error("unknown snake option '" + key +
-                  "' (model, k, V, stop_m, rest_speed, rest_steps, max_steps, tilt_deg, memo)");
+                  "' (model, position, goal, axis, tumble, tilt_deg, rest_speed, rest_steps, "
+                  "max_steps, k, V, stop_m, growth, margin_m, memo)");
     }
   }
+  if (axis_given && c.goal != Goal::ALONG)
+    throw Error("snake option 'axis' is for goal = \"along\" only");
+  // each task must ask for more than the last solution reached
+  if (!(c.growth >= 1 && c.growth <= 1000))
+    throw Error("snake option 'growth' must be in [1, 1000]");
+  if (!(c.margin_m > 0 && c.margin_m <= 1e6))
+    throw Error("snake option 'margin_m' must be positive (and at most 10^6)");
   if (!(c.stop_m > 0)) throw Error("snake option 'stop_m' must be positive");
   if (!(c.physics.rest_speed > 0)) throw Error("snake option 'rest_speed' must be positive");
   if (!(c.physics.tilt_deg > 0 && c.physics.tilt_deg <= 90))
     throw Error("snake option 'tilt_deg' must be in (0, 90]");
-  return std::make_shared<Snake>(c, true);
+  return std::make_shared<Snake>(c, true, name_);
 }
 
+// The registered domain's ApplyForces is the default snake's (2 torques: it loads no model); a
+// configured one's pops one value per actuator of its robot (`oops instructions` shows it).
 std::vector<DomainInstruction> Snake::instructions() const {
-  return {
-      {"ApplyForces", apply_forces, 2, 0,
-       "( t2 t1 -- ) hold torque t1 (N m, top) on hinge 1 (tail side) and t2 on hinge 2 until the "
-       "snake rests; one torque per hinge (snake4: 3); cost 1 + ceil(steps k / V)"}};
+  if (!robot_)
+    return {
+        {"ApplyForces", apply_forces, arity_, 0,
+         "( t2 t1 -- ) hold torque t1 (N m, top) on hinge 1 (tail side) and t2 on hinge 2 "
+         "until the snake rests; one torque per hinge (snake4: 3); cost 1 + ceil(steps k / V)"}};
+  std::string stack = "(", held;
+  for (int k = arity_; k >= 1; --k) stack += " a" + std::to_string(k);
+  for (int k = 0; k < arity_; ++k)
+    held += (k ? ", a" : "a") + std::to_string(k + 1) + (k ? "" : " (top)") + " on " +
+            robot_->actuator_name(k);
+  return {{"ApplyForces", apply_forces, arity_, 0,
+           stack + " -- ) hold " + held +
+               " (N m or N, clamped to the ctrl ranges) until the robot rests; cost 1 + "
+               "ceil(steps k / V)"}};
 }
 
 void Snake::check_instance(int64_t n) const {
   if (n < 1 || n > 1000000000)
-    throw Error("snake: instance " + std::to_string(n) +
-                " (the walk required, in mm) is not in 1..10^9");
+    throw Error(name_ + ": instance " + std::to_string(n) +
+                " (the distance required, in mm) is not in 1..10^9");
 }
 
 std::unique_ptr<Restorable> Snake::make_world(int64_t /*n*/) const {
@@ -210,46 +307,68 @@ std::unique_ptr<Restorable> Snake::make_world(int64_t /*n*/) const {
   return std::make_unique<World>(robot_, cfg_.physics, memo_);
 }
 
+double Snake::reached(const World& w) const {
+  const snake::Vec3 p = w.position();
+  const snake::Vec3& o = w.landed_position();
+  switch (cfg_.goal) {
+    case Goal::WALK:
+      break;
+    case Goal::ALONG:
+      return (p[0] - o[0]) * cfg_.axis[0] + (p[1] - o[1]) * cfg_.axis[1] +
+             (p[2] - o[2]) * cfg_.axis[2];
+    case Goal::HEIGHT:
+      return w.peak_z() - o[2];
+  }
+  return std::hypot(p[0] - o[0], p[1] - o[1]);
+}
+
+const char* Snake::verb() const {
+  return cfg_.goal == Goal::WALK ? "walked" : cfg_.goal == Goal::ALONG ? "advanced" : "rose";
+}
+
 int64_t Snake::next_instance(int64_t /*previous*/, const nlohmann::json& results) const {
-  const int64_t walked_um = std::llround(results.at("reached_m").get<double>() * 1e6);
-  if (static_cast<double>(walked_um) >= cfg_.stop_m * 1e6) return 0;
-  return 2 * (1000 + walked_um / 1000);  // 2 * (1 m + d_best), in mm
+  const int64_t reached_um = std::llround(results.at("reached_m").get<double>() * 1e6);
+  if (static_cast<double>(reached_um) >= cfg_.stop_m * 1e6) return 0;
+  // growth * (margin + d_best) in mm: 2 * (1 m + d_best) for the snake (exact in doubles)
+  const double next = cfg_.growth * (cfg_.margin_m * 1000 + static_cast<double>(reached_um / 1000));
+  return next >= 1e9 ? 1000000000 : static_cast<int64_t>(std::llround(next));
 }
 
 void Snake::init(Tape& tp, int64_t /*n*/) const {
   World* w = dynamic_cast<World*>(tp.world.get());
-  if (!w) throw Error("snake: a task tape without its world");
+  if (!w) throw Error(name_ + ": a task tape without its world");
   w->reset();
   tp.init_set(tp.dom0() + STAMP, 0);
-  tp.init_set(tp.dom0() + WALK, 0);
+  tp.init_set(tp.dom0() + REACHED, 0);
   tp.init_set(tp.dom0() + COUNT, 0);
   for (int k = 0; k < 3; ++k)
-    tp.init_set(tp.dom0() + NOSE + k, std::llround(w->landed_nose()[k] * 1e6));
+    tp.init_set(tp.dom0() + POSITION + k, std::llround(w->landed_position()[k] * 1e6));
 }
 
-// The walk is measured when an ApplyForces comes to rest; the test reads it at no cost
+// The goal's measure is taken when an ApplyForces comes to rest; the test reads it at no cost
 // (docs/semantics.md, "Goal tests").
 bool Snake::solved(const Tape& tp, Time* /*cost*/) const {
-  return tp.get(tp.dom0() + WALK) >= tp.instance * 1000;
+  return tp.get(tp.dom0() + REACHED) >= tp.instance * 1000;
 }
 
 nlohmann::json Snake::results(const Tape& tp) const {
   const int64_t d = tp.dom0();
   return {{"required_m", static_cast<double>(tp.instance) / 1000.0},
-          {"reached_m", static_cast<double>(tp.get(d + WALK)) / 1e6},
+          {"reached_m", static_cast<double>(tp.get(d + REACHED)) / 1e6},
           {"applyforces", tp.get(d + COUNT)},
-          {"nose_m",
-           {static_cast<double>(tp.get(d + NOSE)) / 1e6,
-            static_cast<double>(tp.get(d + NOSE + 1)) / 1e6,
-            static_cast<double>(tp.get(d + NOSE + 2)) / 1e6}}};
+          {position_key(),
+           {static_cast<double>(tp.get(d + POSITION)) / 1e6,
+            static_cast<double>(tp.get(d + POSITION + 1)) / 1e6,
+            static_cast<double>(tp.get(d + POSITION + 2)) / 1e6}}};
 }
 
 std::string Snake::note(const Tape& tp) const {
   const int64_t d = tp.dom0();
-  char buf[160];
+  char buf[200];
   auto metres = [&](int64_t cell) { return static_cast<double>(tp.get(d + cell)) / 1e6; };  // µm
-  std::snprintf(buf, sizeof buf, "nose at (%.3f, %.3f, %.3f) m, walked %.3f m", metres(NOSE),
-                metres(NOSE + 1), metres(NOSE + 2), metres(WALK));
+  std::snprintf(buf, sizeof buf, "%s at (%.3f, %.3f, %.3f) m, %s %.3f m",
+                cfg_.parts.position.substr(0, 64).c_str(), metres(POSITION), metres(POSITION + 1),
+                metres(POSITION + 2), verb(), metres(REACHED));
   return buf;
 }
 

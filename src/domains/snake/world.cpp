@@ -3,12 +3,15 @@
 #include <mujoco/mujoco.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <limits>
 #include <list>
 #include <mutex>
+#include <sstream>
 #include <unordered_map>
 
 #include "core/types.hpp"
@@ -59,9 +62,32 @@ std::string load_error(const std::string& path, const char* err) {
          (text.empty() ? std::string("no reason given") : text);
 }
 
+// The line of the element <TAG ... name="NAME"> (TAG one of `tags`) in the MJCF text, or 0 if it
+// is not found: a text search for error messages (MuJoCo has parsed the file already).
+long line_of(const std::string& text, const std::string& name,
+             std::initializer_list<const char*> tags) {
+  for (const char quote : {'"', '\''}) {
+    const std::string attr = std::string("name=") + quote + name + quote;
+    for (size_t at = text.find(attr); at != std::string::npos; at = text.find(attr, at + 1)) {
+      const size_t open = text.rfind('<', at);
+      if (open == std::string::npos) continue;
+      size_t end = open + 1;
+      while (end < text.size() &&
+             (std::isalnum(static_cast<unsigned char>(text[end])) || text[end] == '_'))
+        ++end;
+      const std::string tag = text.substr(open + 1, end - open - 1);
+      for (const char* t : tags)
+        if (tag == t)
+          return 1 + static_cast<long>(std::count(text.begin(), text.begin() + at, '\n'));
+    }
+  }
+  return 0;
+}
+
 }  // namespace
 
-std::shared_ptr<const Robot> Robot::load(const std::string& path) {
+std::shared_ptr<const Robot> Robot::load(const std::string& path, const RobotParts& parts,
+                                         Tumble tumble) {
   install_handlers();
   char err[1000] = "";
   mjModel* m = mj_loadXML(path.c_str(), nullptr, err, sizeof err);
@@ -69,18 +95,90 @@ std::shared_ptr<const Robot> Robot::load(const std::string& path) {
   std::shared_ptr<Robot> r(new Robot());
   r->m_ = m;
   r->path_ = path;
-  auto fail = [&](const std::string& why) { throw Error(path + ": not a snake robot: " + why); };
-  if (m->njnt < 1 || m->jnt_type[0] != mjJNT_FREE)
-    fail("the first joint must be the root's free joint");
-  r->nose_site_ = mj_name2id(m, mjOBJ_SITE, "nose");
-  if (r->nose_site_ < 0) fail("no site called \"nose\"");
-  if (m->nu < 1) fail("no actuators");
-  if (m->nu > kMaxHinges) fail("more than " + std::to_string(kMaxHinges) + " actuators");
+  std::string text;  // the file, to find an offending element's line in
+  {
+    std::ifstream in(path, std::ios::binary);
+    std::ostringstream all;
+    all << in.rdbuf();
+    text = all.str();
+  }
+  // "path:line: not a usable robot: why" (no line where the element has no name)
+  auto fail = [&](const std::string& why, long line = 0) {
+    throw Error(path + (line > 0 ? ":" + std::to_string(line) : std::string()) +
+                ": not a usable robot: " + why);
+  };
+  auto named = [&](mjtObj type, int id, const char* what) {
+    const char* nm = mj_id2name(m, type, id);
+    return nm && *nm ? std::string(what) + " '" + nm + "'"
+                     : std::string(what) + " " + std::to_string(id + 1) + " (unnamed)";
+  };
+  auto line = [&](mjtObj type, int id, std::initializer_list<const char*> tags) -> long {
+    const char* nm = mj_id2name(m, type, id);
+    return nm && *nm ? line_of(text, nm, tags) : 0;
+  };
+  const std::initializer_list<const char*> actuator_tags = {
+      "motor", "general", "position", "velocity", "cylinder", "muscle", "adhesion"};
+  const std::initializer_list<const char*> joint_tags = {"joint", "freejoint"};
+
+  // the measured point, and the robot: the top-level body holding it
+  r->position_is_site_ = parts.position_is_site;
+  r->position_id_ =
+      mj_name2id(m, parts.position_is_site ? mjOBJ_SITE : mjOBJ_BODY, parts.position.c_str());
+  const char* kind = parts.position_is_site ? "site" : "body";
+  if (r->position_id_ < 0 || (!parts.position_is_site && r->position_id_ == 0))
+    fail(std::string("no ") + kind + " called \"" + parts.position +
+         "\" (the option position = { " + kind + " = \"" + parts.position + "\" } names it)");
+  int body = parts.position_is_site ? m->site_bodyid[r->position_id_] : r->position_id_;
+  if (body == 0)
+    fail("site \"" + parts.position + "\" is on the world body, not on the robot",
+         line_of(text, parts.position, {"site"}));
+  while (m->body_parentid[body] != 0) body = m->body_parentid[body];
+  r->root_body_ = body;
+
+  if (tumble == Tumble::BODY) {
+    r->tumble_body_ = mj_name2id(m, mjOBJ_BODY, parts.tumble_body.c_str());
+    if (r->tumble_body_ <= 0)
+      fail("no body called \"" + parts.tumble_body + "\" (the option tumble = { body = \"" +
+           parts.tumble_body + "\" } names it)");
+  }
+
+  // MuJoCo lets a free joint sit in a nested body, where it makes the body float free of its
+  // parent: a robot falls apart
+  for (int j = 0; j < m->njnt; ++j)
+    if (m->jnt_type[j] == mjJNT_FREE && m->body_parentid[m->jnt_bodyid[j]] != 0)
+      fail(named(mjOBJ_JOINT, j, "free joint") + " is in the nested body '" +
+               mj_id2name(m, mjOBJ_BODY, m->jnt_bodyid[j]) +
+               "': a free joint only works on a top-level body (a child of <worldbody>)",
+           line(mjOBJ_JOINT, j, joint_tags));
+
+  if (m->nu < 1) fail("no actuators: ApplyForces needs at least one");
+  if (m->nu > kMaxHinges)
+    fail(std::to_string(m->nu) + " actuators: ApplyForces drives at most " +
+         std::to_string(kMaxHinges));
   for (int k = 0; k < m->nu; ++k) {
-    if (m->actuator_trntype[k] != mjTRN_JOINT ||
-        m->jnt_type[m->actuator_trnid[2 * k]] != mjJNT_HINGE)
-      fail("actuator " + std::to_string(k) + " does not drive a hinge");
-    r->hinge_joint_.push_back(m->actuator_trnid[2 * k]);
+    const std::string what = named(mjOBJ_ACTUATOR, k, "actuator");
+    const long at = line(mjOBJ_ACTUATOR, k, actuator_tags);
+    if (m->actuator_dyntype[k] != mjDYN_NONE)
+      fail(what +
+               " has activation dynamics (dyntype is not none): ApplyForces holds forces, it "
+               "keeps no actuator state",
+           at);
+    if (m->actuator_trntype[k] != mjTRN_JOINT)
+      fail(what +
+               (m->actuator_trntype[k] == mjTRN_TENDON ? " drives a tendon"
+                : m->actuator_trntype[k] == mjTRN_SITE ? " drives a site"
+                                                       : " does not drive a joint") +
+               ": ApplyForces drives hinge and slide joints only",
+           at);
+    const int j = m->actuator_trnid[2 * k];
+    const int type = m->jnt_type[j];
+    if (type != mjJNT_HINGE && type != mjJNT_SLIDE)
+      fail(what + " drives " +
+               named(mjOBJ_JOINT, j, type == mjJNT_BALL ? "ball joint" : "free joint") +
+               ": ApplyForces drives hinge and slide joints only",
+           at);
+    r->actuator_joint_.push_back(j);
+    if (type == mjJNT_HINGE) r->watched_hinge_.push_back(j);
     const bool limited = m->actuator_ctrllimited[k];
     r->ctrl_lo_.push_back(limited ? m->actuator_ctrlrange[2 * k]
                                   : -std::numeric_limits<double>::infinity());
@@ -88,6 +186,10 @@ std::shared_ptr<const Robot> Robot::load(const std::string& path) {
                                   : std::numeric_limits<double>::infinity());
   }
   if (m->na != 0) fail("actuators with activation state are not supported");
+  if (tumble == Tumble::HINGES && r->watched_hinge_.empty())
+    fail(
+        "tumble = \"hinges\" watches the actuated hinges, and this robot has none (choose "
+        "tumble = { body = \"...\" } or \"none\")");
   return r;
 }
 
@@ -96,6 +198,11 @@ Robot::~Robot() {
 }
 
 double Robot::timestep() const { return m_->opt.timestep; }
+
+std::string Robot::actuator_name(int k) const {
+  const char* nm = mj_id2name(m_, mjOBJ_ACTUATOR, k);
+  return nm && *nm ? std::string("actuator '") + nm + "'" : "actuator " + std::to_string(k + 1);
+}
 
 // One shard of the memo: an LRU list of entries (most recently used first) and an index into it.
 // The index's keys view the key strings of the list nodes, which never move.
@@ -224,9 +331,9 @@ World::World(std::shared_ptr<const Robot> robot, const Physics& physics, std::sh
   probe_ = mj_makeData(m);
   try {
     if (!d_ || !probe_) throw Error(robot_->path_ + ": cannot allocate MuJoCo data");
-    stride_ = 1 + 3 * static_cast<size_t>(m->nv) + m->nq + m->na + m->nu +
+    stride_ = 2 + 3 * static_cast<size_t>(m->nv) + m->nq + m->na + m->nu +
               6 * static_cast<size_t>(m->nbody);
-    compact_ = 1 + 2 * static_cast<size_t>(m->nv) + m->nq + m->nu;
+    compact_ = 2 + 2 * static_cast<size_t>(m->nv) + m->nq + m->nu;
     warnings_ = warning_count(d_);
     land();
   } catch (...) {
@@ -249,7 +356,7 @@ void World::land() {
                 "(a modelling error)");
   landed_.resize(stride_);
   save_fields(landed_.data(), false);
-  landed_nose_ = nose();
+  landed_position_ = position();
   held_steps_ = 0;
 }
 
@@ -260,6 +367,7 @@ World::~World() {
 
 // The saved fields, listed once: all of them for a snapshot, or the compact set of a memo key or
 // state (act and the applied forces are left out there). f(pointer, count) is called per field.
+// The highest point of the hold is part of both: a memo entry continues or ends it.
 template <class F>
 void World::for_each_field(bool compact, F&& f) const {
   const mjModel* m = robot_->m_;
@@ -273,6 +381,7 @@ void World::for_each_field(bool compact, F&& f) const {
     f(d_->qfrc_applied, static_cast<size_t>(m->nv));
     f(d_->xfrc_applied, 6 * static_cast<size_t>(m->nbody));
   }
+  f(&peak_, size_t{1});
 }
 
 void World::save_fields(double* out, bool compact) const {
@@ -317,13 +426,13 @@ void World::reset() {
 void World::check_not_cut_short() const {
   if (cut_short_)
     throw Error(
-        "snake world: the state of a simulation cut short at its budget was not computed "
+        "robot world: the state of a simulation cut short at its budget was not computed "
         "(restore the world first)");
 }
 
 void World::hold(const std::vector<double>& torques) {
   if (static_cast<int>(torques.size()) != robot_->hinges())
-    throw Error("World::hold: one torque per hinge");
+    throw Error("World::hold: one value per actuator");
   hold(torques.data());
 }
 
@@ -336,6 +445,7 @@ void World::hold(const double* torques) {
   }
   held_steps_ = 0;
   rest_run_ = 0;
+  peak_ = -std::numeric_limits<double>::infinity();
   have_known_ = false;
   if (memo_) {
     key_.resize(compact_ * sizeof(double));
@@ -349,7 +459,7 @@ End World::advance(int64_t target, int64_t limit) {
   uint64_t saved = 0;
   if (have_known_ && known_.steps > held_steps_) {
     if (known_.steps > limit) {
-      // the hold does not end within `limit`: no need to know where the snake is at `limit`
+      // the hold does not end within `limit`: no need to know where the robot is at `limit`
       if (limit > held_steps_) memo_->count_steps(0, static_cast<uint64_t>(limit - held_steps_));
       held_steps_ = std::max(held_steps_, limit);
       cut_short_ = true;
@@ -361,7 +471,7 @@ End World::advance(int64_t target, int64_t limit) {
     rest_run_ = known_.rest_run;
     if (known_.measured) {
       measured_ = true;
-      nose_ = known_.nose;
+      position_ = known_.position;
       tilt_ = known_.tilt;
     }
     if (known_.end != End::BUDGET) {
@@ -389,7 +499,7 @@ void World::remember(End e) {
   known_.measured = e != End::BUDGET;
   if (known_.measured) {
     measure();
-    known_.nose = nose_;
+    known_.position = position_;
     known_.tilt = tilt_;
   }
   have_known_ = true;
@@ -400,6 +510,7 @@ End World::simulate(int64_t max_steps) {
   check_not_cut_short();
   const mjModel* m = robot_->m_;
   const double tilt_sin = std::sin(physics_.tilt_deg * M_PI / 180.0);
+  const double tilt_cos = std::cos(physics_.tilt_deg * M_PI / 180.0);
   if (max_steps > 0) measured_ = false;
   for (int64_t n = 0; n < max_steps; ++n) {
     mj_step(m, d_);
@@ -413,9 +524,20 @@ End World::simulate(int64_t max_steps) {
     }
     if (watcher_) [[unlikely]]
       watcher_->stepped(m, d_);
-    // xaxis is the pose at the start of this step (computed inside mj_step)
-    for (int j : robot_->hinge_joint_)
-      if (std::fabs(d_->xaxis[3 * j + 2]) > tilt_sin) return End::TUMBLED;
+    // xaxis, xmat and the positions are the pose at the start of this step (computed inside
+    // mj_step)
+    peak_ = std::fmax(peak_, point(d_)[2]);
+    switch (physics_.tumble) {
+      case Tumble::HINGES:
+        for (int j : robot_->watched_hinge_)
+          if (std::fabs(d_->xaxis[3 * j + 2]) > tilt_sin) return End::TUMBLED;
+        break;
+      case Tumble::BODY:  // the body's z axis is the last column of its frame
+        if (d_->xmat[9 * robot_->tumble_body_ + 8] < tilt_cos) return End::TUMBLED;
+        break;
+      case Tumble::NONE:
+        break;
+    }
     bool still = true;
     for (int i = 0; i < m->nv && still; ++i) still = std::fabs(d_->qvel[i]) < physics_.rest_speed;
     rest_run_ = still ? rest_run_ + 1 : 0;
@@ -439,18 +561,32 @@ void World::measure() const {
   const mjModel* m = robot_->m_;
   std::memcpy(probe_->qpos, d_->qpos, sizeof(mjtNum) * m->nq);
   mj_kinematics(m, probe_);
-  const mjtNum* p = probe_->site_xpos + 3 * robot_->nose_site_;
-  nose_ = {p[0], p[1], p[2]};
-  double worst = 0;
-  for (int j : robot_->hinge_joint_) worst = std::fmax(worst, std::fabs(probe_->xaxis[3 * j + 2]));
-  tilt_ = std::asin(std::fmin(worst, 1.0)) * 180.0 / M_PI;
+  const mjtNum* p = point(probe_);
+  position_ = {p[0], p[1], p[2]};
+  tilt_ = 0;
+  if (physics_.tumble == Tumble::HINGES) {
+    double worst = 0;
+    for (int j : robot_->watched_hinge_)
+      worst = std::fmax(worst, std::fabs(probe_->xaxis[3 * j + 2]));
+    tilt_ = std::asin(std::fmin(worst, 1.0)) * 180.0 / M_PI;
+  } else if (physics_.tumble == Tumble::BODY) {
+    const double up = probe_->xmat[9 * robot_->tumble_body_ + 8];
+    tilt_ = std::acos(std::fmax(-1.0, std::fmin(up, 1.0))) * 180.0 / M_PI;
+  }
   measured_ = true;
 }
 
-Vec3 World::nose() const {
-  measure();
-  return nose_;
+const double* World::point(const mjData* d) const {
+  return robot_->position_is_site_ ? d->site_xpos + 3 * robot_->position_id_
+                                   : d->xpos + 3 * robot_->position_id_;
 }
+
+Vec3 World::position() const {
+  measure();
+  return position_;
+}
+
+double World::peak_z() const { return std::fmax(peak_, position()[2]); }
 
 double World::tilt_deg() const {
   measure();
@@ -458,8 +594,8 @@ double World::tilt_deg() const {
 }
 
 double World::walk() const {
-  const Vec3 p = nose();
-  return std::hypot(p[0] - landed_nose_[0], p[1] - landed_nose_[1]);
+  const Vec3 p = position();
+  return std::hypot(p[0] - landed_position_[0], p[1] - landed_position_[1]);
 }
 
 std::vector<double> World::state() const {

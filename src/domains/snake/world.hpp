@@ -1,6 +1,6 @@
-// The snake's physics world in MuJoCo 2.2.2 (docs/semantics.md, "The snake"): a loaded robot (the
-// mjModel, read only) and one task's world (an mjData), which is undone as one tape cell through
-// Restorable.
+// The robot's physics world in MuJoCo 2.2.2 (docs/semantics.md, "The snake"; any robot:
+// docs/domains.md, "Your own robot"): a loaded robot (the mjModel, read only) and one task's world
+// (an mjData), which is undone as one tape cell through Restorable.
 //
 // Only this folder and src/render/ include mujoco.h; the types are forward-declared here.
 #pragma once
@@ -22,46 +22,77 @@ namespace oops::snake {
 
 // The physical side of ApplyForces, fixed per experiment (the [[tasks]] options of the snake).
 using Vec3 = std::array<double, 3>;
-constexpr int kMaxHinges = 16;  // ApplyForces' largest arity
+constexpr int kMaxHinges = 16;  // ApplyForces' largest arity (actuators of a robot)
+
+// When a robot has tumbled (the simulation of a hold ends, ApplyForces halts).
+enum class Tumble : uint8_t {
+  HINGES,  // an actuated hinge's axis tilts more than tilt_deg out of the horizontal (the snake)
+  BODY,    // the z axis of a named body tilts more than tilt_deg away from the vertical
+  NONE,    // never
+};
 
 struct Physics {
   double rest_speed = 3e-4;  // at rest: every |qvel| below this (m/s, rad/s) ...
   int rest_steps = 40;       // ... for this many consecutive steps
   int64_t max_steps =
-      4000;              // an ApplyForces ends after this many steps even if still moving (20 s)
-  double tilt_deg = 45;  // tumbled: the hinge axes tilt more than this out of the horizontal
+      4000;  // an ApplyForces ends after this many steps even if still moving (20 s)
+  Tumble tumble = Tumble::HINGES;
+  double tilt_deg = 45;  // the tumbling angle of the rule above
+};
+
+// Which parts of a model ApplyForces uses, by name: the point whose position is measured (a site
+// or the origin of a body's frame) and the body of Tumble::BODY.
+struct RobotParts {
+  bool position_is_site = true;
+  std::string position = "nose";
+  std::string tumble_body;  // only for Tumble::BODY
 };
 
 // A robot loaded from MJCF: the mjModel and the ids ApplyForces needs. Immutable once loaded.
 class Robot {
  public:
-  // Loads `path` and checks that it is a snake: a free root body, one motor per hinge, and a site
-  // called "nose". Throws Error naming the file and the problem.
-  static std::shared_ptr<const Robot> load(const std::string& path);
+  // Loads `path` and checks that ApplyForces can drive it: 1..kMaxHinges actuators, each a motor
+  // without activation state driving a hinge or slide joint directly; the parts named exist, and
+  // Tumble::HINGES has a hinge to watch. Throws Error naming the file, where it can the model's
+  // line, and the problem (docs/domains.md, "Your own robot").
+  static std::shared_ptr<const Robot> load(const std::string& path, const RobotParts& parts = {},
+                                           Tumble tumble = Tumble::HINGES);
   ~Robot();
   Robot(const Robot&) = delete;
   Robot& operator=(const Robot&) = delete;
 
   const mjModel_* model() const { return m_; }
   const std::string& path() const { return path_; }
-  int hinges() const { return static_cast<int>(hinge_joint_.size()); }  // = ApplyForces' arity
+  int actuators() const { return static_cast<int>(actuator_joint_.size()); }  // ApplyForces' arity
+  int hinges() const { return actuators(); }  // the snake's name for them: all its motors are
   double timestep() const;
+  // "actuator 'hinge1'", or "actuator 2" where it has no name (k from 0)
+  std::string actuator_name(int k) const;
+  // The site (position_is_site) or body whose position is measured.
+  int position_id() const { return position_id_; }
+  bool position_is_site() const { return position_is_site_; }
+  // The top-level body that holds the measured point: its subtree is the robot.
+  int root_body() const { return root_body_; }
 
  private:
   Robot() = default;
   friend class World;
   mjModel_* m_ = nullptr;
   std::string path_;
-  int nose_site_ = -1;
-  std::vector<int> hinge_joint_;           // joint of motor k
-  std::vector<double> ctrl_lo_, ctrl_hi_;  // clamp of motor k (+-inf if unlimited)
+  bool position_is_site_ = true;
+  int position_id_ = -1;
+  int root_body_ = 0;
+  int tumble_body_ = -1;
+  std::vector<int> actuator_joint_;        // joint of actuator k (a hinge or a slide)
+  std::vector<int> watched_hinge_;         // the actuated hinges Tumble::HINGES watches
+  std::vector<double> ctrl_lo_, ctrl_hi_;  // clamp of actuator k (+-inf if unlimited)
 };
 
 // How a simulation of held torques ended.
 enum class End : uint8_t {
   REST,      // every |qvel| < rest_speed for rest_steps consecutive steps
   CAP,       // max_steps simulated without coming to rest
-  TUMBLED,   // the hinge axes tilted beyond tilt_deg
+  TUMBLED,   // tilted beyond tilt_deg (Physics::tumble)
   UNSTABLE,  // MuJoCo reported bad numbers (and reset its data): the simulation broke down
   BUDGET,    // the step limit given by the caller was reached first
 };
@@ -88,8 +119,8 @@ class Memo {
     int64_t steps = 0;
     End end = End::BUDGET;
     int rest_run = 0;
-    bool measured = false;  // nose and tilt of `state` (set once the hold has ended)
-    Vec3 nose{};
+    bool measured = false;  // position and tilt of `state` (set once the hold has ended)
+    Vec3 position{};
     double tilt = 0;
     std::vector<double> state;
   };
@@ -128,7 +159,7 @@ class Memo {
 };
 
 // Sees every physics step of a watched World (src/render/ draws the motion with it). It gets the
-// live data read-only; it must not call the World's measurements (nose(), tilt_deg(), walk()),
+// live data read-only; it must not call the World's measurements (position(), tilt_deg(), ...),
 // which cache their result for the state ApplyForces reads next.
 class StepWatcher {
  public:
@@ -138,7 +169,8 @@ class StepWatcher {
 
 // One task's world: the live mjData, the stack of saved states (Restorable) and the landed state.
 // The saved state is the complete input of mj_step (time, qpos, qvel, act, ctrl, qacc_warmstart,
-// qfrc_applied, xfrc_applied): restoring it makes the continuation bitwise identical.
+// qfrc_applied, xfrc_applied) and the highest point of the hold so far: restoring it makes the
+// continuation bitwise identical.
 // Nothing here calls mj_forward on the live data (it would touch qpos); measurements run
 // mj_kinematics on a scratch copy.
 class World final : public Restorable {
@@ -159,10 +191,10 @@ class World final : public Restorable {
   // Back to the landed state (task initialisation; no snapshot may be outstanding).
   void reset();
 
-  // Starts holding torques[0..hinges-1] (clamped to the motors' ranges); the rest counter starts
-  // from zero.
+  // Starts holding torques[0..actuators-1] (clamped to the actuators' ctrl ranges); the rest
+  // counter and the highest point start afresh.
   void hold(const double* torques);
-  void hold(const std::vector<double>& torques);  // one per hinge (throws Error otherwise)
+  void hold(const std::vector<double>& torques);  // one per actuator (throws Error otherwise)
   // Simulates at most max_steps more steps of the current hold, stopping early when it ends.
   // Returns how it ended so far (BUDGET if none of the others happened within max_steps).
   End simulate(int64_t max_steps);
@@ -178,10 +210,13 @@ class World final : public Restorable {
   uint64_t stepped() const { return stepped_; }       // mj_step calls made by this world
 
   // Measurements of the current state (on a scratch copy; never touch the live data).
-  Vec3 nose() const;
-  double tilt_deg() const;  // largest tilt of a hinge axis out of the horizontal
-  const Vec3& landed_nose() const { return landed_nose_; }
-  double walk() const;  // horizontal distance of the nose tip from where it was after landing
+  Vec3 position() const;    // the measured point (RobotParts::position)
+  double tilt_deg() const;  // the tilt Physics::tumble watches (0 for Tumble::NONE)
+  const Vec3& landed_position() const { return landed_position_; }
+  double walk() const;  // horizontal distance of the point from where it was after landing
+  // The highest z of the point during the current hold: the start of each step simulated and the
+  // current state (so at least position()[2]).
+  double peak_z() const;
 
   const Robot& robot() const { return *robot_; }
   const Physics& physics() const { return physics_; }
@@ -203,7 +238,8 @@ class World final : public Restorable {
   void remember(End e);
   void check_not_cut_short() const;
   void land();
-  void measure() const;  // nose_ and tilt_ of the current state, by kinematics on the probe
+  void measure() const;  // position_ and tilt_ of the current state, by kinematics on the probe
+  const double* point(const mjData_* d) const;  // the measured point in d (kinematics done)
 
   std::shared_ptr<const Robot> robot_;
   Physics physics_;
@@ -213,7 +249,7 @@ class World final : public Restorable {
   size_t compact_ = 0;         // numbers in a memo key or state
   std::vector<double> saved_;  // stack of saved states, stride_ numbers each
   std::vector<double> landed_;
-  Vec3 landed_nose_{};
+  Vec3 landed_position_{};
   int64_t held_steps_ = 0;
   int rest_run_ = 0;
   int64_t warnings_ = 0;  // MuJoCo warnings seen so far on d_
@@ -227,8 +263,11 @@ class World final : public Restorable {
   // the measurements of the current state, valid while measured_ (any change of the state clears
   // it)
   mutable bool measured_ = false;
-  mutable Vec3 nose_{};
+  mutable Vec3 position_{};
   mutable double tilt_ = 0;
+  // the highest z of the point at the start of a step of the current hold (-inf before the first);
+  // saved with the state (mutable: the saved fields are listed by a const function)
+  mutable double peak_ = 0;
 };
 
 }  // namespace oops::snake
