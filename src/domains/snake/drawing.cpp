@@ -1,6 +1,7 @@
-// The snake's side of `oops render` (render::Drawable): a snapshot of the landed snake and one
-// each time an ApplyForces comes to rest, labelled with the ApplyForces' address (ip) and the
-// nose's distance from where it was after landing; video frames at a fixed rate of simulated time.
+// The robot's side of `oops render` (render::Drawable): a snapshot of the landed robot and one
+// each time an ApplyForces comes to rest, labelled with the ApplyForces' address (ip) and what the
+// goal measured (the snake: the nose's distance from where it was after landing); video frames at
+// a fixed rate of simulated time.
 #include <mujoco/mujoco.h>
 
 #include <algorithm>
@@ -35,11 +36,12 @@ std::string address(Addr ip) { return ip > 0 ? std::to_string(ip) : "ds" + std::
 // `frames` the video (either may be absent).
 class SnakeRecorder final : public render::Recorder, public snake::StepWatcher {
  public:
-  SnakeRecorder(const RenderOptions& opt, const snake::Robot& robot) : opt_(opt) {
-    if (!opt.png.empty()) shots_.emplace(robot.model(), opt.width, opt.height);
+  SnakeRecorder(const RenderOptions& opt, const Snake& domain)
+      : opt_(opt), domain_(domain), label_(domain.config().parts.position + " ") {
+    const snake::Robot& robot = domain.robot();
+    if (!opt.png.empty()) shots_.emplace(robot, opt.width, opt.height);
     // video frames without multisampling, which costs most in software rendering
-    if (!opt.video.empty())
-      frames_.emplace(robot.model(), opt.width, opt.height, ViewQuality{0, 1024});
+    if (!opt.video.empty()) frames_.emplace(robot, opt.width, opt.height, ViewQuality{0, 1024});
   }
 
   void film(Video* video) override { video_ = video; }
@@ -104,7 +106,7 @@ class SnakeRecorder final : public render::Recorder, public snake::StepWatcher {
     ++taken_;
     if (!shots_) return;
     const mjData* d = world_->data();
-    std::string left = std::to_string(taken_) + "  " + what, right = "nose " + metres(walked);
+    std::string left = std::to_string(taken_) + "  " + what, right = label_ + metres(walked);
     if (kept_.size() < opt_.max_snapshots) {
       shots_->set_state(d->qpos);
       kept_.push_back(shots_->picture(left, right));
@@ -119,12 +121,18 @@ class SnakeRecorder final : public render::Recorder, public snake::StepWatcher {
   void frame(const mjData* d, bool final) {
     if (!video_) return;
     frames_->set_state(d->qpos);
-    const double* p = frames_->nose();
-    const double walked = std::hypot(p[0] - landed_[0], p[1] - landed_[1]);
+    // the goal's measure of this frame (the height goal: the point's height now)
+    const double* p = frames_->point();
+    const SnakeConfig& c = domain_.config();
+    const double walked = c.goal == Goal::WALK ? std::hypot(p[0] - landed_[0], p[1] - landed_[1])
+                          : c.goal == Goal::ALONG
+                              ? (p[0] - landed_[0]) * c.axis[0] + (p[1] - landed_[1]) * c.axis[1] +
+                                    (p[2] - landed_[2]) * c.axis[2]
+                              : p[2] - landed_[2];
     char time[64];
     std::snprintf(time, sizeof time, "t %.2f s%s", d->time - t0_, final ? ", at rest" : "");
     video_->add(frames_->picture(force_ip_ ? "ip " + address(force_ip_) : "start",
-                                 "nose " + metres(walked), time));
+                                 label_ + metres(walked), time));
     if (!final) {
       const double dt = opt_.speed / opt_.fps;
       while (next_frame_ <= d->time + 1e-9) next_frame_ += dt;
@@ -132,6 +140,8 @@ class SnakeRecorder final : public render::Recorder, public snake::StepWatcher {
   }
 
   const RenderOptions& opt_;
+  const Snake& domain_;
+  const std::string label_;  // "nose ": the measured point's name
   std::optional<SnakeView> shots_, frames_;
   Video* video_ = nullptr;
   snake::World* world_ = nullptr;
@@ -152,13 +162,13 @@ class SnakeRecorder final : public render::Recorder, public snake::StepWatcher {
 void Snake::prepare_drawing() const { robot(); }
 
 std::unique_ptr<render::Recorder> Snake::recorder(const render::RenderOptions& opt) const {
-  return std::make_unique<SnakeRecorder>(opt, robot());
+  return std::make_unique<SnakeRecorder>(opt, *this);
 }
 
 std::string Snake::drawn_text(const nlohmann::json& results) const {
   char buf[96];
-  std::snprintf(buf, sizeof buf, "%lld ApplyForces, walked %.3f m",
-                static_cast<long long>(results.value("applyforces", int64_t{0})),
+  std::snprintf(buf, sizeof buf, "%lld ApplyForces, %s %.3f m",
+                static_cast<long long>(results.value("applyforces", int64_t{0})), verb(),
                 results.value("reached_m", 0.0));
   return buf;
 }
@@ -176,7 +186,7 @@ bool Snake::replays(const nlohmann::json& results, const nlohmann::json& record)
 
 std::string Snake::recorded_text(const nlohmann::json& record) const {
   char buf[64];
-  std::snprintf(buf, sizeof buf, "walked %.6f m", record.value("reached_m", 0.0));
+  std::snprintf(buf, sizeof buf, "%s %.6f m", verb(), record.value("reached_m", 0.0));
   return buf;
 }
 

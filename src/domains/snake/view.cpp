@@ -35,8 +35,9 @@ void add_box(mjvScene* scn, const double pos[3], const double size[3], const flo
 
 }  // namespace
 
-SnakeView::SnakeView(const mjModel_* model, int width, int height, ViewQuality q)
+SnakeView::SnakeView(const Robot& robot, int width, int height, ViewQuality q)
     : width_(width), height_(height) {
+  const mjModel* model = robot.model();
   if (width < 16 || height < 16 || width > 8192 || height > 8192)
     throw Error("picture size " + std::to_string(width) + "x" + std::to_string(height) +
                 " is not in 16..8192");
@@ -49,7 +50,23 @@ SnakeView::SnakeView(const mjModel_* model, int width, int height, ViewQuality q
   d_ = m_ ? mj_makeData(m_) : nullptr;
   try {
     if (!m_ || !d_) throw Error("cannot copy the MuJoCo model for drawing");
-    nose_site_ = mj_name2id(m_, mjOBJ_SITE, "nose");
+    point_is_site_ = robot.position_is_site();
+    point_id_ = robot.position_id();
+    root_body_ = robot.root_body();
+    // the robot's size: the radius around its centre of mass that holds its geoms' bounding
+    // spheres, in the initial pose; the camera stands 4 radii away, at most 16 m (the snakes)
+    mj_forward(m_, d_);
+    const mjtNum* com = d_->subtree_com + 3 * root_body_;
+    double radius = 0.1;
+    for (int g = 0; g < m_->ngeom; ++g) {
+      int b = m_->geom_bodyid[g];
+      while (b != 0 && b != root_body_) b = m_->body_parentid[b];
+      if (b != root_body_) continue;
+      const mjtNum* p = d_->geom_xpos + 3 * g;
+      radius = std::max(
+          radius, std::hypot(p[0] - com[0], p[1] - com[1], p[2] - com[2]) + m_->geom_rbound[g]);
+    }
+    distance_ = std::min(16.0, 4 * radius);
     // the view's look (visual settings only; the physics is not used here): an offscreen buffer
     // of the picture's size, a brighter headlight, a darker floor than the model's, clipping far
     // enough for the ground ahead and behind
@@ -78,7 +95,7 @@ SnakeView::SnakeView(const mjModel_* model, int width, int height, ViewQuality q
     s_->cam.type = mjCAMERA_FREE;
     s_->cam.azimuth = 75;  // along +y, 15 degrees oblique: x to the right, z up
     s_->cam.elevation = -18;
-    s_->cam.distance = 16;
+    s_->cam.distance = distance_;
   } catch (...) {
     mjr_freeContext(&s_->con);
     mjv_freeScene(&s_->scn);
@@ -95,9 +112,9 @@ SnakeView::~SnakeView() {
   mj_deleteModel(m_);
 }
 
-void SnakeView::set_start(const double* nose) {
-  start_[0] = nose[0];
-  start_[1] = nose[1];
+void SnakeView::set_start(const double* point) {
+  start_[0] = point[0];
+  start_[1] = point[1];
   start_set_ = true;
 }
 
@@ -134,16 +151,17 @@ void SnakeView::add_decor() {
 void SnakeView::set_state(const double* qpos) {
   std::memcpy(d_->qpos, qpos, sizeof(mjtNum) * m_->nq);
   mj_forward(m_, d_);
-  if (nose_site_ >= 0) std::memcpy(nose_, d_->site_xpos + 3 * nose_site_, sizeof nose_);
+  std::memcpy(point_, (point_is_site_ ? d_->site_xpos : d_->xpos) + 3 * point_id_, sizeof point_);
 }
 
 render::Image SnakeView::picture(const std::string& left, const std::string& right,
                                  const std::string& bottom) {
-  // follow the snake: look at its centre of mass (body 1's subtree is the whole robot)
-  const mjtNum* com = d_->subtree_com + 3 * (m_->nbody > 1 ? 1 : 0);
+  // follow the robot: look at its centre of mass (its root body's subtree), at least 1 m up (a
+  // quarter of the camera's distance for a small robot)
+  const mjtNum* com = d_->subtree_com + 3 * root_body_;
   s_->cam.lookat[0] = com[0];
   s_->cam.lookat[1] = com[1];
-  s_->cam.lookat[2] = std::max(1.0, com[2]);
+  s_->cam.lookat[2] = std::max(std::min(1.0, distance_ / 4), com[2]);
   mjv_updateScene(m_, d_, &s_->opt, nullptr, &s_->cam, mjCAT_ALL, &s_->scn);
   add_decor();
   // views may share the OpenGL context: draw into this one's buffer
