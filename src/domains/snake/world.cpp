@@ -118,7 +118,6 @@ std::shared_ptr<const Robot> Robot::load(const std::string& path, const RobotPar
   };
   const std::initializer_list<const char*> actuator_tags = {
       "motor", "general", "position", "velocity", "cylinder", "muscle", "adhesion"};
-  const std::initializer_list<const char*> joint_tags = {"joint", "freejoint"};
 
   // the measured point, and the robot: the top-level body holding it
   r->position_is_site_ = parts.position_is_site;
@@ -142,15 +141,8 @@ std::shared_ptr<const Robot> Robot::load(const std::string& path, const RobotPar
            parts.tumble_body + "\" } names it)");
   }
 
-  // MuJoCo lets a free joint sit in a nested body, where it makes the body float free of its
-  // parent: a robot falls apart
-  for (int j = 0; j < m->njnt; ++j)
-    if (m->jnt_type[j] == mjJNT_FREE && m->body_parentid[m->jnt_bodyid[j]] != 0)
-      fail(named(mjOBJ_JOINT, j, "free joint") + " is in the nested body '" +
-               mj_id2name(m, mjOBJ_BODY, m->jnt_bodyid[j]) +
-               "': a free joint only works on a top-level body (a child of <worldbody>)",
-           line(mjOBJ_JOINT, j, joint_tags));
-
+  // (a free joint in a nested body, where it could not work, is MuJoCo's own load error: "free
+  // joint can only be used on top level", with its line)
   if (m->nu < 1) fail("no actuators: ApplyForces needs at least one");
   if (m->nu > kMaxHinges)
     fail(std::to_string(m->nu) + " actuators: ApplyForces drives at most " +
