@@ -206,7 +206,7 @@ class RunLoop : public Recorder {
       : Recorder(dir, opt, x.tasks().size()), x_(x), dir_(dir), opt_(opt), s_(x, this) {
     s_.set_threads(opt.threads);
     if (opt.split_fraction > 0 || opt.split_budget > 0)
-      s_.set_parallel_grain(opt.split_fraction > 0 ? opt.split_fraction : s_.split_fraction(),
+      s_.set_parallel_grain(opt.split_fraction,
                             opt.split_budget > 0 ? opt.split_budget : s_.min_parallel_budget());
     s_.set_cluster(opt.cluster);
     if (!opt.job_log.empty()) {

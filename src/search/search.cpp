@@ -43,7 +43,9 @@ void Searcher::make_backend() {
   if (cluster_ && cluster_->several())
     backend_ = cluster_->backend(x_, threads_, split_fraction_, min_parallel_budget_);
   else if (threads_ > 1)
-    backend_ = std::make_unique<ThreadBackend>(x_, threads_, split_fraction_, min_parallel_budget_);
+    backend_ = std::make_unique<ThreadBackend>(
+        x_, threads_, split_fraction_ > 0 ? split_fraction_ : default_split_fraction(threads_),
+        min_parallel_budget_);
   else
     backend_ = std::make_unique<SequentialBackend>();
   backend_->set_job_log(job_log_);

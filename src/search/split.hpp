@@ -7,6 +7,7 @@
 // where each rank's worker threads run them from a JobQueue of its own.
 #pragma once
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -33,6 +34,15 @@ namespace oops {
 // one finds the next without waiting for a message).
 inline constexpr size_t kJobsAhead = 256;
 inline constexpr size_t kJobsAheadPerRank = 8;
+
+// The split fraction a backend uses unless told otherwise: 1/4096 of a half's probability for up
+// to 4 worker threads in all (thousands of jobs a half, none holding much of its work), and
+// 1/(1024 * workers) beyond, so that each worker gets about as many jobs as the smallest cluster
+// does: the replay of Hanoi's phases keeps 0.9 of N up to N = 64 that way (docs/cluster.md,
+// "Scaling").
+inline double default_split_fraction(int workers) {
+  return std::min(1.0 / 4096, 1.0 / (1024.0 * std::max(1, workers)));
+}
 
 // Which rank > 0 the sender gives the next job (the MPI backend's rule, and its replay): the least
 // loaded one that has room, a rank's load being its jobs in flight beyond its threads (negative

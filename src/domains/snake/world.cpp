@@ -7,13 +7,12 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
-#include <fstream>
 #include <limits>
 #include <list>
 #include <mutex>
-#include <sstream>
 #include <unordered_map>
 
+#include "core/files.hpp"
 #include "core/types.hpp"
 
 namespace oops::snake {
@@ -95,13 +94,8 @@ std::shared_ptr<const Robot> Robot::load(const std::string& path, const RobotPar
   std::shared_ptr<Robot> r(new Robot());
   r->m_ = m;
   r->path_ = path;
-  std::string text;  // the file, to find an offending element's line in
-  {
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream all;
-    all << in.rdbuf();
-    text = all.str();
-  }
+  std::string text;  // the file, to find an offending element's line in (none if unreadable)
+  if (!read_file_capped(path, kMaxExperimentFileBytes, &text)) text.clear();
   // "path:line: not a usable robot: why" (no line where the element has no name)
   auto fail = [&](const std::string& why, long line = 0) {
     throw Error(path + (line > 0 ? ":" + std::to_string(line) : std::string()) +
