@@ -205,7 +205,7 @@ class Searcher : private TryMonitor {
   int threads_ = 1;
   Cluster* cluster_ = nullptr;
   JobLog job_log_;
-  double split_fraction_ = 0;  // 0: default_split_fraction() of the backend's workers
+  double split_fraction_ = 0;             // 0: default_split_fraction() of the backend's workers
   double min_parallel_budget_ = 1 << 20;  // smaller phases are not worth the threads
   size_t next_ = 0;
   bool failed_ = false;
