@@ -102,6 +102,28 @@ TEST(ClusterReplay, JobsAfterTheSolutionAreCut) {
   EXPECT_NEAR(o.makespan, 4.01, 1e-9);
 }
 
+// The sender's choice: idle threads first (rank 2 has two), then the leads evenly, lowest rank
+// first; a full rank is skipped until a result comes back.
+TEST(ClusterReplay, TheSenderPicksTheLeastLoadedRankWithRoom) {
+  RankLoads loads({1, 2});  // ranks 1 and 2
+  std::vector<int> picks;
+  for (int r = loads.pick(); r != 0; r = loads.pick()) {
+    picks.push_back(r);
+    loads.sent(r);
+  }
+  // loads: rank 1 -1, rank 2 -2 -> 2, 1, 2 (both at 0), then 1, 2 alternating up to the leads
+  ASSERT_EQ(picks.size(), 1 + 2 + 2 * kJobsAheadPerRank);
+  EXPECT_EQ(picks[0], 2);
+  EXPECT_EQ(picks[1], 1);
+  EXPECT_EQ(picks[2], 2);
+  for (size_t i = 3; i < picks.size(); ++i) EXPECT_EQ(picks[i], i % 2 == 1 ? 1 : 2) << i;
+  EXPECT_EQ(loads.in_flight(1), 1 + kJobsAheadPerRank);
+  loads.returned(2);
+  EXPECT_EQ(loads.pick(), 2);
+  RankLoads none({1});
+  EXPECT_THROW(none.returned(1), Error);  // a result it was never sent
+}
+
 TEST(ClusterReplay, RefusesWhatNoScheduleHas) {
   ReplayPhase p = equal_jobs(3, 1.0);
   EXPECT_THROW(replay(p, {0, 1, 0.0}), Error);
@@ -172,6 +194,41 @@ TEST(JobLog, RoundTripAndMalformedLines) {
   j = job_log_json(l, 1);
   j["jobs"][1][4] = 0;  // released before job 0
   fails_with(j.dump(), "released before");
+  fs::remove(path);
+}
+
+// oops scaling: a row per phase that handed out jobs (its halves one after the other), and "all".
+TEST(JobLog, ScalingTabulatesThePhasesReplays) {
+  SplitPhaseLog l;
+  l.T = Time{1} << 40;
+  l.P = 0.5;
+  l.split = 0.5 / 4096;
+  for (int i = 0; i < 6000; ++i) l.jobs.push_back({1000, 10, 1, 1e-3, 0, 0, true});
+  SplitPhaseLog trivial = l;  // the other half: its program halted at once, no job
+  trivial.jobs.clear();
+  trivial.coordinator.time_units = 33;
+  const std::string path = temp_path("scaling");
+  {
+    std::ofstream f(path);
+    f << job_log_json(trivial, 33).dump() << "\n" << job_log_json(l, 33).dump() << "\n";
+  }
+  ScalingOptions opt;
+  opt.ranks = {1, 2};
+  opt.latency_s = 0;
+  char* buf = nullptr;
+  size_t len = 0;
+  std::FILE* mem = open_memstream(&buf, &len);
+  cmd_scaling(path, opt, mem);
+  std::fclose(mem);
+  const std::string text(buf, len);
+  std::free(buf);
+  EXPECT_NE(text.find("33    2^40         2      6000"), std::string::npos) << text;
+  EXPECT_NE(text.find("1.0/1.00"), std::string::npos) << text;
+  EXPECT_NE(text.find("2.0/1.00"), std::string::npos) << text;
+  EXPECT_NE(text.find("all "), std::string::npos) << text;
+
+  std::ofstream(path) << job_log_json(trivial, 33).dump() << "\n";
+  EXPECT_THROW(cmd_scaling(path, opt, stdout), Error);  // no phase to tabulate
   fs::remove(path);
 }
 

@@ -154,8 +154,7 @@ int main(int argc, char** argv) {
   double split_fraction = 0, split_budget = 0;
   const char* kSplitFractionHelp =
       "subtrees below this fraction of a phase's probability become jobs for threads and MPI "
-      "ranks (default 1/4096, or 1/(1024 W) for W > 4 worker threads in all; the results do "
-      "not depend on it)";
+      "ranks (default 1/4096; the results do not depend on it; docs/cluster.md, Scaling)";
   const char* kSplitBudgetHelp =
       "phases with a budget P*T below this many units run unsplit (default 2^20; the results do "
       "not depend on it)";

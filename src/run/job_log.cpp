@@ -167,6 +167,23 @@ int cmd_scaling(const std::string& path, const ScalingOptions& opt, std::FILE* o
   std::fprintf(out, "%-5s %-7s %6s %9s %9s %9s", "task", "T", "halves", "jobs", "max job", "coord");
   for (int n : opt.ranks) std::fprintf(out, " %11s", ("N=" + std::to_string(n)).c_str());
   std::fprintf(out, "\n");
+  std::vector<double> all_makespan(opt.ranks.size(), 0.0);
+  double all_sequential = 0;
+  size_t all_jobs = 0, rows = 0;
+  auto cells = [&](const std::vector<double>& makespan, const std::vector<double>* balance,
+                   double sequential) {
+    for (size_t k = 0; k < opt.ranks.size(); ++k) {
+      const double speedup = makespan[k] > 0 ? sequential / makespan[k] : 0;
+      char cell[32];
+      if (balance)
+        std::snprintf(cell, sizeof cell, "%.1f/%.2f", speedup,
+                      sequential > 0 ? (*balance)[k] / sequential : 1);
+      else
+        std::snprintf(cell, sizeof cell, "%.1f", speedup);
+      std::fprintf(out, " %11s", cell);
+    }
+    std::fprintf(out, "\n");
+  };
   for (const auto& key : order) {
     std::vector<double> makespan(opt.ranks.size(), 0.0), balance(opt.ranks.size(), 0.0);
     double sequential = 0, largest = 0, coordinator = 0;
@@ -187,22 +204,24 @@ int cmd_scaling(const std::string& path, const ScalingOptions& opt, std::FILE* o
         }
       }
     }
+    if (jobs == 0) continue;  // a half whose program ran alone (no job): nothing to split
+    ++rows;
     std::fprintf(out, "%-5zu %-7s %6zu %9zu %9s %9s", key.first, phase_text(key.second).c_str(),
                  halves[key].size(), jobs,
                  share_text(sequential > 0 ? largest / sequential : 0).c_str(),
                  share_text(sequential > 0 ? coordinator / sequential : 0).c_str());
-    for (size_t k = 0; k < opt.ranks.size(); ++k) {
-      const double speedup = makespan[k] > 0 ? sequential / makespan[k] : 0;
-      char cell[32];
-      std::snprintf(cell, sizeof cell, "%.1f/%.2f", speedup,
-                    sequential > 0 ? balance[k] / sequential : 1);
-      std::fprintf(out, " %11s", cell);
-    }
-    std::fprintf(out, "\n");
+    cells(makespan, &balance, sequential);
+    all_sequential += sequential;
+    all_jobs += jobs;
+    for (size_t k = 0; k < opt.ranks.size(); ++k) all_makespan[k] += makespan[k];
   }
+  if (rows == 0) throw Error(path + ": no phase handed out a job");
+  std::fprintf(out, "%-5s %-7s %6s %9zu %9s %9s", "all", "", "", all_jobs, "", "");
+  cells(all_makespan, nullptr, all_sequential);
   std::fprintf(out,
                "# each cell: speed-up over one worker / load balance (mean busy / busiest); max "
-               "job and coord: the largest job's and the coordinator's share of the work\n");
+               "job and coord: the largest job's and the coordinator's share of the work; all: "
+               "the phases one after another\n");
   return 0;
 }
 

@@ -497,11 +497,8 @@ void Cluster::serve(const Experiment& x, int threads) {
 std::unique_ptr<PhaseBackend> Cluster::backend(const Experiment& x, int threads,
                                                double split_fraction, double min_budget) {
   threads_[0] = threads;
-  int workers = 0;
-  for (int t : threads_) workers += std::max(1, t);
   return std::make_unique<MpiBackend>(
-      *this, x, threads_, split_fraction > 0 ? split_fraction : default_split_fraction(workers),
-      min_budget);
+      *this, x, threads_, split_fraction > 0 ? split_fraction : kDefaultSplitFraction, min_budget);
 }
 
 #endif

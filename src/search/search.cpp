@@ -44,7 +44,7 @@ void Searcher::make_backend() {
     backend_ = cluster_->backend(x_, threads_, split_fraction_, min_parallel_budget_);
   else if (threads_ > 1)
     backend_ = std::make_unique<ThreadBackend>(
-        x_, threads_, split_fraction_ > 0 ? split_fraction_ : default_split_fraction(threads_),
+        x_, threads_, split_fraction_ > 0 ? split_fraction_ : kDefaultSplitFraction,
         min_parallel_budget_);
   else
     backend_ = std::make_unique<SequentialBackend>();

@@ -155,7 +155,7 @@ class Searcher : private TryMonitor {
   void set_threads(int n);
   int threads() const { return threads_; }
   // How the tree is split (tests): subtrees below split_fraction of a phase's probability become
-  // jobs (0: the backend's default, default_split_fraction()), and only phases with a budget P*T of
+  // jobs (0: kDefaultSplitFraction, split.hpp), and only phases with a budget P*T of
   // at least min_budget are split.
   void set_parallel_grain(double split_fraction, double min_budget);
   double split_fraction() const { return split_fraction_; }  // 0: the backend's default
@@ -205,7 +205,7 @@ class Searcher : private TryMonitor {
   int threads_ = 1;
   Cluster* cluster_ = nullptr;
   JobLog job_log_;
-  double split_fraction_ = 0;             // 0: default_split_fraction() of the backend's workers
+  double split_fraction_ = 0;             // 0: kDefaultSplitFraction
   double min_parallel_budget_ = 1 << 20;  // smaller phases are not worth the threads
   size_t next_ = 0;
   bool failed_ = false;

@@ -35,14 +35,13 @@ namespace oops {
 inline constexpr size_t kJobsAhead = 256;
 inline constexpr size_t kJobsAheadPerRank = 8;
 
-// The split fraction a backend uses unless told otherwise: 1/4096 of a half's probability for up
-// to 4 worker threads in all (thousands of jobs a half, none holding much of its work), and
-// 1/(1024 * workers) beyond, so that each worker gets about as many jobs as the smallest cluster
-// does: the replay of Hanoi's phases keeps 0.9 of N up to N = 64 that way (docs/cluster.md,
-// "Scaling").
-inline double default_split_fraction(int workers) {
-  return std::min(1.0 / 4096, 1.0 / (1024.0 * std::max(1, workers)));
-}
+// The split fraction a backend uses unless told otherwise (--split-fraction): subtrees below 1/4096
+// of a half's probability become jobs, thousands a half. It does not shrink with the workers: a
+// finer split gives Hanoi's phases more, smaller jobs (at 1/65536 they keep 0.9 of N on 64 ranks),
+// but makes the coordinator walk more of the tree alone, and for the snake that walk runs the
+// physics: at 1/65536 it is 21-35 % of the work, and the snake scales worse than at 1/4096
+// (docs/cluster.md, "Scaling": measure a run's jobs with --job-log and oops scaling to choose).
+inline constexpr double kDefaultSplitFraction = 1.0 / 4096;
 
 // Which rank > 0 the sender gives the next job (the MPI backend's rule, and its replay): the least
 // loaded one that has room, a rank's load being its jobs in flight beyond its threads (negative
