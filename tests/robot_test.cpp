@@ -303,8 +303,13 @@ TEST(RobotModel, ApplyForcesArityFromTheActuators) {
   Experiment s4 = load_experiment("snake");
   s4.families[0].configured = Snake::instance().configure({{"model", "snake4"}}, "");
   s4.families[0].domain = s4.families[0].configured.get();
-  for (const InstructionRow& row : instruction_rows(s4, 0))
-    if (row.name == "ApplyForces") EXPECT_EQ(row.pops, "3");
+  bool listed = false;
+  for (const InstructionRow& row : instruction_rows(s4, 0)) {
+    if (row.name != "ApplyForces") continue;
+    listed = true;
+    EXPECT_EQ(row.pops, "3");
+  }
+  EXPECT_TRUE(listed);
 }
 
 }  // namespace

@@ -143,7 +143,9 @@ TEST(Wire, APhaseThroughBytesEndsAsTheSequentialSearch) {
     for (size_t i = 0; i < last; ++i) {
       EXPECT_TRUE(log.jobs[i].finished);
       EXPECT_LE(log.jobs[i].released_units, log.coordinator.time_units);
-      if (i > 0) EXPECT_GE(log.jobs[i].released_units, log.jobs[i - 1].released_units);
+      if (i > 0) {
+        EXPECT_GE(log.jobs[i].released_units, log.jobs[i - 1].released_units);
+      }
       units += log.jobs[i].units;
     }
     EXPECT_EQ(units, (coord.stats() - before).time_units) << "phase " << phase;
