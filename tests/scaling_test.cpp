@@ -63,6 +63,7 @@ TEST(ClusterReplay, TheLargestJobBoundsTheSpeedUp) {
   const ReplayOutcome o = replay(p, {1024, 1, 0.0});
   EXPECT_DOUBLE_EQ(o.makespan, 1000);
   EXPECT_DOUBLE_EQ(o.speedup, 1999.0 / 1000);
+  EXPECT_DOUBLE_EQ(o.largest_job, 1000);
   EXPECT_LT(o.balance, 0.01);
 }
 
@@ -96,6 +97,8 @@ TEST(ClusterReplay, JobsAfterTheSolutionAreCut) {
   const ReplayOutcome o = replay(p, {4, 1, 0.0});
   EXPECT_EQ(o.jobs, 11u);
   EXPECT_DOUBLE_EQ(o.sequential, 0.1 + 11);
+  EXPECT_DOUBLE_EQ(o.coordinator, 0.1);  // its work up to job 10's release
+  EXPECT_DOUBLE_EQ(o.largest_job, 1);    // job 40's 50 units were cut
   // rank 0's worker has job 0 (0..1); the sender gives the least loaded rank the next job as it
   // comes: jobs 1, 2, 3 to ranks 1, 2, 3 (idle), 4, 5, 6 to them as their leads, ... job 10 to
   // rank 1 as its fourth, which it ends at 0.01 + 4

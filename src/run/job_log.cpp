@@ -190,17 +190,15 @@ int cmd_scaling(const std::string& path, const ScalingOptions& opt, std::FILE* o
     size_t jobs = 0;
     for (const SplitPhaseLog* l : halves[key]) {
       const ReplayPhase p = replay_phase(*l, opt.wall);
-      const size_t needed = p.solved_job < p.jobs.size() ? p.solved_job + 1 : p.jobs.size();
-      for (size_t i = 0; i < needed; ++i) largest = std::max(largest, p.jobs[i].cost);
       for (size_t k = 0; k < opt.ranks.size(); ++k) {
         const ReplayOutcome o = replay(p, {opt.ranks[k], opt.threads, latency});
         makespan[k] += o.makespan;
         balance[k] += o.balance * o.sequential;  // weighted by the half's work
-        if (k == 0) {
+        if (k == 0) {                            // the same for every N
           sequential += o.sequential;
           jobs += o.jobs;
-          coordinator +=
-              p.solved_job < p.jobs.size() ? p.jobs[p.solved_job].release : p.coordinator;
+          largest = std::max(largest, o.largest_job);
+          coordinator += o.coordinator;
         }
       }
     }

@@ -47,8 +47,12 @@ class Replay {
     needed_ = solved_ ? p_.solved_job + 1 : n;
     ReplayOutcome o;
     o.jobs = needed_;
-    o.sequential = solved_ ? p_.jobs[p_.solved_job].release : p_.coordinator;
-    for (size_t i = 0; i < needed_; ++i) o.sequential += p_.jobs[i].cost;
+    o.coordinator = solved_ ? p_.jobs[p_.solved_job].release : p_.coordinator;
+    o.sequential = o.coordinator;
+    for (size_t i = 0; i < needed_; ++i) {
+      o.sequential += p_.jobs[i].cost;
+      o.largest_job = std::max(o.largest_job, p_.jobs[i].cost);
+    }
     if (n > 0)
       schedule(p_.jobs[0].release, Kind::ATTEMPT, 0, 0, 0);
     else
@@ -117,8 +121,9 @@ class Replay {
     end_ = std::max(end_, now_);
   }
 
-  // Rank 0's idle workers take jobs; the sender fills the other ranks in order; each rank's idle
-  // workers start the jobs it holds; the coordinator goes on once the queue has room.
+  // Rank 0's idle workers take jobs; the sender gives the next ones to the least loaded ranks with
+  // room; each rank's idle workers start the jobs it holds; the coordinator goes on once the queue
+  // has room.
   void dispatch() {
     for (;;) {
       bool moved = false;

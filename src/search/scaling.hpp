@@ -37,12 +37,15 @@ struct ReplayCluster {
 };
 
 struct ReplayOutcome {
-  double sequential = 0;  // the work of the sequential search (its time on one worker)
-  double makespan = 0;    // the split phase's time on the cluster
-  double speedup = 0;     // sequential / makespan
-  double efficiency = 0;  // speedup per worker thread
-  double balance = 0;     // the workers' mean busy time over the busiest one's (1: even)
-  size_t jobs = 0;        // the jobs that counted (up to the solution)
+  double sequential = 0;   // the work of the sequential search (its time on one worker)
+  double makespan = 0;     // the split phase's time on the cluster
+  double speedup = 0;      // sequential / makespan
+  double efficiency = 0;   // speedup per worker thread
+  double balance = 0;      // the workers' mean busy time over the busiest one's (1: even)
+  size_t jobs = 0;         // the jobs that counted (up to the solution)
+  double largest_job = 0;  // the costliest of them
+  double coordinator =
+      0;  // the coordinator's own work that counted (up to the solving job's release)
 };
 
 ReplayOutcome replay(const ReplayPhase& phase, const ReplayCluster& cluster);

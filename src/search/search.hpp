@@ -155,8 +155,8 @@ class Searcher : private TryMonitor {
   void set_threads(int n);
   int threads() const { return threads_; }
   // How the tree is split (tests): subtrees below split_fraction of a phase's probability become
-  // jobs (0: kDefaultSplitFraction, split.hpp), and only phases with a budget P*T of
-  // at least min_budget are split.
+  // jobs (0: kDefaultSplitFraction, split.hpp), and only phases with a budget P*T of at least
+  // min_budget are split.
   void set_parallel_grain(double split_fraction, double min_budget);
   double split_fraction() const { return split_fraction_; }  // 0: the backend's default
   double min_parallel_budget() const { return min_parallel_budget_; }

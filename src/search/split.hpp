@@ -7,7 +7,6 @@
 // where each rank's worker threads run them from a JobQueue of its own.
 #pragma once
 
-#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -39,7 +38,7 @@ inline constexpr size_t kJobsAheadPerRank = 8;
 // of a half's probability become jobs, thousands a half. It does not shrink with the workers: a
 // finer split gives Hanoi's phases more, smaller jobs (at 1/65536 they keep 0.9 of N on 64 ranks),
 // but makes the coordinator walk more of the tree alone, and for the snake that walk runs the
-// physics: at 1/65536 it is 21-35 % of the work, and the snake scales worse than at 1/4096
+// physics: at 1/65536 it is 9-35 % of the work, and the snake scales worse than at 1/4096
 // (docs/cluster.md, "Scaling": measure a run's jobs with --job-log and oops scaling to choose).
 inline constexpr double kDefaultSplitFraction = 1.0 / 4096;
 
