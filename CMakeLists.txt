@@ -132,8 +132,18 @@ find_package(Threads REQUIRED)
 oops_layer(search SOURCES src/search/search.cpp src/search/try.cpp src/search/threads.cpp
                           src/search/split.cpp src/search/wire.cpp src/search/mpi.cpp
                           src/search/merge.cpp src/search/memory.cpp src/search/scaling.cpp
+                          ${CMAKE_BINARY_DIR}/generated/source_id.cpp
                    DEPENDS experiment)
 target_link_libraries(oops_search PUBLIC Threads::Threads)
+# the sources' own hash (the MPI ranks' build id, mpi.cpp), rewritten when any of them changes
+file(GLOB_RECURSE OOPS_SOURCE_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*
+     ${PROJECT_SOURCE_DIR}/apps/*)
+add_custom_command(
+  OUTPUT ${CMAKE_BINARY_DIR}/generated/source_id.cpp
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -DOUT=${CMAKE_BINARY_DIR}/generated/source_id.cpp -P ${PROJECT_SOURCE_DIR}/cmake/source_id.cmake
+  DEPENDS ${OOPS_SOURCE_FILES} ${PROJECT_SOURCE_DIR}/cmake/source_id.cmake
+  COMMENT "Hashing the sources (the build id)")
 # MPI (OpenMPI: libopenmpi-dev): `mpirun -n N oops run` searches each large phase on all ranks
 # (src/search/mpi.cpp, docs/cluster.md). Optional: without it mpi.cpp is built without the
 # backend, and oops under mpirun runs as N separate processes would.

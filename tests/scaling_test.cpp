@@ -268,7 +268,8 @@ TEST(JobLog, ARunLogsEveryJobItHandsOut) {
   }
   ASSERT_TRUE(finished.is_object());
   EXPECT_GT(jobs, 100u);
-  EXPECT_EQ(jobs, finished["jobs"].get<uint64_t>());
+  // the coordinator's jobs and the parts that running jobs gave to an idle worker
+  EXPECT_EQ(jobs, finished["jobs"].get<uint64_t>() + finished["parts"].get<uint64_t>());
 
   // and the replay of it runs: on one simulated rank no phase is faster than its work allows
   for (const LoggedPhase& p : log) {

@@ -49,13 +49,15 @@ TEST(Wire, PhaseSetupRoundTrip) {
 }
 
 TEST(Wire, JobAndResultRoundTrip) {
-  const Job j{{4, 5, 6}, {7, 9, 11}, some_stats(17)};
+  const Job j{{4, 5, 6}, {7, 9, 11}, 13, (uint64_t{1} << 40) + 3, some_stats(17)};
   const std::vector<uint8_t> keyed = encode_keyed(123456789012345ull, encode(j));
   std::vector<uint8_t> body;
   EXPECT_EQ(decode_key(keyed, body), 123456789012345ull);
   const Job d = decode_job(body);
   EXPECT_EQ(d.path, j.path);
   EXPECT_EQ(d.batch, j.batch);
+  EXPECT_EQ(d.after, j.after);
+  EXPECT_EQ(d.end, j.end);
   EXPECT_EQ(d.before, j.before);
 
   JobResult r;
@@ -75,7 +77,7 @@ TEST(Wire, JobAndResultRoundTrip) {
 }
 
 TEST(Wire, GarbledBytesAreAnError) {
-  const std::vector<uint8_t> job = encode(Job{{1}, {2}, {}});
+  const std::vector<uint8_t> job = encode(Job{{1}, {2}, 0, 0, {}});
   EXPECT_THROW(decode_setup(job), Error);  // a job is no setup
   EXPECT_THROW(decode_job({0xff, 0x00, 0x13}), Error);
   EXPECT_THROW(decode_result(std::vector<uint8_t>(job.begin(), job.begin() + 3)), Error);

@@ -18,7 +18,7 @@ json job_log_json(const SplitPhaseLog& l, size_t task) {
   json jobs = json::array();
   for (const JobCost& j : l.jobs)
     jobs.push_back({j.units, j.instructions, j.tests, j.wall_s, j.released_units, j.released_wall_s,
-                    j.finished ? 1 : 0});
+                    j.finished ? 1 : 0, j.part ? 1 : 0});
   return {{"task", task},
           {"T", l.T},
           {"root", l.root},
@@ -66,10 +66,12 @@ SplitPhaseLog log_of(const json& j) {
   l.coordinator_wall_s = c.at("wall_s").get<double>();
   l.wall_s = j.at("wall_s").get<double>();
   for (const json& a : j.at("jobs")) {
-    if (!a.is_array() || a.size() != 7) throw Error("a job is not [units, ..., finished]");
+    // (logs before parts of jobs had no eighth element)
+    if (!a.is_array() || a.size() < 7 || a.size() > 8)
+      throw Error("a job is not [units, ..., finished, part]");
     l.jobs.push_back({a[0].get<Time>(), a[1].get<uint64_t>(), a[2].get<uint64_t>(),
                       a[3].get<double>(), a[4].get<Time>(), a[5].get<double>(),
-                      a[6].get<int>() != 0});
+                      a[6].get<int>() != 0, a.size() == 8 && a[7].get<int>() != 0});
   }
   if (l.T <= 0 || l.coordinator.time_units < 0)
     throw Error("T must be positive and the coordinator's units not negative");
@@ -93,15 +95,23 @@ SplitPhaseLog log_of(const json& j) {
 }
 
 // The phase's halves in one measure: a replay each, their times added (they run one after the
-// other).
+// other). The replay knows only the coordinator's jobs: the parts that jobs gave away are added
+// back to the job they came from (the one before them that is not a part).
 ReplayPhase replay_phase(const SplitPhaseLog& l, bool wall) {
   ReplayPhase p;
   p.coordinator = wall ? l.coordinator_wall_s : static_cast<double>(l.coordinator.time_units);
-  p.solved_job = l.solved_job;
-  for (const JobCost& j : l.jobs)
-    p.jobs.push_back(
+  p.solved_job = kNoJob;
+  for (size_t i = 0; i < l.jobs.size(); ++i) {
+    const JobCost& j = l.jobs[i];
+    const ReplayJob r =
         wall ? ReplayJob{j.wall_s, j.released_wall_s}
-             : ReplayJob{static_cast<double>(j.units), static_cast<double>(j.released_units)});
+             : ReplayJob{static_cast<double>(j.units), static_cast<double>(j.released_units)};
+    if (j.part && !p.jobs.empty())
+      p.jobs.back().cost += r.cost;
+    else
+      p.jobs.push_back(r);
+    if (i == l.solved_job) p.solved_job = p.jobs.size() - 1;
+  }
   return p;
 }
 

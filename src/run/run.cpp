@@ -279,9 +279,11 @@ class RunLoop : public Recorder {
   // how this process's searches were split: jobs, and those sent to other ranks (docs/cluster.md)
   nlohmann::json with_split_counts(nlohmann::json e) const {
     e["jobs"] = s_.jobs_handed_out();
+    e["parts"] = s_.parts_given();
     if (opt_.cluster && opt_.cluster->several()) {
       e["ranks"] = opt_.cluster->size();
       e["jobs_to_other_ranks"] = s_.jobs_sent_away();
+      e["parts_from_other_ranks"] = s_.parts_from_away();
     }
     return e;
   }

@@ -26,8 +26,12 @@ class PhaseBackend {
   // Jobs handed out and solutions found in jobs, over all its searches (tests).
   virtual uint64_t jobs_handed_out() const { return 0; }
   virtual uint64_t solutions_from_jobs() const { return 0; }
+  // The parts that running jobs gave to waiting workers, over all its searches.
+  virtual uint64_t parts_given() const { return 0; }
   // Jobs sent to other processes (MPI ranks > 0), over all its searches.
   virtual uint64_t jobs_sent_away() const { return 0; }
+  // Parts that jobs on other processes gave away, over all its searches.
+  virtual uint64_t parts_from_away() const { return 0; }
   // Where a backend that splits gives what each split half phase cost (none: nowhere).
   void set_job_log(JobLog log) { job_log_ = std::move(log); }
 

@@ -34,10 +34,18 @@ struct PhaseSetup {
 
 // A job: the prefix q[root+1..qp] from the phase's root to a parent, and a batch of that parent's
 // children (in ascending token order) whose subtrees the job searches, in the order the sequential
-// search would.
+// search would; or, with no batch, every child of that parent after the token `after` (the part
+// of a job that a worker gave away, Try::give_part).
+//
+// Its key, its place in the sequential order, is kept beside it (JobQueue); the keys in
+// [key, end) are its own: the parts it gives away take keys in between, so that they sort after
+// what it keeps and before the next job. The coordinator's job i has the key i << kJobKeyBits.
+inline constexpr int kJobKeyBits = 32;
 struct Job {
   std::vector<Token> path;
   std::vector<Token> batch;
+  Token after = 0;     // with no batch: the children after it (0: all of them)
+  uint64_t end = 0;    // the end of its keys
   SearchStats before;  // the coordinator's counters when it handed the job out (for the merge)
 };
 
@@ -62,6 +70,7 @@ struct JobCost {
   Time released_units = 0;
   double released_wall_s = 0;
   bool finished = false;  // false: cut or stopped (its counters are partial)
+  bool part = false;      // given away by a running job (Try::give_part)
 };
 struct SplitPhaseLog {
   Time T = 0;

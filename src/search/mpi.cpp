@@ -5,6 +5,7 @@
 
 #include "core/hash.hpp"
 #include "lang/language.hpp"
+#include "search/source_id.hpp"
 #include "search/wire.hpp"
 
 #ifdef OOPS_HAVE_MPI
@@ -15,6 +16,7 @@
 #include <chrono>
 #include <cstdio>
 #include <list>
+#include <set>
 #include <thread>
 
 #include "search/split.hpp"
@@ -68,8 +70,9 @@ std::unique_ptr<PhaseBackend> Cluster::backend(const Experiment&, int, double, d
 
 namespace {
 
-// What must be the same in every rank's binary for the ranks to search alike: the instruction
-// table (names, stack effects, costs), the wire format, the byte order and the compiler.
+// What must be the same in every rank's binary for the ranks to search alike beside its sources
+// (kSourceId, compared first): the instruction table (names, stack effects, costs), the wire
+// format, the byte order and the compiler.
 std::string build_id() {
   std::string s = "wire " + std::to_string(kWireVersion) + "\n";
   for (const PrimitiveInfo& p : primitives())
@@ -91,8 +94,10 @@ enum Tag : int {
   GO,         // 0 -> all: the ranks agree, the run starts
   QUIT,       // 0 -> all: the run ends (payload: why, if it never started)
   SETUP,      // 0 -> all: a split phase begins (its PhaseSetup)
-  JOB,        // 0 -> r: a job, keyed by its index in the coordinator's order
+  JOB,        // 0 -> r: a job, keyed by its place in the sequential order
   RESULT,     // r -> 0: a job's result, keyed
+  WANT,       // 0 -> r: give a part of a running job (ranks wait for work)
+  PART,       // r -> 0: a part given away, keyed (before the result of the job it came from)
   CUT,        // 0 -> all: job KEY solved the phase; later jobs cannot matter
   STOP,       // 0 -> all: the phase stops (a stop request or a failure)
   PHASE_END,  // 0 -> all: the phase is over; answer with PHASE_DONE
@@ -225,7 +230,9 @@ class MpiBackend final : public PhaseBackend {
   void reset() override { local_.reset(); }
   uint64_t jobs_handed_out() const override { return counts_.jobs_handed_out; }
   uint64_t solutions_from_jobs() const override { return counts_.solutions_from_jobs; }
+  uint64_t parts_given() const override { return counts_.parts_given; }
   uint64_t jobs_sent_away() const override { return sent_away_; }
+  uint64_t parts_from_away() const override { return parts_received_; }
 
  private:
   // The sender (the only thread that calls MPI during a split phase): the setup to every rank,
@@ -239,27 +246,37 @@ class MpiBackend final : public PhaseBackend {
     try {
       const std::vector<uint8_t> setup = encode(q.setup());
       for (int r = 1; r < n; ++r) out.send(r, SETUP, setup);
-      std::vector<std::vector<size_t> > in_flight(static_cast<size_t>(n));
+      struct InFlight {
+        size_t index, key;
+      };
+      std::vector<std::vector<InFlight> > in_flight(static_cast<size_t>(n));
       // each rank holds jobs beyond its threads, so that a thread that ends one finds the next
       // without waiting for a message (small jobs take microseconds, a message tens of them)
       RankLoads loads(remote_threads_);
-      std::vector<bool> dropped;  // by index: delivered as cancelled, a late result is dropped
+      std::set<size_t> dropped;  // keys delivered as cancelled: a late result is dropped
+      // the ranks asked for a part (WANT) that have not given one yet, and who is asked next
+      std::vector<bool> asked(static_cast<size_t>(n), false);
+      int ask_next = 1;
       size_t cut_sent = kNoJob;
       bool stop_sent = false;
       Backoff idle(kLongestPhasePoll);
+      auto returned = [&](int r) {
+        loads.returned(r);
+        if (in_flight[static_cast<size_t>(r)].empty())
+          asked[static_cast<size_t>(r)] = false;  // nothing runs there to give a part
+      };
       auto drop_if = [&](auto&& pred) {
         for (int r = 1; r < n; ++r) {
           auto& jobs = in_flight[static_cast<size_t>(r)];
           for (auto it = jobs.begin(); it != jobs.end();) {
-            if (!pred(*it)) {
+            if (!pred(it->key)) {
               ++it;
               continue;
             }
-            if (dropped.size() <= *it) dropped.resize(*it + 1);
-            dropped[*it] = true;
-            q.deliver(*it, {});
+            dropped.insert(it->key);
+            q.deliver(it->index, {});
             it = jobs.erase(it);
-            loads.returned(r);
+            returned(r);
           }
         }
       };
@@ -268,17 +285,27 @@ class MpiBackend final : public PhaseBackend {
         Message m;
         while (try_receive(MPI_ANY_SOURCE, m)) {
           busy = true;
+          std::vector<uint8_t> body;
+          if (m.tag == PART) {
+            // its key lies within the range of a job the rank runs (the merge orders by keys)
+            const size_t key = decode_key(m.bytes, body);
+            asked[static_cast<size_t>(m.source)] = false;
+            q.push_part(decode_job(body), key);
+            ++parts_received_;
+            continue;
+          }
           if (m.tag != RESULT)
             throw Error("cluster: an unexpected message from rank " + std::to_string(m.source));
-          std::vector<uint8_t> body;
-          const size_t index = decode_key(m.bytes, body);  // on rank 0 a job's key is its index
+          const size_t key = decode_key(m.bytes, body);
           auto& jobs = in_flight[static_cast<size_t>(m.source)];
-          const auto it = std::find(jobs.begin(), jobs.end(), index);
+          const auto it = std::find_if(jobs.begin(), jobs.end(),
+                                       [&](const InFlight& f) { return f.key == key; });
           if (it != jobs.end()) {
+            const size_t index = it->index;
             jobs.erase(it);
-            loads.returned(m.source);
+            returned(m.source);
             q.deliver(index, decode_result(body));
-          } else if (index >= dropped.size() || !dropped[index]) {
+          } else if (!dropped.count(key)) {
             throw Error("cluster: rank " + std::to_string(m.source) +
                         " sent the result of a job it was not given");
           }
@@ -307,10 +334,12 @@ class MpiBackend final : public PhaseBackend {
             continue;
           }
           out.send(r, JOB, encode_keyed(t.key, encode(*t.job)));
-          in_flight[static_cast<size_t>(r)].push_back(t.index);
+          in_flight[static_cast<size_t>(r)].push_back({t.index, t.key});
+          asked[static_cast<size_t>(r)] = false;  // a job ends the rank's requests (JobQueue::push)
           loads.sent(r);
           ++sent_away_;
         }
+        if (room && !stop_sent) ask_for_parts(q, out, loads, in_flight, asked, ask_next);
         out.progress();
         bool none_in_flight = true;
         for (const auto& jobs : in_flight) none_in_flight = none_in_flight && jobs.empty();
@@ -336,12 +365,41 @@ class MpiBackend final : public PhaseBackend {
     }
   }
 
+  // Threads wait for work on some rank and no job is queued: asks running jobs for parts, one ask
+  // per idle thread at most, each of a rank (or rank 0's own workers) not asked yet, in turn.
+  template <class InFlightLists>
+  void ask_for_parts(JobQueue& q, Outbox& out, const RankLoads& loads,
+                     const InFlightLists& in_flight, std::vector<bool>& asked, int& next) {
+    const int n = cluster_.size();
+    const size_t idle = loads.idle_threads();
+    if (idle == 0 || q.untaken() > 0) return;
+    const size_t local_busy =
+        static_cast<size_t>(local_.size()) - std::min(static_cast<size_t>(local_.size()), q.idle());
+    if (local_busy == 0) q.clear_requests();  // none of rank 0's workers runs a job to give
+    asked[0] = q.requests() > 0;
+    size_t outstanding = 0;
+    for (bool a : asked) outstanding += a ? 1 : 0;
+    for (int tried = 0; tried < n && outstanding < idle; ++tried, next = (next + 1) % n) {
+      const size_t r = static_cast<size_t>(next);
+      if (asked[r]) continue;
+      if (r == 0) {
+        if (local_busy == 0) continue;
+        q.request_part();
+      } else {
+        if (in_flight[r].empty()) continue;
+        out.send(next, WANT, {});
+      }
+      asked[r] = true;
+      ++outstanding;
+    }
+  }
+
   Cluster& cluster_;
   double split_fraction_, min_budget_;
   WorkerPool local_;
   std::vector<int> remote_threads_;  // the worker threads of ranks 1, 2, ...
   SplitCounts counts_;
-  std::atomic<uint64_t> sent_away_{0};
+  std::atomic<uint64_t> sent_away_{0}, parts_received_{0};
 };
 
 }  // namespace
@@ -393,6 +451,7 @@ bool Cluster::agree(const std::string& experiment, int threads, const std::strin
   if (!several()) return true;
   const nlohmann::json hello = {{"experiment", experiment},
                                 {"build", build_id()},
+                                {"sources", kSourceId},
                                 {"threads", threads},
                                 {"error", load_error}};
   if (rank_ > 0) {
@@ -412,6 +471,10 @@ bool Cluster::agree(const std::string& experiment, int threads, const std::strin
       why = who + " sent no greeting one understands";
     else if (!h["error"].get<std::string>().empty())
       why = who + ": " + h["error"].get<std::string>();
+    else if (h.value("sources", std::string()) != kSourceId)
+      why = who + " runs oops built from other sources (source id " +
+            h.value("sources", std::string("none")).substr(0, 12) + ", rank 0's " +
+            std::string(kSourceId).substr(0, 12) + ")";
     else if (h["build"] != build_id())
       why = who + " runs another build of oops (its instruction table or compiler differs)";
     else if (h["experiment"] != experiment)
@@ -458,6 +521,9 @@ void Cluster::serve(const Experiment& x, int threads) {
             case CUT:
               q.solved_at(decode_key(m.bytes, body));
               break;
+            case WANT:
+              q.request_part();
+              break;
             case STOP:
               q.stop();
               break;
@@ -471,7 +537,14 @@ void Cluster::serve(const Experiment& x, int threads) {
         // a job that failed here fails the run (rank 0 cannot merge without its result)
         if (q.out_of_memory()) throw Error("out of memory");
         if (!q.error().empty()) throw Error(q.error());
-        for (size_t i : q.newly_delivered()) {
+        // the parts first: a worker gives one before it delivers its job's result, so every part
+        // of a job whose result goes now is in take_parts() (taken after the results)
+        const std::vector<size_t> delivered = q.newly_delivered();
+        for (auto& [key, part] : q.take_parts()) {
+          busy = true;
+          out.send(0, PART, encode_keyed(key, encode(part)));
+        }
+        for (size_t i : delivered) {
           busy = true;
           out.send(0, RESULT, encode_keyed(q.key(i), encode(q.result(i))));
         }

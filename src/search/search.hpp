@@ -168,7 +168,9 @@ class Searcher : private TryMonitor {
   void set_job_log(JobLog log);
   uint64_t jobs_handed_out() const { return backend_->jobs_handed_out(); }
   uint64_t solutions_from_jobs() const { return backend_->solutions_from_jobs(); }
+  uint64_t parts_given() const { return backend_->parts_given(); }
   uint64_t jobs_sent_away() const { return backend_->jobs_sent_away(); }
+  uint64_t parts_from_away() const { return backend_->parts_from_away(); }
 
   // One Try over prefixes of code[1..qp] (docs/search.md, "Try") on the tasks `ring` (indices into
   // the experiment's task list), starting with ring[first], from time t with probability P at the

@@ -1,6 +1,7 @@
 #include "search/split.hpp"
 
 #include <algorithm>
+#include <cstdlib>
 #include <iterator>
 #include <utility>
 
@@ -9,19 +10,43 @@ namespace oops {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+// OOPS_STRESS_PARTS=1 (tests, docs/cluster.md): every job gives a part at every other Try
+// invocation, wanted or not, so that a small run exercises every path of the parts.
+bool stress_parts() {
+  static const bool on = [] {
+    const char* v = std::getenv("OOPS_STRESS_PARTS");
+    return v && std::string(v) == "1";
+  }();
+  return on;
+}
 double seconds_since(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
 }
 
-// A worker's monitor for one job: stop when the phase stops or an earlier job solved it.
+// A worker's monitor for one job: stop when the phase stops or an earlier job solved it; give
+// the rest of the job away while the queue wants parts, each part taking the upper half of the
+// job's keys that are left (job.hpp).
 class JobMonitor final : public TryMonitor {
  public:
-  JobMonitor(const JobQueue& q, size_t key) : q_(q), key_(key) {}
+  JobMonitor(JobQueue& q, size_t key, const Job& job)
+      : q_(q), key_(key), end_(job.end), before_(job.before) {}
   bool should_stop() override { return q_.cancelled(key_); }
+  bool wants_part() override { return q_.wants_part(); }
+  bool give_part(Job part) override {
+    if (end_ - key_ < 2) return false;  // no key left between this job and its last part
+    const size_t key = key_ + (end_ - key_) / 2;
+    part.end = end_;
+    part.before = before_;
+    end_ = key;
+    q_.push_part(std::move(part), key);
+    return true;
+  }
 
  private:
-  const JobQueue& q_;
-  size_t key_;
+  JobQueue& q_;
+  size_t key_, end_;
+  SearchStats before_;
 };
 
 // The coordinator's sink: a small child joins its parent's batch, handed out as one job before
@@ -79,10 +104,13 @@ class Coordinator final : public SubtreeSink {
     if (q_.first_solved() != kNoJob) return Says::CUT;  // no later job can matter
     if (q_.stopping()) return Says::SEARCH;
     const std::vector<Token>& code = t.model().code;
-    const size_t key = jobs_handed_out_in_phase_++;
+    const size_t index = jobs_handed_out_in_phase_++;
+    if (index >> (64 - kJobKeyBits) != 0)
+      throw Error("parallel search: more than 2^32 jobs in a half phase (a larger split fraction)");
+    const size_t key = index << kJobKeyBits;
     if (releases_) releases_->push_back(seconds_since(start_) - waited_s_);
     q_.push({std::vector<Token>(code.begin() + q_.setup().root + 1, code.begin() + qp + 1), batch,
-             t.stats()},
+             0, key + (size_t{1} << kJobKeyBits), t.stats()},
             key);
     ++jobs_handed_out_;
     return Says::SEARCH;
@@ -95,7 +123,7 @@ class Coordinator final : public SubtreeSink {
   std::vector<double>* releases_;
   Clock::time_point start_;
   double waited_s_ = 0;
-  size_t jobs_handed_out_in_phase_ = 0;      // the next job's index and key
+  size_t jobs_handed_out_in_phase_ = 0;      // the next job's index (key: index << kJobKeyBits)
   std::vector<std::vector<Token>> batches_;  // each depth's children for its next job
 };
 
@@ -110,6 +138,13 @@ RankLoads::RankLoads(const std::vector<int>& threads) {
 }
 
 int RankLoads::pick() const { return with_room_.empty() ? 0 : with_room_.begin()->second; }
+
+size_t RankLoads::idle_threads() const {
+  size_t idle = 0;
+  for (size_t i = 0; i < threads_.size(); ++i)
+    if (in_flight_[i] < threads_[i]) idle += threads_[i] - in_flight_[i];
+  return idle;
+}
 
 void RankLoads::sent(int rank) {
   const size_t i = static_cast<size_t>(rank - 1);
@@ -134,8 +169,63 @@ void JobQueue::push(Job job, size_t key) {
     jobs_.push_back(std::move(job));
     keys_.push_back(key);
     results_.emplace_back();
+    requests_ = 0;
+    update_want_locked();
   }
   work_cv_.notify_one();
+}
+
+void JobQueue::push_part(Job part, size_t key) {
+  {
+    std::lock_guard<std::mutex> lk(mu_);
+    if (requests_ > 0) --requests_;
+    if (remote_) {
+      parts_out_.emplace_back(key, std::move(part));
+    } else {
+      jobs_.push_back(std::move(part));
+      keys_.push_back(key);
+      results_.emplace_back();
+    }
+    update_want_locked();
+  }
+  if (remote_)
+    done_cv_.notify_all();
+  else
+    work_cv_.notify_one();
+}
+
+void JobQueue::request_part() {
+  std::lock_guard<std::mutex> lk(mu_);
+  ++requests_;
+  update_want_locked();
+}
+
+void JobQueue::clear_requests() {
+  std::lock_guard<std::mutex> lk(mu_);
+  requests_ = 0;
+  update_want_locked();
+}
+
+size_t JobQueue::requests() const {
+  std::lock_guard<std::mutex> lk(mu_);
+  return requests_;
+}
+
+size_t JobQueue::idle() const {
+  std::lock_guard<std::mutex> lk(mu_);
+  return idle_;
+}
+
+std::vector<std::pair<size_t, Job>> JobQueue::take_parts() {
+  std::lock_guard<std::mutex> lk(mu_);
+  return std::exchange(parts_out_, {});
+}
+
+void JobQueue::update_want_locked() {
+  // remote: rank 0 asks when threads wait elsewhere, whatever this rank holds ahead
+  const bool wanted =
+      remote_ ? requests_ > 0 : next_ == jobs_.size() && (requests_ > 0 || idle_ > 0);
+  want_.store(always_want_ || (!stop_ && wanted), std::memory_order_relaxed);
 }
 
 void JobQueue::close() {
@@ -153,10 +243,19 @@ size_t JobQueue::untaken() const {
 
 bool JobQueue::take(Taken& t) {
   std::unique_lock<std::mutex> lk(mu_);
-  work_cv_.wait(lk, [&] { return next_ < jobs_.size() || closed_ || stop_; });
-  if (next_ >= jobs_.size() || stop_) return false;
+  if (next_ == jobs_.size() && !no_more_work_locked()) {
+    ++idle_;
+    update_want_locked();
+    work_cv_.wait(lk, [&] { return next_ < jobs_.size() || no_more_work_locked(); });
+    --idle_;
+  }
+  if (next_ >= jobs_.size() || stop_) {
+    update_want_locked();
+    return false;
+  }
   t = {next_, keys_[next_], &jobs_[next_]};
   ++next_;
+  update_want_locked();
   return true;
 }
 
@@ -165,6 +264,7 @@ bool JobQueue::try_take(Taken& t) {
   if (next_ >= jobs_.size() || stop_) return false;
   t = {next_, keys_[next_], &jobs_[next_]};
   ++next_;
+  update_want_locked();
   return true;
 }
 
@@ -174,10 +274,11 @@ void JobQueue::deliver(size_t index, JobResult r) {
     const bool solved = r.finished && r.solved;
     results_[index] = std::move(r);
     ++finished_;
-    if (track_deliveries_) delivered_.push_back(index);
+    if (remote_) delivered_.push_back(index);
     if (solved) solved_at_locked(keys_[index]);
   }
   done_cv_.notify_all();
+  work_cv_.notify_all();  // the last result ends the waits of idle workers (take)
 }
 
 void JobQueue::solved_at(size_t key) {
@@ -194,6 +295,7 @@ void JobQueue::fail(const std::string& error) {
     std::lock_guard<std::mutex> lk(mu_);
     if (error_.empty()) error_ = error;
     stop_ = true;
+    update_want_locked();
   }
   done_cv_.notify_all();
   work_cv_.notify_all();
@@ -204,6 +306,7 @@ void JobQueue::fail_out_of_memory() {
     std::lock_guard<std::mutex> lk(mu_);
     out_of_memory_ = true;
     stop_ = true;
+    update_want_locked();
   }
   done_cv_.notify_all();
   work_cv_.notify_all();
@@ -213,6 +316,7 @@ void JobQueue::stop() {
   {
     std::lock_guard<std::mutex> lk(mu_);
     stop_ = true;
+    update_want_locked();
   }
   done_cv_.notify_all();
   work_cv_.notify_all();
@@ -220,7 +324,7 @@ void JobQueue::stop() {
 
 void JobQueue::wait_for_work(std::chrono::microseconds timeout) {
   std::unique_lock<std::mutex> lk(mu_);
-  work_cv_.wait_for(lk, timeout, [&] { return next_ < jobs_.size() || closed_ || stop_; });
+  work_cv_.wait_for(lk, timeout, [&] { return next_ < jobs_.size() || no_more_work_locked(); });
 }
 
 void JobQueue::wait_for_results(std::chrono::microseconds timeout) {
@@ -230,7 +334,8 @@ void JobQueue::wait_for_results(std::chrono::microseconds timeout) {
 
 void JobQueue::wait_for_delivery(std::chrono::microseconds timeout) {
   std::unique_lock<std::mutex> lk(mu_);
-  done_cv_.wait_for(lk, timeout, [&] { return stop_ || !delivered_.empty(); });
+  done_cv_.wait_for(lk, timeout,
+                    [&] { return stop_ || !delivered_.empty() || !parts_out_.empty(); });
 }
 
 bool JobQueue::all_delivered() const {
@@ -240,7 +345,7 @@ bool JobQueue::all_delivered() const {
 
 bool JobQueue::drained() const {
   std::lock_guard<std::mutex> lk(mu_);
-  return stop_ || (closed_ && next_ == jobs_.size());
+  return no_more_work_locked();
 }
 
 std::vector<size_t> JobQueue::newly_delivered() {
@@ -270,16 +375,21 @@ size_t JobQueue::key(size_t index) const {
   return keys_[index];
 }
 
-std::vector<Job> JobQueue::take_jobs() {
+JobQueue::InOrder JobQueue::take_in_order() {
   std::lock_guard<std::mutex> lk(mu_);
-  return std::vector<Job>(std::make_move_iterator(jobs_.begin()),
-                          std::make_move_iterator(jobs_.end()));
-}
-
-std::vector<JobResult> JobQueue::take_results() {
-  std::lock_guard<std::mutex> lk(mu_);
-  return std::vector<JobResult>(std::make_move_iterator(results_.begin()),
-                                std::make_move_iterator(results_.end()));
+  std::vector<size_t> order(jobs_.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return keys_[a] < keys_[b]; });
+  InOrder o;
+  o.jobs.reserve(order.size());
+  o.results.reserve(order.size());
+  o.keys.reserve(order.size());
+  for (size_t i : order) {
+    o.jobs.push_back(std::move(jobs_[i]));
+    o.results.push_back(std::move(results_[i]));
+    o.keys.push_back(keys_[i]);
+  }
+  return o;
 }
 
 void run_jobs(Try& w, JobQueue& q) {
@@ -290,7 +400,7 @@ void run_jobs(Try& w, JobQueue& q) {
       continue;
     }
     try {
-      JobMonitor monitor(q, t.key);
+      JobMonitor monitor(q, t.key, *t.job);
       const Clock::time_point start = Clock::now();
       JobResult r = w.run_job(q.setup(), *t.job, &monitor);
       r.wall_s = seconds_since(start);
@@ -307,7 +417,11 @@ void run_jobs(Try& w, JobQueue& q) {
 }
 
 std::vector<std::thread> WorkerPool::start(JobQueue& q) {
-  while (workers_.size() < static_cast<size_t>(n_)) workers_.push_back(std::make_unique<Try>(x_));
+  while (workers_.size() < static_cast<size_t>(n_)) {
+    workers_.push_back(std::make_unique<Try>(x_));
+    if (stress_parts()) workers_.back()->set_poll_every_power(1);
+  }
+  if (stress_parts()) q.want_parts_always();
   for (auto& w : workers_) w->adopt(q.setup());
   std::vector<std::thread> threads;
   for (auto& w : workers_) threads.emplace_back([&w, &q] { run_jobs(*w, q); });
@@ -356,9 +470,12 @@ bool search_split(Try& root, const HalfPhase& h, TryMonitor& monitor, double spl
   if (root.stopped()) return false;
 
   // merge: the sequential search's outcome and counters
-  const std::vector<JobResult> results = q.take_results();
-  std::vector<Job> jobs = q.take_jobs();
+  JobQueue::InOrder done = q.take_in_order();
+  const std::vector<Job>& jobs = done.jobs;
+  const std::vector<JobResult>& results = done.results;
   const MergedPhase merged = merge_phase(jobs, results, own_end, own);
+  for (size_t key : done.keys)
+    if ((key & ((size_t{1} << kJobKeyBits) - 1)) != 0) ++counts.parts_given;
   if (log) {
     SplitPhaseLog l;
     l.T = root.T();
@@ -374,14 +491,18 @@ bool search_split(Try& root, const HalfPhase& h, TryMonitor& monitor, double spl
     l.jobs.reserve(jobs.size());
     for (size_t i = 0; i < jobs.size(); ++i) {
       const JobResult& r = results[i];
+      const size_t handed_out = done.keys[i] >> kJobKeyBits;  // a part: the job it came from
       l.jobs.push_back({r.stats.time_units, r.stats.instructions, r.stats.tests, r.wall_s,
-                        (jobs[i].before - own_start).time_units, releases[i], r.finished});
+                        (jobs[i].before - own_start).time_units, releases[handed_out], r.finished,
+                        (done.keys[i] & ((size_t{1} << kJobKeyBits) - 1)) != 0});
     }
     log(l);
   }
   root.stats() = merged.stats;
   if (merged.job == kNoJob) return merged.solved;
   ++counts.solutions_from_jobs;
+  if ((done.keys[merged.job] & ((size_t{1} << kJobKeyBits) - 1)) != 0)
+    ++counts.solutions_from_parts;
   root.take_solution(h, results[merged.job]);
   return true;
 }

@@ -56,6 +56,7 @@ class RankLoads {
   void sent(int rank);      // a job went to `rank`
   void returned(int rank);  // its result came back
   size_t in_flight(int rank) const { return in_flight_[static_cast<size_t>(rank - 1)]; }
+  size_t idle_threads() const;  // the threads, over all ranks, without a job
 
  private:
   long load(size_t i) const {
@@ -65,26 +66,50 @@ class RankLoads {
   std::set<std::pair<long, int>> with_room_;  // (load, rank) of the ranks below their capacity
 };
 
-// The jobs of one split half phase and their results. A job's key is its place in the
-// coordinator's order: on the coordinator, its index; a remote rank's queue holds the subsequence
-// of jobs sent to it, keyed by the coordinator's indices, so that "an earlier job solved" means
-// the same on every rank.
+// The jobs of one split half phase and their results. A job's key is its place in the sequential
+// order (job.hpp): the coordinator's job i has the key i << kJobKeyBits, and the parts that
+// running jobs give away (Try::give_part) take keys in between. A remote rank's queue holds the
+// jobs sent to it with the same keys, so that "an earlier job solved" means the same on every rank.
+// Jobs are indexed in the order they came.
+static_assert(sizeof(size_t) >= 8, "job keys take 64 bits");
 class JobQueue {
  public:
-  // track_deliveries: newly_delivered() lists the results delivered (a rank's receiver sends them
-  // back); off, nothing is kept for it.
-  explicit JobQueue(PhaseSetup setup, bool track_deliveries = false)
-      : setup_(std::move(setup)), track_deliveries_(track_deliveries) {}
+  // remote: a rank > 0's queue. newly_delivered() lists the results delivered and take_parts()
+  // the parts given away (its receiver sends both to rank 0), and its workers give parts only when
+  // rank 0 asks (request_part). Otherwise parts join this queue, and a worker gives one whenever
+  // another waits for work.
+  explicit JobQueue(PhaseSetup setup, bool remote = false)
+      : setup_(std::move(setup)), remote_(remote) {}
   const PhaseSetup& setup() const { return setup_; }
 
-  // The producer (the coordinator, or a rank's receiver): a job at the end, and the end of them.
+  // The producer (the coordinator, or a rank's receiver): a job at the end, and the end of them
+  // (the parts of running jobs may still come). A pushed job ends the requests for parts: the
+  // producer has work again.
   void push(Job job, size_t key);
   void close();
   // How many jobs are queued and not taken yet (the coordinator keeps a bounded lead).
   size_t untaken() const;
 
+  // Parts of running jobs. wants_part(): whether a worker should give one now (no job is queued,
+  // and a worker here waits or a part was asked for; remote: a part was asked for);
+  // push_part(): one given (it joins the queue, or, remote, waits in take_parts() for the
+  // receiver); request_part(): rank 0's ask for one (each part given meets one).
+  bool wants_part() const { return want_.load(std::memory_order_relaxed); }
+  void push_part(Job part, size_t key);
+  void request_part();
+  void clear_requests();
+  size_t requests() const;
+  size_t idle() const;  // the workers waiting in take()
+  std::vector<std::pair<size_t, Job>> take_parts();
+  // For tests: every poll of every job gives a part, wanted or not.
+  void want_parts_always() {
+    always_want_ = true;
+    want_.store(true);
+  }
+
   // Executors. take() blocks until a job is there (true) or none will come (false: closed and
-  // all taken, or stopped); try_take() does not block. `job` stays valid while more are pushed.
+  // every job delivered, so that no running job can give a part any more; or stopped);
+  // try_take() does not block. `job` stays valid while more are pushed.
   struct Taken {
     size_t index = 0, key = 0;
     const Job* job = nullptr;
@@ -109,14 +134,14 @@ class JobQueue {
   size_t first_solved() const { return first_solved_.load(); }
 
   // Waits (at most `timeout`): for a job to take, the end of the jobs or a stop (a sender to
-  // other ranks); for a result (the coordinator); for a tracked delivery or a stop (a rank's
-  // receiver).
+  // other ranks); for a result (the coordinator); for a delivery, a part or a stop (a remote
+  // rank's receiver).
   void wait_for_work(std::chrono::microseconds timeout);
   void wait_for_results(std::chrono::microseconds timeout);
   void wait_for_delivery(std::chrono::microseconds timeout);
   // Whether every job pushed has a result (jobs skipped or cancelled included).
   bool all_delivered() const;
-  // Whether no job will be taken any more (closed and all taken, or stopped).
+  // Whether no job will be taken any more (closed and every job delivered, or stopped).
   bool drained() const;
   // The jobs delivered since the last call, by index, in the order delivered (a receiver sends
   // their results back).
@@ -127,25 +152,37 @@ class JobQueue {
   std::string error() const;
   bool out_of_memory() const;
 
-  // After all executors ended: the jobs and results, moved out.
-  std::vector<Job> take_jobs();
-  std::vector<JobResult> take_results();
+  // After all executors ended: the jobs, their results and keys, moved out in the sequential
+  // order (by key).
+  struct InOrder {
+    std::vector<Job> jobs;
+    std::vector<JobResult> results;
+    std::vector<size_t> keys;
+  };
+  InOrder take_in_order();
   JobResult& result(size_t index) { return results_[index]; }
   size_t key(size_t index) const;
 
  private:
   void solved_at_locked(size_t key);
+  bool no_more_work_locked() const { return stop_ || (closed_ && finished_ == jobs_.size()); }
+  void update_want_locked();
 
   PhaseSetup setup_;
-  bool track_deliveries_;
+  bool remote_;
   mutable std::mutex mu_;
   std::condition_variable work_cv_, done_cv_;
   std::deque<Job> jobs_;  // a deque: a reference to a job stays valid while more come
   std::deque<size_t> keys_;
   std::deque<JobResult> results_;
-  std::vector<size_t> delivered_;  // delivered since the last newly_delivered() (if tracked)
-  size_t next_ = 0;                // the next job an executor takes
-  size_t finished_ = 0;            // jobs with a result
+  std::vector<size_t> delivered_;  // delivered since the last newly_delivered() (if remote)
+  std::vector<std::pair<size_t, Job>> parts_out_;  // given away, for the receiver (if remote)
+  size_t next_ = 0;                                // the next job an executor takes
+  size_t finished_ = 0;                            // jobs with a result
+  size_t idle_ = 0;                                // executors waiting in take()
+  size_t requests_ = 0;                            // parts asked for and not given yet
+  std::atomic<bool> want_{false};                  // wants_part()
+  bool always_want_ = false;
   bool closed_ = false;
   std::atomic<size_t> first_solved_{kNoJob};
   std::atomic<bool> stop_{false};
@@ -177,6 +214,8 @@ class WorkerPool {
 // really searched).
 struct SplitCounts {
   uint64_t jobs_handed_out = 0, solutions_from_jobs = 0;
+  uint64_t parts_given = 0;  // the parts that running jobs gave away (Try::give_part)
+  uint64_t solutions_from_parts = 0;
 };
 
 // Searches the half phase `h` split: `q` (made from root.setup(h)) receives a job for every

@@ -20,6 +20,7 @@ class ThreadBackend final : public PhaseBackend {
   void reset() override { workers_.reset(); }
   uint64_t jobs_handed_out() const override { return counts_.jobs_handed_out; }
   uint64_t solutions_from_jobs() const override { return counts_.solutions_from_jobs; }
+  uint64_t parts_given() const override { return counts_.parts_given; }
 
  private:
   int threads_;

@@ -79,7 +79,7 @@ bool Try::search(Addr qp, const std::vector<size_t>& ring, size_t first, Time t,
   prepare_ring(ring);
   rings_[0] = ring;
   sink_ = sink;
-  cut_ = false;
+  cut_below_ = 0;
   bool done;
   try {
     done = try_rec(qp, 0, rings_[0].data(), ring.size(), first, t, P);
@@ -88,7 +88,7 @@ bool Try::search(Addr qp, const std::vector<size_t>& ring, size_t first, Time t,
     throw;
   }
   sink_ = nullptr;
-  cut_ = false;
+  cut_below_ = 0;
   return done;
 }
 
@@ -144,9 +144,12 @@ bool Try::try_rec(Addr qp, size_t depth, const size_t* ring, size_t n, size_t po
   }
   if (stats_.instructions > steps0) ++stats_.tests;
   stats_.time_units += t - t0;
-  if ((++progress_tick_ & 4095) == 0) {
+  if ((++progress_tick_ & poll_mask_) == 0) {
     if (monitor_) {
-      if (monitor_->should_stop()) stopped_ = true;
+      if (monitor_->should_stop())
+        stopped_ = true;
+      else if (job_ && monitor_->wants_part()) [[unlikely]]
+        give_part(depth);
       monitor_->progress(stats_);
     }
   }
@@ -154,26 +157,37 @@ bool Try::try_rec(Addr qp, size_t depth, const size_t* ring, size_t n, size_t po
   // step 3: the requesting task prices each token with its own current distribution
   if (stopped_) request = false;  // unwind: every level still restores its tapes
   const Tape* rt = request ? tapes_[ring[pos]].get() : nullptr;
+  Token first = 1;  // the children searched here are those from token `first` on
   if (job_ && depth <= job_->path.size()) [[unlikely]] {
     // a worker replaying its job: along the path to the job's parent, then the job's children,
-    // each priced as the coordinator did
+    // each priced as the coordinator did (or, for a part given away, its parent's children from
+    // a token on, found as the sequential search finds them); the job's counters are those from
+    // here on (run_job)
+    const bool job_parent = depth == job_->path.size();
+    if (job_parent) job_before_ = stats_, job_parent_reached_ = true;
     if (!request) {
       if (!stopped_) throw Error("parallel search: a job's replay did not reach its request");
-    } else if (depth < job_->path.size()) {
+      request = false;
+    } else if (!job_parent) {
       const Token z = job_->path[depth];
       m_.set_code(qp + 1, z);
       done = try_rec(qp + 1, depth + 1, ring, n, pos, t, child_p(*rt, z, P));
-    } else {
-      const SearchStats before = stats_;
-      for (size_t i = 0; i < job_->batch.size() && !done && !stopped_; ++i) {
-        const Token z = job_->batch[i];
+      request = false;
+    } else if (!job_->batch.empty()) {
+      for (batch_pos_ = 0;
+           batch_pos_ < job_->batch.size() && !done && !stopped_ && depth >= cut_below_;
+           ++batch_pos_) {
+        const Token z = job_->batch[batch_pos_];
         m_.set_code(qp + 1, z);
         done = try_rec(qp + 1, depth + 1, ring, n, pos, t, child_p(*rt, z, P));
       }
-      job_stats_ = stats_ - before;
+      request = false;
+    } else {
+      first = job_->after + 1;
     }
-  } else if (request && rt->get(Tape::CURP) == 0 && rt->get(Tape::BIASED) == 0 &&
-             levels_[tasks_[ring[pos]].family].numerator.size() <= kMaxLevels) {
+  }
+  if (request && rt->get(Tape::CURP) == 0 && rt->get(Tape::BIASED) == 0 &&
+      levels_[tasks_[ring[pos]].family].numerator.size() <= kMaxLevels) {
     // the requesting task still has its initial distribution: only the precomputed list of
     // tokens whose numerator fits the budget is visited (same children, same order)
     const TokenLevels& tl = levels_[tasks_[ring[pos]].family];
@@ -187,7 +201,9 @@ bool Try::try_rec(Addr qp, size_t depth, const size_t* ring, size_t n, size_t po
     }
     if (fit >= 0) {
       const auto& list = tl.at_least[static_cast<size_t>(fit)];
-      for (size_t i = 0; i < list.size() && !done && !stopped_ && !cut_; ++i) {
+      size_t i = 0;
+      while (first > 1 && i < list.size() && list[i].first < first) ++i;
+      for (; i < list.size() && !done && !stopped_ && depth >= cut_below_; ++i) {
         const Token z = list[i].first;
         const double pz = lp[static_cast<size_t>(list[i].second)];
         if (sink_) [[unlikely]] {
@@ -216,10 +232,10 @@ bool Try::try_rec(Addr qp, size_t depth, const size_t* ring, size_t n, size_t po
       // most tokens share a numerator, so a child's probability is computed once per run of them
       Value last_num = 0;
       double pz = 0;
-      for (Token z = 1; z <= max_token; ++z) {
+      for (Token z = first; z <= max_token; ++z) {
         const Value num = numerators[z].v;
         if (num < least) continue;  // also every unused token number (least >= 1)
-        if (done || stopped_ || cut_) break;
+        if (done || stopped_ || depth < cut_below_) break;
         if (num != last_num) {
           last_num = num;
           pz = P * (static_cast<double>(num) / sum);
@@ -237,7 +253,7 @@ bool Try::try_rec(Addr qp, size_t depth, const size_t* ring, size_t n, size_t po
     }
   }
   if (sink_) [[unlikely]]
-    heed(sink_->end_children(*this, qp, depth, !done && !stopped_ && !cut_));
+    heed(sink_->end_children(*this, qp, depth, !done && !stopped_ && depth >= cut_below_));
 
   // step 4: restore everything this invocation changed
   log_.undo_to(mark);
@@ -398,9 +414,32 @@ void Try::adopt(const PhaseSetup& s) {
   solved_results_.assign(tasks_.size(), nlohmann::json());
 }
 
+void Try::give_part(size_t depth) {
+  // The depths above the job's parent are its path; those below cut_below_ have given theirs.
+  for (size_t d = std::max(job_->path.size(), cut_below_); d < depth; ++d) {
+    Job part;
+    const auto path_begin = m_.code.begin() + job_root_ + 1;
+    if (d == job_->path.size() && !job_->batch.empty()) {
+      if (batch_pos_ + 1 >= job_->batch.size()) continue;  // the batch's last child: none follow
+      part.path = job_->path;
+      part.batch.assign(job_->batch.begin() + static_cast<std::ptrdiff_t>(batch_pos_) + 1,
+                        job_->batch.end());
+    } else {
+      // children after the current one may or may not exist; a part without any costs its replay
+      part.path.assign(path_begin, path_begin + static_cast<std::ptrdiff_t>(d));
+      part.after = m_.code[job_root_ + d + 1];
+    }
+    if (monitor_->give_part(std::move(part))) cut_below_ = d + 1;
+    return;
+  }
+}
+
 JobResult Try::run_job(const PhaseSetup& s, const Job& job, TryMonitor* monitor) {
   job_ = &job;
-  job_stats_ = {};
+  job_root_ = s.root;
+  cut_below_ = 0;
+  batch_pos_ = 0;
+  job_parent_reached_ = false;
   stopped_ = false;
   monitor_ = monitor;
   sink_ = nullptr;
@@ -417,7 +456,8 @@ JobResult Try::run_job(const PhaseSetup& s, const Job& job, TryMonitor* monitor)
   }
   JobResult r;
   r.finished = !stopped_;
-  r.stats = job_stats_;
+  // what the job's children counted: nothing is counted after them on the way back up the path
+  if (job_parent_reached_) r.stats = stats_ - job_before_;
   if (done) {
     r.solved = true;
     r.solution.assign(m_.code.begin() + s.root + 1, m_.code.begin() + m_.a_frozen + 1);
@@ -428,6 +468,7 @@ JobResult Try::run_job(const PhaseSetup& s, const Job& job, TryMonitor* monitor)
   job_ = nullptr;
   monitor_ = nullptr;
   stopped_ = false;
+  cut_below_ = 0;
   return r;
 }
 

@@ -63,6 +63,11 @@ class TryMonitor {
   virtual ~TryMonitor() = default;
   virtual bool should_stop() = 0;
   virtual void progress(const SearchStats& /*stats*/) {}
+  // A worker's job gives away the rest of itself while an executor waits for work (docs/search.md,
+  // "Phase backends"): asked at the same polls whether one waits, and handed the part (the end of
+  // the job in the sequential order) to queue; false if it cannot be queued (the worker keeps it).
+  virtual bool wants_part() { return false; }
+  virtual bool give_part(Job /*part*/) { return false; }
 };
 
 // One half of a phase: Try from q[root] on `ring`, its tapes initialised for a program at `start`,
@@ -100,6 +105,8 @@ class Try {
   bool stopped() const { return stopped_; }
   void set_stopped(bool s) { stopped_ = s; }
   void set_monitor(TryMonitor* m) { monitor_ = m; }
+  // The monitor is asked every 2^k Try invocations (k = 12 unless a test asks more often).
+  void set_poll_every_power(int k) { poll_mask_ = (uint64_t{1} << k) - 1; }
   Tape& tape(size_t task);
   void init_tape(size_t task, Addr ip);
 
@@ -126,9 +133,13 @@ class Try {
   bool try_rec(Addr qp, size_t depth, const size_t* ring, size_t n, size_t pos, Time t, double P);
   // A sink's answer for a child it did not leave to Try.
   void heed(SubtreeSink::Says says) {
-    if (says == SubtreeSink::Says::CUT) cut_ = true;
+    if (says == SubtreeSink::Says::CUT) cut_below_ = SIZE_MAX;
     if (says == SubtreeSink::Says::STOP) stopped_ = true;
   }
+  // A worker at Try depth `depth` of its job: gives the monitor the children that follow the
+  // current one at the shallowest depth of the job that may have some, and ends its own search of
+  // that depth (and every shallower one) after the current child.
+  void give_part(size_t depth);
   // The largest numerator of the distribution that `tp` (task `task`) requests a token with, at
   // the Try invocation of depth `depth`; remembered along the search path while it stays valid.
   Value largest_numerator(size_t task, const Tape& tp, size_t depth);
@@ -199,15 +210,20 @@ class Try {
   bool stopped_ = false;
   std::vector<size_t> solved_ring_;  // the ring of the half being searched
   std::vector<nlohmann::json> solved_results_;
-  uint64_t progress_tick_ = 0;
+  uint64_t progress_tick_ = 0, poll_mask_ = 4095;
   TryMonitor* monitor_ = nullptr;
 
-  // the hooks of a split search: a coordinator's sink (and whether a job's solution cut the rest),
-  // a worker's job (its path is replayed, then its batch searched) and the job's counters
+  // the hooks of a split search: a coordinator's sink, a worker's job (its path is replayed, then
+  // its batch or its children after a token searched), where its counters start, the place of its
+  // batch loop, and the depths whose loops end after their current child: all once a job's solution
+  // cut the rest (SIZE_MAX), those the job has given away the rest of (give_part)
   SubtreeSink* sink_ = nullptr;
-  bool cut_ = false;
   const Job* job_ = nullptr;
-  SearchStats job_stats_;
+  SearchStats job_before_;  // the counters when the replay reached the job's parent
+  bool job_parent_reached_ = false;
+  Addr job_root_ = 0;
+  size_t batch_pos_ = 0;
+  size_t cut_below_ = 0;  // the loops of depth < cut_below_ end
 };
 
 }  // namespace oops

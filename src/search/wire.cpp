@@ -72,7 +72,11 @@ std::vector<uint8_t> encode(const PhaseSetup& s) {
 }
 
 std::vector<uint8_t> encode(const Job& j) {
-  return bytes_of({{"path", j.path}, {"batch", j.batch}, {"before", stats_json(j.before)}});
+  return bytes_of({{"path", j.path},
+                   {"batch", j.batch},
+                   {"after", j.after},
+                   {"end", j.end},
+                   {"before", stats_json(j.before)}});
 }
 
 std::vector<uint8_t> encode(const JobResult& r) {
@@ -109,7 +113,7 @@ Job decode_job(const std::vector<uint8_t>& bytes) {
   return decoding("job", [&] {
     const json j = json_of(bytes, "job");
     return Job{j.at("path").get<std::vector<Token>>(), j.at("batch").get<std::vector<Token>>(),
-               stats_of(j.at("before"))};
+               j.at("after").get<Token>(), j.at("end").get<uint64_t>(), stats_of(j.at("before"))};
   });
 }
 

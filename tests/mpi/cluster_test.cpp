@@ -83,6 +83,18 @@ TEST_F(Cluster, ThreadsPerRankGiveTheSequentialSummary) {
   EXPECT_GT(finished("n2t2").value("jobs_to_other_ranks", 0), 0);
 }
 
+// Parts of running jobs given on every rank and sent to rank 0 (OOPS_STRESS_PARTS: at every
+// other Try invocation) keep the sequential summary.
+TEST_F(Cluster, PartsGivenOnEveryRankGiveTheSequentialSummary) {
+  run(kOops + " run symmetry --tasks 6 -q --out " + path("seq"));
+  run("OOPS_STRESS_PARTS=1 " + mpirun(3) + kOops + " run symmetry --tasks 6 -q --threads 2 --out " +
+      path("parts") + kFine);
+  EXPECT_EQ(summary("parts"), summary("seq"));
+  const nlohmann::json e = finished("parts");
+  EXPECT_GT(e.value("parts", 0), 100) << e.dump();
+  EXPECT_GT(e.value("parts_from_other_ranks", 0), 100) << e.dump();
+}
+
 TEST_F(Cluster, ACheckpointOfThreeRanksResumesUnderTwoAndUnderOne) {
   run(kOops + " run symmetry --tasks 8 -q --out " + path("seq"));
   run(mpirun(3) + kOops + " run symmetry --tasks 3 -q --out " + path("r") + kFine);
