@@ -9,8 +9,11 @@
 
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 #include <nlohmann/json.hpp>
+#include <thread>
 
+#include "comparable_summary.hpp"
 #include "domains/registry.hpp"
 #include "run/job_log.hpp"
 #include "run/run.hpp"
@@ -139,6 +142,133 @@ TEST(ClusterReplay, RefusesWhatNoScheduleHas) {
 std::string temp_path(const std::string& name) {
   return (fs::temp_directory_path() / ("oops-scaling-" + name + "-" + std::to_string(::getpid())))
       .string();
+}
+
+// VirtualClocks: one participant runs at a time, and keeps its turn until its clock is more than
+// the slack ahead of another's; then the one with the least clock (ties: the lowest) runs, as a
+// plain loop over the same clocks says. A blocked one runs again once another unblocks it.
+void turns_go_by_the_least_clock(Time slack) {
+  const std::vector<Time> step = {1, 2, 3};
+  const int reports = 6;
+  // the model: who runs each turn
+  std::vector<std::pair<size_t, Time>> expected;
+  {
+    std::vector<Time> clock(3, 0);
+    std::vector<int> done(3, 0);
+    auto least = [&] {
+      size_t best = SIZE_MAX;
+      for (size_t i = 0; i < 3; ++i)
+        if (done[i] <= reports && (best == SIZE_MAX || clock[i] < clock[best])) best = i;
+      return best;
+    };
+    for (size_t cur = 0; cur != SIZE_MAX;) {
+      if (done[cur] == reports) {  // it finishes: the turn passes on
+        ++done[cur];
+        cur = least();
+        continue;
+      }
+      expected.push_back({cur, clock[cur]});
+      clock[cur] += step[cur];
+      ++done[cur];
+      for (size_t j = 0; j < 3; ++j)
+        if (j != cur && done[j] <= reports && clock[cur] - slack > clock[j]) {
+          cur = least();
+          break;
+        }
+    }
+  }
+  VirtualClocks clocks(3, slack);
+  std::mutex mu;
+  std::vector<std::pair<size_t, Time>> turns;
+  std::vector<std::thread> ts;
+  for (size_t i = 0; i < 3; ++i)
+    ts.emplace_back([&, i] {
+      VirtualClocks::set_self(i);
+      clocks.start(i, 0);
+      for (int k = 0; k < reports; ++k) {
+        {
+          std::lock_guard<std::mutex> lk(mu);
+          turns.push_back({i, clocks.clock(i)});
+        }
+        clocks.report(i, (k + 1) * step[i]);
+      }
+      clocks.finish(i);
+    });
+  for (std::thread& t : ts) t.join();
+  EXPECT_EQ(turns, expected) << "slack " << slack;
+  EXPECT_EQ(clocks.latest(), reports * step[2]);
+}
+
+TEST(SimulatedWorkers, TurnsGoByTheLeastClock) {
+  turns_go_by_the_least_clock(0);
+  turns_go_by_the_least_clock(4);
+
+  // 1 waits for 0, which hands it work at clock 10 and then goes on to 15
+  VirtualClocks two(2);
+  Time seen = -1;
+  std::thread waiter([&] {
+    VirtualClocks::set_self(1);
+    two.start(1, 0);
+    two.block(1);
+    seen = two.clock(1);
+    two.report(1, 4);
+    two.finish(1);
+  });
+  VirtualClocks::set_self(0);
+  two.start(0, 0);
+  two.report(0, 10);
+  two.unblock(1, 10);
+  two.report(0, 15);
+  two.finish(0);
+  waiter.join();
+  EXPECT_EQ(seen, 10);
+  EXPECT_EQ(two.clock(1), 14);
+  EXPECT_EQ(two.latest(), 15);
+}
+
+// A run on simulated workers finds what the sequential search finds, and the job log tells, the
+// same each time, how long each split half took: never less than its work shared by the
+// coordinator and the workers, never more than one worker would take, up to replays.
+TEST(SimulatedWorkers, ARunGivesTheSequentialSummaryAndTheSameSpansEachTime) {
+  const Experiment x = load_experiment("symmetry");
+  auto run = [&](int workers, const std::string& name) {
+    RunOptions opt;
+    opt.quiet = true;
+    opt.notices = false;
+    opt.max_tasks = 6;
+    opt.simulate_workers = workers;
+    opt.split_budget = 1 << 16;
+    opt.out_dir = temp_path(name);
+    opt.job_log = workers > 0 ? temp_path(name + ".jsonl") : "";
+    fs::remove_all(opt.out_dir);
+    if (workers > 0) fs::remove(opt.job_log);
+    run_experiment(x, opt);
+    std::ifstream in(opt.out_dir + "/summary.json");
+    return oops_test::comparable(nlohmann::json::parse(in));
+  };
+  const nlohmann::json sequential = run(0, "sim-seq");
+  EXPECT_EQ(run(8, "sim8a"), sequential);
+  EXPECT_EQ(run(8, "sim8b"), sequential);
+  EXPECT_EQ(run(1, "sim1"), sequential);
+  const std::vector<LoggedPhase> a = read_job_log(temp_path("sim8a.jsonl"));
+  const std::vector<LoggedPhase> b = read_job_log(temp_path("sim8b.jsonl"));
+  const std::vector<LoggedPhase> one = read_job_log(temp_path("sim1.jsonl"));
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_EQ(a.size(), one.size());
+  Time units = 0, span8 = 0, span1 = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].log.simulated_span, b[i].log.simulated_span) << i;
+    EXPECT_EQ(a[i].log.sequential_units, one[i].log.sequential_units) << i;
+    EXPECT_EQ(a[i].log.executors, 8u);
+    EXPECT_GT(a[i].log.simulated_span, 0);
+    EXPECT_GE(a[i].log.simulated_span * 9, a[i].log.sequential_units) << i;
+    units += a[i].log.sequential_units;
+    span8 += a[i].log.simulated_span;
+    span1 += one[i].log.simulated_span;
+  }
+  // one worker beside the coordinator: at least half the work each; eight: faster
+  EXPECT_GE(span1 * 2, units);
+  EXPECT_LT(span8 * 2, span1);
 }
 
 TEST(JobLog, RoundTripAndMalformedLines) {

@@ -166,6 +166,13 @@ int main(int argc, char** argv) {
       "append what each split phase's jobs cost to this file, one JSON line a half phase (for "
       "oops scaling; docs/cluster.md)";
   runc->add_option("--job-log", job_log, kJobLogHelp);
+  int simulate_workers = 0;
+  const char* kSimulateHelp =
+      "search each split phase as on N workers, one at a time in virtual time, and write how long "
+      "each half would take to the job log (needs --job-log; docs/cluster.md, Simulated with "
+      "parts)";
+  runc->add_option("--simulate-workers", simulate_workers, kSimulateHelp)
+      ->check(CLI::Range(1, 4096));
 
   CLI::App* resume =
       app.add_subcommand("resume", "continue a stopped or killed run from its checkpoint");
@@ -180,6 +187,8 @@ int main(int argc, char** argv) {
   resume->add_option("--split-budget", split_budget, kSplitBudgetHelp)
       ->check(CLI::Range(0.0, 1e30));
   resume->add_option("--job-log", job_log, kJobLogHelp);
+  resume->add_option("--simulate-workers", simulate_workers, kSimulateHelp)
+      ->check(CLI::Range(1, 4096));
 
   std::string scaling_log;
   ScalingOptions scaling_opt;
@@ -328,6 +337,9 @@ int main(int argc, char** argv) {
       opt.split_fraction = split_fraction;
       opt.split_budget = split_budget;
       opt.job_log = job_log;
+      opt.simulate_workers = simulate_workers;
+      if (simulate_workers > 0 && job_log.empty())
+        throw Error("--simulate-workers writes what it finds to the job log: give --job-log FILE");
       return *runc ? cmd_run(experiment, lsearch, opt) : cmd_resume(run_dir, opt);
     }
     if (*rend) {

@@ -34,6 +34,9 @@ json job_log_json(const SplitPhaseLog& l, size_t task) {
             {"tests", l.coordinator.tests},
             {"wall_s", l.coordinator_wall_s}}},
           {"wall_s", l.wall_s},
+          {"simulated", l.simulated_span > 0 ? json{{"span", l.simulated_span},
+                                                    {"sequential_units", l.sequential_units}}
+                                             : json()},
           {"jobs", jobs}};
 }
 
@@ -65,6 +68,12 @@ SplitPhaseLog log_of(const json& j) {
   l.coordinator.tests = c.at("tests").get<uint64_t>();
   l.coordinator_wall_s = c.at("wall_s").get<double>();
   l.wall_s = j.at("wall_s").get<double>();
+  if (j.contains("simulated") && !j.at("simulated").is_null()) {
+    l.simulated_span = j.at("simulated").at("span").get<Time>();
+    l.sequential_units = j.at("simulated").at("sequential_units").get<Time>();
+    if (l.simulated_span <= 0 || l.sequential_units < 0)
+      throw Error("a simulated half's span must be positive and its units not negative");
+  }
   for (const json& a : j.at("jobs")) {
     // (logs before parts of jobs had no eighth element)
     if (!a.is_array() || a.size() < 7 || a.size() > 8)
@@ -148,8 +157,56 @@ std::vector<LoggedPhase> read_job_log(const std::string& path) {
   return out;
 }
 
+namespace {
+
+// The halves searched on simulated workers (oops run --simulate-workers N): per phase, its units,
+// how long it took on the N workers, and the speed-up, the real rule's with parts.
+void print_simulated(const std::vector<LoggedPhase>& logged, const ScalingOptions& opt,
+                     std::FILE* out) {
+  std::vector<std::pair<size_t, Time>> order;
+  std::map<std::pair<size_t, Time>, std::vector<const SplitPhaseLog*>> halves;
+  for (const LoggedPhase& p : logged) {
+    if (p.log.simulated_span <= 0 || p.log.T < (Time{1} << std::min(opt.min_log2_T, 62))) continue;
+    const auto key = std::make_pair(p.task, p.log.T);
+    if (!halves.count(key)) order.push_back(key);
+    halves[key].push_back(&p.log);
+  }
+  if (order.empty()) return;
+  std::fprintf(out, "# searched on simulated workers, in time units, with parts of jobs\n");
+  std::fprintf(out, "%-5s %-7s %7s %9s %9s %12s %12s %9s %10s\n", "task", "T", "workers", "jobs",
+               "parts", "units", "span", "speed-up", "efficiency");
+  double all_units = 0, all_span = 0;
+  size_t workers = 0;
+  for (const auto& key : order) {
+    double units = 0, span = 0;
+    size_t jobs = 0, parts = 0;
+    for (const SplitPhaseLog* l : halves[key]) {
+      units += static_cast<double>(l->sequential_units);
+      span += static_cast<double>(l->simulated_span);
+      workers = std::max(workers, l->executors);
+      for (const JobCost& j : l->jobs) (j.part ? parts : jobs) += 1;
+    }
+    const double speedup = span > 0 ? units / span : 0;
+    std::fprintf(out, "%-5zu %-7s %7zu %9zu %9zu %12.4g %12.4g %9.1f %10.2f\n", key.first,
+                 phase_text(key.second).c_str(), halves[key][0]->executors, jobs, parts, units,
+                 span, speedup, speedup / static_cast<double>(halves[key][0]->executors));
+    all_units += units;
+    all_span += span;
+  }
+  const double speedup = all_span > 0 ? all_units / all_span : 0;
+  std::fprintf(out, "%-5s %-7s %7zu %9s %9s %12.4g %12.4g %9.1f %10.2f\n", "all", "", workers, "",
+               "", all_units, all_span, speedup, speedup / static_cast<double>(workers));
+  std::fprintf(out,
+               "# units: the half phases' work as the sequential search counts it; span: their "
+               "length on the workers, replays of paths included; the replay below adds the "
+               "parts back to their jobs\n");
+}
+
+}  // namespace
+
 int cmd_scaling(const std::string& path, const ScalingOptions& opt, std::FILE* out) {
   const std::vector<LoggedPhase> logged = read_job_log(path);
+  print_simulated(logged, opt, out);
   // the units the log's executors did in a second, to put the latency in units
   double units = 0, wall = 0;
   for (const LoggedPhase& p : logged)

@@ -209,6 +209,7 @@ class RunLoop : public Recorder {
       s_.set_parallel_grain(opt.split_fraction,
                             opt.split_budget > 0 ? opt.split_budget : s_.min_parallel_budget());
     s_.set_cluster(opt.cluster);
+    if (opt.simulate_workers > 0) s_.set_simulated_workers(opt.simulate_workers);
     if (!opt.job_log.empty()) {
       job_log_.emplace(opt.job_log);
       s_.set_job_log([this](const SplitPhaseLog& l) { job_log_->write(l, tasks_.size() + 1); });

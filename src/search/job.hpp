@@ -84,6 +84,9 @@ struct SplitPhaseLog {
   double coordinator_wall_s = 0;
   double wall_s = 0;          // the half phase, start to merge
   std::vector<JobCost> jobs;  // in the sequential order
+  // On simulated workers (VirtualClocks): the half's length in time units, and its units as the
+  // sequential search counts them (0, 0: not simulated)
+  Time simulated_span = 0, sequential_units = 0;
 };
 using JobLog = std::function<void(const SplitPhaseLog&)>;
 

@@ -339,7 +339,7 @@ class MpiBackend final : public PhaseBackend {
           loads.sent(r);
           ++sent_away_;
         }
-        if (room && !stop_sent) ask_for_parts(q, out, loads, in_flight, asked, ask_next);
+        if (!stop_sent) ask_for_parts(q, out, loads, in_flight, asked, ask_next);
         out.progress();
         bool none_in_flight = true;
         for (const auto& jobs : in_flight) none_in_flight = none_in_flight && jobs.empty();
@@ -365,13 +365,14 @@ class MpiBackend final : public PhaseBackend {
     }
   }
 
-  // Threads wait for work on some rank and no job is queued: asks running jobs for parts, one ask
-  // per idle thread at most, each of a rank (or rank 0's own workers) not asked yet, in turn.
+  // Threads wait for work on some rank (rank 0's own workers included) and no job is queued: asks
+  // running jobs for parts, one ask per idle thread at most, each of a rank (or rank 0's own
+  // workers) not asked yet, in turn.
   template <class InFlightLists>
   void ask_for_parts(JobQueue& q, Outbox& out, const RankLoads& loads,
                      const InFlightLists& in_flight, std::vector<bool>& asked, int& next) {
     const int n = cluster_.size();
-    const size_t idle = loads.idle_threads();
+    const size_t idle = loads.idle_threads() + q.idle();
     if (idle == 0 || q.untaken() > 0) return;
     const size_t local_busy =
         static_cast<size_t>(local_.size()) - std::min(static_cast<size_t>(local_.size()), q.idle());

@@ -42,6 +42,10 @@ Searcher::~Searcher() = default;
 void Searcher::make_backend() {
   if (cluster_ && cluster_->several())
     backend_ = cluster_->backend(x_, threads_, split_fraction_, min_parallel_budget_);
+  else if (simulated_workers_ > 0)
+    backend_ = std::make_unique<ThreadBackend>(
+        x_, simulated_workers_, split_fraction_ > 0 ? split_fraction_ : kDefaultSplitFraction,
+        min_parallel_budget_, true);
   else if (threads_ > 1)
     backend_ = std::make_unique<ThreadBackend>(
         x_, threads_, split_fraction_ > 0 ? split_fraction_ : kDefaultSplitFraction,
@@ -58,6 +62,11 @@ void Searcher::set_job_log(JobLog log) {
 
 void Searcher::set_threads(int n) {
   threads_ = n < 1 ? 1 : n;
+  make_backend();
+}
+
+void Searcher::set_simulated_workers(int n) {
+  simulated_workers_ = n < 0 ? 0 : n;
   make_backend();
 }
 

@@ -153,6 +153,10 @@ class Searcher : private TryMonitor {
   // split of the search tree and the merge make every result and count exactly those of the
   // sequential search.
   void set_threads(int n);
+  // Splits the phases as on n worker threads, but runs them one at a time in virtual time
+  // (VirtualClocks, split.hpp): the job log tells how long each half would take on n workers.
+  // 0: off.
+  void set_simulated_workers(int n);
   int threads() const { return threads_; }
   // How the tree is split (tests): subtrees below split_fraction of a phase's probability become
   // jobs (0: kDefaultSplitFraction, split.hpp), and only phases with a budget P*T of at least
@@ -207,7 +211,8 @@ class Searcher : private TryMonitor {
   int threads_ = 1;
   Cluster* cluster_ = nullptr;
   JobLog job_log_;
-  double split_fraction_ = 0;             // 0: kDefaultSplitFraction
+  double split_fraction_ = 0;  // 0: kDefaultSplitFraction
+  int simulated_workers_ = 0;
   double min_parallel_budget_ = 1 << 20;  // smaller phases are not worth the threads
   size_t next_ = 0;
   bool failed_ = false;

@@ -13,11 +13,17 @@ using Clock = std::chrono::steady_clock;
 
 // OOPS_STRESS_PARTS=1 (tests, docs/cluster.md): every job gives a part at every other Try
 // invocation, wanted or not, so that a small run exercises every path of the parts.
+// OOPS_PARTS=0 (measurements): no job gives a part.
+bool env_is(const char* name, const char* value) {
+  const char* v = std::getenv(name);
+  return v && std::string(v) == value;
+}
 bool stress_parts() {
-  static const bool on = [] {
-    const char* v = std::getenv("OOPS_STRESS_PARTS");
-    return v && std::string(v) == "1";
-  }();
+  static const bool on = env_is("OOPS_STRESS_PARTS", "1");
+  return on;
+}
+bool no_parts() {
+  static const bool on = env_is("OOPS_PARTS", "0");
   return on;
 }
 double seconds_since(Clock::time_point t) {
@@ -29,10 +35,14 @@ double seconds_since(Clock::time_point t) {
 // job's keys that are left (job.hpp).
 class JobMonitor final : public TryMonitor {
  public:
-  JobMonitor(JobQueue& q, size_t key, const Job& job)
-      : q_(q), key_(key), end_(job.end), before_(job.before) {}
-  bool should_stop() override { return q_.cancelled(key_); }
-  bool wants_part() override { return q_.wants_part(); }
+  JobMonitor(JobQueue& q, size_t key, const Job& job, const Try& w)
+      : q_(q), key_(key), end_(job.end), before_(job.before), w_(w) {}
+  bool should_stop() override {
+    if (VirtualClocks* v = q_.virtual_clocks())
+      v->report(VirtualClocks::self(), w_.stats().time_units);
+    return q_.cancelled(key_);
+  }
+  bool wants_part() override { return !no_parts() && q_.wants_part(); }
   bool give_part(Job part) override {
     if (end_ - key_ < 2) return false;  // no key left between this job and its last part
     const size_t key = key_ + (end_ - key_) / 2;
@@ -47,6 +57,7 @@ class JobMonitor final : public TryMonitor {
   JobQueue& q_;
   size_t key_, end_;
   SearchStats before_;
+  const Try& w_;
 };
 
 // The coordinator's sink: a small child joins its parent's batch, handed out as one job before
@@ -90,7 +101,13 @@ class Coordinator final : public SubtreeSink {
 
  private:
   Says hand_out(const Try& t, Addr qp, const std::vector<Token>& batch) {
-    if (q_.untaken() >= kJobsAhead) {
+    if (VirtualClocks* v = q_.virtual_clocks()) {
+      v->report(0, t.stats().time_units);  // the job is released at the coordinator's clock
+      if (monitor_.should_stop()) {
+        q_.stop();
+        return Says::STOP;
+      }
+    } else if (q_.untaken() >= kJobsAhead) {
       const Clock::time_point wait_start = Clock::now();
       while (q_.untaken() >= kJobsAhead && !q_.stopping() && q_.first_solved() == kNoJob) {
         q_.wait_for_results(std::chrono::milliseconds(50));
@@ -163,6 +180,94 @@ void RankLoads::returned(int rank) {
   with_room_.insert({load(i), rank});
 }
 
+namespace {
+thread_local size_t t_participant = 0;
+}
+
+VirtualClocks::VirtualClocks(size_t participants, Time slack) : slack_(slack), p_(participants) {
+  for (size_t i = 0; i < participants; ++i)
+    cv_.push_back(std::make_unique<std::condition_variable>());
+}
+
+void VirtualClocks::set_self(size_t i) { t_participant = i; }
+size_t VirtualClocks::self() { return t_participant; }
+
+void VirtualClocks::start(size_t i, Time units) {
+  std::unique_lock<std::mutex> lk(mu_);
+  p_[i].mark = units;
+  wait_turn_locked(lk, i);
+}
+
+void VirtualClocks::report(size_t i, Time units) {
+  std::unique_lock<std::mutex> lk(mu_);
+  p_[i].clock += units - p_[i].mark;
+  p_[i].mark = units;
+  for (size_t j = 0; j < p_.size(); ++j)
+    if (j != i && p_[j].runnable && !p_[j].done && p_[i].clock - slack_ > p_[j].clock) {
+      pass_locked();
+      wait_turn_locked(lk, i);
+      return;
+    }
+}
+
+void VirtualClocks::wait_until(size_t i, Time at) {
+  std::unique_lock<std::mutex> lk(mu_);
+  p_[i].clock = std::max(p_[i].clock, at);
+  pass_locked();
+  wait_turn_locked(lk, i);
+}
+
+void VirtualClocks::block(size_t i) {
+  std::unique_lock<std::mutex> lk(mu_);
+  p_[i].runnable = false;
+  pass_locked();
+  wait_turn_locked(lk, i);
+}
+
+void VirtualClocks::unblock(size_t j, Time at) {
+  std::lock_guard<std::mutex> lk(mu_);
+  if (p_[j].runnable || p_[j].done) return;
+  p_[j].runnable = true;
+  p_[j].clock = std::max(p_[j].clock, at);
+}
+
+void VirtualClocks::finish(size_t i) {
+  std::lock_guard<std::mutex> lk(mu_);
+  p_[i].done = true;
+  p_[i].runnable = false;
+  if (running_ == i) pass_locked();
+}
+
+Time VirtualClocks::clock(size_t i) const {
+  std::lock_guard<std::mutex> lk(mu_);
+  return p_[i].clock;
+}
+
+Time VirtualClocks::latest() const {
+  std::lock_guard<std::mutex> lk(mu_);
+  Time t = 0;
+  for (const Participant& p : p_) t = std::max(t, p.clock);
+  return t;
+}
+
+void VirtualClocks::pass_locked() {
+  size_t best = SIZE_MAX;
+  for (size_t j = 0; j < p_.size(); ++j)
+    if (p_[j].runnable && !p_[j].done && (best == SIZE_MAX || p_[j].clock < p_[best].clock))
+      best = j;
+  if (best == SIZE_MAX) {
+    for (const Participant& p : p_)
+      if (!p.done) throw Error("simulated workers: every participant waits for another");
+    return;
+  }
+  running_ = best;
+  cv_[best]->notify_one();
+}
+
+void VirtualClocks::wait_turn_locked(std::unique_lock<std::mutex>& lk, size_t i) {
+  cv_[i]->wait(lk, [&] { return running_ == i && p_[i].runnable; });
+}
+
 void JobQueue::push(Job job, size_t key) {
   {
     std::lock_guard<std::mutex> lk(mu_);
@@ -170,6 +275,7 @@ void JobQueue::push(Job job, size_t key) {
     keys_.push_back(key);
     results_.emplace_back();
     requests_ = 0;
+    if (virtual_) release_locked(jobs_.size() - 1);
     update_want_locked();
   }
   work_cv_.notify_one();
@@ -185,6 +291,7 @@ void JobQueue::push_part(Job part, size_t key) {
       jobs_.push_back(std::move(part));
       keys_.push_back(key);
       results_.emplace_back();
+      if (virtual_) release_locked(jobs_.size() - 1);
     }
     update_want_locked();
   }
@@ -221,6 +328,50 @@ std::vector<std::pair<size_t, Job>> JobQueue::take_parts() {
   return std::exchange(parts_out_, {});
 }
 
+void JobQueue::release_locked(size_t index) {
+  released_at_.push_back(virtual_->clock(VirtualClocks::self()));
+  if (idle_ids_.empty()) return;
+  virtual_->unblock(*idle_ids_.begin(), released_at_[index]);
+  idle_ids_.erase(idle_ids_.begin());
+}
+
+void JobQueue::wake_all_locked() {
+  if (!virtual_) return;
+  const Time now = virtual_->clock(VirtualClocks::self());
+  for (size_t j : idle_ids_) virtual_->unblock(j, now);
+  idle_ids_.clear();
+  virtual_->unblock(0, now);  // the coordinator, if it waits for the results
+}
+
+bool JobQueue::take_virtual(Taken& t) {
+  const size_t me = VirtualClocks::self();
+  std::unique_lock<std::mutex> lk(mu_);
+  for (;;) {
+    if (next_ < jobs_.size() && !stop_) {
+      t = {next_, keys_[next_], &jobs_[next_]};
+      ++next_;
+      update_want_locked();
+      const Time at = released_at_[t.index];
+      lk.unlock();
+      virtual_->wait_until(me, at);
+      return true;
+    }
+    if (no_more_work_locked()) {
+      update_want_locked();
+      return false;
+    }
+    idle_ids_.insert(me);
+    ++idle_;
+    update_want_locked();
+    lk.unlock();
+    virtual_->block(me);
+    lk.lock();
+    idle_ids_.erase(me);
+    --idle_;
+    update_want_locked();
+  }
+}
+
 void JobQueue::update_want_locked() {
   // remote: rank 0 asks when threads wait elsewhere, whatever this rank holds ahead
   const bool wanted =
@@ -232,6 +383,7 @@ void JobQueue::close() {
   {
     std::lock_guard<std::mutex> lk(mu_);
     closed_ = true;
+    if (no_more_work_locked()) wake_all_locked();
   }
   work_cv_.notify_all();
 }
@@ -242,6 +394,7 @@ size_t JobQueue::untaken() const {
 }
 
 bool JobQueue::take(Taken& t) {
+  if (virtual_) return take_virtual(t);
   std::unique_lock<std::mutex> lk(mu_);
   if (next_ == jobs_.size() && !no_more_work_locked()) {
     ++idle_;
@@ -276,6 +429,7 @@ void JobQueue::deliver(size_t index, JobResult r) {
     ++finished_;
     if (remote_) delivered_.push_back(index);
     if (solved) solved_at_locked(keys_[index]);
+    if (no_more_work_locked()) wake_all_locked();
   }
   done_cv_.notify_all();
   work_cv_.notify_all();  // the last result ends the waits of idle workers (take)
@@ -296,6 +450,7 @@ void JobQueue::fail(const std::string& error) {
     if (error_.empty()) error_ = error;
     stop_ = true;
     update_want_locked();
+    wake_all_locked();
   }
   done_cv_.notify_all();
   work_cv_.notify_all();
@@ -307,6 +462,7 @@ void JobQueue::fail_out_of_memory() {
     out_of_memory_ = true;
     stop_ = true;
     update_want_locked();
+    wake_all_locked();
   }
   done_cv_.notify_all();
   work_cv_.notify_all();
@@ -317,6 +473,7 @@ void JobQueue::stop() {
     std::lock_guard<std::mutex> lk(mu_);
     stop_ = true;
     update_want_locked();
+    wake_all_locked();
   }
   done_cv_.notify_all();
   work_cv_.notify_all();
@@ -400,10 +557,13 @@ void run_jobs(Try& w, JobQueue& q) {
       continue;
     }
     try {
-      JobMonitor monitor(q, t.key, *t.job);
+      JobMonitor monitor(q, t.key, *t.job, w);
       const Clock::time_point start = Clock::now();
       JobResult r = w.run_job(q.setup(), *t.job, &monitor);
       r.wall_s = seconds_since(start);
+      // virtual: the result is delivered at the end of the job's work
+      if (VirtualClocks* v = q.virtual_clocks())
+        v->report(VirtualClocks::self(), w.stats().time_units);
       q.deliver(t.index, std::move(r));
     } catch (const std::bad_alloc&) {
       // rethrown as it is by the driver, for the caller to name (the run says what to do)
@@ -424,7 +584,17 @@ std::vector<std::thread> WorkerPool::start(JobQueue& q) {
   if (stress_parts()) q.want_parts_always();
   for (auto& w : workers_) w->adopt(q.setup());
   std::vector<std::thread> threads;
-  for (auto& w : workers_) threads.emplace_back([&w, &q] { run_jobs(*w, q); });
+  for (size_t i = 0; i < workers_.size(); ++i) {
+    threads.emplace_back([w = workers_[i].get(), &q, i] {
+      VirtualClocks* v = q.virtual_clocks();
+      if (v) {
+        VirtualClocks::set_self(i + 1);
+        v->start(i + 1, w->stats().time_units);
+      }
+      run_jobs(*w, q);
+      if (v) v->finish(i + 1);
+    });
+  }
   return threads;
 }
 
@@ -452,9 +622,13 @@ bool search_split(Try& root, const HalfPhase& h, TryMonitor& monitor, double spl
     error = e.what();
   }
   const SearchStats own_end = root.stats();
+  VirtualClocks* const virtual_clocks = q.virtual_clocks();
+  if (virtual_clocks) virtual_clocks->report(0, own_end.time_units);
   q.close();
   if (!error.empty() || root.stopped()) q.stop();
   // wait for the jobs, reporting progress meanwhile
+  while (virtual_clocks && !q.all_delivered() && !q.stopping()) virtual_clocks->block(0);
+  if (virtual_clocks) virtual_clocks->finish(0);  // the workers take their turns to end
   while (!q.all_delivered() && !q.stopping()) {
     q.wait_for_results(std::chrono::milliseconds(200));
     if (monitor.should_stop()) {
@@ -488,6 +662,10 @@ bool search_split(Try& root, const HalfPhase& h, TryMonitor& monitor, double spl
     l.coordinator = own_end - own_start;
     l.coordinator_wall_s = coordinator_wall_s;
     l.wall_s = seconds_since(start);
+    if (virtual_clocks) {
+      l.simulated_span = virtual_clocks->latest();
+      l.sequential_units = (merged.stats - own_start).time_units;
+    }
     l.jobs.reserve(jobs.size());
     for (size_t i = 0; i < jobs.size(); ++i) {
       const JobResult& r = results[i];

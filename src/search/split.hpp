@@ -66,6 +66,50 @@ class RankLoads {
   std::set<std::pair<long, int>> with_room_;  // (load, rank) of the ranks below their capacity
 };
 
+// Virtual time for a split half phase on simulated workers (docs/cluster.md, "Simulated with
+// parts"): the coordinator (participant 0) and the workers (1..N) are threads, but only one runs
+// at a time, the one whose clock, in time units of the work it did, is the least (ties to the
+// lowest), so that N workers are simulated on one core with the real rule and real jobs, and
+// the same run gives the same clocks. A participant reports its work as it goes (report), and
+// waits outside the clocks for a job or for results (block), until another gives it one
+// (unblock: its clock is then at least the giver's). The one running keeps its turn while its
+// clock is at most `slack` ahead of the least other's: fewer switches, and events out of order by
+// at most that much.
+class VirtualClocks {
+ public:
+  explicit VirtualClocks(size_t participants, Time slack = 0);
+  // Which participant this thread is (set by the thread itself).
+  static void set_self(size_t i);
+  static size_t self();
+  // Participant i starts (its Try's units are `units`): waits for its turn.
+  void start(size_t i, Time units);
+  // i's Try has counted `units` in all: its clock moves on by what it did since; it waits if
+  // another is behind it.
+  void report(size_t i, Time units);
+  // i's clock moves on to `at` if it is behind (it waited for a job released then).
+  void wait_until(size_t i, Time at);
+  // i waits until another unblocks it and its turn comes.
+  void block(size_t i);
+  // j may run again, its clock at least `at` (if it was blocked).
+  void unblock(size_t j, Time at);
+  void finish(size_t i);  // i ends: the turn passes on
+  Time clock(size_t i) const;
+  Time latest() const;  // the largest clock: the simulated phase's length
+
+ private:
+  void pass_locked();  // gives the turn to the runnable participant with the least clock
+  Time slack_;
+  void wait_turn_locked(std::unique_lock<std::mutex>& lk, size_t i);
+  struct Participant {
+    Time clock = 0, mark = 0;
+    bool runnable = true, done = false;
+  };
+  mutable std::mutex mu_;
+  std::vector<Participant> p_;
+  std::vector<std::unique_ptr<std::condition_variable>> cv_;
+  size_t running_ = 0;
+};
+
 // The jobs of one split half phase and their results. A job's key is its place in the sequential
 // order (job.hpp): the coordinator's job i has the key i << kJobKeyBits, and the parts that
 // running jobs give away (Try::give_part) take keys in between. A remote rank's queue holds the
@@ -101,6 +145,10 @@ class JobQueue {
   size_t requests() const;
   size_t idle() const;  // the workers waiting in take()
   std::vector<std::pair<size_t, Job>> take_parts();
+  // Simulated workers (VirtualClocks): the executors take turns by their clocks, a job is
+  // released at its giver's clock, and the coordinator keeps no bounded lead.
+  void set_virtual(VirtualClocks* clocks) { virtual_ = clocks; }
+  VirtualClocks* virtual_clocks() const { return virtual_; }
   // For tests: every poll of every job gives a part, wanted or not.
   void want_parts_always() {
     always_want_ = true;
@@ -167,6 +215,9 @@ class JobQueue {
   void solved_at_locked(size_t key);
   bool no_more_work_locked() const { return stop_ || (closed_ && finished_ == jobs_.size()); }
   void update_want_locked();
+  bool take_virtual(Taken& t);
+  void release_locked(size_t index);  // virtual: job `index` is there, an idle executor runs
+  void wake_all_locked();             // virtual: no more work, or a stop: every waiter runs
 
   PhaseSetup setup_;
   bool remote_;
@@ -183,6 +234,9 @@ class JobQueue {
   size_t requests_ = 0;                            // parts asked for and not given yet
   std::atomic<bool> want_{false};                  // wants_part()
   bool always_want_ = false;
+  VirtualClocks* virtual_ = nullptr;
+  std::deque<Time> released_at_;  // virtual: each job's giver's clock
+  std::set<size_t> idle_ids_;     // virtual: the executors waiting for a job
   bool closed_ = false;
   std::atomic<size_t> first_solved_{kNoJob};
   std::atomic<bool> stop_{false};

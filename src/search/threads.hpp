@@ -14,7 +14,10 @@ class ThreadBackend final : public PhaseBackend {
  public:
   // `threads` workers; subtrees below split_fraction of a half's probability become jobs, and
   // only halves with a budget P*T of at least min_budget are split (smaller ones run in root).
-  ThreadBackend(const Experiment& x, int threads, double split_fraction, double min_budget);
+  // simulated: the workers take turns by their clocks in time units (VirtualClocks), so that
+  // the job log tells how long each half would take on `threads` workers
+  ThreadBackend(const Experiment& x, int threads, double split_fraction, double min_budget,
+                bool simulated = false);
   ~ThreadBackend() override;
   bool search(Try& root, const HalfPhase& h, TryMonitor& monitor) override;
   void reset() override { workers_.reset(); }
@@ -25,6 +28,7 @@ class ThreadBackend final : public PhaseBackend {
  private:
   int threads_;
   double split_fraction_, min_budget_;
+  bool simulated_;
   WorkerPool workers_;
   SplitCounts counts_;
 };
