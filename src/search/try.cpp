@@ -144,15 +144,8 @@ bool Try::try_rec(Addr qp, size_t depth, const size_t* ring, size_t n, size_t po
   }
   if (stats_.instructions > steps0) ++stats_.tests;
   stats_.time_units += t - t0;
-  if ((++progress_tick_ & poll_mask_) == 0) {
-    if (monitor_) {
-      if (monitor_->should_stop())
-        stopped_ = true;
-      else if (job_ && monitor_->wants_part()) [[unlikely]]
-        give_part(depth);
-      monitor_->progress(stats_);
-    }
-  }
+  if ((++progress_tick_ & part_poll_mask_) == 0) [[unlikely]]
+    poll(depth);
 
   // step 3: the requesting task prices each token with its own current distribution
   if (stopped_) request = false;  // unwind: every level still restores its tapes
@@ -412,6 +405,17 @@ void Try::adopt(const PhaseSetup& s) {
   begin_half({s.root, s.running_start, s.ring, s.first, s.P});
   // every job undoes all it did: its root starts on the initial tapes
   solved_results_.assign(tasks_.size(), nlohmann::json());
+}
+
+[[gnu::cold, gnu::noinline]] void Try::poll(size_t depth) {
+  if (!monitor_) return;
+  if ((progress_tick_ & poll_mask_) == 0) {
+    if (monitor_->should_stop()) stopped_ = true;
+    monitor_->progress(stats_);
+  }
+  // a worker asks 16 times as often whether another waits (a job of the snake's may have only a
+  // few hundred Try invocations, each running the physics)
+  if (job_ && !stopped_ && monitor_->wants_part()) give_part(depth);
 }
 
 void Try::give_part(size_t depth) {

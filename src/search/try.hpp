@@ -105,8 +105,12 @@ class Try {
   bool stopped() const { return stopped_; }
   void set_stopped(bool s) { stopped_ = s; }
   void set_monitor(TryMonitor* m) { monitor_ = m; }
-  // The monitor is asked every 2^k Try invocations (k = 12 unless a test asks more often).
-  void set_poll_every_power(int k) { poll_mask_ = (uint64_t{1} << k) - 1; }
+  // The monitor is asked every 2^k Try invocations whether to stop (k = 12 unless a test asks
+  // more often), and a worker's every 2^(k-4) whether to give a part.
+  void set_poll_every_power(int k) {
+    poll_mask_ = (uint64_t{1} << k) - 1;
+    part_poll_mask_ = poll_mask_ >> 4;
+  }
   Tape& tape(size_t task);
   void init_tape(size_t task, Addr ip);
 
@@ -136,6 +140,8 @@ class Try {
     if (says == SubtreeSink::Says::CUT) cut_below_ = SIZE_MAX;
     if (says == SubtreeSink::Says::STOP) stopped_ = true;
   }
+  // The monitor's poll at Try depth `depth` (every 2^k invocations, set_poll_every_power).
+  void poll(size_t depth);
   // A worker at Try depth `depth` of its job: gives the monitor the children that follow the
   // current one at the shallowest depth of the job that may have some, and ends its own search of
   // that depth (and every shallower one) after the current child.
@@ -210,7 +216,7 @@ class Try {
   bool stopped_ = false;
   std::vector<size_t> solved_ring_;  // the ring of the half being searched
   std::vector<nlohmann::json> solved_results_;
-  uint64_t progress_tick_ = 0, poll_mask_ = 4095;
+  uint64_t progress_tick_ = 0, poll_mask_ = 4095, part_poll_mask_ = 255;
   TryMonitor* monitor_ = nullptr;
 
   // the hooks of a split search: a coordinator's sink, a worker's job (its path is replayed, then

@@ -1,14 +1,19 @@
 // The MPI backend under mpirun (docs/cluster.md): a run on several ranks, with phases split
 // finely so that ranks > 0 really search, has exactly the sequential run's summary; a run
 // checkpointed under one number of ranks resumes under another to the same summary; ranks that
-// disagree on the experiment are refused before anything is written. Built and registered only
+// disagree on the experiment are refused before anything is written; a rank that dies ends the
+// run with its last checkpoint whole, and the run resumes from it. Built and registered only
 // when CMake found MPI (tests/CMakeLists.txt).
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <unistd.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
 
 #include "../comparable_summary.hpp"
 #include "../shell.hpp"
@@ -101,6 +106,64 @@ TEST_F(Cluster, ACheckpointOfThreeRanksResumesUnderTwoAndUnderOne) {
   run(mpirun(2) + kOops + " resume " + path("r") + " --tasks 6 -q" + kFine);
   run(kOops + " resume " + path("r") + " --tasks 8 -q");
   EXPECT_EQ(summary("r"), summary("seq"));
+}
+
+// The pid of the oops process that is rank `rank` of a run writing to `out` (0: none yet): the
+// launcher gives each rank OMPI_COMM_WORLD_RANK in its environment.
+pid_t rank_pid(int rank, const std::string& out) {
+  const std::string want = "OMPI_COMM_WORLD_RANK=" + std::to_string(rank);
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    const std::string name = e.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream cmd(e.path() / "cmdline"), env(e.path() / "environ");
+    std::stringstream c, v;
+    c << cmd.rdbuf();
+    v << env.rdbuf();
+    std::string vars = v.str();
+    for (char& ch : vars)
+      if (ch == '\0') ch = '\n';
+    if (c.str().find(out) != std::string::npos && c.str().find("oops") != std::string::npos &&
+        ("\n" + vars + "\n").find("\n" + want + "\n") != std::string::npos)
+      return static_cast<pid_t>(std::stol(name));
+  }
+  return 0;
+}
+
+bool alive(pid_t pid) { return ::kill(pid, 0) == 0; }
+
+// A rank killed in the middle of a run ends it (the launcher aborts every rank); the run directory
+// keeps its last checkpoint whole, and a resume without MPI ends as the sequential run does.
+TEST_F(Cluster, ARankThatDiesLeavesTheLastCheckpointToResumeFrom) {
+  run(kOops + " run symmetry --tasks 30 -q --out " + path("seq"));
+  const oops_test::ShellResult started =
+      oops_test::run_shell(mpirun(3) + kOops + " run symmetry --tasks 30 -q --out " + path("dead") +
+                           kFine + " > " + path("dead.log") + " 2>&1 & echo $!");
+  const pid_t launcher = static_cast<pid_t>(std::stol(started.out));
+  // once a few tasks are checkpointed, rank 2 dies
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  pid_t victim = 0;
+  while (std::chrono::steady_clock::now() < deadline && alive(launcher)) {
+    std::ifstream in(path("dead") + "/checkpoint.json");
+    const nlohmann::json c = nlohmann::json::parse(in, nullptr, false);
+    if (!c.is_discarded() && c.contains("results") && c["results"].size() >= 3) {
+      victim = rank_pid(2, path("dead"));
+      if (victim != 0) break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ASSERT_NE(victim, 0) << "the run ended, or never checkpointed three tasks, before rank 2 could "
+                          "be killed";
+  ASSERT_EQ(::kill(victim, SIGKILL), 0);
+  while (alive(launcher) && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  ASSERT_FALSE(alive(launcher)) << "the launcher did not end after rank 2 died";
+  // the checkpoint is whole and short of the end: the run did not finish
+  std::ifstream in(path("dead") + "/checkpoint.json");
+  const nlohmann::json c = nlohmann::json::parse(in, nullptr, false);
+  ASSERT_FALSE(c.is_discarded());
+  EXPECT_LT(c["results"].size(), 30u);
+  run(kOops + " resume " + path("dead") + " --tasks 30 -q");
+  EXPECT_EQ(summary("dead"), summary("seq"));
 }
 
 TEST_F(Cluster, RanksThatLoadAnotherExperimentAreRefused) {
