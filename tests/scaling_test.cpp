@@ -247,6 +247,8 @@ TEST(SimulatedWorkers, ARunGivesTheSequentialSummaryAndTheSameSpansEachTime) {
     return oops_test::comparable(nlohmann::json::parse(in));
   };
   const nlohmann::json sequential = run(0, "sim-seq");
+  EXPECT_EQ(sequential["tasks"].size(), 6u);
+  EXPECT_EQ(sequential["totals"]["tasks_solved"], 6);
   EXPECT_EQ(run(8, "sim8a"), sequential);
   EXPECT_EQ(run(8, "sim8b"), sequential);
   EXPECT_EQ(run(1, "sim1"), sequential);

@@ -40,7 +40,7 @@ struct PhaseSetup {
 // Its key, its place in the sequential order, is kept beside it (JobQueue); the keys in
 // [key, end) are its own: the parts it gives away take keys in between, so that they sort after
 // what it keeps and before the next job. The coordinator's job i has the key i << kJobKeyBits.
-inline constexpr int kJobKeyBits = 32;
+inline constexpr int kJobKeyBits = 40;
 struct Job {
   std::vector<Token> path;
   std::vector<Token> batch;

@@ -123,7 +123,7 @@ class Coordinator final : public SubtreeSink {
     const std::vector<Token>& code = t.model().code;
     const size_t index = jobs_handed_out_in_phase_++;
     if (index >> (64 - kJobKeyBits) != 0)
-      throw Error("parallel search: more than 2^32 jobs in a half phase (a larger split fraction)");
+      throw Error("parallel search: more than 2^24 jobs in a half phase (a larger split fraction)");
     const size_t key = index << kJobKeyBits;
     if (releases_) releases_->push_back(seconds_since(start_) - waited_s_);
     q_.push({std::vector<Token>(code.begin() + q_.setup().root + 1, code.begin() + qp + 1), batch,

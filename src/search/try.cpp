@@ -167,8 +167,7 @@ bool Try::try_rec(Addr qp, size_t depth, const size_t* ring, size_t n, size_t po
       done = try_rec(qp + 1, depth + 1, ring, n, pos, t, child_p(*rt, z, P));
       request = false;
     } else if (!job_->batch.empty()) {
-      for (batch_pos_ = 0;
-           batch_pos_ < job_->batch.size() && !done && !stopped_ && depth >= cut_below_;
+      for (batch_pos_ = 0; batch_pos_ < batch_end_ && !done && !stopped_ && depth >= cut_below_;
            ++batch_pos_) {
         const Token z = job_->batch[batch_pos_];
         m_.set_code(qp + 1, z);
@@ -424,10 +423,16 @@ void Try::give_part(size_t depth) {
     Job part;
     const auto path_begin = m_.code.begin() + job_root_ + 1;
     if (d == job_->path.size() && !job_->batch.empty()) {
-      if (batch_pos_ + 1 >= job_->batch.size()) continue;  // the batch's last child: none follow
+      // the batch's children are known: the later half of those left goes, so that a batch is
+      // halved again and again rather than peeled a child at a time
+      const size_t left = batch_end_ - (batch_pos_ + 1);
+      if (left == 0) continue;  // the batch's last child: none follow here
+      const size_t from = batch_pos_ + 1 + left / 2;
       part.path = job_->path;
-      part.batch.assign(job_->batch.begin() + static_cast<std::ptrdiff_t>(batch_pos_) + 1,
-                        job_->batch.end());
+      part.batch.assign(job_->batch.begin() + static_cast<std::ptrdiff_t>(from),
+                        job_->batch.begin() + static_cast<std::ptrdiff_t>(batch_end_));
+      if (monitor_->give_part(std::move(part))) batch_end_ = from;
+      return;
     } else {
       // children after the current one may or may not exist; a part without any costs its replay
       part.path.assign(path_begin, path_begin + static_cast<std::ptrdiff_t>(d));
@@ -443,6 +448,7 @@ JobResult Try::run_job(const PhaseSetup& s, const Job& job, TryMonitor* monitor)
   job_root_ = s.root;
   cut_below_ = 0;
   batch_pos_ = 0;
+  batch_end_ = job.batch.size();
   job_parent_reached_ = false;
   stopped_ = false;
   monitor_ = monitor;

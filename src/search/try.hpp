@@ -228,8 +228,8 @@ class Try {
   SearchStats job_before_;  // the counters when the replay reached the job's parent
   bool job_parent_reached_ = false;
   Addr job_root_ = 0;
-  size_t batch_pos_ = 0;
-  size_t cut_below_ = 0;  // the loops of depth < cut_below_ end
+  size_t batch_pos_ = 0, batch_end_ = 0;  // the batch's child searched now; the end of those kept
+  size_t cut_below_ = 0;                  // the loops of depth < cut_below_ end
 };
 
 }  // namespace oops
