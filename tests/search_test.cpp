@@ -6,6 +6,7 @@
 #include "domains/registry.hpp"
 #include "run/summary.hpp"
 #include "search/split.hpp"
+#include "split_rig.hpp"
 
 namespace oops {
 namespace {
@@ -215,11 +216,6 @@ TEST(Driver, LsearchBaselineKeepsNothing) {
   EXPECT_EQ(r2.start, 1);
 }
 
-class NeverStop final : public TryMonitor {
- public:
-  bool should_stop() override { return false; }
-};
-
 // Parts of running jobs (Try::give_part) keep the sequential search's outcome: here every job
 // gives a part at every other Try invocation, whether a worker waits or not, so that parts are
 // given at every depth, from batches and from parts, of prefixes whose distributions the
@@ -230,16 +226,9 @@ TEST(Parallel, PartsGivenAtEveryPollKeepTheSequentialSearch) {
   for (const std::vector<size_t>& ring : {std::vector<size_t>{0}, std::vector<size_t>{0, 1}}) {
     for (int phase = 10; phase <= 22; phase += 3) {
       for (double split : {1.0 / 64, 1.0 / 4096}) {
-        Try seq(x), coord(x);
-        const Addr root = seq.model().a_frozen;
-        const HalfPhase h{root, root + 1, ring, 0, 1.0};
-        seq.set_T(Time{1} << phase);
-        coord.set_T(Time{1} << phase);
-        seq.begin_half(h);
-        const bool solved = seq.search(h.root, h.ring, h.first, 0, h.P);
-
-        coord.begin_half(h);
-        JobQueue q(coord.setup(h));
+        test::SplitHalf half(x, ring, phase);
+        const HalfPhase& h = half.h;
+        JobQueue q(half.coord.setup(h));
         q.want_parts_always();
         std::vector<std::unique_ptr<Try>> workers;
         for (int i = 0; i < 3; ++i) {
@@ -247,9 +236,9 @@ TEST(Parallel, PartsGivenAtEveryPollKeepTheSequentialSearch) {
           workers.back()->set_poll_every_power(1);
         }
         SplitCounts counts;
-        NeverStop monitor;
+        test::NeverStop monitor;
         const bool split_solved =
-            search_split(coord, h, monitor, h.P * split, q,
+            search_split(half.coord, h, monitor, h.P * split, q,
                          [&](JobQueue& jobs) {
                            std::vector<std::thread> ts;
                            for (auto& w : workers) {
@@ -261,15 +250,7 @@ TEST(Parallel, PartsGivenAtEveryPollKeepTheSequentialSearch) {
                          counts, {});
         const std::string where = "phase " + std::to_string(phase) + ", ring of " +
                                   std::to_string(ring.size()) + ", split " + std::to_string(split);
-        EXPECT_EQ(split_solved, solved) << where;
-        EXPECT_EQ(coord.stats(), seq.stats()) << where;
-        if (solved) {
-          ASSERT_EQ(coord.model().a_frozen, seq.model().a_frozen) << where;
-          for (Addr a = root + 1; a <= seq.model().a_frozen; ++a)
-            EXPECT_EQ(coord.model().code[static_cast<size_t>(a)],
-                      seq.model().code[static_cast<size_t>(a)])
-                << where;
-        }
+        half.expect_same(split_solved, where);
         parts += counts.parts_given;
         from_parts += counts.solutions_from_parts;
       }

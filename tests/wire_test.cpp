@@ -9,6 +9,7 @@
 
 #include "domains/registry.hpp"
 #include "search/split.hpp"
+#include "split_rig.hpp"
 
 namespace oops {
 namespace {
@@ -85,29 +86,19 @@ TEST(Wire, GarbledBytesAreAnError) {
   EXPECT_THROW(decode_key({1, 2, 3}, body), Error);
 }
 
-class NeverStop final : public TryMonitor {
- public:
-  bool should_stop() override { return false; }
-};
-
 // search_split with executors that see the phase only as bytes, as a rank > 0 does: each adopts
 // the decoded setup and runs decoded jobs, and its results are decoded before the merge.
 TEST(Wire, APhaseThroughBytesEndsAsTheSequentialSearch) {
   const Experiment x = load_experiment("symmetry");
   for (int phase = 6; phase <= 13; ++phase) {
-    Try seq(x), coord(x);
-    const Addr root = seq.model().a_frozen;
-    const HalfPhase h{root, root + 1, {0}, 0, 1.0};
-    seq.set_T(Time{1} << phase);
-    coord.set_T(Time{1} << phase);
-    seq.begin_half(h);
-    const bool solved = seq.search(h.root, h.ring, h.first, 0, h.P);
-
-    coord.begin_half(h);
+    test::SplitHalf half(x, {0}, phase);
+    Try& coord = half.coord;
+    const HalfPhase& h = half.h;
+    const bool solved = half.solved;
     JobQueue q(coord.setup(h));
     Try remote_a(x), remote_b(x);
     SplitCounts counts;
-    NeverStop monitor;
+    test::NeverStop monitor;
     const SearchStats before = coord.stats();
     SplitPhaseLog log;
     int logs = 0;
@@ -132,7 +123,7 @@ TEST(Wire, APhaseThroughBytesEndsAsTheSequentialSearch) {
           log = l;
           ++logs;
         });
-    EXPECT_EQ(split_solved, solved) << "phase " << phase;
+    half.expect_same(split_solved, "phase " + std::to_string(phase));
     // the job log accounts for every unit the sequential search counts: the coordinator's own up
     // to the solving job's release, and the jobs up to it (all of them without one)
     ASSERT_EQ(logs, 1);
@@ -151,14 +142,7 @@ TEST(Wire, APhaseThroughBytesEndsAsTheSequentialSearch) {
       units += log.jobs[i].units;
     }
     EXPECT_EQ(units, (coord.stats() - before).time_units) << "phase " << phase;
-    EXPECT_EQ(coord.stats(), seq.stats()) << "phase " << phase;
     EXPECT_GT(counts.jobs_handed_out, 0u) << "phase " << phase;
-    if (solved) {
-      ASSERT_EQ(coord.model().a_frozen, seq.model().a_frozen) << "phase " << phase;
-      for (Addr a = root + 1; a <= seq.model().a_frozen; ++a)
-        EXPECT_EQ(coord.model().code[static_cast<size_t>(a)],
-                  seq.model().code[static_cast<size_t>(a)]);
-    }
   }
 }
 

@@ -159,18 +159,31 @@ std::vector<LoggedPhase> read_job_log(const std::string& path) {
 
 namespace {
 
+// A log's phases with T >= 2^min_log2_T in the order they ran, each the halves of one (task, T);
+// only_simulated: only the halves searched on simulated workers.
+struct Phases {
+  std::vector<std::pair<size_t, Time>> order;
+  std::map<std::pair<size_t, Time>, std::vector<const SplitPhaseLog*>> halves;
+};
+Phases group_phases(const std::vector<LoggedPhase>& logged, int min_log2_T, bool only_simulated) {
+  Phases ph;
+  for (const LoggedPhase& p : logged) {
+    if (p.log.T < (Time{1} << std::min(min_log2_T, 62))) continue;
+    if (only_simulated && p.log.simulated_span <= 0) continue;
+    const auto key = std::make_pair(p.task, p.log.T);
+    if (!ph.halves.count(key)) ph.order.push_back(key);
+    ph.halves[key].push_back(&p.log);
+  }
+  return ph;
+}
+
 // The halves searched on simulated workers (oops run --simulate-workers N): per phase, its units,
 // how long it took on the N workers, and the speed-up, the real rule's with parts.
 void print_simulated(const std::vector<LoggedPhase>& logged, const ScalingOptions& opt,
                      std::FILE* out) {
-  std::vector<std::pair<size_t, Time>> order;
-  std::map<std::pair<size_t, Time>, std::vector<const SplitPhaseLog*>> halves;
-  for (const LoggedPhase& p : logged) {
-    if (p.log.simulated_span <= 0 || p.log.T < (Time{1} << std::min(opt.min_log2_T, 62))) continue;
-    const auto key = std::make_pair(p.task, p.log.T);
-    if (!halves.count(key)) order.push_back(key);
-    halves[key].push_back(&p.log);
-  }
+  Phases ph = group_phases(logged, opt.min_log2_T, true);
+  auto& order = ph.order;
+  auto& halves = ph.halves;
   if (order.empty()) return;
   std::fprintf(out, "# searched on simulated workers, in time units, with parts of jobs\n");
   std::fprintf(out, "%-5s %-7s %7s %9s %9s %12s %12s %9s %10s\n", "task", "T", "workers", "jobs",
@@ -215,15 +228,9 @@ int cmd_scaling(const std::string& path, const ScalingOptions& opt, std::FILE* o
   const double units_per_s = wall > 0 ? units / wall : 0;
   const double latency = opt.wall ? opt.latency_s : opt.latency_s * units_per_s;
 
-  // phases in the order they ran, each the halves of one (task, T)
-  std::vector<std::pair<size_t, Time>> order;
-  std::map<std::pair<size_t, Time>, std::vector<const SplitPhaseLog*>> halves;
-  for (const LoggedPhase& p : logged) {
-    if (p.log.T < (Time{1} << std::min(opt.min_log2_T, 62))) continue;
-    const auto key = std::make_pair(p.task, p.log.T);
-    if (!halves.count(key)) order.push_back(key);
-    halves[key].push_back(&p.log);
-  }
+  Phases ph = group_phases(logged, opt.min_log2_T, false);
+  auto& order = ph.order;
+  auto& halves = ph.halves;
   if (order.empty())
     throw Error(path + ": no split phase with T >= 2^" + std::to_string(opt.min_log2_T));
 

@@ -41,6 +41,10 @@ struct PhaseSetup {
 // [key, end) are its own: the parts it gives away take keys in between, so that they sort after
 // what it keeps and before the next job. The coordinator's job i has the key i << kJobKeyBits.
 inline constexpr int kJobKeyBits = 40;
+// Whether a key is a part's (not the coordinator's own job's), and which of the coordinator's
+// jobs its keys belong to.
+inline bool is_part_key(uint64_t key) { return (key & ((uint64_t{1} << kJobKeyBits) - 1)) != 0; }
+inline uint64_t handed_out_job(uint64_t key) { return key >> kJobKeyBits; }
 struct Job {
   std::vector<Token> path;
   std::vector<Token> batch;

@@ -123,7 +123,8 @@ class Coordinator final : public SubtreeSink {
     const std::vector<Token>& code = t.model().code;
     const size_t index = jobs_handed_out_in_phase_++;
     if (index >> (64 - kJobKeyBits) != 0)
-      throw Error("parallel search: more than 2^24 jobs in a half phase (a larger split fraction)");
+      throw Error("parallel search: more than 2^" + std::to_string(64 - kJobKeyBits) +
+                  " jobs in a half phase (a larger split fraction)");
     const size_t key = index << kJobKeyBits;
     if (releases_) releases_->push_back(seconds_since(start_) - waited_s_);
     q_.push({std::vector<Token>(code.begin() + q_.setup().root + 1, code.begin() + qp + 1), batch,
@@ -422,6 +423,7 @@ bool JobQueue::try_take(Taken& t) {
 }
 
 void JobQueue::deliver(size_t index, JobResult r) {
+  bool last;
   {
     std::lock_guard<std::mutex> lk(mu_);
     const bool solved = r.finished && r.solved;
@@ -429,10 +431,11 @@ void JobQueue::deliver(size_t index, JobResult r) {
     ++finished_;
     if (remote_) delivered_.push_back(index);
     if (solved) solved_at_locked(keys_[index]);
-    if (no_more_work_locked()) wake_all_locked();
+    last = no_more_work_locked();
+    if (last) wake_all_locked();
   }
   done_cv_.notify_all();
-  work_cv_.notify_all();  // the last result ends the waits of idle workers (take)
+  if (last) work_cv_.notify_all();  // the last result ends the waits of idle workers (take)
 }
 
 void JobQueue::solved_at(size_t key) {
@@ -448,24 +451,16 @@ void JobQueue::fail(const std::string& error) {
   {
     std::lock_guard<std::mutex> lk(mu_);
     if (error_.empty()) error_ = error;
-    stop_ = true;
-    update_want_locked();
-    wake_all_locked();
   }
-  done_cv_.notify_all();
-  work_cv_.notify_all();
+  stop();
 }
 
 void JobQueue::fail_out_of_memory() {
   {
     std::lock_guard<std::mutex> lk(mu_);
     out_of_memory_ = true;
-    stop_ = true;
-    update_want_locked();
-    wake_all_locked();
   }
-  done_cv_.notify_all();
-  work_cv_.notify_all();
+  stop();
 }
 
 void JobQueue::stop() {
@@ -649,7 +644,7 @@ bool search_split(Try& root, const HalfPhase& h, TryMonitor& monitor, double spl
   const std::vector<JobResult>& results = done.results;
   const MergedPhase merged = merge_phase(jobs, results, own_end, own);
   for (size_t key : done.keys)
-    if ((key & ((size_t{1} << kJobKeyBits) - 1)) != 0) ++counts.parts_given;
+    if (is_part_key(key)) ++counts.parts_given;
   if (log) {
     SplitPhaseLog l;
     l.T = root.T();
@@ -669,18 +664,18 @@ bool search_split(Try& root, const HalfPhase& h, TryMonitor& monitor, double spl
     l.jobs.reserve(jobs.size());
     for (size_t i = 0; i < jobs.size(); ++i) {
       const JobResult& r = results[i];
-      const size_t handed_out = done.keys[i] >> kJobKeyBits;  // a part: the job it came from
+      // a part is released with the job it came from
       l.jobs.push_back({r.stats.time_units, r.stats.instructions, r.stats.tests, r.wall_s,
-                        (jobs[i].before - own_start).time_units, releases[handed_out], r.finished,
-                        (done.keys[i] & ((size_t{1} << kJobKeyBits) - 1)) != 0});
+                        (jobs[i].before - own_start).time_units,
+                        releases[handed_out_job(done.keys[i])], r.finished,
+                        is_part_key(done.keys[i])});
     }
     log(l);
   }
   root.stats() = merged.stats;
   if (merged.job == kNoJob) return merged.solved;
   ++counts.solutions_from_jobs;
-  if ((done.keys[merged.job] & ((size_t{1} << kJobKeyBits) - 1)) != 0)
-    ++counts.solutions_from_parts;
+  if (is_part_key(done.keys[merged.job])) ++counts.solutions_from_parts;
   root.take_solution(h, results[merged.job]);
   return true;
 }

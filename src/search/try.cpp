@@ -421,7 +421,6 @@ void Try::give_part(size_t depth) {
   // The depths above the job's parent are its path; those below cut_below_ have given theirs.
   for (size_t d = std::max(job_->path.size(), cut_below_); d < depth; ++d) {
     Job part;
-    const auto path_begin = m_.code.begin() + job_root_ + 1;
     if (d == job_->path.size() && !job_->batch.empty()) {
       // the batch's children are known: the later half of those left goes, so that a batch is
       // halved again and again rather than peeled a child at a time
@@ -433,11 +432,11 @@ void Try::give_part(size_t depth) {
                         job_->batch.begin() + static_cast<std::ptrdiff_t>(batch_end_));
       if (monitor_->give_part(std::move(part))) batch_end_ = from;
       return;
-    } else {
-      // children after the current one may or may not exist; a part without any costs its replay
-      part.path.assign(path_begin, path_begin + static_cast<std::ptrdiff_t>(d));
-      part.after = m_.code[job_root_ + d + 1];
     }
+    // children after the current one may or may not exist; a part without any costs its replay
+    const auto path_begin = m_.code.begin() + job_root_ + 1;
+    part.path.assign(path_begin, path_begin + static_cast<std::ptrdiff_t>(d));
+    part.after = m_.code[job_root_ + d + 1];
     if (monitor_->give_part(std::move(part))) cut_below_ = d + 1;
     return;
   }
