@@ -130,6 +130,47 @@ TEST(ClusterReplay, TheSenderPicksTheLeastLoadedRankWithRoom) {
   EXPECT_THROW(none.returned(1), Error);  // a result it was never sent
 }
 
+// A rank whose threads run out of jobs before more reach them gets twice the lead, up to
+// kMostJobsAheadPerRank; results that leave its threads busy change nothing.
+TEST(ClusterReplay, ARankThatRunsDryGetsALongerLead) {
+  RankLoads loads({2});
+  auto fill = [&] {
+    size_t sent = 0;
+    for (; loads.pick() == 1; ++sent) loads.sent(1);
+    return sent;
+  };
+  EXPECT_EQ(fill(), 2 + kJobsAheadPerRank);
+  loads.returned(1);
+  EXPECT_EQ(loads.lead(1), kJobsAheadPerRank);
+  EXPECT_EQ(fill(), 1u);
+  loads.ran_dry(1);  // room at once for more
+  EXPECT_EQ(loads.lead(1), 2 * kJobsAheadPerRank);
+  EXPECT_EQ(fill(), kJobsAheadPerRank);
+  for (int i = 0; i < 10; ++i) loads.ran_dry(1);
+  EXPECT_EQ(loads.lead(1), kMostJobsAheadPerRank);
+  EXPECT_EQ(fill(), kMostJobsAheadPerRank - 2 * kJobsAheadPerRank);
+
+  // jobs shorter than a message's round trip: on a fixed lead rank 1 would idle most of the time
+  const ReplayOutcome o = replay(equal_jobs(20000, 1.0), {2, 1, 100.0});
+  EXPECT_GT(o.speedup, 1.8);
+}
+
+// A rank whose long job keeps the jobs of its lead waiting gives them back once the queue is dry
+// and threads wait elsewhere: the phase takes that one job, and the others run everything else.
+TEST(ClusterReplay, ARankGivesBackTheJobsItHoldsBehindALongOne) {
+  ReplayPhase p = equal_jobs(100, 1.0);
+  p.jobs[1].cost = 1000;  // rank 1's first job (rank 0's worker has job 0)
+  const ReplayOutcome o = replay(p, {3, 1, 0.0});
+  EXPECT_DOUBLE_EQ(o.makespan, 1000);
+  EXPECT_GT(o.given_back, 0u);
+  // a message each way for job 1; the jobs given back run meanwhile
+  EXPECT_DOUBLE_EQ(replay(p, {3, 1, 1.0}).makespan, 1002);
+  // equal jobs: the leads left at the end are given back, and the tail is at most one job
+  const ReplayOutcome even = replay(equal_jobs(99, 1.0), {3, 1, 0.0});
+  EXPECT_GT(even.given_back, 0u);
+  EXPECT_LE(even.makespan, 34);
+}
+
 TEST(ClusterReplay, RefusesWhatNoScheduleHas) {
   ReplayPhase p = equal_jobs(3, 1.0);
   EXPECT_THROW(replay(p, {0, 1, 0.0}), Error);
@@ -224,6 +265,52 @@ TEST(SimulatedWorkers, TurnsGoByTheLeastClock) {
   EXPECT_EQ(seen, 10);
   EXPECT_EQ(two.clock(1), 14);
   EXPECT_EQ(two.latest(), 15);
+}
+
+// Executors take the untaken job with the least key, so a part of a running job goes before the
+// later jobs; a job gives a part while no worker waits only once it is long beside the mean of
+// the coordinator's jobs finished so far, and only while a later job is queued.
+TEST(JobQueue, PartsGoBeforeLaterJobsAndLongJobsGiveThem) {
+  const size_t job = size_t{1} << kJobKeyBits;
+  JobQueue q(PhaseSetup{});
+  for (size_t i = 0; i < kLongJobMinDelivered + 3; ++i) q.push(Job{}, i * job);
+  JobQueue::Taken t;
+  std::vector<JobQueue::Taken> taken;
+  for (size_t i = 0; i < kLongJobMinDelivered + 1; ++i) {
+    ASSERT_TRUE(q.try_take(t));
+    taken.push_back(t);
+  }
+  EXPECT_EQ(taken.back().key, kLongJobMinDelivered * job);
+  // no mean yet: no job is long
+  EXPECT_FALSE(q.long_job_gives_part(0, Time{1} << 40));
+  for (size_t i = 1; i < kLongJobMinDelivered; ++i) {
+    JobResult r;
+    r.finished = true;
+    r.stats.time_units = 100;
+    q.deliver(taken[i].index, std::move(r));
+  }
+  EXPECT_FALSE(q.long_job_gives_part(0, Time{1} << 40));  // 15 finished: still no mean
+  JobResult r;
+  r.finished = true;
+  r.stats.time_units = 100;
+  q.deliver(taken[kLongJobMinDelivered].index, std::move(r));
+  // the mean is 100: job 0 is long past 100 * kLongJobFactor, while job 17 waits after it
+  const Time limit = static_cast<Time>(100 * kLongJobFactor);
+  EXPECT_FALSE(q.long_job_gives_part(0, limit));
+  EXPECT_TRUE(q.long_job_gives_part(0, limit + 1));
+  // not for a job after the first one queued
+  EXPECT_FALSE(q.long_job_gives_part((kLongJobMinDelivered + 2) * job, limit + 1));
+  // job 0's part takes a key before job 17's, and is taken first
+  q.push_part(Job{}, job / 2);
+  ASSERT_TRUE(q.try_take(t));
+  EXPECT_EQ(t.key, job / 2);
+  ASSERT_TRUE(q.try_take(t));
+  EXPECT_EQ(t.key, (kLongJobMinDelivered + 1) * job);
+  ASSERT_TRUE(q.try_take(t));
+  EXPECT_EQ(t.key, (kLongJobMinDelivered + 2) * job);
+  // nothing queued: a long job keeps the rest of itself
+  EXPECT_FALSE(q.long_job_gives_part(0, limit + 1));
+  EXPECT_FALSE(q.try_take(t));
 }
 
 // A run on simulated workers finds what the sequential search finds, and the job log tells, the

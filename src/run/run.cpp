@@ -285,6 +285,7 @@ class RunLoop : public Recorder {
       e["ranks"] = opt_.cluster->size();
       e["jobs_to_other_ranks"] = s_.jobs_sent_away();
       e["parts_from_other_ranks"] = s_.parts_from_away();
+      e["jobs_given_back_by_ranks"] = s_.jobs_given_back();
     }
     return e;
   }

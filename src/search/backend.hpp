@@ -32,6 +32,8 @@ class PhaseBackend {
   virtual uint64_t jobs_sent_away() const { return 0; }
   // Parts that jobs on other processes gave away, over all its searches.
   virtual uint64_t parts_from_away() const { return 0; }
+  // Jobs that other processes gave back unrun, for threads waiting elsewhere.
+  virtual uint64_t jobs_given_back() const { return 0; }
   // Where a backend that splits gives what each split half phase cost (none: nowhere).
   void set_job_log(JobLog log) { job_log_ = std::move(log); }
 

@@ -98,8 +98,10 @@ enum Tag : int {
   RESULT,     // r -> 0: a job's result, keyed
   WANT,       // 0 -> r: give a part of a running job (ranks wait for work)
   PART,       // r -> 0: a part given away, keyed (before the result of the job it came from)
-  CUT,        // 0 -> all: job KEY solved the phase; later jobs cannot matter
-  STOP,       // 0 -> all: the phase stops (a stop request or a failure)
+  RETURN,  // r -> 0: the answer to WANT of a rank with jobs queued: the last of them, unrun (KEY)
+  DRY,     // r -> 0: a thread here waits and no job is queued (once after each job received)
+  CUT,     // 0 -> all: job KEY solved the phase; later jobs cannot matter
+  STOP,    // 0 -> all: the phase stops (a stop request or a failure)
   PHASE_END,  // 0 -> all: the phase is over; answer with PHASE_DONE
   PHASE_DONE  // r -> 0: the last message of r in the phase
 };
@@ -233,6 +235,7 @@ class MpiBackend final : public PhaseBackend {
   uint64_t parts_given() const override { return counts_.parts_given; }
   uint64_t jobs_sent_away() const override { return sent_away_; }
   uint64_t parts_from_away() const override { return parts_received_; }
+  uint64_t jobs_given_back() const override { return jobs_given_back_; }
 
  private:
   // The sender (the only thread that calls MPI during a split phase): the setup to every rank,
@@ -286,6 +289,10 @@ class MpiBackend final : public PhaseBackend {
         while (try_receive(MPI_ANY_SOURCE, m)) {
           busy = true;
           std::vector<uint8_t> body;
+          if (m.tag == DRY) {
+            loads.ran_dry(m.source);  // its jobs are shorter than the trip of a message
+            continue;
+          }
           if (m.tag == PART) {
             // its key lies within the range of a job the rank runs (the merge orders by keys)
             const size_t key = decode_key(m.bytes, body);
@@ -294,9 +301,9 @@ class MpiBackend final : public PhaseBackend {
             ++parts_received_;
             continue;
           }
-          if (m.tag != RESULT)
+          if (m.tag != RESULT && m.tag != RETURN)
             throw Error("cluster: an unexpected message from rank " + std::to_string(m.source));
-          const size_t key = decode_key(m.bytes, body);
+          const size_t key = decode_key(m.bytes, body);  // a RETURN has no body
           auto& jobs = in_flight[static_cast<size_t>(m.source)];
           const auto it = std::find_if(jobs.begin(), jobs.end(),
                                        [&](const InFlight& f) { return f.key == key; });
@@ -304,10 +311,16 @@ class MpiBackend final : public PhaseBackend {
             const size_t index = it->index;
             jobs.erase(it);
             returned(m.source);
-            q.deliver(index, decode_result(body));
+            if (m.tag == RESULT) {
+              q.deliver(index, decode_result(body));
+            } else {
+              asked[static_cast<size_t>(m.source)] = false;
+              q.untake(index);  // the next rank with room gets it
+              ++jobs_given_back_;
+            }
           } else if (!dropped.count(key)) {
-            throw Error("cluster: rank " + std::to_string(m.source) +
-                        " sent the result of a job it was not given");
+            throw Error("cluster: rank " + std::to_string(m.source) + " sent " +
+                        (m.tag == RESULT ? "the result of" : "back") + " a job it was not given");
           }
         }
         if (q.stopping() && !stop_sent) {
@@ -337,7 +350,10 @@ class MpiBackend final : public PhaseBackend {
           in_flight[static_cast<size_t>(r)].push_back({t.index, t.key});
           asked[static_cast<size_t>(r)] = false;  // a job ends the rank's requests (JobQueue::push)
           loads.sent(r);
-          ++sent_away_;
+          if (++sent_away_ % 4 == 0 && stress_parts()) {
+            out.send(r, WANT, {});  // a job back, or a part
+            asked[static_cast<size_t>(r)] = true;
+          }
         }
         if (!stop_sent) ask_for_parts(q, out, loads, in_flight, asked, ask_next);
         out.progress();
@@ -400,7 +416,7 @@ class MpiBackend final : public PhaseBackend {
   WorkerPool local_;
   std::vector<int> remote_threads_;  // the worker threads of ranks 1, 2, ...
   SplitCounts counts_;
-  std::atomic<uint64_t> sent_away_{0}, parts_received_{0};
+  std::atomic<uint64_t> sent_away_{0}, parts_received_{0}, jobs_given_back_{0};
 };
 
 }  // namespace
@@ -507,6 +523,7 @@ void Cluster::serve(const Experiment& x, int threads) {
     JobQueue q(decode_setup(m.bytes), true);
     std::vector<std::thread> workers = pool.start(q);
     Backoff idle(kLongestPhasePoll);
+    bool dry_said = true;  // whether DRY was sent since the last job came (none yet)
     try {
       for (bool phase_over = false; !phase_over;) {
         bool busy = false;
@@ -517,14 +534,21 @@ void Cluster::serve(const Experiment& x, int threads) {
             case JOB: {
               const uint64_t key = decode_key(m.bytes, body);
               q.push(decode_job(body), key);
+              dry_said = false;
               break;
             }
             case CUT:
               q.solved_at(decode_key(m.bytes, body));
               break;
-            case WANT:
-              q.request_part();
+            case WANT: {
+              // threads wait elsewhere: a job queued here goes back before a part is given
+              size_t key = 0;
+              if (q.give_back_last(key))
+                out.send(0, RETURN, key_bytes(key));
+              else
+                q.request_part();
               break;
+            }
             case STOP:
               q.stop();
               break;
@@ -548,6 +572,10 @@ void Cluster::serve(const Experiment& x, int threads) {
         for (size_t i : delivered) {
           busy = true;
           out.send(0, RESULT, encode_keyed(q.key(i), encode(q.result(i))));
+        }
+        if (!dry_said && q.untaken() == 0 && q.idle() > 0) {
+          out.send(0, DRY, {});  // rank 0 then sends more ahead
+          dry_said = true;
         }
         out.progress();
         if (busy)

@@ -17,6 +17,9 @@ enum class Kind : uint8_t {
   ARRIVE,   // job `job` reaches rank `rank`
   FINISH,   // worker `worker` of rank `rank` ends job `job`
   RESULT,   // job `job`'s result from rank `rank` reaches rank 0
+  WANT,     // rank 0's ask for a job back (threads wait elsewhere) reaches rank `rank`
+  BACK,     // job `job`, given back unrun by rank `rank`, reaches rank 0
+  DRY,      // rank `rank`'s word that a thread of it waits with no job there reaches rank 0
 };
 
 struct Event {
@@ -36,6 +39,8 @@ class Replay {
         inbox_(static_cast<size_t>(c.ranks)),
         loads_(std::vector<int>(static_cast<size_t>(c.ranks - 1), c.threads)),
         idle_(static_cast<size_t>(c.ranks)),
+        asked_(static_cast<size_t>(c.ranks), false),
+        dry_said_(static_cast<size_t>(c.ranks), true),
         busy_(static_cast<size_t>(c.ranks * c.threads), 0.0) {
     for (int r = 0; r < c.ranks; ++r)
       for (int w = c.threads - 1; w >= 0; --w) idle_[static_cast<size_t>(r)].push_back(w);
@@ -65,6 +70,7 @@ class Replay {
       dispatch();
     }
     o.makespan = std::max(end_, solved_ ? 0.0 : coordinator_end_);
+    o.given_back = given_back_;
     const double workers = static_cast<double>(busy_.size());
     o.speedup = o.makespan > 0 ? o.sequential / o.makespan : workers;
     o.efficiency = o.speedup / workers;
@@ -90,18 +96,66 @@ class Replay {
         break;
       case Kind::ARRIVE:
         inbox_[static_cast<size_t>(e.rank)].push_back(e.job);
+        dry_said_[static_cast<size_t>(e.rank)] = false;
         break;
       case Kind::FINISH:
         idle_[static_cast<size_t>(e.rank)].push_back(e.worker);
-        if (e.rank == 0)
+        if (e.rank == 0) {
           reported(e.job);
-        else
-          schedule(now_ + c_.latency, Kind::RESULT, e.rank, 0, e.job);
+          break;
+        }
+        schedule(now_ + c_.latency, Kind::RESULT, e.rank, 0, e.job);
+        if (inbox_[static_cast<size_t>(e.rank)].empty() &&
+            !dry_said_[static_cast<size_t>(e.rank)]) {
+          schedule(now_ + c_.latency, Kind::DRY, e.rank, 0, 0);  // the worker stays idle
+          dry_said_[static_cast<size_t>(e.rank)] = true;
+        }
+        break;
+      case Kind::DRY:
+        loads_.ran_dry(e.rank);
         break;
       case Kind::RESULT:
-        loads_.returned(e.rank);
+        returned(e.rank);
         reported(e.job);
         break;
+      case Kind::WANT: {
+        // the last job the rank holds unstarted goes back; with none, a running job would give
+        // a part, which the replay does not have (the ask stays spent until the rank has none)
+        auto& inbox = inbox_[static_cast<size_t>(e.rank)];
+        if (inbox.empty()) break;
+        schedule(now_ + c_.latency, Kind::BACK, e.rank, 0, inbox.back());
+        inbox.pop_back();
+        break;
+      }
+      case Kind::BACK:
+        returned(e.rank);
+        asked_[static_cast<size_t>(e.rank)] = false;
+        queue_.insert(std::lower_bound(queue_.begin(), queue_.end(), e.job), e.job);
+        ++given_back_;
+        break;
+    }
+  }
+
+  void returned(int rank) {
+    loads_.returned(rank);
+    if (loads_.in_flight(rank) == 0) asked_[static_cast<size_t>(rank)] = false;
+  }
+
+  // The sender's asks (MpiBackend::ask_for_parts): while threads wait and nothing is queued, a
+  // rank that runs jobs is asked, in turn, at most once at a time, one ask per waiting thread.
+  void ask_for_jobs_back() {
+    if (!queue_.empty() || c_.ranks < 2) return;
+    const size_t waiting = loads_.idle_threads() + idle_[0].size();
+    size_t outstanding = 0;
+    for (bool a : asked_) outstanding += a ? 1 : 0;
+    const int n = c_.ranks;
+    for (int tried = 0; tried < n && outstanding < waiting;
+         ++tried, ask_next_ = (ask_next_ + 1) % n) {
+      const int r = ask_next_;
+      if (r == 0 || asked_[static_cast<size_t>(r)] || loads_.in_flight(r) == 0) continue;
+      schedule(now_ + c_.latency, Kind::WANT, r, 0, 0);
+      asked_[static_cast<size_t>(r)] = true;
+      ++outstanding;
     }
   }
 
@@ -136,6 +190,7 @@ class Replay {
       }
       for (int r = loads_.pick(); r != 0 && !queue_.empty(); r = loads_.pick()) {
         loads_.sent(r);
+        asked_[static_cast<size_t>(r)] = false;
         schedule(now_ + c_.latency, Kind::ARRIVE, r, 0, queue_.front());
         queue_.pop_front();
         moved = true;
@@ -150,8 +205,9 @@ class Replay {
         hand_out();
         moved = true;
       }
-      if (!moved) return;
+      if (!moved) break;
     }
+    ask_for_jobs_back();
   }
 
   void start(int rank, int worker, size_t job) {
@@ -169,8 +225,12 @@ class Replay {
   std::vector<std::deque<size_t>> inbox_;  // per rank > 0: arrived, not started
   RankLoads loads_;                        // ranks > 0: their jobs sent, results not back
   std::vector<std::vector<int>> idle_;     // per rank: its idle workers
-  std::vector<double> busy_;               // per worker: the needed jobs' costs it ran
-  size_t next_ = 0;                        // the next job the coordinator hands out
+  std::vector<bool> asked_;                // per rank: asked for a job back, not answered yet
+  std::vector<bool> dry_said_;             // per rank: said DRY since a job last arrived
+  int ask_next_ = 1;                       // the rank asked next
+  size_t given_back_ = 0;
+  std::vector<double> busy_;  // per worker: the needed jobs' costs it ran
+  size_t next_ = 0;           // the next job the coordinator hands out
   bool stalled_ = false;
   bool solved_ = false;
   size_t needed_ = 0, reported_ = 0;

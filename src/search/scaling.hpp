@@ -7,8 +7,13 @@
 // out in the sequential order, each once it has done its own work up to that job's release, and
 // waits while kJobsAhead of them are untaken; rank 0's worker threads take jobs from that queue;
 // the sender gives each next job to the least loaded rank > 0 that holds fewer than its threads +
-// kJobsAheadPerRank (RankLoads, split.hpp); a rank runs its jobs in the order they came, and a job
-// costs a message there and one back (`latency` each way). When a job solves the half, the phase
+// its lead (RankLoads, split.hpp: kJobsAheadPerRank at first, doubled each time the rank says
+// that a thread of it waits with no job there); a rank runs its jobs in the order they came, and a
+// job costs a message there and one back (`latency` each way). While threads wait and rank 0 has no
+// job queued, the sender asks the ranks that run jobs, in turn, for one back: a rank gives back
+// the last job it holds unstarted, if any, and rank 0 queues it again (a message each way). The
+// parts that running jobs give are not replayed (a rank asked with no job unstarted gives none
+// back, and is not asked again until it has a job again). When a job solves the half, the phase
 // ends once that job and every job before it have reported; without a solution, once every job
 // has and the coordinator has done all its own work.
 #pragma once
@@ -44,6 +49,7 @@ struct ReplayOutcome {
   double balance = 0;      // the workers' mean busy time over the busiest one's (1: even)
   size_t jobs = 0;         // the jobs that counted (up to the solution)
   double largest_job = 0;  // the costliest of them
+  size_t given_back = 0;   // jobs that ranks gave back unrun (for threads waiting elsewhere)
   double coordinator =
       0;  // the coordinator's own work that counted (up to the solving job's release)
 };

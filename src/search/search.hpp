@@ -175,6 +175,7 @@ class Searcher : private TryMonitor {
   uint64_t parts_given() const { return backend_->parts_given(); }
   uint64_t jobs_sent_away() const { return backend_->jobs_sent_away(); }
   uint64_t parts_from_away() const { return backend_->parts_from_away(); }
+  uint64_t jobs_given_back() const { return backend_->jobs_given_back(); }
 
   // One Try over prefixes of code[1..qp] (docs/search.md, "Try") on the tasks `ring` (indices into
   // the experiment's task list), starting with ring[first], from time t with probability P at the

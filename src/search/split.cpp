@@ -11,16 +11,10 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// OOPS_STRESS_PARTS=1 (tests, docs/cluster.md): every job gives a part at every other Try
-// invocation, wanted or not, so that a small run exercises every path of the parts.
 // OOPS_PARTS=0 (measurements): no job gives a part.
 bool env_is(const char* name, const char* value) {
   const char* v = std::getenv(name);
   return v && std::string(v) == value;
-}
-bool stress_parts() {
-  static const bool on = env_is("OOPS_STRESS_PARTS", "1");
-  return on;
 }
 bool no_parts() {
   static const bool on = env_is("OOPS_PARTS", "0");
@@ -36,19 +30,28 @@ double seconds_since(Clock::time_point t) {
 class JobMonitor final : public TryMonitor {
  public:
   JobMonitor(JobQueue& q, size_t key, const Job& job, const Try& w)
-      : q_(q), key_(key), end_(job.end), before_(job.before), w_(w) {}
+      : q_(q),
+        key_(key),
+        end_(job.end),
+        before_(job.before),
+        w_(w),
+        since_part_(w.stats().time_units) {}
   bool should_stop() override {
     if (VirtualClocks* v = q_.virtual_clocks())
       v->report(VirtualClocks::self(), w_.stats().time_units);
     return q_.cancelled(key_);
   }
-  bool wants_part() override { return !no_parts() && q_.wants_part(); }
+  bool wants_part() override {
+    return !no_parts() &&
+           (q_.wants_part() || q_.long_job_gives_part(key_, w_.stats().time_units - since_part_));
+  }
   bool give_part(Job part) override {
     if (end_ - key_ < 2) return false;  // no key left between this job and its last part
     const size_t key = key_ + (end_ - key_) / 2;
     part.end = end_;
     part.before = before_;
     end_ = key;
+    since_part_ = w_.stats().time_units;
     q_.push_part(std::move(part), key);
     return true;
   }
@@ -58,6 +61,7 @@ class JobMonitor final : public TryMonitor {
   size_t key_, end_;
   SearchStats before_;
   const Try& w_;
+  Time since_part_;  // the worker's units when the job began or last gave a part
 };
 
 // The coordinator's sink: a small child joins its parent's batch, handed out as one job before
@@ -147,10 +151,16 @@ class Coordinator final : public SubtreeSink {
 
 }  // namespace
 
+bool stress_parts() {
+  static const bool on = env_is("OOPS_STRESS_PARTS", "1");
+  return on;
+}
+
 RankLoads::RankLoads(const std::vector<int>& threads) {
   for (size_t i = 0; i < threads.size(); ++i) {
     threads_.push_back(static_cast<size_t>(std::max(1, threads[i])));
     in_flight_.push_back(0);
+    ahead_.push_back(kJobsAheadPerRank);
     with_room_.insert({load(i), static_cast<int>(i + 1)});
   }
 }
@@ -168,7 +178,7 @@ void RankLoads::sent(int rank) {
   const size_t i = static_cast<size_t>(rank - 1);
   with_room_.erase({load(i), rank});
   ++in_flight_[i];
-  if (in_flight_[i] < threads_[i] + kJobsAheadPerRank) with_room_.insert({load(i), rank});
+  if (in_flight_[i] < threads_[i] + ahead_[i]) with_room_.insert({load(i), rank});
 }
 
 void RankLoads::returned(int rank) {
@@ -179,6 +189,12 @@ void RankLoads::returned(int rank) {
   with_room_.erase({load(i), rank});
   --in_flight_[i];
   with_room_.insert({load(i), rank});
+}
+
+void RankLoads::ran_dry(int rank) {
+  const size_t i = static_cast<size_t>(rank - 1);
+  ahead_[i] = std::min(kMostJobsAheadPerRank, 2 * ahead_[i]);
+  if (in_flight_[i] < threads_[i] + ahead_[i]) with_room_.insert({load(i), rank});
 }
 
 namespace {
@@ -275,6 +291,7 @@ void JobQueue::push(Job job, size_t key) {
     jobs_.push_back(std::move(job));
     keys_.push_back(key);
     results_.emplace_back();
+    add_untaken_locked();
     requests_ = 0;
     if (virtual_) release_locked(jobs_.size() - 1);
     update_want_locked();
@@ -292,6 +309,7 @@ void JobQueue::push_part(Job part, size_t key) {
       jobs_.push_back(std::move(part));
       keys_.push_back(key);
       results_.emplace_back();
+      add_untaken_locked();
       if (virtual_) release_locked(jobs_.size() - 1);
     }
     update_want_locked();
@@ -300,6 +318,55 @@ void JobQueue::push_part(Job part, size_t key) {
     done_cv_.notify_all();
   else
     work_cv_.notify_one();
+}
+
+void JobQueue::add_untaken_locked() {
+  untaken_.insert({keys_.back(), jobs_.size() - 1});
+  untaken_changed_locked();
+}
+
+void JobQueue::untaken_changed_locked() {
+  first_untaken_.store(untaken_.empty() ? kNoJob : untaken_.begin()->first,
+                       std::memory_order_relaxed);
+  update_want_locked();
+}
+
+void JobQueue::take_first_locked(Taken& t) {
+  const size_t index = untaken_.begin()->second;
+  untaken_.erase(untaken_.begin());
+  t = {index, keys_[index], &jobs_[index]};
+  untaken_changed_locked();
+}
+
+bool JobQueue::long_job_gives_part(size_t key, Time units) const {
+  if (always_want_) return false;  // it gives one at every poll anyway
+  const size_t first = first_untaken_.load(std::memory_order_relaxed);
+  if (first == kNoJob || first <= key) return false;  // no later job waits
+  const uint64_t jobs = delivered_jobs_.load(std::memory_order_relaxed);
+  if (jobs < kLongJobMinDelivered) return false;
+  const double mean = static_cast<double>(delivered_units_.load(std::memory_order_relaxed)) /
+                      static_cast<double>(jobs);
+  return static_cast<double>(units) > kLongJobFactor * mean;
+}
+
+bool JobQueue::give_back_last(size_t& key) {
+  std::lock_guard<std::mutex> lk(mu_);
+  if (untaken_.empty() || stop_) return false;
+  const auto last = std::prev(untaken_.end());
+  key = last->first;
+  untaken_.erase(last);
+  ++finished_;  // not in newly_delivered(): rank 0 has it back
+  untaken_changed_locked();
+  return true;
+}
+
+void JobQueue::untake(size_t index) {
+  {
+    std::lock_guard<std::mutex> lk(mu_);
+    untaken_.insert({keys_[index], index});
+    untaken_changed_locked();
+  }
+  work_cv_.notify_one();
 }
 
 void JobQueue::request_part() {
@@ -348,10 +415,8 @@ bool JobQueue::take_virtual(Taken& t) {
   const size_t me = VirtualClocks::self();
   std::unique_lock<std::mutex> lk(mu_);
   for (;;) {
-    if (next_ < jobs_.size() && !stop_) {
-      t = {next_, keys_[next_], &jobs_[next_]};
-      ++next_;
-      update_want_locked();
+    if (!untaken_.empty() && !stop_) {
+      take_first_locked(t);
       const Time at = released_at_[t.index];
       lk.unlock();
       virtual_->wait_until(me, at);
@@ -375,8 +440,7 @@ bool JobQueue::take_virtual(Taken& t) {
 
 void JobQueue::update_want_locked() {
   // remote: rank 0 asks when threads wait elsewhere, whatever this rank holds ahead
-  const bool wanted =
-      remote_ ? requests_ > 0 : next_ == jobs_.size() && (requests_ > 0 || idle_ > 0);
+  const bool wanted = remote_ ? requests_ > 0 : untaken_.empty() && (requests_ > 0 || idle_ > 0);
   want_.store(always_want_ || (!stop_ && wanted), std::memory_order_relaxed);
 }
 
@@ -391,34 +455,30 @@ void JobQueue::close() {
 
 size_t JobQueue::untaken() const {
   std::lock_guard<std::mutex> lk(mu_);
-  return jobs_.size() - next_;
+  return untaken_.size();
 }
 
 bool JobQueue::take(Taken& t) {
   if (virtual_) return take_virtual(t);
   std::unique_lock<std::mutex> lk(mu_);
-  if (next_ == jobs_.size() && !no_more_work_locked()) {
+  if (untaken_.empty() && !no_more_work_locked()) {
     ++idle_;
     update_want_locked();
-    work_cv_.wait(lk, [&] { return next_ < jobs_.size() || no_more_work_locked(); });
+    work_cv_.wait(lk, [&] { return !untaken_.empty() || no_more_work_locked(); });
     --idle_;
   }
-  if (next_ >= jobs_.size() || stop_) {
+  if (untaken_.empty() || stop_) {
     update_want_locked();
     return false;
   }
-  t = {next_, keys_[next_], &jobs_[next_]};
-  ++next_;
-  update_want_locked();
+  take_first_locked(t);
   return true;
 }
 
 bool JobQueue::try_take(Taken& t) {
   std::lock_guard<std::mutex> lk(mu_);
-  if (next_ >= jobs_.size() || stop_) return false;
-  t = {next_, keys_[next_], &jobs_[next_]};
-  ++next_;
-  update_want_locked();
+  if (untaken_.empty() || stop_) return false;
+  take_first_locked(t);
   return true;
 }
 
@@ -427,6 +487,13 @@ void JobQueue::deliver(size_t index, JobResult r) {
   {
     std::lock_guard<std::mutex> lk(mu_);
     const bool solved = r.finished && r.solved;
+    if (r.finished) {
+      delivered_units_.store(delivered_units_.load(std::memory_order_relaxed) + r.stats.time_units,
+                             std::memory_order_relaxed);
+      if (!is_part_key(keys_[index]))
+        delivered_jobs_.store(delivered_jobs_.load(std::memory_order_relaxed) + 1,
+                              std::memory_order_relaxed);
+    }
     results_[index] = std::move(r);
     ++finished_;
     if (remote_) delivered_.push_back(index);
@@ -476,7 +543,7 @@ void JobQueue::stop() {
 
 void JobQueue::wait_for_work(std::chrono::microseconds timeout) {
   std::unique_lock<std::mutex> lk(mu_);
-  work_cv_.wait_for(lk, timeout, [&] { return next_ < jobs_.size() || no_more_work_locked(); });
+  work_cv_.wait_for(lk, timeout, [&] { return !untaken_.empty() || no_more_work_locked(); });
 }
 
 void JobQueue::wait_for_results(std::chrono::microseconds timeout) {

@@ -29,10 +29,19 @@ namespace oops {
 
 // The scheduling rule's constants (the MPI backend's, and its replay on simulated ranks,
 // scaling.hpp): the coordinator queues at most kJobsAhead jobs that no executor has taken, and
-// each rank > 0 holds at most its threads + kJobsAheadPerRank jobs (so that a thread that ends
-// one finds the next without waiting for a message).
+// each rank > 0 holds at most its threads + its lead, kJobsAheadPerRank jobs at first (so that a
+// thread that ends one finds the next without waiting for a message). A rank whose threads ran
+// out of jobs before more reached them (its jobs take less than a message's round trip) gets
+// twice the lead, up to kMostJobsAheadPerRank (RankLoads::ran_dry).
 inline constexpr size_t kJobsAhead = 256;
 inline constexpr size_t kJobsAheadPerRank = 8;
+inline constexpr size_t kMostJobsAheadPerRank = 256;
+
+// A running job gives a part while later jobs are queued once it has searched this many times
+// the mean job's units since it began or last gave one (JobQueue::long_job_gives_part), and the
+// mean is taken once this many of the coordinator's jobs have finished.
+inline constexpr double kLongJobFactor = 2.0;
+inline constexpr uint64_t kLongJobMinDelivered = 16;
 
 // The split fraction a backend uses unless told otherwise (--split-fraction): subtrees below 1/4096
 // of a half's probability become jobs, thousands a half. It does not shrink with the workers: a
@@ -41,6 +50,11 @@ inline constexpr size_t kJobsAheadPerRank = 8;
 // physics: at 1/65536 it is 9-35 % of the work, and the snake scales worse than at 1/4096
 // (docs/cluster.md, "Scaling": measure a run's jobs with --job-log and oops scaling to choose).
 inline constexpr double kDefaultSplitFraction = 1.0 / 4096;
+
+// OOPS_STRESS_PARTS=1 in the environment (tests, docs/cluster.md): every job gives a part at every
+// other Try invocation, wanted or not, and the MPI sender asks a rank for a job back after every
+// fourth it sends, so that a small run exercises every path of parts and returns.
+bool stress_parts();
 
 // Which rank > 0 the sender gives the next job (the MPI backend's rule, and its replay): the least
 // loaded one that has room, a rank's load being its jobs in flight beyond its threads (negative
@@ -54,15 +68,18 @@ class RankLoads {
   // The rank for the next job (1-based), or 0 if none has room.
   int pick() const;
   void sent(int rank);      // a job went to `rank`
-  void returned(int rank);  // its result came back
+  void returned(int rank);  // its result came back (or the job, unrun)
+  // a thread of `rank` waited with no job there (it said so): its lead doubles
+  void ran_dry(int rank);
   size_t in_flight(int rank) const { return in_flight_[static_cast<size_t>(rank - 1)]; }
+  size_t lead(int rank) const { return ahead_[static_cast<size_t>(rank - 1)]; }
   size_t idle_threads() const;  // the threads, over all ranks, without a job
 
  private:
   long load(size_t i) const {
     return static_cast<long>(in_flight_[i]) - static_cast<long>(threads_[i]);
   }
-  std::vector<size_t> threads_, in_flight_;
+  std::vector<size_t> threads_, in_flight_, ahead_;
   std::set<std::pair<long, int>> with_room_;  // (load, rank) of the ranks below their capacity
 };
 
@@ -119,9 +136,10 @@ static_assert(sizeof(size_t) >= 8, "job keys take 64 bits");
 class JobQueue {
  public:
   // remote: a rank > 0's queue. newly_delivered() lists the results delivered and take_parts()
-  // the parts given away (its receiver sends both to rank 0), and its workers give parts only when
-  // rank 0 asks (request_part). Otherwise parts join this queue, and a worker gives one whenever
-  // another waits for work.
+  // the parts given away (its receiver sends both to rank 0), and its workers give parts when rank
+  // 0 asks (request_part) or a long job runs before jobs queued here. Otherwise parts join this
+  // queue, and a worker gives one whenever another waits for work or a long job runs before later
+  // queued ones (long_job_gives_part).
   explicit JobQueue(PhaseSetup setup, bool remote = false)
       : setup_(std::move(setup)), remote_(remote) {}
   const PhaseSetup& setup() const { return setup_; }
@@ -144,7 +162,19 @@ class JobQueue {
   void clear_requests();
   size_t requests() const;
   size_t idle() const;  // the workers waiting in take()
+  // Whether the job `key`, which has searched `units` since it began or last gave a part, should
+  // give one now although no worker waits: it is long (over kLongJobFactor times the mean of the
+  // coordinator's jobs so far, parts included) and a later job waits in the queue, which a part
+  // of it would go before. In a phase that solves, only the jobs before the solver count, so the
+  // earlier ones are split rather than left to run alone behind later ones. On a rank > 0 the
+  // later job is one of its lead, and the part goes to rank 0, which queues it before its own.
+  bool long_job_gives_part(size_t key, Time units) const;
   std::vector<std::pair<size_t, Job>> take_parts();
+  // Queued jobs that go elsewhere (the MPI backend, when threads wait on another rank): a rank >
+  // 0 gives back the untaken job with the largest key (true, its key in `key`), which then counts
+  // as delivered here without a result; rank 0 queues a job given back as untaken again.
+  bool give_back_last(size_t& key);
+  void untake(size_t index);
   // Simulated workers (VirtualClocks): the executors take turns by their clocks, a job is
   // released at its giver's clock, and the coordinator keeps no bounded lead.
   void set_virtual(VirtualClocks* clocks) { virtual_ = clocks; }
@@ -155,7 +185,8 @@ class JobQueue {
     want_.store(true);
   }
 
-  // Executors. take() blocks until a job is there (true) or none will come (false: closed and
+  // Executors. take() gives the untaken job with the least key (a part of a job goes before the
+  // later jobs) and blocks until a job is there (true) or none will come (false: closed and
   // every job delivered, so that no running job can give a part any more; or stopped);
   // try_take() does not block. `job` stays valid while more are pushed.
   struct Taken {
@@ -215,6 +246,9 @@ class JobQueue {
   void solved_at_locked(size_t key);
   bool no_more_work_locked() const { return stop_ || (closed_ && finished_ == jobs_.size()); }
   void update_want_locked();
+  void add_untaken_locked();      // the job pushed last joins the untaken ones
+  void untaken_changed_locked();  // first_untaken_ and wants_part() follow untaken_
+  void take_first_locked(Taken& t);
   bool take_virtual(Taken& t);
   void release_locked(size_t index);  // virtual: job `index` is there, an idle executor runs
   void wake_all_locked();             // virtual: no more work, or a stop: every waiter runs
@@ -228,7 +262,10 @@ class JobQueue {
   std::deque<JobResult> results_;
   std::vector<size_t> delivered_;  // delivered since the last newly_delivered() (if remote)
   std::vector<std::pair<size_t, Job>> parts_out_;  // given away, for the receiver (if remote)
-  size_t next_ = 0;                                // the next job an executor takes
+  std::set<std::pair<size_t, size_t>> untaken_;    // (key, index) of the jobs not taken yet
+  std::atomic<size_t> first_untaken_{kNoJob};      // the least key in untaken_
+  std::atomic<Time> delivered_units_{0};           // the units of the finished results
+  std::atomic<uint64_t> delivered_jobs_{0};        // the coordinator's jobs among them
   size_t finished_ = 0;                            // jobs with a result
   size_t idle_ = 0;                                // executors waiting in take()
   size_t requests_ = 0;                            // parts asked for and not given yet

@@ -151,33 +151,8 @@ bool Try::try_rec(Addr qp, size_t depth, const size_t* ring, size_t n, size_t po
   if (stopped_) request = false;  // unwind: every level still restores its tapes
   const Tape* rt = request ? tapes_[ring[pos]].get() : nullptr;
   Token first = 1;  // the children searched here are those from token `first` on
-  if (job_ && depth <= job_->path.size()) [[unlikely]] {
-    // a worker replaying its job: along the path to the job's parent, then the job's children,
-    // each priced as the coordinator did (or, for a part given away, its parent's children from
-    // a token on, found as the sequential search finds them); the job's counters are those from
-    // here on (run_job)
-    const bool job_parent = depth == job_->path.size();
-    if (job_parent) job_before_ = stats_, job_parent_reached_ = true;
-    if (!request) {
-      if (!stopped_) throw Error("parallel search: a job's replay did not reach its request");
-      request = false;
-    } else if (!job_parent) {
-      const Token z = job_->path[depth];
-      m_.set_code(qp + 1, z);
-      done = try_rec(qp + 1, depth + 1, ring, n, pos, t, child_p(*rt, z, P));
-      request = false;
-    } else if (!job_->batch.empty()) {
-      for (batch_pos_ = 0; batch_pos_ < batch_end_ && !done && !stopped_ && depth >= cut_below_;
-           ++batch_pos_) {
-        const Token z = job_->batch[batch_pos_];
-        m_.set_code(qp + 1, z);
-        done = try_rec(qp + 1, depth + 1, ring, n, pos, t, child_p(*rt, z, P));
-      }
-      request = false;
-    } else {
-      first = job_->after + 1;
-    }
-  }
+  if (job_ && depth <= job_->path.size()) [[unlikely]]
+    done |= replay_job(qp, depth, ring, n, pos, t, P, rt, request, first);
   if (request && rt->get(Tape::CURP) == 0 && rt->get(Tape::BIASED) == 0 &&
       levels_[tasks_[ring[pos]].family].numerator.size() <= kMaxLevels) {
     // the requesting task still has its initial distribution: only the precomputed list of
@@ -245,7 +220,7 @@ bool Try::try_rec(Addr qp, size_t depth, const size_t* ring, size_t n, size_t po
     }
   }
   if (sink_) [[unlikely]]
-    heed(sink_->end_children(*this, qp, depth, !done && !stopped_ && depth >= cut_below_));
+    done = end_children(qp, depth, done);
 
   // step 4: restore everything this invocation changed
   log_.undo_to(mark);
@@ -417,19 +392,77 @@ void Try::adopt(const PhaseSetup& s) {
   if (job_ && !stopped_ && monitor_->wants_part()) give_part(depth);
 }
 
+[[gnu::cold, gnu::noinline]] bool Try::replay_job(Addr qp, size_t depth, const size_t* ring,
+                                                  size_t n, size_t pos, Time t, double P,
+                                                  const Tape* rt, bool& request, Token& first) {
+  // a worker replaying its job: along the path to the job's parent, then the job's children,
+  // each priced as the coordinator did (or, for a part given away, its parent's children from a
+  // token on, found as the sequential search finds them); the job's counters are those from here
+  // on (run_job)
+  const bool job_parent = depth == job_->path.size();
+  if (job_parent) job_before_ = stats_, job_parent_reached_ = true;
+  if (!request) {
+    if (!stopped_) throw Error("parallel search: a job's replay did not reach its request");
+    return false;
+  }
+  if (!job_parent) {
+    request = false;
+    const Token z = job_->path[depth];
+    m_.set_code(qp + 1, z);
+    return try_rec(qp + 1, depth + 1, ring, n, pos, t, child_p(*rt, z, P));
+  }
+  if (!job_->batch.empty()) {
+    request = false;
+    return search_batch(qp, depth, ring, n, pos, t, *rt, P);
+  }
+  // a part: its children are listed by try_rec's own loops (lister_), where the state that
+  // prices them is live, then searched as its batch (end_children), so that it can give the
+  // later half of them away in turn
+  first = job_->after + 1;
+  batch_.clear();
+  sink_ = &lister_;
+  listed_ = {ring, n, pos, t, rt, P};
+  return false;
+}
+
+[[gnu::cold, gnu::noinline]] bool Try::end_children(Addr qp, size_t depth, bool done) {
+  if (sink_ != &lister_) {
+    heed(sink_->end_children(*this, qp, depth, !done && !stopped_ && depth >= cut_below_));
+    return done;
+  }
+  // a part's parent, its children listed: they are its batch
+  sink_ = nullptr;
+  batch_end_ = batch_.size();
+  return search_batch(qp, depth, listed_.ring, listed_.n, listed_.pos, listed_.t, *listed_.rt,
+                      listed_.P);
+}
+
+bool Try::search_batch(Addr qp, size_t depth, const size_t* ring, size_t n, size_t pos, Time t,
+                       const Tape& rt, double P) {
+  bool done = false;
+  for (batch_pos_ = 0; batch_pos_ < batch_end_ && !done && !stopped_ && depth >= cut_below_;
+       ++batch_pos_) {
+    const Token z = batch_[batch_pos_];
+    m_.set_code(qp + 1, z);
+    done = try_rec(qp + 1, depth + 1, ring, n, pos, t, child_p(rt, z, P));
+  }
+  return done;
+}
+
 void Try::give_part(size_t depth) {
   // The depths above the job's parent are its path; those below cut_below_ have given theirs.
   for (size_t d = std::max(job_->path.size(), cut_below_); d < depth; ++d) {
     Job part;
-    if (d == job_->path.size() && !job_->batch.empty()) {
-      // the batch's children are known: the later half of those left goes, so that a batch is
-      // halved again and again rather than peeled a child at a time
+    if (d == job_->path.size()) {
+      // the batch's children are known (a part's were listed when its replay reached them): the
+      // later half of those left goes, so that a batch is halved again and again rather than
+      // peeled a child at a time
       const size_t left = batch_end_ - (batch_pos_ + 1);
       if (left == 0) continue;  // the batch's last child: none follow here
       const size_t from = batch_pos_ + 1 + left / 2;
       part.path = job_->path;
-      part.batch.assign(job_->batch.begin() + static_cast<std::ptrdiff_t>(from),
-                        job_->batch.begin() + static_cast<std::ptrdiff_t>(batch_end_));
+      part.batch.assign(batch_.begin() + static_cast<std::ptrdiff_t>(from),
+                        batch_.begin() + static_cast<std::ptrdiff_t>(batch_end_));
       if (monitor_->give_part(std::move(part))) batch_end_ = from;
       return;
     }
@@ -447,7 +480,8 @@ JobResult Try::run_job(const PhaseSetup& s, const Job& job, TryMonitor* monitor)
   job_root_ = s.root;
   cut_below_ = 0;
   batch_pos_ = 0;
-  batch_end_ = job.batch.size();
+  batch_ = job.batch;
+  batch_end_ = batch_.size();
   job_parent_reached_ = false;
   stopped_ = false;
   monitor_ = monitor;

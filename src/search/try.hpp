@@ -79,6 +79,21 @@ struct HalfPhase {
   double P = 0;
 };
 
+// Lists the children that Try offers a sink, as the batch of a part whose replay reached its
+// parent (Try::try_rec).
+class ChildLister final : public SubtreeSink {
+ public:
+  explicit ChildLister(std::vector<Token>& out) : out_(out) {}
+  Says child(const Try&, Addr, size_t, Token z, double) override {
+    out_.push_back(z);
+    return Says::TAKEN;
+  }
+  Says end_children(const Try&, Addr, size_t, bool) override { return Says::SEARCH; }
+
+ private:
+  std::vector<Token>& out_;
+};
+
 class Try {
  public:
   explicit Try(const Experiment& x);
@@ -146,6 +161,18 @@ class Try {
   // current one at the shallowest depth of the job that may have some, and ends its own search of
   // that depth (and every shallower one) after the current child.
   void give_part(size_t depth);
+  // A worker's Try invocation at depth `depth` <= its job's path: replays the path's next token,
+  // or searches the job's batch (request = false), or, for a part, sets the loops to list the
+  // parent's children from `first` on; returns whether a solution was found.
+  bool replay_job(Addr qp, size_t depth, const size_t* ring, size_t n, size_t pos, Time t, double P,
+                  const Tape* rt, bool& request, Token& first);
+  // After the children of q[..qp] (Try depth `depth`) with a sink: tells the coordinator's sink,
+  // or searches the children a part's parent listed (lister_); returns whether a solution was
+  // found.
+  bool end_children(Addr qp, size_t depth, bool done);
+  // Searches the children batch_[0..batch_end_) of q[..qp] (Try depth `depth`), which `rt` prices.
+  bool search_batch(Addr qp, size_t depth, const size_t* ring, size_t n, size_t pos, Time t,
+                    const Tape& rt, double P);
   // The largest numerator of the distribution that `tp` (task `task`) requests a token with, at
   // the Try invocation of depth `depth`; remembered along the search path while it stays valid.
   Value largest_numerator(size_t task, const Tape& tp, size_t depth);
@@ -228,6 +255,15 @@ class Try {
   SearchStats job_before_;  // the counters when the replay reached the job's parent
   bool job_parent_reached_ = false;
   Addr job_root_ = 0;
+  std::vector<Token> batch_;  // the job's batch, or the children a part's parent listed
+  ChildLister lister_{batch_};
+  struct Listed {  // try_rec's arguments at the parent whose children lister_ lists
+    const size_t* ring = nullptr;
+    size_t n = 0, pos = 0;
+    Time t = 0;
+    const Tape* rt = nullptr;
+    double P = 0;
+  } listed_;
   size_t batch_pos_ = 0, batch_end_ = 0;  // the batch's child searched now; the end of those kept
   size_t cut_below_ = 0;                  // the loops of depth < cut_below_ end
 };

@@ -12,7 +12,7 @@
 namespace oops {
 
 // Changes whenever what these encode changes; ranks compare it at startup (mpi.cpp).
-inline constexpr int kWireVersion = 3;
+inline constexpr int kWireVersion = 4;
 
 std::vector<uint8_t> encode(const PhaseSetup& s);
 std::vector<uint8_t> encode(const Job& j);

@@ -89,7 +89,8 @@ TEST_F(Cluster, ThreadsPerRankGiveTheSequentialSummary) {
 }
 
 // Parts of running jobs given on every rank and sent to rank 0 (OOPS_STRESS_PARTS: at every
-// other Try invocation) keep the sequential summary.
+// other Try invocation), and queued jobs that ranks give back (asked after every fourth job
+// sent), keep the sequential summary.
 TEST_F(Cluster, PartsGivenOnEveryRankGiveTheSequentialSummary) {
   run(kOops + " run symmetry --tasks 6 -q --out " + path("seq"));
   run("OOPS_STRESS_PARTS=1 " + mpirun(3) + kOops + " run symmetry --tasks 6 -q --threads 2 --out " +
@@ -98,6 +99,7 @@ TEST_F(Cluster, PartsGivenOnEveryRankGiveTheSequentialSummary) {
   const nlohmann::json e = finished("parts");
   EXPECT_GT(e.value("parts", 0), 100) << e.dump();
   EXPECT_GT(e.value("parts_from_other_ranks", 0), 100) << e.dump();
+  EXPECT_GT(e.value("jobs_given_back_by_ranks", 0), 10) << e.dump();
 }
 
 TEST_F(Cluster, ACheckpointOfThreeRanksResumesUnderTwoAndUnderOne) {
