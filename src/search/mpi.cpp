@@ -150,7 +150,7 @@ class Backoff {
   void sleep() { std::this_thread::sleep_for(next()); }
 
  private:
-  static constexpr std::chrono::microseconds kShortest{20};
+  static constexpr std::chrono::microseconds kShortest{100};
   std::chrono::microseconds longest_, wait_ = kShortest;
 };
 
@@ -202,8 +202,10 @@ std::vector<uint8_t> bytes_of(const std::string& s) { return {s.begin(), s.end()
 std::string text_of(const std::vector<uint8_t>& b) { return {b.begin(), b.end()}; }
 std::vector<uint8_t> key_bytes(uint64_t key) { return encode_keyed(key, {}); }
 
-// the longest sleep between polls during a split phase
-constexpr std::chrono::microseconds kLongestPhasePoll{200};
+// The longest sleep between polls during a split phase. The poller shares a core with the
+// workers, and polling every 20-200 µs cost them 10-15 % on two ranks of one core each
+// (docs/cluster.md, "Speed"); the leads, which grow where a rank runs dry, cover the wait.
+constexpr std::chrono::microseconds kLongestPhasePoll{1000};
 
 // Rank 0's backend: search_split with its own workers and a sender to the other ranks.
 class MpiBackend final : public PhaseBackend {

@@ -11,11 +11,11 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// OOPS_PARTS=0 (measurements): no job gives a part.
 bool env_is(const char* name, const char* value) {
   const char* v = std::getenv(name);
   return v && std::string(v) == value;
 }
+// OOPS_PARTS=0 (measurements): no job gives a part.
 bool no_parts() {
   static const bool on = env_is("OOPS_PARTS", "0");
   return on;
