@@ -96,12 +96,12 @@ enum Tag : int {
   SETUP,      // 0 -> all: a split phase begins (its PhaseSetup)
   JOB,        // 0 -> r: a job, keyed by its place in the sequential order
   RESULT,     // r -> 0: a job's result, keyed
-  WANT,       // 0 -> r: give a part of a running job (ranks wait for work)
+  WANT,       // 0 -> r: threads wait elsewhere: give back a job not started (RETURN), or a part
   PART,       // r -> 0: a part given away, keyed (before the result of the job it came from)
-  RETURN,  // r -> 0: the answer to WANT of a rank with jobs queued: the last of them, unrun (KEY)
-  DRY,     // r -> 0: a thread here waits and no job is queued (once after each job received)
-  CUT,     // 0 -> all: job KEY solved the phase; later jobs cannot matter
-  STOP,    // 0 -> all: the phase stops (a stop request or a failure)
+  RETURN,     // r -> 0: to WANT, the last job queued there, not started (KEY)
+  DRY,        // r -> 0: a thread here waits and no job is queued (once after each job received)
+  CUT,        // 0 -> all: job KEY solved the phase; later jobs cannot matter
+  STOP,       // 0 -> all: the phase stops (a stop request or a failure)
   PHASE_END,  // 0 -> all: the phase is over; answer with PHASE_DONE
   PHASE_DONE  // r -> 0: the last message of r in the phase
 };
