@@ -179,7 +179,7 @@ target_link_libraries(oops_domains PRIVATE mujoco::mujoco)
 # src/run: oops exec, run directories and checkpoints, plots, report, scorecard, bench, sweep,
 # render
 oops_layer(run SOURCES src/run/exec.cpp src/run/run.cpp src/run/checkpoint.cpp src/run/summary.cpp
-                       src/run/atomic_file.cpp src/run/json_text.cpp src/run/text.cpp src/run/plot.cpp
+                       src/run/atomic_file.cpp src/run/scratch_dir.cpp src/run/json_text.cpp src/run/text.cpp src/run/plot.cpp
                        src/run/report.cpp src/run/scorecard.cpp src/run/memory_budget.cpp
                        src/run/replay.cpp src/run/bench.cpp src/run/sweep.cpp
                        src/run/render_run.cpp src/run/commands.cpp src/run/job_log.cpp

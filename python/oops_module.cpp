@@ -312,12 +312,17 @@ class PythonDomain final : public Domain {
       py::object r = py::handle(obj_).attr("solved")(view);
       if (py::isinstance<py::tuple>(r)) {
         const py::tuple t = r;
-        if (t.size() != 2) throw Error("solved must return a bool or (bool, cost)");
+        if (t.size() != 2 || !py::isinstance<py::bool_>(t[0]) || !py::isinstance<py::int_>(t[1]))
+          throw Error("solved must return True or False, or (bool, cost) with an int cost");
         ok = t[0].cast<bool>();
         c = t[1].cast<Time>();
         if (c < 1 || c > (Time{1} << 40)) throw Error("solved's cost is not in 1..2^40");
-      } else {
+      } else if (py::isinstance<py::bool_>(r)) {
         ok = r.cast<bool>();
+      } else {
+        // None (a forgotten return) taken as False would search on without end
+        throw Error("solved must return True or False, or (bool, cost), not " +
+                    std::string(py::str(py::type::handle_of(r).attr("__name__"))));
       }
     });
     *cost += c;

@@ -329,9 +329,9 @@ TEST(Examples, RunDirectoryKeepsTheDataFileForResume) {
   EXPECT_EQ(summary["tasks"][2]["expected"], (std::vector<Value>{25}));
 }
 
-// A run killed while writing its first files (the data files come before experiment.toml) left a
-// directory that a new run may take; one with anything else in it is refused.
-TEST(Examples, ACutFirstWriteOfDataFilesIsTakenAsEmpty) {
+// A run directory keeps its data files at their paths, written with experiment.toml before the
+// directory appears; one with anything else in it is refused and left as it was.
+TEST(Examples, ARunDirectoryKeepsItsDataFiles) {
   const std::string d = scratch("cut");
   write(d + "/exp/data/sq.jsonl", "{\"in\": 2, \"out\": 4}\n");
   write(d + "/exp/x.toml", experiment_text("file = \"data/sq.jsonl\"", 1));
@@ -339,15 +339,13 @@ TEST(Examples, ACutFirstWriteOfDataFilesIsTakenAsEmpty) {
   RunOptions opt;
   opt.quiet = true;
   opt.out_dir = d + "/run";
-  write(d + "/run/data/sq.jsonl.tmp", "{\"in\"");
-  write(d + "/run/data/sq.jsonl", "{}");
   run_experiment(x, opt);
-  EXPECT_FALSE(fs::exists(d + "/run/data/sq.jsonl.tmp"));
   EXPECT_EQ(load_experiment(d + "/run/experiment.toml").data_files[0].text, x.data_files[0].text);
   opt.out_dir = d + "/other";
   write(d + "/other/data/notes.txt", "mine");
   EXPECT_NE(error_of([&] { run_experiment(x, opt); }).find("already exists and is not empty"),
             std::string::npos);
+  EXPECT_FALSE(fs::exists(d + "/other/experiment.toml"));
 }
 
 // Every experiment shipped in experiments/ loads (with its data files beside it).

@@ -106,15 +106,19 @@ TEST(Published, HanoiSolverAfterTheSymmetryPrograms) {
 }
 
 TEST(Published, HanoiTimeUnitsAgainstTheReferenceExecutor) {
-  // The reference executor needs 72, 122, 228, 446, 888 units for n = 1..5 without test
-  // cost. Ours adds the goal test (1 per executed instruction) and 4 because our boostq costs
-  // the length of the boosted program (5 tokens of q^2), the reference's costs 1.
+  // The reference executor needs 72, 122, 228, 446, 888 units for n = 1..5 without test cost,
+  // in 63, 98, 171, 320, 621 instructions. Ours executes the same instructions and adds the goal
+  // test (1 per executed instruction) and 4 because our boostq costs the length of the boosted
+  // program (5 tokens of q^2), the reference's costs 1.
   const Time reference[] = {72, 122, 228, 446, 888};
+  const uint64_t reference_steps[] = {63, 98, 171, 320, 621};
   Experiment x = small("hanoi");
   for (int64_t n = 1; n <= 5; ++n) {
     ExecOutcome o = execute_programs(x, {kP5, kSolver, kHanoi}, x.family_of("hanoi"), n, 1000000);
     ASSERT_EQ(o.stop, Stop::SOLVED);
-    EXPECT_EQ(o.time_units, reference[n - 1] + static_cast<Time>(o.steps) + 4) << "n = " << n;
+    EXPECT_EQ(o.steps, reference_steps[n - 1]) << "n = " << n;
+    EXPECT_EQ(o.time_units, reference[n - 1] + static_cast<Time>(reference_steps[n - 1]) + 4)
+        << "n = " << n;
   }
 }
 

@@ -115,6 +115,7 @@ TEST(Resume, RefusesDamagedOrForeignCheckpoints) {
     std::ifstream in(cp);
     good.assign(std::istreambuf_iterator<char>(in), {});
   }
+  const nlohmann::json uninterrupted = summary(d);
   auto expect_refused = [&](const std::string& text, const std::string& why) {
     std::ofstream(cp) << text;
     try {
@@ -140,8 +141,10 @@ TEST(Resume, RefusesDamagedOrForeignCheckpoints) {
   EXPECT_THROW(resume_experiment(d, opt), Error);
   // no checkpoint at all: the run starts again from its experiment copy (run_dir_test.cpp)
   fs::remove(cp);
-  EXPECT_NO_THROW(resume_experiment(d, opt));
+  fs::remove(d + "/summary.json");
+  resume_experiment(d, opt);
   EXPECT_TRUE(fs::exists(cp));
+  EXPECT_EQ(summary(d), uninterrupted);
   EXPECT_THROW(resume_experiment(d + "-missing", opt), Error);
 }
 

@@ -76,9 +76,11 @@ void make_run_without_checkpoint(const std::string& dir, const Experiment& x,
 
 TEST(RunDir, NamesThatAreNoDirectoryNamesStayInsideRuns) {
   ScratchCwd cwd("names");
-  // a NUL, two levels up, a newline, a slash, only dots (an empty name is an error of the file)
-  for (const char* name :
-       {"\"a\\u0000b\"", "\"../../escaped\"", "\"two\\nlines\"", "\"x/y\"", "\"..\""}) {
+  // a NUL or a newline is refused by the loader (an experiment's texts hold no control character)
+  for (const char* name : {"\"a\\u0000b\"", "\"two\\nlines\""})
+    EXPECT_THROW(parse_experiment(tiny_experiment(name), "inline"), Error) << name;
+  // two levels up, a slash, only dots, shell metacharacters (an empty name is an error of the file)
+  for (const char* name : {"\"../../escaped\"", "\"x/y\"", "\"..\"", "\"$(touch pwned);`id`|*\""}) {
     const Experiment x = parse_experiment(tiny_experiment(name), "inline");
     // twice: the second run of the same second gets another directory (the NUL once made this
     // search spin forever)
@@ -107,22 +109,35 @@ TEST(RunDir, ResumeWithoutCheckpointStartsTheRunAgain) {
   EXPECT_EQ(comparable_summary("dead"), comparable_summary(ref));
 }
 
-// Killed between the first write's open and its rename: only experiment.toml.tmp, half written.
-// (Resume.AfterSigkillAtManyMoments met it now and then: run --out refused the directory.)
-TEST(RunDir, ADirectoryWithOnlyACutFirstWriteIsTakenAsEmpty) {
-  ScratchCwd cwd("cutwrite");
+// A new run directory is made in a locked folder beside it and renamed into place: an empty
+// directory is taken, one with anything in it refused, and what a killed start left beside it
+// (an unlocked .oops-new-* folder) is removed by the next run there, while a live one's stays.
+TEST(RunDir, ARunDirectoryAppearsWholeAndAKilledStartLeavesNothing) {
+  ScratchCwd cwd("whole");
   const Experiment x = parse_experiment(tiny_experiment("\"t\""), "inline");
   const std::string ref = run_experiment(x, quiet_options("ref"));
-  fs::create_directories("cut");
-  std::ofstream("cut/experiment.toml.tmp") << x.text.substr(0, 40);
-  run_experiment(x, quiet_options("cut"));
-  EXPECT_FALSE(fs::exists("cut/experiment.toml.tmp"));
-  EXPECT_EQ(comparable_summary("cut"), comparable_summary(ref));
-  // anything else in it: still refused
+  fs::create_directories("empty");
+  run_experiment(x, quiet_options("empty"));
+  EXPECT_EQ(comparable_summary("empty"), comparable_summary(ref));
   fs::create_directories("other");
   std::ofstream("other/notes.txt") << "mine";
   EXPECT_THROW(run_experiment(x, quiet_options("other")), Error);
   EXPECT_TRUE(fs::exists("other/notes.txt"));
+  EXPECT_EQ(std::distance(fs::directory_iterator("other"), fs::directory_iterator()), 1);
+
+  fs::create_directories(".oops-new-dead1/data");
+  std::ofstream(".oops-new-dead1/experiment.toml.tmp") << x.text.substr(0, 40);
+  fs::create_directories(".oops-new-live1");
+  const int live = ::open(".oops-new-live1", O_RDONLY | O_DIRECTORY);
+  ASSERT_GE(live, 0);
+  ASSERT_EQ(::flock(live, LOCK_EX | LOCK_NB), 0);
+  run_experiment(x, quiet_options("next"));
+  EXPECT_FALSE(fs::exists(".oops-new-dead1"));
+  EXPECT_TRUE(fs::exists(".oops-new-live1"));
+  ::close(live);  // its owner gone, the next run removes it too, and leaves no folder of its own
+  run_experiment(x, quiet_options("next2"));
+  for (const auto& e : fs::directory_iterator("."))
+    EXPECT_NE(e.path().filename().string().rfind(".oops-new-", 0), 0u) << e.path();
 }
 
 TEST(RunDir, ARestartedRunKeepsItsTasksLimit) {
@@ -164,7 +179,10 @@ TEST(RunDir, ASecondProcessCannotDriveARun) {
     EXPECT_NE(std::string(e.what()).find("another oops process"), std::string::npos) << e.what();
   }
   ::close(fd);
-  EXPECT_NO_THROW(resume_experiment(dir, quiet_options()));  // the lock is gone with its holder
+  // the lock is gone with its holder: the run goes on as one that was never refused
+  fs::remove(dir + "/summary.json");
+  resume_experiment(dir, quiet_options());
+  EXPECT_EQ(comparable_summary(dir), comparable_summary(run_experiment(x, quiet_options("ref"))));
 }
 
 // Checkpoints with a correct checksum but content that does not fit the experiment (edited by
@@ -213,6 +231,12 @@ TEST(RunDir, ResumeRefusesACheckpointThatDoesNotFitItsExperiment) {
   for (int64_t n : {int64_t{-1}, int64_t{0}, int64_t{1} << 62})
     expect_refused("instance " + std::to_string(n),
                    [&](nlohmann::json& j) { st(j)["tasks"][0][1] = n; });
+  // inside the domain's range but not the experiment's (symmetry's instances are 1..30)
+  expect_refused("an instance outside the experiment", [&](nlohmann::json& j) {
+    st(j)["tasks"][3] = {0, 31};
+  });
+  expect_refused("tasks out of order",
+                 [&](nlohmann::json& j) { std::swap(st(j)["tasks"][0], st(j)["tasks"][1]); });
   expect_refused("a family that does not exist",
                  [&](nlohmann::json& j) { st(j)["tasks"][0][0] = 7; });
   expect_refused("altered declared code", [&](nlohmann::json& j) {
@@ -226,9 +250,14 @@ TEST(RunDir, ResumeRefusesACheckpointThatDoesNotFitItsExperiment) {
   });
   expect_refused("a result without its counters",
                  [&](nlohmann::json& j) { j["results"][0].erase("tests"); });
-  // the untouched checkpoint still resumes
+  // the untouched checkpoint still resumes, to the summary of a run that was never refused
   { std::ofstream(dir + "/checkpoint.json") << good; }
-  EXPECT_NO_THROW(resume_experiment(dir, quiet_options()));
+  RunOptions four = quiet_options();
+  four.max_tasks = 4;
+  resume_experiment(dir, four);
+  RunOptions ref = quiet_options("ref");
+  ref.max_tasks = 4;
+  EXPECT_EQ(comparable_summary(dir), comparable_summary(run_experiment(x, ref)));
 }
 
 int run_and_signal(const std::string& dir, int sig) {

@@ -4,6 +4,7 @@
 
 #include <CLI/CLI.hpp>
 #include <charconv>
+#include <cmath>
 #include <cstdio>
 
 #include "run/bench.hpp"
@@ -59,6 +60,29 @@ const CLI::Validator kTimeUnits(
       return {};
     },
     "1..2^63-1");
+
+// A number in [lo, hi]: CLI::Range takes "nan" (it fails no comparison) and "inf" at an open end.
+CLI::Validator finite_range(double lo, double hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& s) -> std::string {
+        size_t used = 0;
+        double v = 0;
+        try {
+          v = std::stod(s, &used);
+        } catch (const std::exception&) {
+        }
+        if (used != s.size() || !std::isfinite(v) || v < lo || v > hi)
+          return "must be a number in [" + CLI::detail::to_string(lo) + ", " +
+                 CLI::detail::to_string(hi) + "], not '" + s + "'";
+        return {};
+      },
+      "[" + CLI::detail::to_string(lo) + " - " + CLI::detail::to_string(hi) + "]");
+}
+
+// a file or directory name: "" is no name (`--out ''` once meant the default silently)
+const CLI::Validator kNonEmpty(
+    [](std::string& s) -> std::string { return s.empty() ? "must not be empty" : std::string(); },
+    "NAME");
 
 // --memory SIZE: an amount of memory, 512M, 8G, ... (run/memory_budget.hpp)
 const CLI::Validator kMemorySize(
@@ -144,7 +168,8 @@ int main(int argc, char** argv) {
   CLI::App* runc = app.add_subcommand("run", "run an experiment's task sequence (OOPS search)");
   runc->add_option("experiment", experiment, "experiment name (experiments/NAME.toml) or TOML file")
       ->required();
-  runc->add_option("--out", out_dir, "run directory (default: a new directory under runs/)");
+  runc->add_option("--out", out_dir, "run directory (default: a new directory under runs/)")
+      ->check(kNonEmpty);
   runc->add_option("--tasks", max_tasks, "stop after N tasks")->check(kAtLeastOne);
   runc->add_flag("--lsearch", lsearch, "non-incremental LSEARCH baseline: no reuse of solutions");
   runc->add_flag("--quiet,-q", quiet, "no per-task lines");
@@ -159,13 +184,14 @@ int main(int argc, char** argv) {
       "phases with a budget P*T below this many units run unsplit (default 2^20; the results do "
       "not depend on it)";
   runc->add_option("--split-fraction", split_fraction, kSplitFractionHelp)
-      ->check(CLI::Range(1e-12, 1.0));
-  runc->add_option("--split-budget", split_budget, kSplitBudgetHelp)->check(CLI::Range(0.0, 1e30));
+      ->check(finite_range(1e-12, 1.0));
+  runc->add_option("--split-budget", split_budget, kSplitBudgetHelp)
+      ->check(finite_range(0.0, 1e30));
   std::string job_log;
   const char* kJobLogHelp =
       "append what each split phase's jobs cost to this file, one JSON line a half phase (for "
       "oops scaling; docs/cluster.md)";
-  runc->add_option("--job-log", job_log, kJobLogHelp);
+  runc->add_option("--job-log", job_log, kJobLogHelp)->check(kNonEmpty);
   int simulate_workers = 0;
   const char* kSimulateHelp =
       "search each split phase as on N workers, one at a time in virtual time, and write how long "
@@ -183,10 +209,10 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 256));
   resume->add_option("--memory", memory, kMemoryHelp)->check(kMemorySize);
   resume->add_option("--split-fraction", split_fraction, kSplitFractionHelp)
-      ->check(CLI::Range(1e-12, 1.0));
+      ->check(finite_range(1e-12, 1.0));
   resume->add_option("--split-budget", split_budget, kSplitBudgetHelp)
-      ->check(CLI::Range(0.0, 1e30));
-  resume->add_option("--job-log", job_log, kJobLogHelp);
+      ->check(finite_range(0.0, 1e30));
+  resume->add_option("--job-log", job_log, kJobLogHelp)->check(kNonEmpty);
   resume->add_option("--simulate-workers", simulate_workers, kSimulateHelp)
       ->check(CLI::Range(1, 4096));
 
@@ -219,7 +245,8 @@ int main(int argc, char** argv) {
   CLI::App* report =
       app.add_subcommand("report", "write a run directory's report: one self-contained HTML page");
   report->add_option("dir", run_dir, "run directory")->required();
-  report->add_option("--out", report_out, "the HTML file (default: DIR/report.html)");
+  report->add_option("--out", report_out, "the HTML file (default: DIR/report.html)")
+      ->check(kNonEmpty);
 
   RenderArgs ra;
   CLI::App* rend =
@@ -238,9 +265,11 @@ int main(int argc, char** argv) {
   rend->add_option("--max-time", ra.max_time, "time limit in units for --program [100000]")
       ->check(kTimeUnits);
   rend->add_option("--out,-o", ra.opt.png,
-                   "the filmstrip PNG (default for a run: DIR/render/task-K.png)");
+                   "the filmstrip PNG (default for a run: DIR/render/task-K.png)")
+      ->check(kNonEmpty);
   rend->add_option("--video", ra.opt.video,
-                   "also a video of the whole motion: FILE.mp4 or FILE.gif (needs ffmpeg)");
+                   "also a video of the whole motion: FILE.mp4 or FILE.gif (needs ffmpeg)")
+      ->check(kNonEmpty);
   rend->add_option("--width", ra.opt.width, "width of one picture in pixels, 16..8192 [480]");
   rend->add_option("--height", ra.opt.height, "height of one picture in pixels, 16..8192 [320]");
   rend->add_option("--columns", ra.opt.columns, "snapshots a row in the filmstrip [5]");

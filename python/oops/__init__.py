@@ -93,10 +93,16 @@ class Experiment:
 
 
 ExperimentLike = Union[Experiment, str, os.PathLike]
+_PATH = (str, os.PathLike)
 
 
 def _experiment(x: ExperimentLike) -> Any:
-    return x._x if isinstance(x, Experiment) else Experiment(x)._x
+    if isinstance(x, Experiment):
+        return x._x
+    if not isinstance(x, _PATH):
+        raise TypeError("oops: experiment must be an oops.Experiment, a name or a path, not "
+                        f"{type(x).__name__}")
+    return Experiment(x)._x
 
 
 class Run:
@@ -147,6 +153,14 @@ class Run:
 Progress = Callable[[Dict[str, Any]], Any]
 
 
+def _require(function: str, argument: str, value: Any, types: Any, what: str) -> None:
+    """A TypeError naming the argument and what it must be, before a wrong type reaches C++."""
+    # bool is an int to isinstance; no argument here takes True for a number
+    if not isinstance(value, types) or (isinstance(value, bool) and bool not in
+                                        (types if isinstance(types, tuple) else (types,))):
+        raise TypeError(f"oops.{function}: {argument} must be {what}, not {type(value).__name__}")
+
+
 def _progress(callback: Optional[Progress]) -> Optional[Callable[[str], None]]:
     if callback is None:
         return None
@@ -166,6 +180,13 @@ def run(experiment: ExperimentLike, out: Optional[Union[str, os.PathLike]] = Non
         "task", "T", "tests", "time_units"} at most five times a second. An exception it raises
         stops the run (its checkpoint is kept) and is raised again.
     """
+    if out is not None:
+        _require("run", "out", out, _PATH, "a path or None")
+    if tasks is not None:
+        _require("run", "tasks", tasks, int, "an int or None")
+    _require("run", "threads", threads, int, "an int")
+    if progress is not None and not callable(progress):
+        raise TypeError(f"oops.run: progress must be callable or None, not {type(progress).__name__}")
     x = _experiment(experiment)
     dir = _oops.run(x, None if out is None else os.fspath(out), tasks, threads,
                     _progress(progress))
@@ -177,6 +198,13 @@ def resume(dir: Union[str, os.PathLike], tasks: Optional[int] = None, threads: i
     """Continues a stopped run from its checkpoint, as ``oops resume``; returns its Run.
 
     tasks: as in run() (None: the limit the run was started with)."""
+    _require("resume", "dir", dir, _PATH, "a path")
+    if tasks is not None:
+        _require("resume", "tasks", tasks, int, "an int or None")
+    _require("resume", "threads", threads, int, "an int")
+    if progress is not None and not callable(progress):
+        raise TypeError(
+            f"oops.resume: progress must be callable or None, not {type(progress).__name__}")
     d = os.fspath(dir)
     _oops.resume(d, tasks, threads, _progress(progress))
     return Run(d)
@@ -205,6 +233,12 @@ def exec(experiment: ExperimentLike, program: str, instance: Optional[int] = Non
     Returns {"outcome": "solved" | "halted" | "out of time" | "ended", "reason", "time_units",
     "steps", "domain", "instance", "start", ...the domain's results}.
     """
+    _require("exec", "program", program, str, "a str of program text")
+    if instance is not None:
+        _require("exec", "instance", instance, int, "an int or None")
+    if max_time is not None:
+        _require("exec", "max_time", max_time, int, "an int or None")
+    _require("exec", "domain", domain, str, "a str")
     x = _experiment(experiment)
     text = _oops.exec(x, program, None if instance is None else int(instance), domain, trace,
                       10**11 if max_time is None else int(max_time))
@@ -214,6 +248,7 @@ def exec(experiment: ExperimentLike, program: str, instance: Optional[int] = Non
 def instructions(experiment: ExperimentLike, domain: str = "") -> List[Dict[str, Any]]:
     """The instruction table of ``oops instructions``: one dict per token (opcode, name, group,
     pops, pushes, probability in the family's first tasks, cost)."""
+    _require("instructions", "domain", domain, str, "a str")
     return _oops.instructions(_experiment(experiment), domain)
 
 

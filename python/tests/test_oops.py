@@ -231,3 +231,33 @@ def test_the_notebook_runs(tmp_path, monkeypatch):
         if cell.cell_type == "code":
             exec(compile(cell.source, path, "exec"), scope)
     assert len(scope["run"].tasks) == 8 and len(scope["Ts"]) == 8
+
+
+def test_wrong_argument_types_name_the_argument(tmp_path):
+    cases = [
+        (lambda: oops.run("symmetry", out=tmp_path / "a", tasks="3"), r"oops\.run: tasks must be an int"),
+        (lambda: oops.run("symmetry", out=tmp_path / "b", threads=2.0), r"oops\.run: threads must be an int"),
+        (lambda: oops.run("symmetry", out=3), r"oops\.run: out must be a path"),
+        (lambda: oops.run("symmetry", out=tmp_path / "c", tasks=True), r"tasks must be an int"),
+        (lambda: oops.run(42), r"experiment must be an oops\.Experiment, a name or a path, not int"),
+        (lambda: oops.resume(tmp_path / "d", tasks=[1]), r"oops\.resume: tasks must be an int"),
+        (lambda: oops.exec("symmetry", b"c1 \xff c2"), r"oops\.exec: program must be a str.*not bytes"),
+        (lambda: oops.exec("symmetry", "c1", instance="3"), r"oops\.exec: instance must be an int"),
+        (lambda: oops.exec("symmetry", "c1", max_time=1.5), r"oops\.exec: max_time must be an int"),
+        (lambda: oops.instructions("symmetry", domain=None), r"oops\.instructions: domain must be a str"),
+    ]
+    for call, message in cases:
+        with pytest.raises(TypeError, match=message):
+            call()
+    assert not list(tmp_path.iterdir())
+
+
+def test_an_error_about_bytes_that_are_no_utf8_says_what_it_is():
+    # a program text with a byte that is no UTF-8 (surrogateescape gives such a str): the error
+    # names it as an escape instead of arriving empty
+    with pytest.raises(oops.Error) as e:
+        oops.exec("symmetry", "c1 \udcff c2".encode("utf-8", "surrogateescape").decode("latin-1"))
+    assert str(e.value)
+    with pytest.raises(oops.Error, match=r"\\xff|ÿ"):
+        oops.Experiment.from_toml('name = "x"\n[language]\ninstructions = ["c1\\u00ff"]\n'
+                                  '[[tasks]]\ndomain = "symmetry"\ninstances = [1, 1]\n', "x.toml")

@@ -217,3 +217,27 @@ def test_a_python_instruction_that_breaks_the_contract_is_an_error():
         '[[tasks]]\ndomain = "careless"\ninstances = [1, 2]\n', "c.toml")
     with pytest.raises(oops.Error, match="domain careless: instruction: .*a write before x.charge"):
         oops.exec(x, "wrfirst", instance=1)
+
+
+def test_a_goal_test_that_returns_no_bool_is_an_error(tmp_path):
+    class Forgetful:
+        """solved() forgets its return: None, which must not read as False (an endless search)."""
+        name = "forgetful"
+
+        def init(self, tape, n):
+            tape.push(n)
+
+        def solved(self, tape):
+            tape.dp >= 1 and tape.ds(tape.dp) == 2 * tape.n + 1
+
+    oops.register_domain(Forgetful)
+    with pytest.raises(oops.Error, match=r"solved must return True or False.*not NoneType"):
+        oops.run(experiment("forgetful"), out=tmp_path / "n", tasks=1)
+
+
+def test_domain_names_are_one_printable_word():
+    for bad in ["a\x00b", "two\nlines", "tab\there", "esc\x1b[31m", "with space", 'q"uote', ""]:
+        with pytest.raises(oops.Error, match="name"):
+            oops.register_domain(type("Bad", (), {"name": bad, "init": lambda s, t, n: None,
+                                                  "solved": lambda s, t: False}))
+    assert not any("\n" in d or "\x00" in d for d in oops.domains())

@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "core/safe_text.hpp"
+
 namespace oops {
 
 using Value = int64_t;  // a tape cell; arithmetic overflow is illegal use (halts the prefix)
@@ -23,9 +25,16 @@ class Error : public std::runtime_error {
  private:
   static std::string one_line(const std::string& s) {
     std::string r;
-    for (const char c : s) {
+    for (size_t k = 0; k < s.size(); ++k) {
+      const char c = s[k];
       const unsigned char u = static_cast<unsigned char>(c);
-      if (u >= 0x20 && u != 0x7f) {
+      // a message is valid UTF-8 (Python decodes it): a byte outside a well-formed sequence, such
+      // as the \xff of a program text, is written as an escape too
+      const size_t letter = u >= 0x80 ? utf8_letter_length(s, k) : 0;
+      if (letter > 0) {
+        r.append(s, k, letter);
+        k += letter - 1;
+      } else if (u >= 0x20 && u < 0x7f) {
         r += c;
       } else if (c == '\n') {
         r += "\\n";

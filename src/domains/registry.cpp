@@ -1,6 +1,7 @@
 // The registered domains: adding a domain is one line here.
 #include "domains/registry.hpp"
 
+#include "core/safe_text.hpp"
 #include "domains/examples/examples.hpp"
 #include "domains/hanoi/hanoi.hpp"
 #include "domains/snake/snake.hpp"
@@ -23,6 +24,11 @@ const DomainList& domains() { return registered(); }
 void register_domain(std::shared_ptr<const Domain> d) {
   static std::vector<std::shared_ptr<const Domain>> kept;  // domains() holds plain pointers
   if (!d) throw Error("register_domain: no domain");
+  // the name stands in experiment files, run files and messages: one printable word
+  if (d->name().empty() || has_control_character(d->name()) ||
+      d->name().find_first_of(" \"'") != std::string::npos)
+    throw Error("register_domain: '" + d->name() +
+                "' is no domain name (one word without control characters or quotes)");
   if (find_domain(d->name()))
     throw Error("a domain called '" + d->name() + "' is registered already");
   kept.push_back(d);

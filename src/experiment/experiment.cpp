@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "core/files.hpp"
+#include "core/safe_text.hpp"
 #include "experiment/toml.hpp"
 
 namespace oops {
@@ -57,6 +58,34 @@ void check_keys(const toml::table& t, std::initializer_list<const char*> allowed
     bool ok = false;
     for (const char* a : allowed) ok = ok || k.str() == a;
     if (!ok) throw Error(w.at(&v) + ": unknown key '" + std::string(k.str()) + "' in " + what);
+  }
+}
+
+// Every key and string of an experiment is stored in each run directory and shown in run files,
+// plots, reports and terminals, so none may hold a control character (core/safe_text.hpp): a
+// newline in a name once ended a gnuplot string and ran the next line. Program text (the
+// declarations) keeps tabs and line ends, which separate its tokens.
+void refuse_control_characters(const toml::node& n, const Where& w, const std::string& key = "",
+                               bool program_text = false) {
+  auto check = [&](std::string s, const toml::node& at, const std::string& what) {
+    if (program_text)
+      for (char& c : s)
+        if (c == '\t' || c == '\n' || c == '\r') c = ' ';
+    if (has_control_character(s))
+      throw Error(w.at(&at) + ": " + what +
+                  " holds a control character (a line end, tab, escape or the like); an "
+                  "experiment's texts may not");
+  };
+  if (const toml::table* t = n.as_table()) {
+    for (const auto& [k, v] : *t) {
+      const std::string name(k.str());
+      check(name, v, "a key");
+      refuse_control_characters(v, w, name, name == "declare");
+    }
+  } else if (const toml::array* a = n.as_array()) {
+    for (const toml::node& e : *a) refuse_control_characters(e, w, key, program_text);
+  } else if (const auto s = n.value_exact<std::string>()) {
+    check(*s, n, "'" + key + "'");
   }
 }
 
@@ -355,6 +384,7 @@ Experiment parse_experiment(const std::string& text, const std::string& source_n
                             const DomainList& domains, const std::string& dir) {
   Where w{source_name};
   toml::table root = parse_toml(text, source_name);
+  refuse_control_characters(root, w);
   check_keys(root,
              {"name", "description", "language", "limits", "search", "semantics", "tasks", "paper"},
              "the experiment", w);
@@ -377,6 +407,9 @@ Experiment parse_experiment(const std::string& text, const std::string& source_n
   if (!lang) throw Error(w.at(&root) + ": missing table [language]");
   check_keys(*lang, {"instructions", "declare", "pins"}, "[language]", w);
   x.instructions = string_list(*lang, "instructions", w, true);
+  if (x.instructions.empty())
+    throw Error(w.at(lang->get("instructions")) +
+                ": 'instructions' is empty: a language needs at least one instruction to search");
   x.declarations = string_list(*lang, "declare", w, false);
   if (const toml::node* p = lang->get("pins")) {
     const toml::table* pt = p->as_table();

@@ -77,7 +77,9 @@ Video::Video(const std::string& path, int width, int height, int fps)
          {"-vf", "split[a][b];[a]palettegen=stats_mode=diff[p];[b][p]paletteuse", "-f", "gif"})
       args.push_back(a);
   }
-  args.push_back(tmp_);
+  // "file:" makes the name a file's whatever it looks like: "-version.gif" is no option to
+  // ffmpeg, and "a:b.gif" no protocol
+  args.push_back("file:" + tmp_);
 
   int pipefd[2];
   if (::pipe2(pipefd, O_CLOEXEC) != 0)

@@ -18,7 +18,10 @@ void write_file_atomic(const std::string& path, const std::string& text) {
   std::error_code ec;
   if (fs::is_directory(path, ec)) throw Error(path + ": is a directory (give a file name)");
   const std::string tmp = path + ".tmp";
-  int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  // made new, never opened through what is there: a link planted at the temporary name would
+  // otherwise have the write go wherever it points
+  ::unlink(tmp.c_str());
+  int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
   if (fd < 0) throw Error(tmp + ": cannot write (" + std::strerror(errno) + ")");
   // a failure removes the half-written copy: the file at `path` stays as it was
   auto fail = [&](const std::string& what) {

@@ -78,7 +78,7 @@ void write_checkpoint(const std::string& dir, const Experiment& x, const Searche
 nlohmann::json read_checkpoint(const std::string& dir, const Experiment& x) {
   const std::string path = checkpoint_path(dir);
   std::string text;
-  if (!read_file_capped(path, kMaxRunFileBytes, &text))
+  if (!read_file_capped(path, kMaxRunFileBytes, &text, Links::REFUSE))
     throw Error(path + ": cannot read (no checkpoint: was this run started by oops run?)");
   return parse_checkpoint(text, path, x);
 }
@@ -98,6 +98,8 @@ nlohmann::json parse_checkpoint(const std::string& text, const std::string& path
   const std::string sum = j["checksum"];
   j.erase("checksum");
   if (hex64(fnv1a(j.dump())) != sum) throw Error(path + ": corrupted (checksum mismatch)");
+  if (holds_control_character(j))
+    throw Error(path + ": edited (a text holds a control character, which oops never writes)");
   // the header's fields read by their type: value() throws a JSON error on another type (a
   // "format" of 34), get<int>() casts a float or a wider integer (a version 4294967297 became 1)
   auto str = [&](const char* key) {

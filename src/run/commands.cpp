@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 
+#include "core/files.hpp"
 #include "domains/registry.hpp"
 #include "run/exec.hpp"
 #include "run/memory_budget.hpp"
@@ -170,7 +171,7 @@ int cmd_run(const std::string& experiment, bool lsearch, const RunOptions& opt) 
 
 int cmd_resume(const std::string& dir, const RunOptions& opt) {
   Cluster cluster;
-  const std::string copy = dir + "/experiment.toml";
+  const std::string copy = path_below(dir, "experiment.toml");
   if (cluster.rank() > 0)
     return serve_rank(
         cluster,
@@ -209,7 +210,7 @@ int cmd_render(RenderArgs a) {
       render::RenderOptions video_only;
       video_only.video = a.opt.video;
       render::check_outputs(video_only);
-      const std::string out = a.dir + "/render";
+      const std::string out = path_below(a.dir, "render");
       std::error_code ec;
       if (std::filesystem::create_directories(out, ec)) made_folder = out;
       if (ec) throw Error(out + ": cannot create (" + ec.message() + ")");

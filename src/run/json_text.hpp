@@ -18,4 +18,8 @@ bool nested_too_deep(const std::string& text);
 // would take it as one element, or as its members.
 const nlohmann::json& json_array(const nlohmann::json& j, const char* field);
 
+// Whether a key or string anywhere in `j` holds a control character (core/safe_text.hpp): oops
+// writes none, so a run file with one was edited, and its texts would reach terminals and plots.
+bool holds_control_character(const nlohmann::json& j);
+
 }  // namespace oops

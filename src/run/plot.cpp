@@ -13,7 +13,9 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "core/safe_text.hpp"
 #include "core/types.hpp"
+#include "run/scratch_dir.hpp"
 #include "run/summary.hpp"
 
 extern char** environ;
@@ -28,12 +30,10 @@ bool ends_with(const std::string& s, const std::string& tail) {
   return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
 }
 
-// a gnuplot string literal: single quotes take everything literally except '' for '
-std::string quoted(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("''") : std::string(1, c);
-  return out + "'";
-}
+// A gnuplot string literal of a label read from the run directory (the experiment's name, a
+// result's key): reduced to a safe alphabet first, so that no text in summary.json, however it
+// was edited, can end the string and run as a command (docs/reliability.md, "Threat model").
+std::string quoted(const std::string& s) { return "'" + script_safe_label(s) + "'"; }
 
 std::string number(double v) {
   std::ostringstream o;
@@ -226,7 +226,8 @@ void run_gnuplot(const std::string& folder) {
       first = line;
   if (WIFEXITED(status) && WEXITSTATUS(status) == 127)
     throw Error("gnuplot could not be run (Debian: apt-get install gnuplot-nox)");
-  throw Error(folder + "/plots.gp: gnuplot failed" +
+  // the script's folder is removed with the failure: the message names the script by its name
+  throw Error("oops plot: gnuplot failed on its script plots.gp" +
               (first.empty() ? std::string() : ": " + first));
 }
 
@@ -238,7 +239,7 @@ void write_text(const std::string& path, const std::string& text) {
 
 }  // namespace
 
-PlotDrawing::PlotDrawing(const std::string& dir) : dir_(dir) {
+PlotDrawing::PlotDrawing(const std::string& dir, const std::string& scratch_parent) : dir_(dir) {
   const nlohmann::json summary = read_summary(dir);
   const std::string where = dir + "/summary.json";
   if (summary["tasks"].empty()) throw Error(where + ": no tasks to plot");
@@ -246,43 +247,37 @@ PlotDrawing::PlotDrawing(const std::string& dir) : dir_(dir) {
   const Table table = make_table(summary["tasks"], where);
 
   // drawn beside plots/, not in it: a failure leaves no trace, not even an empty plots/
-  folder_ = dir + "/.plots-drawing-" + std::to_string(::getpid());
-  std::error_code ec;
-  fs::remove_all(folder_, ec);  // left by a process of the same number that was killed
-  if (!fs::create_directory(folder_, ec) || ec)
-    throw Error(folder_ + ": cannot create (" + ec.message() + ")");
-  try {
-    write_text(folder_ + "/tasks.tsv", table.tsv);
-    write_text(folder_ + "/plots.gp", script(table, experiment));
-    run_gnuplot(folder_);
-    std::vector<std::pair<std::string, std::string>> made = {
-        {"search.png",
-         "The phase T in which each task was solved (filled: a fresh program, open: a prolongation "
-         "of the previous one) and the number of programs tested."},
-        {"time.png", "Search time per task in the cost model's time units and in wall seconds."}};
-    if (!table.result_keys.empty())
-      made.push_back({table.distances ? "distance.png" : "results.png",
-                      table.distances
-                          ? "The distance each task required and the distance its solution reached."
-                          : "The domain's numeric results per task."});
-    for (const auto& [file, caption] : made) {
-      if (!fs::is_regular_file(folder_ + "/" + file) || fs::file_size(folder_ + "/" + file) == 0)
-        throw Error(folder_ + "/plots.gp: gnuplot wrote no " + file);
-      plots_.push_back({folder_ + "/" + file, caption});
-    }
-  } catch (...) {
-    fs::remove_all(folder_, ec);
-    throw;
+  scratch_ = std::make_unique<ScratchDir>(scratch_parent.empty() ? dir : scratch_parent,
+                                          ".plots-drawing-");
+  const std::string& folder = scratch_->path();
+  write_text(folder + "/tasks.tsv", table.tsv);
+  write_text(folder + "/plots.gp", script(table, experiment));
+  run_gnuplot(folder);
+  std::vector<std::pair<std::string, std::string>> made = {
+      {"search.png",
+       "The phase T in which each task was solved (filled: a fresh program, open: a prolongation "
+       "of the previous one) and the number of programs tested."},
+      {"time.png", "Search time per task in the cost model's time units and in wall seconds."}};
+  if (!table.result_keys.empty())
+    made.push_back({table.distances ? "distance.png" : "results.png",
+                    table.distances
+                        ? "The distance each task required and the distance its solution reached."
+                        : "The domain's numeric results per task."});
+  for (const auto& [file, caption] : made) {
+    if (!fs::is_regular_file(folder + "/" + file) || fs::file_size(folder + "/" + file) == 0)
+      throw Error("oops plot: gnuplot wrote no " + file);
+    plots_.push_back({folder + "/" + file, caption});
   }
 }
 
-PlotDrawing::~PlotDrawing() {
-  std::error_code ec;
-  if (!folder_.empty()) fs::remove_all(folder_, ec);
-}
+PlotDrawing::~PlotDrawing() = default;
 
 std::vector<Plot> PlotDrawing::commit() {
   const std::string plots = dir_ + "/plots";
+  // a plots/ that is a link would put the pictures wherever it points
+  if (is_symlink(plots))
+    throw Error(plots + ": is a symbolic link; oops does not write through one");
+  const std::string& folder_ = scratch_->path();
   std::error_code ec;
   fs::create_directories(plots, ec);
   if (ec) throw Error(plots + ": cannot create (" + ec.message() + ")");

@@ -29,7 +29,7 @@ RunTask load_run_task(const std::string& dir, size_t k) {
   if (!fs::is_directory(dir)) throw Error(dir + ": no such run directory");
   const std::string summary_path = dir + "/summary.json";
   const nlohmann::json summary = read_summary(summary_path);
-  const std::string toml = dir + "/experiment.toml";
+  const std::string toml = path_below(dir, "experiment.toml");
   if (!fs::exists(toml)) throw Error(toml + ": missing (not a run directory?)");
   Experiment x = load_experiment(toml);
   size_t family = 0;

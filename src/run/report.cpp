@@ -105,7 +105,8 @@ std::string base64(const std::string& bytes) {
 
 std::string read_bytes(const std::string& path) {
   std::string bytes;
-  if (!read_file_capped(path, kMaxRunFileBytes, &bytes)) throw Error(path + ": cannot read");
+  if (!read_file_capped(path, kMaxRunFileBytes, &bytes, Links::REFUSE))
+    throw Error(path + ": cannot read");
   return bytes;
 }
 
@@ -186,7 +187,7 @@ struct Media {
 // DIR/render/* pictures and videos (from `oops render`), by file name
 std::vector<Media> render_files(const std::string& dir) {
   std::vector<Media> out;
-  const fs::path folder = fs::path(dir) / "render";
+  const fs::path folder = path_below(dir, "render");
   std::error_code ec;
   if (!fs::is_directory(folder, ec)) return out;
   for (const auto& e : fs::directory_iterator(folder, ec)) {
@@ -227,7 +228,8 @@ std::pair<size_t, int64_t> task_of(const nlohmann::json& t, const std::string& d
   nlohmann::json j;
   try {
     std::string text;
-    if (!read_file_capped(cp, kMaxRunFileBytes, &text)) throw Error(cp + ": cannot read");
+    if (!read_file_capped(cp, kMaxRunFileBytes, &text, Links::REFUSE))
+      throw Error(cp + ": cannot read");
     j = nlohmann::json::parse(text);
     const auto& entry = j.at("search").at("tasks").at(t.at("index").get<size_t>() - 1);
     return {entry.at(0).get<size_t>(), entry.at(1).get<int64_t>()};
@@ -336,7 +338,7 @@ std::string write_report(const std::string& dir, const std::string& out_file) {
   const nlohmann::json summary = read_summary(dir);
   const std::string where = dir + "/summary.json";
   const std::string out = out_file.empty() ? dir + "/report.html" : out_file;
-  const Experiment x = load_experiment(dir + "/experiment.toml");
+  const Experiment x = load_experiment(path_below(dir, "experiment.toml"));
   // the replays first: a program that no longer runs fails the report before anything is drawn
   std::vector<std::string> traces;
   try {
@@ -345,8 +347,13 @@ std::string write_report(const std::string& dir, const std::string& out_file) {
   } catch (const nlohmann::json::exception& e) {
     throw Error(where + ": incomplete (" + e.what() + ")");
   }
-  // drawn aside, and put in place only once the page is written (a failure changes nothing)
-  PlotDrawing drawing(dir);
+  // drawn aside, and put in place only once the page is written (a failure changes nothing); a
+  // report written elsewhere leaves the run directory alone (it may be read-only): the plots are
+  // drawn beside the page, embedded in it, and not kept
+  const std::string out_folder = fs::path(out).parent_path().string();
+  std::error_code ec;
+  const bool beside_run = fs::equivalent(out_folder.empty() ? "." : out_folder, dir, ec);
+  PlotDrawing drawing(dir, beside_run ? dir : out_folder.empty() ? "." : out_folder);
   const std::vector<Plot>& plots = drawing.plots();
   const std::vector<Media> media = render_files(dir);
   const nlohmann::json& exp = summary["experiment"];
@@ -481,7 +488,7 @@ std::string write_report(const std::string& dir, const std::string& out_file) {
     throw Error(where + ": incomplete (" + e.what() + ")");
   }
   write_file_atomic(out, h.str());
-  drawing.commit();
+  if (beside_run) drawing.commit();
   return out;
 }
 

@@ -6,8 +6,10 @@
 #include <unistd.h>
 
 #include <cctype>
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
@@ -21,6 +23,7 @@
 #include "run/job_log.hpp"
 #include "run/memory_budget.hpp"
 #include "run/scorecard.hpp"
+#include "run/scratch_dir.hpp"
 #include "run/summary.hpp"
 #include "run/text.hpp"
 #include "search/mpi.hpp"
@@ -31,16 +34,44 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// DIR/events.jsonl, appended a line at a time; never through a link (a run directory's
+// events.jsonl that links elsewhere would have the run append to the link's target).
+class EventLog {
+ public:
+  explicit EventLog(const std::string& dir) : path_(dir + "/events.jsonl") {
+    fd_ = ::open(path_.c_str(), O_WRONLY | O_APPEND | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0644);
+    if (fd_ < 0 && errno == ELOOP) throw link_refused(path_);
+    if (fd_ < 0) throw Error(path_ + ": cannot write (" + std::strerror(errno) + ")");
+  }
+  ~EventLog() { ::close(fd_); }
+  EventLog(const EventLog&) = delete;
+  EventLog& operator=(const EventLog&) = delete;
+  void append(const std::string& line) {
+    // one write: O_APPEND puts it whole at the end, so a kill cuts at most the last line. A
+    // failed write (a full disk) loses the line, not the run: the checkpoints say where it stands
+    const std::string text = line + "\n";
+    size_t done = 0;
+    while (done < text.size()) {
+      const ssize_t k = ::write(fd_, text.data() + done, text.size() - done);
+      if (k < 0 && errno == EINTR) continue;
+      if (k <= 0) return;
+      done += static_cast<size_t>(k);
+    }
+  }
+
+ private:
+  std::string path_;
+  int fd_ = -1;
+};
+
 class Recorder : public SearchObserver {
  public:
   Recorder(const std::string& dir, const RunOptions& opt, size_t n_tasks)
-      : events_(dir + "/events.jsonl", std::ios::app), opt_(opt), n_tasks_(n_tasks) {
-    if (!events_) throw Error(dir + "/events.jsonl: cannot write");
+      : events_(dir), opt_(opt), n_tasks_(n_tasks) {
     start_ = std::chrono::steady_clock::now();
   }
   void event(nlohmann::json j) {
-    events_ << j.dump() << "\n";
-    events_.flush();
+    events_.append(j.dump());
     tell(j);
   }
   void task_started(const TaskResult& r) override {
@@ -109,7 +140,7 @@ class Recorder : public SearchObserver {
     if (opt_.on_event && !opt_.on_event(j) && stop_request) stop_request();
   }
 
-  std::ofstream events_;
+  EventLog events_;
   RunOptions opt_;
   size_t n_tasks_;
   std::chrono::steady_clock::time_point start_, last_{}, last_told_{};
@@ -131,17 +162,16 @@ std::string dir_name_of(const std::string& name) {
   return d.empty() ? "run" : d;
 }
 
-std::string new_run_dir(const std::string& name) {
-  std::time_t now = std::time(nullptr);
-  char stamp[32];
-  std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::localtime(&now));
+// runs/<name>-<date>-<time>, the k-th name of this second (k = 1, 2, ...)
+std::string default_run_dir(const std::string& name, int k) {
+  static const std::string stamp = [] {
+    std::time_t now = std::time(nullptr);
+    char text[32];
+    std::strftime(text, sizeof text, "%Y%m%d-%H%M%S", std::localtime(&now));
+    return std::string(text);
+  }();
   const std::string base = "runs/" + dir_name_of(name) + "-" + stamp;
-  std::string dir = base;
-  for (int k = 2; fs::exists(dir); ++k) {
-    if (k > 1000) throw Error(base + ": a thousand run directories of this second exist already");
-    dir = base + "-" + std::to_string(k);
-  }
-  return dir;
+  return k == 1 ? base : base + "-" + std::to_string(k);
 }
 
 // Holds an exclusive lock on a run directory while a process drives its run, so that two oops
@@ -149,6 +179,8 @@ std::string new_run_dir(const std::string& name) {
 // kernel drops the lock when the process ends, however it ends (kill -9 included).
 class RunLock {
  public:
+  // Adopts the descriptor of a directory this process has locked already (ScratchDir::release).
+  explicit RunLock(int locked_fd) : fd_(locked_fd) {}
   explicit RunLock(const std::string& dir) {
     fd_ = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
     if (fd_ < 0) throw Error(dir + ": cannot open the run directory");
@@ -225,7 +257,11 @@ class RunLoop : public Recorder {
   void phase_finished(const TaskResult& r, Time T, const SearchStats& st) override {
     Recorder::phase_finished(r, T, st);
     checkpoint();
+    ++phases_ended_;
   }
+  // Whether the run, failed now, leaves anything to keep: a phase searched, or a failure for want
+  // of memory, which a resume with fewer --threads or elsewhere gets past
+  bool worth_keeping() const { return phases_ended_ > 0 || out_of_memory_; }
 
   // Runs tasks until the sequence ends, max_tasks are done, or a stop is requested.
   void loop() {
@@ -240,6 +276,7 @@ class RunLoop : public Recorder {
       } catch (const std::bad_alloc&) {
         // the last checkpoint (this task's last phase boundary) stays as it was
         event({{"event", "run_failed"}, {"reason", "out of memory"}});
+        out_of_memory_ = true;
         throw Error(dir_ + ": out of memory in task " + std::to_string(tasks_.size() + 1) +
                     " (its last checkpoint is kept): oops resume " + dir_ +
                     " with fewer --threads, or where there is more memory");
@@ -296,6 +333,8 @@ class RunLoop : public Recorder {
   Searcher s_;
   nlohmann::json tasks_ = nlohmann::json::array();
   std::optional<JobLogFile> job_log_;
+  size_t phases_ended_ = 0;
+  bool out_of_memory_ = false;
 };
 
 }  // namespace
@@ -305,50 +344,79 @@ int stop_signal() { return g_stop_signal; }
 namespace {
 
 // The --tasks of the last start of the run recorded in DIR/events.jsonl (0: none recorded); lines
-// that are not JSON (a write cut short by a kill) are skipped.
+// that are not JSON (a write cut short by a kill) are skipped, but a start whose max_tasks is no
+// count is an error: taken as "no limit", it would run on past what was asked.
 size_t max_tasks_started_with(const std::string& dir) {
+  const std::string path = dir + "/events.jsonl";
   std::string text;
-  if (!read_file_capped(dir + "/events.jsonl", kMaxRunFileBytes, &text)) return 0;
+  if (!read_file_capped(path, kMaxRunFileBytes, &text, Links::REFUSE)) return 0;
   std::istringstream in(text);
-  size_t n = 0;
+  size_t n = 0, line_number = 0;
   for (std::string line; std::getline(in, line);) {
+    ++line_number;
     const nlohmann::json e = nlohmann::json::parse(line, nullptr, false);
-    if (!e.is_object() || !e.contains("max_tasks") || !e["max_tasks"].is_number_unsigned())
-      continue;
-    const std::string kind = e.value("event", "");
-    if (kind == "run_started" || kind == "run_restarted") n = e["max_tasks"].get<size_t>();
+    if (!e.is_object() || !e.contains("event") || !e["event"].is_string()) continue;
+    const std::string kind = e["event"].get<std::string>();
+    if (kind != "run_started" && kind != "run_restarted") continue;
+    try {
+      n = exact_integer<size_t>(e.contains("max_tasks") ? e["max_tasks"] : nlohmann::json(),
+                                "max_tasks");
+    } catch (const Error& err) {
+      throw Error(path + ":" + std::to_string(line_number) + ": " + kind + ": " + err.what());
+    }
   }
   return n;
 }
 
-// Whether `dir` holds nothing but what a first write that was cut leaves: experiment.toml.tmp and
-// the experiment's data files (written before experiment.toml), or their .tmp files. The .tmp
-// files are removed; the data files are written again. A run killed between its first write's
-// open and the rename of experiment.toml kept nothing else, and no command could use such a
-// directory again otherwise (resume finds no experiment.toml, run a directory not empty).
-bool empty_but_a_cut_write(const std::string& dir, const Experiment& x) {
-  std::vector<fs::path> leftovers;
+// A new run directory, made whole: its data files and experiment.toml are written in a locked
+// ScratchDir beside it, which is then renamed to `dir` (absent or empty). So no instant leaves a
+// `dir` that neither resume nor a new run can take: before the rename there is no run there, after
+// it there is one that resume continues (or starts again, before its first checkpoint). Two
+// processes that make one `dir` at once: the first rename wins; the other is refused (or, for a
+// default name, takes the next). Returns the directory's path and its lock.
+std::pair<std::string, std::unique_ptr<RunLock>> make_run_dir(const Experiment& x,
+                                                              const std::string& out_dir) {
+  const bool named = !out_dir.empty();
+  std::string dir = named ? out_dir : default_run_dir(x.name, 1);
+  while (dir.size() > 1 && dir.back() == '/') dir.pop_back();
+  const auto refused = [&] {
+    return Error(dir + ": already exists and is not empty (choose another --out, or oops resume " +
+                 dir + ")");
+  };
   std::error_code ec;
-  for (auto e = fs::recursive_directory_iterator(dir, ec); !ec && e != fs::end(e);
-       e.increment(ec)) {
-    const std::string rel = fs::relative(e->path(), dir).generic_string();
-    if (e->is_directory()) {
-      bool holds_data = false;  // a folder of a data file's path
-      for (const DataFile& f : x.data_files)
-        holds_data = holds_data || fs::path(f.path).generic_string().rfind(rel + "/", 0) == 0;
-      if (!holds_data) return false;
-      continue;
-    }
-    bool cut = rel == "experiment.toml.tmp";
-    for (const DataFile& f : x.data_files)
-      cut = cut || rel == fs::path(f.path).generic_string() ||
-            rel == fs::path(f.path).generic_string() + ".tmp";
-    if (!cut) return false;
-    if (rel.size() > 4 && rel.substr(rel.size() - 4) == ".tmp") leftovers.push_back(e->path());
+  // refused before anything is written (the rename would refuse it too, after the writes)
+  if (named && fs::exists(dir, ec) &&
+      !(fs::is_directory(fs::symlink_status(dir, ec)) && fs::is_empty(dir, ec)))
+    throw fs::is_directory(dir, ec) && !is_symlink(dir)
+        ? refused()
+        : Error(dir + ": exists and is not a directory");
+  const std::string parent = fs::path(dir).parent_path().string();
+  if (!parent.empty()) {
+    fs::create_directories(parent, ec);
+    if (ec) throw Error(parent + ": cannot create (" + ec.message() + ")");
   }
-  if (ec) return false;
-  for (const fs::path& p : leftovers) fs::remove(p, ec);
-  return !ec;
+  ScratchDir scratch(parent.empty() ? "." : parent, ".oops-new-");
+  for (const DataFile& f : x.data_files) {
+    const fs::path p = fs::path(scratch.path()) / f.path;
+    fs::create_directories(p.parent_path(), ec);
+    if (ec) throw Error(p.parent_path().string() + ": cannot create (" + ec.message() + ")");
+    write_file_atomic(p.string(), f.text);
+  }
+  write_file_atomic(scratch.path() + "/experiment.toml", x.text);
+  for (int k = 2; !scratch.move_to(dir); ++k) {
+    if (named) throw refused();
+    if (k > 1000) throw Error(dir + ": a thousand run directories of this second exist already");
+    dir = default_run_dir(x.name, k);
+  }
+  return {dir, std::make_unique<RunLock>(scratch.release())};
+}
+
+// What can fail as the first task starts fails here, before anything is written: a domain's
+// world for its first instance (a robot that does not land and rest, or that explodes).
+void check_first_task(const Experiment& x) {
+  const std::vector<Task> tasks = x.tasks();
+  if (tasks.empty()) return;
+  x.families[tasks.front().family].domain->make_world(tasks.front().instance);
 }
 
 }  // namespace
@@ -356,36 +424,35 @@ bool empty_but_a_cut_write(const std::string& dir, const Experiment& x) {
 std::string run_experiment(const Experiment& x, const RunOptions& opt) {
   check_memory(x, estimate_memory(x, opt.threads, opt.max_tasks),
                opt.memory_budget);  // before anything is written
-  std::string dir = opt.out_dir.empty() ? new_run_dir(x.name) : opt.out_dir;
-  if (fs::exists(dir) && !fs::is_empty(dir) && !empty_but_a_cut_write(dir, x))
-    throw Error(dir + ": already exists and is not empty (choose another --out, or oops resume " +
-                dir + ")");
+  check_first_task(x);
   std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) throw Error(dir + ": cannot create (" + ec.message() + ")");
-  RunLock lock(dir);
-  // the data files first: a directory with experiment.toml is a run that resume can load
-  for (const DataFile& f : x.data_files) {
-    const fs::path p = fs::path(dir) / f.path;
-    fs::create_directories(p.parent_path(), ec);
-    if (ec) throw Error(p.parent_path().string() + ": cannot create (" + ec.message() + ")");
-    write_file_atomic(p.string(), f.text);
+  const bool existed = !opt.out_dir.empty() && fs::is_directory(opt.out_dir, ec);
+  auto [dir, lock] = make_run_dir(x, opt.out_dir);
+  std::optional<RunLoop> run;
+  try {
+    run.emplace(x, dir, opt);
+    // max_tasks: what a resume needs if the run stops before its first checkpoint
+    run->event({{"event", "run_started"},
+                {"experiment", x.name},
+                {"tasks", x.tasks().size()},
+                {"max_tasks", opt.max_tasks}});
+    run->loop();
+  } catch (...) {
+    // a run that failed before its first phase ended searched nothing worth keeping: what it
+    // made goes, as if the command had failed before it began
+    if (!run || !run->worth_keeping()) {
+      run.reset();
+      fs::remove_all(dir, ec);
+      if (existed) fs::create_directory(dir, ec);
+    }
+    throw;
   }
-  write_file_atomic(dir + "/experiment.toml", x.text);
-
-  RunLoop run(x, dir, opt);
-  // max_tasks: what a resume needs if the run stops before its first checkpoint
-  run.event({{"event", "run_started"},
-             {"experiment", x.name},
-             {"tasks", x.tasks().size()},
-             {"max_tasks", opt.max_tasks}});
-  run.loop();
   return dir;
 }
 
 void resume_experiment(const std::string& dir, const RunOptions& opt) {
   if (!fs::is_directory(dir)) throw Error(dir + ": no such run directory");
-  const std::string copy = dir + "/experiment.toml";
+  const std::string copy = path_below(dir, "experiment.toml");
   if (!fs::exists(copy)) throw Error(copy + ": missing (not a run directory?)");
   RunLock lock(dir);
   Experiment x = load_experiment(copy);

@@ -158,7 +158,7 @@ nlohmann::json read_summary(const std::string& dir) {
   const std::string path = dir + "/summary.json";
   if (!fs::is_directory(dir)) throw Error(dir + ": no such run directory");
   std::string text;
-  if (!read_file_capped(path, kMaxRunFileBytes, &text))
+  if (!read_file_capped(path, kMaxRunFileBytes, &text, Links::REFUSE))
     throw Error(path + ": cannot read (not a run directory, or no task finished yet?)");
   return parse_summary(text, path);
 }
@@ -176,6 +176,8 @@ nlohmann::json parse_summary(const std::string& text, const std::string& path) {
   if (!j.is_object() || !j.contains("experiment") || !j["experiment"].is_object() ||
       !j.contains("tasks") || !j["tasks"].is_array())
     throw Error(path + ": incomplete (no 'experiment' object or 'tasks' array)");
+  if (holds_control_character(j))
+    throw Error(path + ": edited (a text holds a control character, which oops never writes)");
   // and the integers, where present: the readers take them with get<integer>(), which casts a
   // float (1e300 as an int64 is undefined behaviour)
   auto integers = [&](const nlohmann::json& o, std::initializer_list<const char*> keys,
@@ -216,7 +218,7 @@ void show_run(const std::string& dir, std::FILE* out) {
   nlohmann::json j = read_summary(dir);
   // the published facts from the run's own copy of its experiment, read before anything is
   // printed, so that a broken copy prints nothing but its error
-  const std::string copy = dir + "/experiment.toml";
+  const std::string copy = path_below(dir, "experiment.toml");
   const bool has_copy = fs::exists(copy);
   const std::vector<PaperFact> facts =
       has_copy ? load_experiment(copy).paper : std::vector<PaperFact>{};

@@ -274,6 +274,21 @@ void Searcher::restore(const SearchState& st) {
       bad("task instance " + std::to_string(t.instance) + ": " + e.what());
     }
   }
+  // the experiment's own sequence: its tasks in order, then only what an adaptive last family
+  // appends, inside that family's instances (a forged [0, 31] for symmetry's 1..30 was searched)
+  const std::vector<Task> declared = x_.tasks();
+  for (size_t k = 0; k < st.tasks.size(); ++k) {
+    const Task& t = st.tasks[k];
+    const TaskFamily& f = x_.families[t.family];
+    const bool ok = k < declared.size()
+                        ? t.family == declared[k].family && t.instance == declared[k].instance
+                        : !declared.empty() && t.family == declared.back().family &&
+                              f.domain->adaptive() && t.instance >= f.first && t.instance <= f.last;
+    if (!ok)
+      bad("task " + std::to_string(k + 1) + " (instance " + std::to_string(t.instance) +
+          ") is not the experiment's task " + std::to_string(k + 1));
+  }
+  if (st.tasks.size() < declared.size()) bad("the task list is shorter than the experiment's");
   const SearchStats& a = st.stats;
   const SearchStats& b = st.task_stats;
   // a run stays far below 2^62 time units (2^44 is days of search); counters beyond could

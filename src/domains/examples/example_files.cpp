@@ -3,6 +3,7 @@
 #include <charconv>
 #include <limits>
 
+#include "core/safe_text.hpp"
 #include "domains/examples/examples.hpp"
 
 namespace oops {
@@ -12,12 +13,8 @@ namespace {
 // A line's values are few; deeper nesting is a mistake, refused before it is built.
 constexpr int kMaxJsonDepth = 3;
 
-// printable for a message: control bytes would break its one line
-std::string shown(const std::string& s) {
-  std::string out;
-  for (char c : s) out += static_cast<unsigned char>(c) < 0x20 ? '?' : c;
-  return out.size() > 40 ? out.substr(0, 40) + "..." : out;
-}
+// a short, printable excerpt for a message: nothing more of a data file is ever quoted
+std::string shown(const std::string& s) { return printable_excerpt(s); }
 
 std::string shown(const nlohmann::json& v) {
   return shown(v.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));

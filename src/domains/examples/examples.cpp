@@ -70,7 +70,8 @@ std::vector<Example> examples_from_file(const std::string& name, const std::stri
     throw Error("examples option 'file' = '" + name + "' must end in .jsonl or .csv");
   const std::string path = (fs::path(experiment_dir) / rel).string();
   std::string text;
-  if (!read_file_capped(path, kMaxExperimentFileBytes, &text))
+  refuse_links_below(experiment_dir, rel.string());
+  if (!read_file_capped(path, kMaxExperimentFileBytes, &text, Links::REFUSE))
     throw Error(path + ": cannot read (" + std::strerror(errno) + ")");
   files->push_back({rel.generic_string(), text});
   return ext == ".jsonl" ? examples_from_jsonl(text, path) : examples_from_csv(text, path);

@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "core/files.hpp"
 #include "machine/exec.hpp"
 
 namespace oops {
@@ -132,8 +133,12 @@ std::string find_model(const std::string& name) {
     tries.push_back(base / name);
     tries.push_back(base / (name + ".xml"));
   }
-  for (const fs::path& p : tries)
-    if (fs::is_regular_file(p)) return p.string();
+  for (const fs::path& p : tries) {
+    if (!fs::is_regular_file(p)) continue;
+    // a model is named by an experiment file, which may come from someone else
+    if (fs::is_symlink(p)) throw link_refused(p.string());
+    return p.string();
+  }
   const bool xml = name.size() > 4 && name.compare(name.size() - 4, 4, ".xml") == 0;
   throw Error("no snake model '" + name + "' (not a file, and no models/" + name +
               (xml ? "" : ".xml") + ")");

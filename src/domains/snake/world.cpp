@@ -13,6 +13,7 @@
 #include <unordered_map>
 
 #include "core/files.hpp"
+#include "core/safe_text.hpp"
 #include "core/types.hpp"
 
 namespace oops::snake {
@@ -58,7 +59,7 @@ std::string load_error(const std::string& path, const char* err) {
   }
   return path + (line > 0 ? ":" + std::to_string(line) : std::string()) +
          ": cannot load the MuJoCo model: " +
-         (text.empty() ? std::string("no reason given") : text);
+         (text.empty() ? std::string("no reason given") : printable_excerpt(text, 300));
 }
 
 // The line of the element <TAG ... name="NAME"> (TAG one of `tags`) in the MJCF text, or 0 if it
@@ -172,6 +173,15 @@ std::shared_ptr<const Robot> Robot::load(const std::string& path, const RobotPar
                                   : std::numeric_limits<double>::infinity());
   }
   if (m->na != 0) fail("actuators with activation state are not supported");
+  // a step of no time never comes to rest, and the search would run on without a solution
+  if (!(m->opt.timestep > 0) || !std::isfinite(m->opt.timestep))
+    fail("the timestep must be a positive number of seconds (<option timestep=\"...\">), not " +
+             std::to_string(m->opt.timestep),
+         text.find("timestep=") == std::string::npos
+             ? 0
+             : 1 + static_cast<long>(
+                       std::count(text.begin(),
+                                  text.begin() + static_cast<long>(text.find("timestep=")), '\n')));
   if (tumble == Tumble::HINGES && r->watched_hinge_.empty())
     fail(
         "tumble = \"hinges\" watches the actuated hinges, and this robot has none (choose "
