@@ -14,6 +14,7 @@
 #include "machine/tape.hpp"
 #include "run/memory_budget.hpp"
 #include "run/run.hpp"
+#include "scratch.hpp"
 #include "search/memory.hpp"
 #include "shell.hpp"
 
@@ -21,7 +22,9 @@ namespace oops {
 namespace {
 
 namespace fs = std::filesystem;
+using oops_test::listing;
 using oops_test::run_shell;
+using oops_test::Scratch;
 using oops_test::ShellResult;
 
 const std::string kOops = OOPS_BINARY;
@@ -41,31 +44,6 @@ std::string where(const std::string& file, const std::string& text, const std::s
   const size_t at = text.find("\n" + key + " = ");
   const long line = std::count(text.begin(), text.begin() + static_cast<long>(at), '\n') + 2;
   return file + ":" + std::to_string(line) + ": [limits] " + key + " = " + value;
-}
-
-// A scratch directory, removed at the end.
-struct Scratch {
-  explicit Scratch(const std::string& tag)
-      : path(fs::temp_directory_path() /
-             ("oops-bounds-" + tag + "-" + std::to_string(::getpid()))) {
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~Scratch() { fs::remove_all(path); }
-  std::string file(const std::string& name, const std::string& text) const {
-    const std::string p = (path / name).string();
-    std::ofstream(p) << text;
-    return p;
-  }
-  fs::path path;
-};
-
-// Every file and folder under `dir` with its size: what a failed command must not change.
-std::map<std::string, uintmax_t> listing(const std::string& dir) {
-  std::map<std::string, uintmax_t> out;
-  for (const auto& e : fs::recursive_directory_iterator(dir))
-    out[fs::relative(e.path(), dir).string()] = e.is_regular_file() ? e.file_size() : 0;
-  return out;
 }
 
 TEST(Bounds, TheEstimateCountsEveryCellOfEveryTape) {

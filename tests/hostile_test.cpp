@@ -18,43 +18,20 @@
 #include "comparable_summary.hpp"
 #include "core/safe_text.hpp"
 #include "domains/registry.hpp"
+#include "scratch.hpp"
 #include "shell.hpp"
 
 namespace oops {
 namespace {
 
 namespace fs = std::filesystem;
+using oops_test::listing;
 using oops_test::run_shell;
+using oops_test::Scratch;
 using oops_test::ShellResult;
+using oops_test::slurp;
 
 const std::string kOops = OOPS_BINARY;
-
-// A scratch folder, removed afterwards; commands run with it as their working directory.
-struct Scratch {
-  explicit Scratch(const std::string& tag)
-      : path(fs::temp_directory_path() /
-             ("oops-hostile-" + tag + "-" + std::to_string(::getpid()))) {
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~Scratch() { fs::remove_all(path); }
-  std::string file(const std::string& name, const std::string& text) const {
-    const fs::path p = path / name;
-    fs::create_directories(p.parent_path());
-    std::ofstream(p, std::ios::binary) << text;
-    return p.string();
-  }
-  // `cmd` run in this folder, stderr with stdout
-  ShellResult sh(const std::string& cmd) const {
-    return run_shell("cd '" + path.string() + "' && { " + cmd + "; } 2>&1");
-  }
-  fs::path path;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
 
 // symmetry.toml with its name line replaced by `name_line`, cut to `tasks` tasks of its family
 std::string symmetry_named(const std::string& name_line) {
@@ -62,14 +39,6 @@ std::string symmetry_named(const std::string& name_line) {
   const size_t at = t.find("name = \"symmetry\"");
   t.replace(at, std::string("name = \"symmetry\"").size(), name_line);
   return t;
-}
-
-// The listing of a folder, names and sizes: what a refused command must leave as it was.
-std::map<std::string, uintmax_t> listing(const fs::path& dir) {
-  std::map<std::string, uintmax_t> out;
-  for (const auto& e : fs::recursive_directory_iterator(dir))
-    out[fs::relative(e.path(), dir).string()] = e.is_regular_file() ? e.file_size() : 0;
-  return out;
 }
 
 // 1. The published reproducer: a newline in the name ended a gnuplot string and ran the next line.
