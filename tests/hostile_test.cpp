@@ -7,8 +7,10 @@
 #include <signal.h>
 #include <sys/file.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -264,15 +266,22 @@ TEST(Hostile, AKillAtAnyInstantOfTheStartLosesNothing) {
   const nlohmann::json want =
       oops_test::comparable(nlohmann::json::parse(slurp(s.path / "ref/summary.json")));
   const std::string d = (s.path / "K").string();
+  // kills every 1.5 ms at first, then ever further apart, until one comes after the run ended:
+  // the whole start is covered however fast this machine (or a sanitizer build) is
   int absent = 0, present = 0;
-  for (int us = 0; us <= 30000; us += 1500) {
+  bool ended_first = false;
+  for (int us = 0, k = 0; !ended_first && k < 120; ++k, us += std::max(1500, us / 8)) {
     fs::remove_all(d);
     const pid_t pid =
         oops_test::spawn_quiet({kOops, "run", "symmetry", "--tasks", "3", "-q", "--out", d});
     ASSERT_GE(pid, 0);
     std::this_thread::sleep_for(std::chrono::microseconds(us));
-    kill(pid, SIGKILL);
-    oops_test::wait_for(pid);
+    int status = 0;
+    ended_first = waitpid(pid, &status, WNOHANG) == pid;
+    if (!ended_first) {
+      kill(pid, SIGKILL);
+      oops_test::wait_for(pid);
+    }
     const bool there = fs::exists(d);
     (there ? present : absent) += 1;
     const ShellResult r =
@@ -282,9 +291,11 @@ TEST(Hostile, AKillAtAnyInstantOfTheStartLosesNothing) {
               want)
         << us;
   }
+  EXPECT_TRUE(ended_first);
   for (const auto& e : fs::directory_iterator(s.path))
     EXPECT_NE(e.path().filename().string().rfind(".oops-new-", 0), 0u) << e.path();
-  EXPECT_GT(present, 0);  // the kills fell on both sides of the directory's appearance
+  EXPECT_GT(absent, 0);  // the kills fell on both sides of the directory's appearance
+  EXPECT_GT(present, 0);
 }
 
 // 6. A run that fails before it has searched anything leaves no run directory (or the empty one
