@@ -223,6 +223,18 @@ class PythonDomain final : public Domain {
   }
   std::string name() const override { return name_; }
   std::vector<DomainInstruction> instructions() const override { return instructions_; }
+  GoalTiming goal_timing() const override { return goal_timing_; }
+  // Takes the object's `goal_at`: "every_instruction" (a state goal, the default) or "end" (a
+  // function's answer, tested where the program ends).
+  void take_goal_timing() {
+    py::handle obj(obj_);
+    if (!py::hasattr(obj, "goal_at")) return;
+    const py::object v = obj.attr("goal_at");
+    const std::string s = py::isinstance<py::str>(v) ? v.cast<std::string>() : std::string();
+    if (s != "end" && s != "every_instruction")
+      throw Error("domain " + name_ + ": goal_at must be \"every_instruction\" or \"end\"");
+    goal_timing_ = s == "end" ? GoalTiming::AT_END : GoalTiming::AFTER_EVERY_INSTRUCTION;
+  }
   // Takes the object's `instructions`: (name, function, pops, pushes, help) each, a slot each.
   void take_instructions() {
     py::handle obj(obj_);
@@ -390,6 +402,7 @@ class PythonDomain final : public Domain {
   std::string name_;
   PyObject* obj_;
   std::vector<DomainInstruction> instructions_;
+  GoalTiming goal_timing_ = GoalTiming::AFTER_EVERY_INSTRUCTION;
   mutable std::set<std::string> reasons_;
   mutable std::mutex mutex_;
   mutable std::string failure_;
@@ -430,6 +443,7 @@ void register_python_domain(const std::string& name, py::object obj) {
   if (find_domain(name)) throw Error("a domain called '" + name + "' is registered already");
   auto d = std::make_shared<PythonDomain>(name, obj);
   d->take_instructions();
+  d->take_goal_timing();
   register_domain(d);
   python_domains().push_back(d.get());
 }

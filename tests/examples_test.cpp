@@ -134,21 +134,92 @@ TEST(Examples, StackDsPutsInputsAndOutputsOnDs) {
 }
 
 TEST(Examples, TheInterpreterLoopChargesWhatSolvedCharges) {
-  // "by2 inc" on 10 -> 21, exact: after by2 the depth is right and the top is wrong (1 unit),
-  // after inc the top matches (1 unit); with the two instructions, 4 units
-  const Experiment x = parse_experiment(
-      experiment_text("exact_stack = true\nexamples = [{ in = 10, out = 21 }]", 1), "inline");
+  // tested after every instruction: "by2 inc" on 10 -> 21, exact: after by2 the depth is right
+  // and the top is wrong (1 unit), after inc the top matches (1 unit); with the two
+  // instructions, 4 units
+  const Experiment x =
+      parse_experiment(experiment_text("goal_at = \"every_instruction\"\nexact_stack = true\n"
+                                       "examples = [{ in = 10, out = 21 }]",
+                                       1),
+                       "inline");
   const ExecOutcome o = execute_programs(x, {"by2 inc"}, 0, 1, 1000);
   EXPECT_EQ(o.stop, Stop::SOLVED);
   EXPECT_EQ(o.time_units, 4);
   // on Ds, with no inputs: the four instructions, then the tests after c2 (Ds empty: 1), toD
   // (the top matches, the entry below is missing: 1), c2 (1) and toD (both match: 2)
-  const Experiment y = parse_experiment(
-      experiment_text("stack = \"Ds\"\nexamples = [{ in = [], out = [2, 2] }]", 1), "inline");
+  const Experiment y =
+      parse_experiment(experiment_text("goal_at = \"every_instruction\"\nstack = \"Ds\"\n"
+                                       "examples = [{ in = [], out = [2, 2] }]",
+                                       1),
+                       "inline");
   const ExecOutcome p = execute_programs(y, {"c2 toD c2 toD"}, 0, 1, 1000);
   EXPECT_EQ(p.stop, Stop::SOLVED);
   EXPECT_EQ(p.time_units, 4 + 1 + 1 + 1 + 2);
   EXPECT_EQ(p.results["Ds"], (std::vector<Value>{2, 2}));
+  // tested at the end (the default): the instructions, then one test where the program asks for
+  // its next token, charged as after an instruction
+  const Experiment xe = parse_experiment(
+      experiment_text("exact_stack = true\nexamples = [{ in = 10, out = 21 }]", 1), "inline");
+  const ExecOutcome oe = execute_programs(xe, {"by2 inc"}, 0, 1, 1000);
+  EXPECT_EQ(oe.stop, Stop::SOLVED);
+  EXPECT_EQ(oe.time_units, 2 + 1);
+  const Experiment ye = parse_experiment(
+      experiment_text("stack = \"Ds\"\nexamples = [{ in = [], out = [2, 2] }]", 1), "inline");
+  const ExecOutcome pe = execute_programs(ye, {"c2 toD c2 toD"}, 0, 1, 1000);
+  EXPECT_EQ(pe.stop, Stop::SOLVED);
+  EXPECT_EQ(pe.time_units, 4 + 2);
+  // a budget one unit short of the end test: out of time, not solved
+  EXPECT_EQ(execute_programs(ye, {"c2 toD c2 toD"}, 0, 1, 5).stop, Stop::INTERRUPT);
+}
+
+// A function's answer is what it leaves at its end: passing through the expected value, or
+// counting until the test would stop it, solves nothing; returning from the main program ends it.
+TEST(Examples, AFunctionIsJudgedByWhatItLeavesAtItsEnd) {
+  const Experiment x =
+      parse_experiment(experiment_text("examples = [{ in = 5, out = 7 }]", 1), "inline");
+  // 5 -> 6 -> 7 -> 8: passes 7 on the way
+  EXPECT_NE(execute_programs(x, {"inc inc inc"}, 0, 1, 1000).stop, Stop::SOLVED);
+  EXPECT_EQ(execute_programs(x, {"inc inc"}, 0, 1, 1000).stop, Stop::SOLVED);
+  // the same reading after every instruction says solved for the first
+  const Experiment every = parse_experiment(
+      experiment_text("goal_at = \"every_instruction\"\nexamples = [{ in = 5, out = 7 }]", 1),
+      "inline");
+  EXPECT_EQ(execute_programs(every, {"inc inc inc"}, 0, 1, 1000).stop, Stop::SOLVED);
+  // a declared program that returns from the main program ends it there: right, or a halt
+  const Language lang = x.language();
+  std::string t = experiment_text("examples = [{ in = 5, out = 7 }]", 1);
+  const std::string list_end = "\"toD\", \"fromD\"]";
+  t.replace(t.find(list_end), list_end.size(), "\"toD\", \"fromD\", \"ret\"]");
+  const Experiment r = parse_experiment(t, "inline");
+  EXPECT_EQ(execute_programs(r, {"inc inc ret inc"}, 0, 1, 1000).stop, Stop::SOLVED);
+  const ExecOutcome wrong = execute_programs(r, {"inc ret inc"}, 0, 1, 1000);
+  EXPECT_EQ(wrong.stop, Stop::HALT);
+  EXPECT_NE(std::string(wrong.reason).find("returned without the expected answer"),
+            std::string::npos);
+}
+
+// The search finds programs that end right on every example of the family at once (the examples
+// experiments shipped: 2n + 1, 2^n, n^2, the triangle numbers), and each is right on examples it
+// never saw.
+TEST(Examples, TheSearchFindsProgramsThatEndRightOnEveryExample) {
+  for (const auto& [name, want] : std::vector<std::pair<std::string, std::string>>{
+           {"examples-affine", "by2 inc"}, {"examples-square", "up mul"}}) {
+    const Experiment x = load_experiment(name);
+    Searcher s(x);
+    std::vector<TaskResult> r;
+    while (!s.finished()) r.push_back(s.solve_next());
+    ASSERT_FALSE(r.empty()) << name;
+    for (const TaskResult& t : r) EXPECT_TRUE(t.solved) << name << " " << t.index;
+    EXPECT_EQ(x.language().format(r.back().program), want) << name;
+  }
+  // right on inputs beyond the examples
+  const Experiment unseen = parse_experiment(
+      experiment_text("exact_stack = true\nexamples = [{ in = 1000, out = 2001 }, { in = -7, out = "
+                      "-13 }]",
+                      2),
+      "inline");
+  for (int64_t n : {1, 2})
+    EXPECT_EQ(execute_programs(unseen, {"by2 inc"}, 0, n, 100).stop, Stop::SOLVED);
 }
 
 TEST(Examples, InlineJsonlAndCsvGiveTheSameExamples) {
@@ -288,9 +359,11 @@ TEST(Examples, SearchFindsTheGeneralAffineProgram) {
 // program for both, which takes many tokens, so a prolongation of the first program (up div:
 // 15 / 15) wins; the newest ring takes the fresh one-token c1, which leaves [1] on example 1 too.
 TEST(Examples, NewestVariantTestsFreshProgramsOnTheNewestExampleOnly) {
-  const std::string ex = "exact_stack = true\nexamples = [{ out = 15 }, { out = 1 }]";
-  auto run = [&](const std::string& variant) {
-    const Experiment x = parse_experiment(experiment_text(ex, 2, variant), "inline");
+  // the state reading of the goal: the variants are about tasks solved at some moment
+  const std::string ex =
+      "goal_at = \"every_instruction\"\nexact_stack = true\nexamples = [{ out = 15 }, { out = 1 }]";
+  auto run = [&](const std::string& variant, const std::string& options) {
+    const Experiment x = parse_experiment(experiment_text(options, 2, variant), "inline");
     Searcher s(x);
     std::vector<TaskResult> r;
     while (!s.finished()) r.push_back(s.solve_next());
@@ -299,13 +372,18 @@ TEST(Examples, NewestVariantTestsFreshProgramsOnTheNewestExampleOnly) {
     EXPECT_EQ(execute_programs(x, {program}, 0, 2, 1000).stop, Stop::SOLVED) << program;
     return std::pair(r.back(), execute_programs(x, {program}, 0, 1, 1000).stop);
   };
-  const auto [universal, universal_on_1] = run("universal");
+  const auto [universal, universal_on_1] = run("universal", ex);
   EXPECT_EQ(universal.search, "prolongation");
   EXPECT_EQ(universal_on_1, Stop::SOLVED);
-  const auto [newest, newest_on_1] = run("newest");
+  const auto [newest, newest_on_1] = run("newest", ex);
   EXPECT_EQ(newest.search, "fresh");
   EXPECT_EQ(newest.program.size(), 1u);
   EXPECT_NE(newest_on_1, Stop::SOLVED);
+  // a function (goal at the end) is searched on every example so far in both halves, whatever
+  // the variant: its program ends right on example 1 too (inc, 3 -> 4, would not)
+  const std::string function = "examples = [{ in = 2, out = 4 }, { in = 3, out = 4 }]";
+  const auto [newest_f, newest_f_on_1] = run("newest", function);
+  EXPECT_EQ(newest_f_on_1, Stop::SOLVED);
 }
 
 TEST(Examples, RunDirectoryKeepsTheDataFileForResume) {

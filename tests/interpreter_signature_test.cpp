@@ -39,6 +39,7 @@ class Forward : public Domain {
   void check_instance(int64_t n) const override { d_->check_instance(n); }
   void init(Tape& tp, int64_t n) const override { d_->init(tp, n); }
   bool solved(const Tape& tp, Time* cost) const override { return d_->solved(tp, cost); }
+  GoalTiming goal_timing() const override { return d_->goal_timing(); }
 
  private:
   const Domain* d_;

@@ -26,6 +26,7 @@ class Forward : public Domain {
   void check_instance(int64_t n) const override { d_->check_instance(n); }
   void init(Tape& tp, int64_t n) const override { d_->init(tp, n); }
   bool solved(const Tape& tp, Time* cost) const override { return d_->solved(tp, cost); }
+  GoalTiming goal_timing() const override { return d_->goal_timing(); }
 
  private:
   const Domain* d_;
@@ -36,7 +37,9 @@ RunResult step_by_step(const Model& m, Addr qp, Tape* const* tapes, const size_t
                        size_t& pos, UndoLog& log, Time& t, Time limit, uint64_t& steps) {
   for (;;) {
     Tape& tp = *tapes[ring[pos]];
-    if (n > 1 && tp.ip() == qp + 1) return {Stop::REQUEST, nullptr};
+    // a goal tested at the end is tested there first: run() finds the request and tests it
+    const bool at_end = tp.domain && tp.domain->goal_timing() == GoalTiming::AT_END;
+    if (n > 1 && tp.ip() == qp + 1 && !at_end) return {Stop::REQUEST, nullptr};
     const RunResult r = run(m, qp, tp, log, t, limit, n > 1 ? 1 : INT64_MAX, steps);
     if (r.stop != Stop::STEPS || n == 1) return r;
     if (++pos == n) pos = 0;

@@ -258,10 +258,12 @@ def register_domain(domain: Any, name: Optional[str] = None) -> None:
     `domain` is an object (or a class, made with no arguments) with
         init(tape, n)       writes instance n's inputs: tape.push(v) onto ds, tape.push_D(v),
                             tape.set_cell(i, v)
-        solved(tape)        the goal test after every instruction: a bool, or (bool, cost) with the
-                            time units it costs (default 1; the built-in domains charge the cells
-                            they read)
-    and optionally check_instance(n) (raise for no instance), state_cells(n) (how many cells of
+        solved(tape)        the goal test: True or False, or (bool, cost) with the time units it
+                            costs (default 1; the built-in domains charge the cells they read)
+    and optionally goal_at: "every_instruction" (the default: a state goal, asked after every
+    instruction) or "end" (a function's answer, asked only where the program ends: when it asks
+    for its next token or its main program returns; docs/semantics.md, "Goal tests"),
+    check_instance(n) (raise for no instance), state_cells(n) (how many cells of
     its own a tape needs, default 0), results(tape) (a dict for summary.json) and instructions,
     a list of (name, function, pops, pushes, help): function(x) gets an oops.Exec, checks
     legality first (return x.halt("why")), then calls x.charge(cost) (False: return), then

@@ -119,9 +119,11 @@ def test_a_tape_view_is_only_valid_during_its_call():
 
 class ExampleFamily:
     """A family of the examples domain in Python: instance k is input k on ds; solved(tape) is
-    the family's own (exact_stack: one entry read, one unit, as the C++ test charges)."""
+    the family's own (exact_stack: one entry read, one unit, as the C++ test charges), a
+    function's, tested where the program ends (goal_at = "end", as the examples domain's)."""
 
     inputs = []
+    goal_at = "end"
 
     def check_instance(self, n):
         if not 1 <= n <= len(self.inputs):
@@ -241,3 +243,35 @@ def test_domain_names_are_one_printable_word():
             oops.register_domain(type("Bad", (), {"name": bad, "init": lambda s, t, n: None,
                                                   "solved": lambda s, t: False}))
     assert not any("\n" in d or "\x00" in d for d in oops.domains())
+
+
+def test_a_domain_says_when_its_goal_is_tested():
+    class Bad:
+        name = "badgoal"
+        goal_at = "sometimes"
+
+        def init(self, tape, n):
+            tape.push(n)
+
+        def solved(self, tape):
+            return False
+
+    with pytest.raises(oops.Error, match="goal_at must be"):
+        oops.register_domain(Bad)
+
+    class PassesThrough:
+        """n -> n + 2 as a state goal or as a function: inc inc inc passes n + 2 on its way."""
+
+        def init(self, tape, n):
+            tape.push(n)
+
+        def solved(self, tape):
+            return tape.dp >= 1 and tape.ds(tape.dp) == tape.n + 2
+
+    state = type("StateGoal", (PassesThrough,), {"name": "state_goal"})
+    function = type("FunctionGoal", (PassesThrough,), {"name": "function_goal", "goal_at": "end"})
+    oops.register_domain(state)
+    oops.register_domain(function)
+    assert oops.exec(experiment("state_goal"), "inc inc inc", instance=1)["outcome"] == "solved"
+    assert oops.exec(experiment("function_goal"), "inc inc inc", instance=1)["outcome"] != "solved"
+    assert oops.exec(experiment("function_goal"), "inc inc", instance=1)["outcome"] == "solved"

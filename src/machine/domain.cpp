@@ -2,6 +2,10 @@
 
 namespace oops {
 
+const char* goal_timing_name(GoalTiming g) {
+  return g == GoalTiming::AT_END ? "at_end" : "after_every_instruction";
+}
+
 std::shared_ptr<const Domain> Domain::configure(const nlohmann::json& options,
                                                 const std::string& /*experiment_dir*/) const {
   if (options.is_null() || options.empty()) return nullptr;

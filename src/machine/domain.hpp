@@ -24,6 +24,16 @@ struct DataFile {
   std::string text;
 };
 
+// When a domain's goal test is asked (docs/semantics.md, "Goal tests"). A *state* goal (the
+// papers' 1^n2^n, Hanoi, the snake's walk) holds of the tape at some moment: it is tested after
+// every instruction, and the first moment it holds solves the task. A *function*'s answer (the
+// examples domain: outputs from inputs) is what the program leaves when it ends, when it asks for
+// the token after its last one or returns from its main program: tested there only, so that a
+// program that passes through the expected value, or counts until the test stops it, solves
+// nothing.
+enum class GoalTiming { AFTER_EVERY_INSTRUCTION, AT_END };
+const char* goal_timing_name(GoalTiming g);
+
 class Domain {
  public:
   virtual ~Domain() = default;
@@ -60,8 +70,12 @@ class Domain {
   }
   // Writes the task's inputs (on ds) and domain cells into a freshly reset tape.
   virtual void init(Tape& tp, int64_t n) const = 0;
-  // The goal test, run after every executed instruction; its cost is added to *cost.
+  // The goal test, run after every executed instruction or at the program's end (goal_timing);
+  // its cost is added to *cost.
   virtual bool solved(const Tape& tp, Time* cost) const = 0;
+  // When solved() is asked: each domain says which (no default: the choice decides what a
+  // solution means).
+  virtual GoalTiming goal_timing() const = 0;
   // What a report shows of a tape after a run (e.g. the number of Hanoi moves).
   virtual nlohmann::json results(const Tape& /*tp*/) const { return nlohmann::json::object(); }
   // One line a trace prints after each of this domain's instructions (e.g. the robot's position),

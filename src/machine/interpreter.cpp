@@ -29,7 +29,9 @@ struct VirtualGoal {
   static constexpr bool present = true;
   static constexpr bool reads_registers = true;  // a domain's solved() may read anything
   const Domain* domain;
-  explicit VirtualGoal(const Tape& tp) : domain(tp.domain) {}
+  bool at_end;
+  explicit VirtualGoal(const Tape& tp)
+      : domain(tp.domain), at_end(tp.domain->goal_timing() == GoalTiming::AT_END) {}
   GoalTest operator()(const Tape& tp) const {
     Time cost = 0;
     const bool ok = domain->solved(tp, &cost);
@@ -42,7 +44,9 @@ struct MixedGoal {
   static constexpr bool present = true;
   static constexpr bool reads_registers = true;
   const Domain* domain;
-  explicit MixedGoal(const Tape& tp) : domain(tp.domain) {}
+  bool at_end;
+  explicit MixedGoal(const Tape& tp)
+      : domain(tp.domain), at_end(tp.domain && tp.domain->goal_timing() == GoalTiming::AT_END) {}
   GoalTest operator()(const Tape& tp) const {
     Time cost = 0;
     const bool ok = domain && domain->solved(tp, &cost);

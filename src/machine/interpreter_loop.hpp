@@ -17,6 +17,7 @@
 #include <limits>
 #include <string_view>
 
+#include "machine/domain.hpp"
 #include "machine/exec.hpp"
 #include "machine/interpreter.hpp"
 
@@ -34,6 +35,13 @@ struct GoalTest {
 //   static constexpr bool reads_registers;     // whether the test reads dp or the ip (the loop
 //                                              // keeps them in locals; true: flushed first)
 //   GoalTest operator()(const Tape& tp) const;   // the test, on the tape after an instruction
+// and, for a goal that may be a function's (GoalTiming::AT_END, domain.hpp),
+//   bool at_end;                               // tested only where the program ends
+// A Goal without at_end is tested after every instruction, decided when the loop is compiled.
+template <class Goal>
+constexpr bool may_test_at_end() {
+  return requires(const Goal& g) { g.at_end; };
+}
 
 namespace loop_detail {
 
@@ -139,7 +147,9 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
   Cell* const c = tp.cells();     // header cells c[Tape::DP] ...
   Cell* const cs = c + tp.cs0();  // frame k is cs[3k .. 3k+2]: ip, base, out
   // its next fetch is the request, found before the turn (a ring of one finds it by fetching)
-  if (kRing && n > 1 && cs[3 * c[Tape::CP].v].v == qp + 1) {
+  // (a tape whose goal is tested at the end is tested before its request: its fetch finds it)
+  if (kRing && n > 1 && cs[3 * c[Tape::CP].v].v == qp + 1 &&
+      !(may_test_at_end<Goal>() && tp.domain && tp.domain->goal_timing() == GoalTiming::AT_END)) {
     t = limit - left;
     steps += executed;
     pos = at;
@@ -150,6 +160,10 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
   const int64_t fns0 = tp.fns0();  // function k: code, in, out at c[fns0 + 3k ..]
   const Goal goal(tp);
   const bool free_goal_tests = lang.semantics().free_goal_tests;
+  const bool at_end = [&] {
+    if constexpr (may_test_at_end<Goal>()) return goal.at_end;
+    return false;
+  }();
   // jmp1 and pip targets: any code address, or only the program under test's (docs/fidelity.md)
   const Addr lowest_target = lang.semantics().jumps_own_program ? m.running_start : 1;
   // lang.valid(v): 1 <= v <= max_token (one unsigned compare) and not a gap (ops[0] is NONE)
@@ -293,6 +307,21 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
   static_assert(primitive(Op::ID).pops == (pops_) && primitive(Op::ID).pushes == (pushes_), \
                 #ID ": instructions.def gives another stack effect")
 #define NEXT goto step_done  // the instruction is done: on to the goal test
+// Where the program ends (it asks for the token after its last, or its main program returns): a
+// goal tested at the end is tested here, charged as after an instruction; SOLVED if it holds,
+// else `otherwise`.
+#define END(otherwise)                                               \
+  do {                                                               \
+    if (at_end) {                                                    \
+      if constexpr (Goal::reads_registers) FLUSH_REGISTERS();        \
+      const GoalTest g_ = goal(tp);                                  \
+      const Time cost_ = free_goal_tests ? 0 : g_.cost;              \
+      if (cost_ > left) EXIT(Stop::INTERRUPT);                       \
+      left -= cost_;                                                 \
+      if (g_.solved) EXIT(Stop::SOLVED);                             \
+    }                                                                \
+    otherwise;                                                       \
+  } while (0)
 
   SYNC();
   while (steps_left > 0) {
@@ -302,7 +331,7 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
     // fetch
     if (ip > 0) {
       if (ip > qp) [[unlikely]] {
-        if (ip == qp + 1) EXIT(Stop::REQUEST);
+        if (ip == qp + 1) END(EXIT(Stop::REQUEST));
         HALT("ip beyond the code");
       }
       z = code[ip];
@@ -719,7 +748,13 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
             NEXT;
           }
         }
-        if (cp < 1) HALT("ret in the main program");
+        if (cp < 1) {
+          if (!at_end) HALT("ret in the main program");
+          // a function returns its answer: the end of its run
+          CHARGE(COST(RET));
+          if (d != dp) SETDP(d);
+          END(HALT("the main program returned without the expected answer"));
+        }
         const Value out = fr[2].v;
         if (out >= 0 && d - base < out) HALT("ret: fewer results than the call promised");
         CHARGE(COST(RET));
@@ -921,6 +956,7 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
 
   step_done:  // the goal test, charged like an instruction
     if constexpr (Goal::present) {
+      if (at_end) continue;
       if constexpr (Goal::reads_registers) FLUSH_REGISTERS();
       const GoalTest g = goal(tp);
       const Time test_cost = free_goal_tests ? 0 : g.cost;
@@ -979,6 +1015,7 @@ done:
 #undef CASE2
 #undef SHAPE
 #undef NEXT
+#undef END
   // clang-format on
 }
 

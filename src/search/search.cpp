@@ -121,9 +121,12 @@ TaskResult Searcher::solve_next() {
   const bool incremental = x_.search.incremental;
 
   // the fresh search's ring: the family's tasks so far, or only the newest (docs/search.md, "Rings
-  // and variants")
+  // and variants"). A function's (GoalTiming::AT_END) is always all of them, in both halves: a
+  // new token moves where every example's run ends, so a program is a solution only if it ends
+  // right on each
+  const bool at_end = fam.domain->goal_timing() == GoalTiming::AT_END;
   std::vector<size_t> ring;
-  if (x_.search.variant == Variant::UNIVERSAL) {
+  if (x_.search.variant == Variant::UNIVERSAL || at_end) {
     for (size_t k = 0; k <= newest; ++k)
       if (try_.tasks()[k].family == res.task.family) ring.push_back(k);
   } else {
@@ -147,7 +150,8 @@ TaskResult Searcher::solve_next() {
     res.T = try_.T();
     if (incremental && (!m.discovered.empty() || x_.search.prolong_before_first)) {
       // half of the budget: the most recent program and its prolongations, on the newest task
-      if (search_phase(m.a_frozen, m.a_last, {newest}, 0, 0.5)) {
+      if (search_phase(m.a_frozen, m.a_last, at_end ? ring : std::vector<size_t>{newest},
+                       at_end ? ring.size() - 1 : 0, 0.5)) {
         res.search = "prolongation";
         solved = true;
         break;

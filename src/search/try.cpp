@@ -34,6 +34,7 @@ Try::Try(const Experiment& x) : x_(x), m_(x.language(), x.limits), tasks_(x.task
   }
   rings_.resize(64);
   path_epochs_.resize(rings_.size());
+  ended_.resize(rings_.size());
 }
 
 void Try::set_tasks(const std::vector<Task>& tasks) {
@@ -101,6 +102,7 @@ bool Try::try_rec(Addr qp, size_t depth, const size_t* ring, size_t n, size_t po
   if (depth + 1 >= rings_.size()) {
     rings_.resize(rings_.size() * 2);
     path_epochs_.resize(rings_.size());
+    ended_.resize(rings_.size());
   }
   ++stats_.try_calls;
   const size_t mark = log_.mark();
@@ -110,6 +112,8 @@ bool Try::try_rec(Addr qp, size_t depth, const size_t* ring, size_t n, size_t po
   const Time t0 = t;
   const uint64_t steps0 = stats_.instructions;
   bool done = false, request = false;
+  if (any_at_end_) [[unlikely]]
+    ended_[depth].clear();
 
   // step 1: run the ring, one instruction per task in turn, until a request, a halt, an
   // interruption, or every task is solved (the ring runner takes the turns and stops at the first
@@ -134,6 +138,8 @@ bool Try::try_rec(Addr qp, size_t depth, const size_t* ring, size_t n, size_t po
       }
       std::vector<size_t>& own = rings_[depth];
       if (ring != own.data()) own.assign(ring, ring + n);
+      if (any_at_end_ && tapes_[ring[pos]]->domain->goal_timing() == GoalTiming::AT_END)
+        ended_[depth].push_back(ring[pos]);
       own.erase(own.begin() + static_cast<std::ptrdiff_t>(pos));
       ring = own.data();
       if (--n == pos) pos = 0;
@@ -141,6 +147,17 @@ bool Try::try_rec(Addr qp, size_t depth, const size_t* ring, size_t n, size_t po
     }
     request = res.stop == Stop::REQUEST;
     break;
+  }
+  if (request && any_at_end_ && !ended_[depth].empty()) [[unlikely]] {
+    // a solution ends right on every task at once: the ended ones run the children's tokens too
+    std::vector<size_t>& own = rings_[depth];
+    const size_t requester = ring[pos];
+    if (ring != own.data()) own.assign(ring, ring + n);
+    own.insert(own.end(), ended_[depth].begin(), ended_[depth].end());
+    std::sort(own.begin(), own.end());  // the half's ring order (ascending task numbers)
+    ring = own.data();
+    n = own.size();
+    pos = static_cast<size_t>(std::find(own.begin(), own.end(), requester) - own.begin());
   }
   if (stats_.instructions > steps0) ++stats_.tests;
   stats_.time_units += t - t0;
@@ -342,6 +359,10 @@ void Try::begin_half(const HalfPhase& h) {
   for (size_t k : h.ring) init_tape(k, h.start);
   m_.running_start = h.start;
   solved_ring_ = h.ring;
+  any_at_end_ = false;
+  for (size_t k : h.ring)
+    any_at_end_ = any_at_end_ ||
+                  (tapes_[k]->domain && tapes_[k]->domain->goal_timing() == GoalTiming::AT_END);
   solved_results_.resize(tasks_.size());  // called on its own (bench, tests), no task has set it
   root_fresh_ = true;
 }

@@ -229,6 +229,10 @@ class Try {
   bool root_fresh_ = false;  // begin_half(): the root Try starts on freshly initialised tapes
   Work skipped_;             // instructions and time units counted but skipped by continue_root
   std::vector<std::vector<size_t>> rings_;  // a Try depth's own ring, once a task of it is solved
+  // the tasks of a depth's ring that ended solved at its prefix's end (GoalTiming::AT_END): out of
+  // the ring while the others run, back in it for the children, whose tokens they run too
+  std::vector<std::vector<size_t>> ended_;
+  bool any_at_end_ = false;  // begin_half(): a task of the half's ring is tested at its end
   std::vector<uint64_t> path_epochs_;  // the epoch of the Try invocation at each depth of the path
   // largest_numerator(): per task, the largest numerator of pattern 0 as invocations on the path
   // (named by depth and epoch) found it, with the task's BIASED count then; newest last

@@ -21,6 +21,7 @@ template <bool on_Ds>
 struct ExamplesGoal {
   static constexpr bool present = true;
   static constexpr bool reads_registers = !on_Ds;
+  bool at_end;        // tested only where the program ends (GoalTiming::AT_END)
   const Cell* top;    // the stack pointer's cell: dp or Dp
   const Cell* stack;  // entry 0 of the stack (entry k is stack[k].v)
   const Value* expected;
@@ -34,6 +35,7 @@ struct ExamplesGoal {
     expected = e.out.data();
     m = static_cast<int64_t>(e.out.size());
     exact = d.config().exact_stack;
+    at_end = d.config().goal_timing == GoalTiming::AT_END;
   }
   // from the top down, stopping at the first mismatch; the stack pointer is read for free (as
   // 1^n2^n's test reads Dp)
@@ -112,8 +114,13 @@ std::shared_ptr<const Domain> Examples::configure(const nlohmann::json& options,
       c.on_Ds = v == "Ds";
     } else if (key == "exact_stack") {
       c.exact_stack = flag(v, key);
+    } else if (key == "goal_at") {
+      if (v != "end" && v != "every_instruction")
+        throw Error("examples option 'goal_at' must be \"end\" or \"every_instruction\"");
+      c.goal_timing = v == "end" ? GoalTiming::AT_END : GoalTiming::AFTER_EVERY_INSTRUCTION;
     } else {
-      throw Error("unknown examples option '" + key + "' (examples, file, stack, exact_stack)");
+      throw Error("unknown examples option '" + key +
+                  "' (examples, file, stack, exact_stack, goal_at)");
     }
   }
   if (!given) throw Error("examples: give 'examples' or 'file'");

@@ -21,6 +21,7 @@ struct ExamplesConfig {
   std::vector<Example> examples;
   bool on_Ds = false;        // inputs and outputs on Ds instead of ds
   bool exact_stack = false;  // the stack must hold the outputs and nothing below them
+  GoalTiming goal_timing = GoalTiming::AT_END;
   std::vector<DataFile> files;
 };
 
@@ -37,6 +38,9 @@ class Examples final : public Domain {
   void check_instance(int64_t n) const override;
   void init(Tape& tp, int64_t n) const override;
   bool solved(const Tape& tp, Time* cost) const override;
+  // a function: its answer is what the program leaves when it ends (option goal_at, default
+  // "end"; "every_instruction" tests as a state goal, the reading before functions were judged so)
+  GoalTiming goal_timing() const override { return config_.goal_timing; }
   nlohmann::json results(const Tape& tp) const override;
 
   const ExamplesConfig& config() const { return config_; }

@@ -16,6 +16,8 @@ class Hanoi final : public Domain {
   int64_t state_cells(int64_t n) const override { return 3 * (n + 1) + 1; }
   void init(Tape& tp, int64_t n) const override;
   bool solved(const Tape& tp, Time* cost) const override;
+  // a state goal: the task is solved the moment the tape shows it
+  GoalTiming goal_timing() const override { return GoalTiming::AFTER_EVERY_INSTRUCTION; }
   nlohmann::json results(const Tape& tp) const override;
 
   // cell of peg p's top pointer (p = 1..3), of its k-th disk slot, and of the move counter

@@ -80,6 +80,8 @@ class Snake final : public Domain, public render::Drawable {
   int64_t next_instance(int64_t previous, const nlohmann::json& results) const override;
   void init(Tape& tp, int64_t n) const override;
   bool solved(const Tape& tp, Time* cost) const override;
+  // a state goal: the task is solved the moment the tape shows it
+  GoalTiming goal_timing() const override { return GoalTiming::AFTER_EVERY_INSTRUCTION; }
   nlohmann::json results(const Tape& tp) const override;
   std::string note(const Tape& tp) const override;
   int64_t default_instance(int64_t first) const override;

@@ -13,6 +13,8 @@ class Symmetry final : public Domain {
   void check_instance(int64_t n) const override;
   void init(Tape& tp, int64_t n) const override;
   bool solved(const Tape& tp, Time* cost) const override;
+  // a state goal: the task is solved the moment the tape shows it
+  GoalTiming goal_timing() const override { return GoalTiming::AFTER_EVERY_INSTRUCTION; }
   nlohmann::json results(const Tape& tp) const override;
 };
 
