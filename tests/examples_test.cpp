@@ -13,6 +13,7 @@
 #include "run/exec.hpp"
 #include "run/run.hpp"
 #include "run/summary.hpp"
+#include "run/text.hpp"
 #include "search/search.hpp"
 
 namespace oops {
@@ -424,6 +425,57 @@ TEST(Examples, ARunDirectoryKeepsItsDataFiles) {
   EXPECT_NE(error_of([&] { run_experiment(x, opt); }).find("already exists and is not empty"),
             std::string::npos);
   EXPECT_FALSE(fs::exists(d + "/other/experiment.toml"));
+}
+
+// Held-out examples: never searched, each found program is run on them, and the run says how
+// many it got right. "rest" holds out the examples after the family's instances; test = [...]
+// and test_file give them apart.
+TEST(Examples, HeldOutExamplesSayWhetherAProgramGeneralizes) {
+  const std::string examples =
+      "exact_stack = true\nexamples = [{ in = 1, out = 3 }, { in = 2, out = 5 }, "
+      "{ in = 3, out = 7 }, { in = 10, out = 21 }, { in = -4, out = -7 }]\n";
+  auto solve = [](const Experiment& x) {
+    Searcher s(x);
+    std::vector<TaskResult> r;
+    while (!s.finished()) r.push_back(s.solve_next());
+    return r;
+  };
+  const Experiment rest =
+      parse_experiment(experiment_text(examples + "test = \"rest\"", 3), "inline");
+  const std::vector<TaskResult> r = solve(rest);
+  ASSERT_EQ(r.size(), 3u);
+  // task 1 fits 1 -> 3 alone (c2 add): wrong on 10 and -4; then 2n + 1, right on both
+  EXPECT_EQ(r[0].held_out_total, 2u);
+  EXPECT_EQ(r[0].held_out_passed, 0u);
+  EXPECT_EQ(rest.language().format(r[2].program), "by2 inc");
+  EXPECT_EQ(r[2].held_out_passed, 2u);
+  EXPECT_EQ(task_json(rest.language(), r[0])["held_out"],
+            (nlohmann::json{{"passed", 0}, {"total", 2}}));
+  EXPECT_EQ(held_out_text(0, 2), "generalizes 0/2 (not general)");
+  EXPECT_EQ(held_out_text(2, 2), "generalizes 2/2");
+  // no held-out examples: nothing said
+  EXPECT_EQ(solve(parse_experiment(experiment_text(examples, 3), "inline"))[2].held_out_total, 0u);
+  // given inline, and in a file
+  const Experiment inline_test = parse_experiment(
+      experiment_text(examples + "test = [{ in = 100, out = 201 }, { in = 7, out = 14 }]", 3),
+      "inline");
+  const std::vector<TaskResult> ri = solve(inline_test);
+  EXPECT_EQ(ri[2].held_out_total, 2u);
+  EXPECT_EQ(ri[2].held_out_passed, 1u);  // 7 -> 14 is no 2n + 1
+  const std::string d = scratch("heldout");
+  write(d + "/t.csv", "in,out\n100,201\n7,15\n-50,-99\n");
+  write(d + "/x.toml", experiment_text(examples + "test_file = \"t.csv\"", 3));
+  const std::vector<TaskResult> rf = solve(load_experiment(d + "/x.toml"));
+  EXPECT_EQ(rf[2].held_out_total, 3u);
+  EXPECT_EQ(rf[2].held_out_passed, 3u);
+  // the options' errors
+  for (const std::string& bad :
+       {"test = 5", "test = \"all\"", "test = \"rest\"\ntest_file = \"t.csv\""})
+    EXPECT_NE(error_of([&] {
+                parse_experiment(experiment_text(examples + bad, 3), "inline");
+              }).find("test"),
+              std::string::npos)
+        << bad;
 }
 
 // Every experiment shipped in experiments/ loads (with its data files beside it).

@@ -76,6 +76,11 @@ class Domain {
   // When solved() is asked: each domain says which (no default: the choice decides what a
   // solution means).
   virtual GoalTiming goal_timing() const = 0;
+  // The instances held out of a family with instances first..last: examples the search never
+  // sees, on which each program the family's tasks find is run once it is found, to say whether it
+  // computes what was asked beyond them (TaskResult::held_out). check_instance accepts each. None
+  // by default.
+  virtual std::vector<int64_t> held_out(int64_t /*first*/, int64_t /*last*/) const { return {}; }
   // What a report shows of a tape after a run (e.g. the number of Hanoi moves).
   virtual nlohmann::json results(const Tape& /*tp*/) const { return nlohmann::json::object(); }
   // One line a trace prints after each of this domain's instructions (e.g. the robot's position),

@@ -409,8 +409,9 @@ std::string write_report(const std::string& dir, const std::string& out_file) {
         << "</td>";
       for (const std::string& k : result_keys)
         h << "<td>" << (t.contains(k) ? cell(t[k]) : "") << "</td>";
-      h << "<td class=\"text\"><code>" << escape(t.at("new_tokens").get<std::string>())
-        << "</code></td></tr>\n";
+      const std::string held = held_out_of(t);
+      h << "<td class=\"text\"><code>" << escape(t.at("new_tokens").get<std::string>()) << "</code>"
+        << (held.empty() ? "" : "<br>" + escape(held)) << "</td></tr>\n";
     }
     h << "</tbody>\n</table></div>\n";
     h << paper_html(score_run(x.paper, summary));
@@ -446,6 +447,9 @@ std::string write_report(const std::string& dir, const std::string& out_file) {
         << (words(t.at("new_tokens").get<std::string>()).empty()
                 ? "; this task added no tokens: the previous program solved it as it was.</p>\n"
                 : "; the tokens this task added are marked.</p>\n");
+      if (const std::string held = held_out_of(t); !held.empty())
+        h << "<p>On the held-out examples, which the search never saw, the program " << escape(held)
+          << ".</p>\n";
       h << "<pre class=\"program\">"
         << marked_program(t.at("program").get<std::string>(), t.at("new_tokens").get<std::string>())
         << "</pre>\n";

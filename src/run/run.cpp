@@ -285,12 +285,13 @@ class RunLoop : public Recorder {
       if (r.solved) frozen(s_.model().a_frozen, s_.model().a_last, r.index);
       set_task_count(s_.task_count());  // an adaptive sequence grows as it is solved
       if (!opt_.quiet) {
-        std::printf("task %2zu  %-14s %s  T=%-6s %-12s tests %-10llu units %-12lld %7.2f s  %s\n",
-                    r.index, r.name.c_str(), r.solved ? "solved" : "GIVEN UP",
-                    phase_text(r.T).c_str(), r.search.c_str(),
-                    static_cast<unsigned long long>(r.stats.tests),
-                    static_cast<long long>(r.stats.time_units), r.wall_s,
-                    s_.model().lang.format(r.new_tokens).c_str());
+        const std::string held = held_out_text(r.held_out_passed, r.held_out_total);
+        std::printf(
+            "task %2zu  %-14s %s  T=%-6s %-12s tests %-10llu units %-12lld %7.2f s  %s%s%s\n",
+            r.index, r.name.c_str(), r.solved ? "solved" : "GIVEN UP", phase_text(r.T).c_str(),
+            r.search.c_str(), static_cast<unsigned long long>(r.stats.tests),
+            static_cast<long long>(r.stats.time_units), r.wall_s,
+            s_.model().lang.format(r.new_tokens).c_str(), held.empty() ? "" : "  ", held.c_str());
         std::fflush(stdout);
       }
       tasks_.push_back(task_json(s_.model().lang, r));

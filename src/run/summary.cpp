@@ -27,6 +27,8 @@ nlohmann::json task_json(const Language& lang, const TaskResult& r) {
                       {"work", r.work},
                       {"wall_s", r.wall_s}};
   put_fields(j, r.stats);  // the counters sit in the entry itself, as in the totals
+  if (r.held_out_total > 0)
+    j["held_out"] = {{"passed", r.held_out_passed}, {"total", r.held_out_total}};
   // the domain's results (moves, distances, ...) sit beside the common fields
   if (r.results.is_object())
     for (const auto& [k, v] : r.results.items())
@@ -36,7 +38,7 @@ nlohmann::json task_json(const Language& lang, const TaskResult& r) {
 
 bool common_task_field(const std::string& key) {
   for (const char* k : {"index", "name", "family", "instance", "solved", "T", "search", "start",
-                        "program", "new_tokens", "work", "wall_s"})
+                        "program", "new_tokens", "work", "wall_s", "held_out"})
     if (key == k) return true;
   bool counter = false;
   SearchStats::fields([&](const char* k) { counter = counter || key == k; });
@@ -225,6 +227,14 @@ void show_run(const std::string& dir, std::FILE* out) {
   print_summary(j, facts, dir + "/summary.json", has_copy ? "" : copy, out);
 }
 
+std::string held_out_of(const nlohmann::json& task) {
+  if (!task.is_object() || !task.contains("held_out")) return "";
+  const nlohmann::json& h = task["held_out"];
+  if (!h.is_object()) throw Error("'held_out' is not an object");
+  return held_out_text(exact_integer<size_t>(h.at("passed"), "held_out.passed"),
+                       exact_integer<size_t>(h.at("total"), "held_out.total"));
+}
+
 void print_summary(const nlohmann::json& j, const std::vector<PaperFact>& facts,
                    const std::string& path, const std::string& no_copy, std::FILE* out) {
   try {
@@ -234,15 +244,16 @@ void print_summary(const nlohmann::json& j, const std::vector<PaperFact>& facts,
     std::fprintf(out, "%3s  %-14s %-6s %-6s %-12s %5s %12s %14s %9s  %s\n", "#", "task", "solved",
                  "T", "search", "start", "tests", "time units", "wall s", "new tokens");
     for (const auto& t : j.at("tasks")) {
-      std::fprintf(out, "%3d  %-14s %-6s %-6s %-12s %5lld %12llu %14lld %9.2f  %s\n",
-                   t.at("index").get<int>(), t.at("name").get<std::string>().c_str(),
-                   t.at("solved").get<bool>() ? "yes" : "NO",
-                   phase_text(t.at("T").get<Time>()).c_str(),
-                   t.at("search").is_null() ? "-" : t.at("search").get<std::string>().c_str(),
-                   static_cast<long long>(t.at("start").get<Addr>()),
-                   static_cast<unsigned long long>(t.at("tests").get<uint64_t>()),
-                   static_cast<long long>(t.at("time_units").get<Time>()),
-                   t.at("wall_s").get<double>(), t.at("new_tokens").get<std::string>().c_str());
+      const std::string held = held_out_of(t);
+      std::fprintf(
+          out, "%3d  %-14s %-6s %-6s %-12s %5lld %12llu %14lld %9.2f  %s%s%s\n",
+          t.at("index").get<int>(), t.at("name").get<std::string>().c_str(),
+          t.at("solved").get<bool>() ? "yes" : "NO", phase_text(t.at("T").get<Time>()).c_str(),
+          t.at("search").is_null() ? "-" : t.at("search").get<std::string>().c_str(),
+          static_cast<long long>(t.at("start").get<Addr>()),
+          static_cast<unsigned long long>(t.at("tests").get<uint64_t>()),
+          static_cast<long long>(t.at("time_units").get<Time>()), t.at("wall_s").get<double>(),
+          t.at("new_tokens").get<std::string>().c_str(), held.empty() ? "" : "  ", held.c_str());
     }
     const auto& tot = j.at("totals");
     std::fprintf(out, "solved %d tasks; %llu tests, %lld time units, %.2f s\nfrozen code:\n",
@@ -260,6 +271,8 @@ void print_summary(const nlohmann::json& j, const std::vector<PaperFact>& facts,
     std::fprintf(out, "%s", scorecard.c_str());
   } catch (const nlohmann::json::exception& e) {
     throw Error(path + ": incomplete (" + e.what() + ")");
+  } catch (const Error& e) {
+    throw Error(path + ": " + e.what());
   }
 }
 

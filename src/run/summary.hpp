@@ -38,6 +38,9 @@ void show_run(const std::string& dir, std::FILE* out);
 nlohmann::json parse_summary(const std::string& text, const std::string& path);
 // ... and show_run's table of a summary beside the experiment's facts; `no_copy`, if not empty, is
 // the missing experiment copy that the last line says there is nothing to compare with.
+// A task entry's held_out as held_out_text says it ("" for none); Error if it is malformed.
+std::string held_out_of(const nlohmann::json& task);
+
 void print_summary(const nlohmann::json& summary, const std::vector<PaperFact>& facts,
                    const std::string& path, const std::string& no_copy, std::FILE* out);
 

@@ -12,6 +12,12 @@ int phase_exponent(Time T) {
 
 std::string phase_text(Time T) { return "2^" + std::to_string(phase_exponent(T)); }
 
+std::string held_out_text(size_t passed, size_t total) {
+  if (total == 0) return "";
+  std::string s = "generalizes " + std::to_string(passed) + "/" + std::to_string(total);
+  return passed == total ? s : s + " (not general)";
+}
+
 std::string si(double v) {
   char buf[32];
   if (v < 1e4)

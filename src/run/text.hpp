@@ -14,4 +14,8 @@ std::string phase_text(Time T);
 // v in at most four digits and a unit: 950, 12.3k, 4.5M, 1.25G.
 std::string si(double v);
 
+// What a solved task's program did on its family's held-out examples: "generalizes 20/20", or
+// "generalizes 12/20 (not general)" when it failed some; "" when there were none.
+std::string held_out_text(size_t passed, size_t total);
+
 }  // namespace oops

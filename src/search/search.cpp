@@ -192,7 +192,9 @@ TaskResult Searcher::solve_next() {
     if (incremental) {
       m.code.resize(static_cast<size_t>(m.a_frozen) + 1);
       m.record_solution(m.a_last);
+      run_held_out(res);
     } else {
+      run_held_out(res);
       m.a_frozen = lsearch_base_;  // the baseline keeps nothing
       m.code.resize(static_cast<size_t>(lsearch_base_) + 1);
     }
@@ -220,6 +222,27 @@ TaskResult Searcher::solve_next() {
 }  // namespace oops
 
 namespace oops {
+
+void Searcher::run_held_out(TaskResult& res) const {
+  const TaskFamily& f = x_.families[res.task.family];
+  const std::vector<int64_t> held = f.domain->held_out(f.first, f.last);
+  if (held.empty()) return;
+  Model m = try_.model();  // the solution frozen, run from its start as oops exec runs it
+  m.running_start = res.start;
+  const std::vector<Value> pattern = x_.initial_pattern(m.lang, res.task.family);
+  for (int64_t n : held) {
+    Tape tp = make_task_tape(x_.limits, m.lang.max_token(), f.domain, n);
+    tp.world = f.domain->make_world(n);
+    init_task_tape(tp, res.start, pattern);
+    UndoLog log;
+    log.next_epoch();
+    Time t = 0;
+    uint64_t steps = 0;
+    const RunResult r = run(m, m.a_frozen, tp, log, t, res.T, INT64_MAX, steps);
+    res.held_out_passed += r.stop == Stop::SOLVED;
+  }
+  res.held_out_total = held.size();
+}
 
 Work Searcher::task_work() const {
   return Work::counted(try_.stats() - task_base_) - (try_.skipped() - task_skipped_base_);

@@ -87,6 +87,9 @@ struct TaskResult {
   Work work;               // reported only: may differ after a resume, like wall_s
   double wall_s = 0;       // reported only, never used by the search
   nlohmann::json results;  // the domain's results for the task's own tape when it was solved
+  // The solving program run on the family's held-out instances (Domain::held_out), each within
+  // the solving phase's T: how many it solved. Reported only; the search never sees them.
+  size_t held_out_passed = 0, held_out_total = 0;
 };
 
 // Receives what the search does; all calls come from the searching thread.
@@ -203,6 +206,8 @@ class Searcher : private TryMonitor {
   void progress(const SearchStats& stats) override;
   // The current task's work so far: its counters less what continue_root skipped.
   Work task_work() const;
+  // Runs res's program on its family's held-out instances (TaskResult::held_out_*).
+  void run_held_out(TaskResult& res) const;
   void make_backend();
 
   const Experiment& x_;

@@ -98,7 +98,8 @@ std::shared_ptr<const Domain> Examples::configure(const nlohmann::json& options,
         "\"NAME.jsonl\" or \"NAME.csv\"");
   if (!options.is_object()) throw Error("examples options must be a table");
   ExamplesConfig c;
-  bool given = false;
+  bool given = false, tests_given = false;
+  std::vector<Example> tests;  // test = [...] or test_file
   for (const auto& [key, v] : options.items()) {
     if (key == "examples" || key == "file") {
       if (given) throw Error("examples: give 'examples' or 'file', not both");
@@ -114,16 +115,35 @@ std::shared_ptr<const Domain> Examples::configure(const nlohmann::json& options,
       c.on_Ds = v == "Ds";
     } else if (key == "exact_stack") {
       c.exact_stack = flag(v, key);
+    } else if (key == "test" || key == "test_file") {
+      // held-out examples: never searched, run on each program found (Domain::held_out)
+      if (tests_given) throw Error("examples: give 'test' or 'test_file', not both");
+      tests_given = true;
+      if (key == "test" && v == "rest") {
+        c.test_rest = true;
+      } else if (key == "test") {
+        if (!v.is_array())
+          throw Error(
+              "examples option 'test' must be \"rest\" or an array of {in = ..., out = ...}");
+        tests = examples_from_json(v);
+      } else {
+        if (!v.is_string()) throw Error("examples option 'test_file' must be a string");
+        tests = examples_from_file(v.get<std::string>(), experiment_dir, &c.files);
+      }
     } else if (key == "goal_at") {
       if (v != "end" && v != "every_instruction")
         throw Error("examples option 'goal_at' must be \"end\" or \"every_instruction\"");
       c.goal_timing = v == "end" ? GoalTiming::AT_END : GoalTiming::AFTER_EVERY_INSTRUCTION;
     } else {
       throw Error("unknown examples option '" + key +
-                  "' (examples, file, stack, exact_stack, goal_at)");
+                  "' (examples, file, test, test_file, stack, exact_stack, goal_at)");
     }
   }
   if (!given) throw Error("examples: give 'examples' or 'file'");
+  if (!tests.empty()) {
+    c.tests_from = c.examples.size();
+    c.examples.insert(c.examples.end(), tests.begin(), tests.end());
+  }
   return std::make_shared<Examples>(std::move(c));
 }
 
@@ -155,6 +175,18 @@ bool Examples::solved(const Tape& tp, Time* cost) const {
   const GoalTest g = config_.on_Ds ? ExamplesGoal<true>(tp)(tp) : ExamplesGoal<false>(tp)(tp);
   *cost += g.cost;
   return g.solved;
+}
+
+std::vector<int64_t> Examples::held_out(int64_t /*first*/, int64_t last) const {
+  std::vector<int64_t> out;
+  const int64_t data =
+      static_cast<int64_t>(config_.tests_from > 0 ? config_.tests_from : config_.examples.size());
+  if (config_.test_rest)
+    for (int64_t n = last + 1; n <= data; ++n) out.push_back(n);
+  for (int64_t n = std::max(data, last) + 1; n <= static_cast<int64_t>(config_.examples.size());
+       ++n)
+    out.push_back(n);
+  return out;
 }
 
 nlohmann::json Examples::results(const Tape& tp) const {

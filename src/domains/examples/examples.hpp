@@ -18,11 +18,14 @@ struct Example {
 };
 
 struct ExamplesConfig {
+  // the examples the family's instances name (1..), then those given as test examples
   std::vector<Example> examples;
   bool on_Ds = false;        // inputs and outputs on Ds instead of ds
   bool exact_stack = false;  // the stack must hold the outputs and nothing below them
-  GoalTiming goal_timing = GoalTiming::AT_END;
   std::vector<DataFile> files;
+  GoalTiming goal_timing = GoalTiming::AT_END;
+  size_t tests_from = 0;   // examples[tests_from..] are the given test examples (0: none given)
+  bool test_rest = false;  // test = "rest": the examples after the family's last instance
 };
 
 class Examples final : public Domain {
@@ -42,6 +45,7 @@ class Examples final : public Domain {
   // "end"; "every_instruction" tests as a state goal, the reading before functions were judged so)
   GoalTiming goal_timing() const override { return config_.goal_timing; }
   nlohmann::json results(const Tape& tp) const override;
+  std::vector<int64_t> held_out(int64_t first, int64_t last) const override;
 
   const ExamplesConfig& config() const { return config_; }
   // example n (1-based), which check_instance accepted
