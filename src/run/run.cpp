@@ -386,11 +386,14 @@ std::pair<std::string, std::unique_ptr<RunLock>> make_run_dir(const Experiment& 
   };
   std::error_code ec;
   // refused before anything is written (the rename would refuse it too, after the writes)
-  if (named && fs::exists(dir, ec) &&
-      !(fs::is_directory(fs::symlink_status(dir, ec)) && fs::is_empty(dir, ec)))
-    throw fs::is_directory(dir, ec) && !is_symlink(dir)
-        ? refused()
-        : Error(dir + ": exists and is not a directory");
+  if (named) {
+    const fs::file_status st = fs::symlink_status(dir, ec);
+    if (fs::is_symlink(st))
+      throw Error(dir + ": is a symbolic link (give the folder it points to as --out)");
+    if (fs::exists(st) && !fs::is_directory(st))
+      throw Error(dir + ": exists and is not a directory");
+    if (fs::is_directory(st) && !fs::is_empty(dir, ec)) throw refused();
+  }
   const std::string parent = fs::path(dir).parent_path().string();
   if (!parent.empty()) {
     fs::create_directories(parent, ec);
