@@ -152,14 +152,18 @@ TEST(Render, FilmstripShowsTheSnakeAndItsMove) {
   fs::remove_all(dir);
 }
 
-// The video goes through ffmpeg; a GIF and an MP4 come out, nothing is left beside them.
+// The video goes through ffmpeg; a GIF and an MP4 come out, nothing is left beside them. Names
+// that ffmpeg would take for an option or a protocol ("-version.gif", "a:b.gif", relative to the
+// working directory) are files too.
 TEST(Render, VideoThroughFfmpeg) {
   no_display();
   const std::string dir = fresh_dir("video");
   const Experiment x = snake();
-  for (const char* name : {"/motion.gif", "/motion.mp4"}) {
+  const fs::path cwd = fs::current_path();
+  fs::current_path(dir);
+  for (const char* name : {"/motion.gif", "/motion.mp4", "-version.gif", "a:b.gif"}) {
     render::RenderOptions opt;
-    opt.video = dir + name;
+    opt.video = name[0] == '/' ? dir + name : std::string(name);
     opt.width = 96;
     opt.height = 64;
     opt.fps = 4;
@@ -180,7 +184,9 @@ TEST(Render, VideoThroughFfmpeg) {
       EXPECT_EQ(bytes.substr(4, 4), "ftyp");
     }
   }
-  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 2);
+  fs::current_path(cwd);
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 4);
+  EXPECT_TRUE(fs::exists(fs::path(dir) / "-version.gif"));
   fs::remove_all(dir);
 }
 
