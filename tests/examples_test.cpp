@@ -478,6 +478,48 @@ TEST(Examples, HeldOutExamplesSayWhetherAProgramGeneralizes) {
         << bad;
 }
 
+// Problems in sequence: with [search] unsolved = "next_family" a family given up is reported so
+// and the next family is searched, with the code frozen so far; with "stop" (the default) the run
+// ends there.
+TEST(Examples, AnUnsolvedFamilyIsPassedOverWhenAsked) {
+  // family 1: no inputs, outputs 15 then 1: no program ends with both (the same tape each time)
+  const std::string families =
+      "[[tasks]]\ndomain = \"examples\"\ninstances = [1, 2]\n"
+      "options = { exact_stack = true, examples = [{ out = 15 }, { out = 1 }] }\n"
+      "[[tasks]]\ndomain = \"examples\"\ninstances = [1, 3]\n"
+      "options = { exact_stack = true, examples = [{ in = 1, out = 3 }, { in = 2, out = 5 }, "
+      "{ in = 7, out = 15 }] }\n";
+  auto run = [&](const std::string& unsolved) {
+    const Experiment x = parse_experiment(
+        "name = \"seq\"\n[language]\ninstructions = [\"c1\", \"c2\", \"c3\", \"inc\", \"by2\", "
+        "\"add\", \"mul\", \"up\"]\n[search]\nmax_phase = 16\n" +
+            unsolved + families,
+        "inline");
+    Searcher s(x);
+    std::vector<TaskResult> r;
+    while (!s.finished()) r.push_back(s.solve_next());
+    return std::pair(r, x.language());
+  };
+  // family 1 is given up (within 2^16 neither 15 nor then 1 from nothing)
+  const auto [stopped, lang_a] = run("");
+  ASSERT_FALSE(stopped.empty());
+  EXPECT_FALSE(stopped.back().solved);
+  EXPECT_EQ(stopped.back().task.family, 0u);  // the run ended in family 1
+  const auto [passed, lang] = run("unsolved = \"next_family\"\n");
+  ASSERT_EQ(passed.size(), stopped.size() + 3);  // the same, then the next family's three tasks
+  EXPECT_FALSE(passed[stopped.size() - 1].solved);
+  for (size_t k = stopped.size(); k < passed.size(); ++k) {
+    EXPECT_TRUE(passed[k].solved) << k;
+    EXPECT_EQ(passed[k].task.family, 1u);
+  }
+  EXPECT_EQ(lang.format(passed.back().program), "by2 inc");
+  EXPECT_THROW(parse_experiment("name = \"seq\"\n[language]\ninstructions = [\"c1\"]\n[search]\n"
+                                "unsolved = \"skip\"\n" +
+                                    families,
+                                "inline"),
+               Error);
+}
+
 // Every experiment shipped in experiments/ loads (with its data files beside it).
 TEST(Experiments, EveryShippedExperimentLoads) {
   size_t n = 0;

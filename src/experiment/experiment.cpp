@@ -448,7 +448,13 @@ Experiment parse_experiment(const std::string& text, const std::string& source_n
   if (const toml::node* s = root.get("search")) {
     const toml::table* st = s->as_table();
     if (!st) throw Error(w.at(s) + ": [search] must be a table");
-    check_keys(*st, {"variant", "incremental", "max_phase"}, "[search]", w);
+    check_keys(*st, {"variant", "incremental", "max_phase", "unsolved"}, "[search]", w);
+    if (const toml::node* v = st->get("unsolved")) {
+      const std::string u = v->value_or(std::string());
+      if (u != "stop" && u != "next_family")
+        throw Error(w.at(v) + ": 'unsolved' must be \"stop\" or \"next_family\"");
+      x.search.next_family_when_unsolved = u == "next_family";
+    }
     if (const toml::node* v = st->get("variant")) {
       std::string variant = v->value_or(std::string());
       if (variant == "universal")

@@ -41,6 +41,10 @@ struct SearchOptions {
   // the whole budget, fresh programs only, and nothing is frozen (no reuse of solutions)
   bool incremental = true;
   int max_phase = 50;  // give up on a task once T would exceed 2^max_phase
+  // [search] unsolved: a task given up ends the run ("stop", the papers'), or the search goes on
+  // with the next family's first task ("next_family": problems in sequence, each a family, where
+  // one left unsolved need not end the others; it is reported as given up)
+  bool next_family_when_unsolved = false;
   // Before any program is found there is no most recent one to prolong: false runs only the
   // fresh half (the first solution is fresh); true runs the prolongation half too, from the first
   // free address, where it coincides with the fresh half ([semantics] first_task).

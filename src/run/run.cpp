@@ -259,6 +259,12 @@ class RunLoop : public Recorder {
     checkpoint();
     ++phases_ended_;
   }
+  // the tasks solved so far (a task given up and passed over, [search] unsolved, is not)
+  size_t solved_count() const {
+    size_t n = 0;
+    for (const auto& t : tasks_) n += t.at("solved").get<bool>();
+    return n;
+  }
   // Whether the run, failed now, leaves anything to keep: a phase searched, or a failure for want
   // of memory, which a resume with fewer --threads or elsewhere gets past
   bool worth_keeping() const { return phases_ended_ > 0 || out_of_memory_; }
@@ -306,11 +312,11 @@ class RunLoop : public Recorder {
     if (!opt_.quiet) print_statistics(x_, stderr);
     if (s_.stopped()) {
       checkpoint();
-      event(with_split_counts({{"event", "run_stopped"}, {"tasks_solved", s_.tasks_done()}}));
+      event(with_split_counts({{"event", "run_stopped"}, {"tasks_solved", solved_count()}}));
       if (opt_.notices)
         std::fprintf(stderr, "oops: stopped; continue with: oops resume %s\n", dir_.c_str());
     } else {
-      event(with_split_counts({{"event", "run_finished"}, {"tasks_solved", s_.tasks_done()}}));
+      event(with_split_counts({{"event", "run_finished"}, {"tasks_solved", solved_count()}}));
     }
   }
 
@@ -498,7 +504,7 @@ void resume_experiment(const std::string& dir, const RunOptions& opt) {
     }
     return;
   }
-  run.event({{"event", "run_resumed"}, {"tasks_solved", run.searcher().tasks_done()}});
+  run.event({{"event", "run_resumed"}, {"tasks_solved", run.solved_count()}});
   run.loop();
 }
 

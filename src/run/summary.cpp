@@ -100,7 +100,10 @@ nlohmann::json make_summary(const Searcher& s, const nlohmann::json& tasks) {
     any_options = any_options || !f.options.empty();
   }
   if (any_options) exp["options"] = options;
-  nlohmann::json totals = {{"tasks_solved", s.tasks_done()}, {"work", work}, {"wall_s", wall}};
+  // the entries solved: a task given up and passed over ([search] unsolved) is done, not solved
+  size_t solved = 0;
+  for (const auto& t : tasks) solved += t.at("solved").get<bool>();
+  nlohmann::json totals = {{"tasks_solved", solved}, {"work", work}, {"wall_s", wall}};
   put_fields(totals, total);
   return {{"experiment", exp},      {"tasks", tasks},     {"totals", totals},
           {"a_frozen", m.a_frozen}, {"a_last", m.a_last}, {"frozen_code", code}};

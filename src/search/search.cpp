@@ -208,7 +208,14 @@ TaskResult Searcher::solve_next() {
       }
     }
   } else {
-    failed_ = true;
+    // the next family's first task, if asked for and there is one
+    size_t next_family = next_;
+    while (next_family < try_.tasks().size() && try_.tasks()[next_family].family == res.task.family)
+      ++next_family;
+    if (x_.search.next_family_when_unsolved && next_family < try_.tasks().size())
+      next_ = next_family;
+    else
+      failed_ = true;
   }
   res.stats = try_.stats() - task_base_;
   res.work = task_work();
