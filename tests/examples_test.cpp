@@ -520,6 +520,35 @@ TEST(Examples, AnUnsolvedFamilyIsPassedOverWhenAsked) {
                Error);
 }
 
+// A function family's search split over threads (tasks that end right wait out of the ring in
+// every worker's replay too) is the sequential one.
+TEST(Examples, AtEndGoalsSearchTheSameOnThreads) {
+  const Experiment x = load_experiment("examples-triangle");
+  auto run = [&](int threads) {
+    Searcher s(x);
+    if (threads > 1) {
+      s.set_threads(threads);
+      s.set_parallel_grain(1e-3, 1000);
+    }
+    std::vector<std::pair<std::vector<Token>, SearchStats>> out;
+    while (!s.finished()) {
+      const TaskResult r = s.solve_next();
+      out.push_back({r.program, r.stats});
+    }
+    return std::pair(out, s.jobs_handed_out());
+  };
+  const auto [one, no_jobs] = run(1);
+  const auto [two, jobs] = run(2);
+  EXPECT_GT(jobs, 100u);
+  ASSERT_EQ(one.size(), two.size());
+  for (size_t k = 0; k < one.size(); ++k) {
+    EXPECT_EQ(one[k].first, two[k].first) << k;
+    EXPECT_EQ(one[k].second.tests, two[k].second.tests) << k;
+    EXPECT_EQ(one[k].second.time_units, two[k].second.time_units) << k;
+    EXPECT_EQ(one[k].second.instructions, two[k].second.instructions) << k;
+  }
+}
+
 // Every experiment shipped in experiments/ loads (with its data files beside it).
 TEST(Experiments, EveryShippedExperimentLoads) {
   size_t n = 0;

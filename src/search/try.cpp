@@ -138,7 +138,8 @@ bool Try::try_rec(Addr qp, size_t depth, const size_t* ring, size_t n, size_t po
       }
       std::vector<size_t>& own = rings_[depth];
       if (ring != own.data()) own.assign(ring, ring + n);
-      if (any_at_end_ && tapes_[ring[pos]]->domain->goal_timing() == GoalTiming::AT_END)
+      if (any_at_end_ && tapes_[ring[pos]]->domain &&
+          tapes_[ring[pos]]->domain->goal_timing() == GoalTiming::AT_END)
         ended_[depth].push_back(ring[pos]);
       own.erase(own.begin() + static_cast<std::ptrdiff_t>(pos));
       ring = own.data();
