@@ -112,8 +112,7 @@ bool Try::try_rec(Addr qp, size_t depth, const size_t* ring, size_t n, size_t po
   const Time t0 = t;
   const uint64_t steps0 = stats_.instructions;
   bool done = false, request = false;
-  if (any_at_end_) [[unlikely]]
-    ended_[depth].clear();
+  bool ended_here = false;  // some task of the ring ended right at this prefix's end (ended_)
 
   // step 1: run the ring, one instruction per task in turn, until a request, a halt, an
   // interruption, or every task is solved (the ring runner takes the turns and stops at the first
@@ -138,9 +137,8 @@ bool Try::try_rec(Addr qp, size_t depth, const size_t* ring, size_t n, size_t po
       }
       std::vector<size_t>& own = rings_[depth];
       if (ring != own.data()) own.assign(ring, ring + n);
-      if (any_at_end_ && tapes_[ring[pos]]->domain &&
-          tapes_[ring[pos]]->domain->goal_timing() == GoalTiming::AT_END)
-        ended_[depth].push_back(ring[pos]);
+      if (any_at_end_) [[unlikely]]
+        ended_here |= note_ended(depth, ring[pos], ended_here);
       own.erase(own.begin() + static_cast<std::ptrdiff_t>(pos));
       ring = own.data();
       if (--n == pos) pos = 0;
@@ -149,16 +147,10 @@ bool Try::try_rec(Addr qp, size_t depth, const size_t* ring, size_t n, size_t po
     request = res.stop == Stop::REQUEST;
     break;
   }
-  if (request && any_at_end_ && !ended_[depth].empty()) [[unlikely]] {
-    // a solution ends right on every task at once: the ended ones run the children's tokens too
-    std::vector<size_t>& own = rings_[depth];
-    const size_t requester = ring[pos];
-    if (ring != own.data()) own.assign(ring, ring + n);
-    own.insert(own.end(), ended_[depth].begin(), ended_[depth].end());
-    std::sort(own.begin(), own.end());  // the half's ring order (ascending task numbers)
-    ring = own.data();
-    n = own.size();
-    pos = static_cast<size_t>(std::find(own.begin(), own.end(), requester) - own.begin());
+  if (ended_here && request) [[unlikely]] {
+    pos = rejoin_ended(depth, ring, n, pos);
+    ring = rings_[depth].data();
+    n = rings_[depth].size();
   }
   if (stats_.instructions > steps0) ++stats_.tests;
   stats_.time_units += t - t0;
@@ -401,6 +393,25 @@ void Try::adopt(const PhaseSetup& s) {
   begin_half({s.root, s.running_start, s.ring, s.first, s.P});
   // every job undoes all it did: its root starts on the initial tapes
   solved_results_.assign(tasks_.size(), nlohmann::json());
+}
+
+[[gnu::cold, gnu::noinline]] bool Try::note_ended(size_t depth, size_t task, bool ended_before) {
+  const Tape& tp = *tapes_[task];
+  if (!tp.domain || tp.domain->goal_timing() != GoalTiming::AT_END) return false;
+  if (!ended_before) ended_[depth].clear();  // left by an earlier invocation at this depth
+  ended_[depth].push_back(task);
+  return true;
+}
+
+[[gnu::cold, gnu::noinline]] size_t Try::rejoin_ended(size_t depth, const size_t* ring, size_t n,
+                                                      size_t pos) {
+  // a solution ends right on every task at once: the ended ones run the children's tokens too
+  std::vector<size_t>& own = rings_[depth];
+  const size_t requester = ring[pos];
+  if (ring != own.data()) own.assign(ring, ring + n);
+  own.insert(own.end(), ended_[depth].begin(), ended_[depth].end());
+  std::sort(own.begin(), own.end());  // the half's ring order (ascending task numbers)
+  return static_cast<size_t>(std::find(own.begin(), own.end(), requester) - own.begin());
 }
 
 [[gnu::cold, gnu::noinline]] void Try::poll(size_t depth) {

@@ -170,6 +170,12 @@ class Try {
   // or searches the children a part's parent listed (lister_); returns whether a solution was
   // found.
   bool end_children(Addr qp, size_t depth, bool done);
+  // At Try depth `depth`, `task` of the ring stopped solved: if its goal is tested at the end, it
+  // waits in ended_[depth] (cleared first unless `ended_before`); returns whether it does.
+  bool note_ended(size_t depth, size_t task, bool ended_before);
+  // Puts the tasks ended_[depth] back into the ring (rings_[depth], in the half's order) before
+  // the children of a request; returns the requester's position there.
+  size_t rejoin_ended(size_t depth, const size_t* ring, size_t n, size_t pos);
   // Searches the children batch_[0..batch_end_) of q[..qp] (Try depth `depth`), which `rt` prices.
   bool search_batch(Addr qp, size_t depth, const size_t* ring, size_t n, size_t pos, Time t,
                     const Tape& rt, double P);
