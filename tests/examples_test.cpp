@@ -549,6 +549,41 @@ TEST(Examples, AtEndGoalsSearchTheSameOnThreads) {
   }
 }
 
+// OEIS b-files: "n a(n)" lines from the offset, comments skipped; the terms end at the first
+// beyond 64 bits; a line of anything else, or an n out of order, is an error with its line.
+TEST(Examples, OeisBFilesAreExamplesFromTheOffset) {
+  const std::vector<Example> e =
+      examples_from_bfile("# A000079 (part)\n\n0 1\n1 2\n2\t4\n 3 8 \n", "b000079.txt");
+  EXPECT_EQ(e, (std::vector<Example>{{{0}, {1}}, {{1}, {2}}, {{2}, {4}}, {{3}, {8}}}));
+  const std::vector<Example> cut = examples_from_bfile(
+      "62 4611686018427387904\n63 9223372036854775808\n64 18446744073709551616\n", "b.txt");
+  EXPECT_EQ(cut.size(), 1u);
+  for (const auto& [text, message] : std::vector<std::pair<std::string, std::string>>{
+           {"0 1\nx 2\n", "b.txt:2: expected 'n a(n)'"},
+           {"0 1\n2 4\n", "b.txt:2: n = 2 does not follow 0"},
+           {"0 1\n1 2 3\n", "b.txt:2: expected 'n a(n)'"},
+           {"0 1\n1 2.5\n", "b.txt:2: a(n) ('2.5') is not an integer"},
+           {"# only comments\n", "b.txt: no examples"}})
+    EXPECT_NE(error_of([&] { examples_from_bfile(text, "b.txt"); }).find(message),
+              std::string::npos)
+        << text;
+  // a family from a b-file, trained on its first terms and tested on the rest
+  const std::string d = scratch("bfile");
+  std::string b = "# triangular numbers\n";
+  for (int n = 0; n < 30; ++n)
+    b += std::to_string(n) + " " + std::to_string(n * (n + 1) / 2) + "\n";
+  write(d + "/b000217.txt", b);
+  write(d + "/x.toml",
+        experiment_text("exact_stack = true\nfile = \"b000217.txt\"\ntest = \"rest\"", 6));
+  const Experiment x = load_experiment(d + "/x.toml");
+  Searcher s(x);
+  TaskResult last;
+  while (!s.finished()) last = s.solve_next();
+  EXPECT_TRUE(last.solved);
+  EXPECT_EQ(last.held_out_total, 24u);
+  EXPECT_EQ(last.held_out_passed, 24u) << x.language().format(last.program);
+}
+
 // Every experiment shipped in experiments/ loads (with its data files beside it).
 TEST(Experiments, EveryShippedExperimentLoads) {
   size_t n = 0;

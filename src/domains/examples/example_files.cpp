@@ -174,4 +174,37 @@ std::vector<Example> examples_from_csv(const std::string& text, const std::strin
   return out;
 }
 
+std::vector<Example> examples_from_bfile(const std::string& text, const std::string& file) {
+  std::vector<Example> out;
+  const std::vector<std::string> lines = lines_of(text);
+  for (size_t k = 0; k < lines.size(); ++k) {
+    const std::string at = file + ":" + std::to_string(k + 1) + ": ";
+    const std::string line = trimmed(lines[k]);
+    if (line.empty() || line[0] == '#') continue;
+    // two integers separated by spaces or tabs
+    const size_t gap = line.find_first_of(" \t");
+    const std::string n_text = line.substr(0, gap);
+    const std::string v_text = gap == std::string::npos ? "" : trimmed(line.substr(gap));
+    Value n = 0, v = 0;
+    const auto parse = [](const std::string& f, Value* x) {
+      const auto [ptr, ec] = std::from_chars(f.data(), f.data() + f.size(), *x);
+      return ec == std::errc() && ptr == f.data() + f.size() && !f.empty()
+                 ? std::errc()
+                 : (ec == std::errc() ? std::errc::invalid_argument : ec);
+    };
+    if (parse(n_text, &n) != std::errc() || v_text.empty() ||
+        v_text.find_first_of(" \t") != std::string::npos)
+      throw Error(at + "expected 'n a(n)', two integers (got '" + shown(line) + "')");
+    if (!out.empty() && n != out.back().in[0] + 1)
+      throw Error(at + "n = " + std::to_string(n) + " does not follow " +
+                  std::to_string(out.back().in[0]));
+    const std::errc ev = parse(v_text, &v);
+    if (ev == std::errc::result_out_of_range) break;  // the terms that fit end here
+    if (ev != std::errc()) throw Error(at + "a(n) ('" + shown(v_text) + "') is not an integer");
+    out.push_back({{n}, {v}});
+  }
+  check_count(out, file + ": ");
+  return out;
+}
+
 }  // namespace oops

@@ -68,15 +68,18 @@ std::vector<Example> examples_from_file(const std::string& name, const std::stri
                 "' must be a relative path inside the experiment's folder (a run directory "
                 "keeps a copy there)");
   const std::string ext = rel.extension().string();
-  if (ext != ".jsonl" && ext != ".csv")
-    throw Error("examples option 'file' = '" + name + "' must end in .jsonl or .csv");
+  if (ext != ".jsonl" && ext != ".csv" && ext != ".txt")
+    throw Error("examples option 'file' = '" + name +
+                "' must end in .jsonl, .csv or .txt (an OEIS b-file)");
   const std::string path = (fs::path(experiment_dir) / rel).string();
   std::string text;
   refuse_links_below(experiment_dir, rel.string());
   if (!read_file_capped(path, kMaxExperimentFileBytes, &text, Links::REFUSE))
     throw Error(path + ": cannot read (" + std::strerror(errno) + ")");
   files->push_back({rel.generic_string(), text});
-  return ext == ".jsonl" ? examples_from_jsonl(text, path) : examples_from_csv(text, path);
+  return ext == ".jsonl" ? examples_from_jsonl(text, path)
+         : ext == ".csv" ? examples_from_csv(text, path)
+                         : examples_from_bfile(text, path);
 }
 
 }  // namespace

@@ -63,5 +63,9 @@ std::vector<Example> examples_from_json(const nlohmann::json& list);
 std::vector<Example> examples_from_jsonl(const std::string& text, const std::string& file);
 // A header naming each column `in` or `out`, then one example per line of integers.
 std::vector<Example> examples_from_csv(const std::string& text, const std::string& file);
+// An OEIS b-file (bNNNNNN.txt): lines "n a(n)", n increasing by one from the sequence's offset,
+// '#' comments and empty lines skipped; example k is n -> a(n). The terms end at the first that
+// does not fit in 64 bits (b-files of growing sequences go far beyond): those before it are kept.
+std::vector<Example> examples_from_bfile(const std::string& text, const std::string& file);
 
 }  // namespace oops
