@@ -300,7 +300,7 @@ TEST(Examples, BadOptionsAreOneLineErrors) {
       {"file = \"e.csv\"\nexamples = [{ out = 1 }]", "not both"},
       {"file = \"../e.csv\"", "must be a relative path inside the experiment's folder"},
       {"file = \"" + d + "/e.csv\"", "must be a relative path inside the experiment's folder"},
-      {"file = \"e.txt\"", "must end in .jsonl or .csv"},
+      {"file = \"e.tsv\"", "must end in .jsonl, .csv or .txt"},
       {"file = \"missing.csv\"", "missing.csv: cannot read (No such file or directory)"},
       {"file = 3", "'file' must be a string"},
       {"examples = [{ out = 1 }]\nstack = \"DS\"", "'stack' must be \"ds\" or \"Ds\""},
