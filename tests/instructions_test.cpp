@@ -126,6 +126,14 @@ std::vector<Case> legal_cases() {
   v.push_back({.program = "div", .ds = {-7, -2}, .want = {3}});
   v.push_back({.program = "div", .ds = {-6, 3}, .want = {-2}});
   v.push_back({.program = "div", .ds = {VMIN, 1}, .want = {VMIN}});
+  // mod: div's remainder, x = y floor(x/y) + (x mod y), with the sign of y
+  v.push_back({.program = "mod", .ds = {7, 2}, .want = {1}});
+  v.push_back({.program = "mod", .ds = {-7, 2}, .want = {1}});
+  v.push_back({.program = "mod", .ds = {7, -2}, .want = {-1}});
+  v.push_back({.program = "mod", .ds = {-7, -2}, .want = {-1}});
+  v.push_back({.program = "mod", .ds = {-6, 3}, .want = {0}});
+  v.push_back({.program = "mod", .ds = {VMIN, -1}, .want = {0}});
+  v.push_back({.program = "mod", .ds = {VMIN, VMAX}, .want = {VMAX - 1}});
   v.push_back({.program = "powr", .ds = {2, 10}, .want = {1024}, .cost = 10});
   v.push_back({.program = "powr", .ds = {-2, 3}, .want = {-8}, .cost = 3});
   v.push_back({.program = "powr", .ds = {5, 0}, .want = {1}, .cost = 1});
@@ -1097,6 +1105,8 @@ std::vector<Bad> bad_cases() {
   v.push_back({"division by zero", "div", {1, 0}});
   v.push_back({"division by zero", "div", {0, 0}});
   v.push_back({"overflow", "div", {VMIN, -1}});
+  v.push_back({"division by zero", "mod", {1, 0}});
+  v.push_back({"division by zero", "mod", {0, 0}});
   v.push_back({"negative exponent", "powr", {2, -1}});
   v.push_back({"overflow", "powr", {2, 63}, nullptr, nullptr, 0, {}, false, true});
   v.push_back({"overflow", "powr", {-3, 40}, nullptr, nullptr, 0, {}, false, true});

@@ -454,6 +454,18 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
         SETDP(dp - 1);
         NEXT;
       }
+      CASE(MOD) {
+        const bool swap_ = lang.semantics().first_operand_on_top;
+        const Value x = DS(swap_ ? dp : dp - 1), y = DS(swap_ ? dp - 1 : dp);
+        if (y == 0) HALT("division by zero");
+        CHARGE(COST(MOD));
+        // the remainder of div's floor division, with the sign of y; MIN mod -1 is 0 (the
+        // quotient would overflow, the remainder does not)
+        const Value r = y == -1 ? 0 : x % y;
+        SETDS(dp - 1, r != 0 && ((r < 0) != (y < 0)) ? r + y : r);
+        SETDP(dp - 1);
+        NEXT;
+      }
       CASE(POWR) {
         const bool swap_ = lang.semantics().first_operand_on_top;
         const Value x = DS(swap_ ? dp : dp - 1), y = DS(swap_ ? dp - 1 : dp);

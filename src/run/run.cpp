@@ -136,10 +136,13 @@ class Recorder : public SearchObserver {
     shown_ = true;
   }
 
+ public:
+  // Gives j to the on_event callback only (an event written already).
   void tell(const nlohmann::json& j) {
     if (opt_.on_event && !opt_.on_event(j) && stop_request) stop_request();
   }
 
+ private:
   EventLog events_;
   RunOptions opt_;
   size_t n_tasks_;
@@ -375,14 +378,16 @@ size_t max_tasks_started_with(const std::string& dir) {
   return n;
 }
 
-// A new run directory, made whole: its data files and experiment.toml are written in a locked
+// A new run directory, made whole: its data files, experiment.toml and events.jsonl with the
+// `start` event are written in a locked
 // ScratchDir beside it, which is then renamed to `dir` (absent or empty). So no instant leaves a
 // `dir` that neither resume nor a new run can take: before the rename there is no run there, after
 // it there is one that resume continues (or starts again, before its first checkpoint). Two
 // processes that make one `dir` at once: the first rename wins; the other is refused (or, for a
 // default name, takes the next). Returns the directory's path and its lock.
 std::pair<std::string, std::unique_ptr<RunLock>> make_run_dir(const Experiment& x,
-                                                              const std::string& out_dir) {
+                                                              const std::string& out_dir,
+                                                              const nlohmann::json& start) {
   const bool named = !out_dir.empty();
   std::string dir = named ? out_dir : default_run_dir(x.name, 1);
   while (dir.size() > 1 && dir.back() == '/') dir.pop_back();
@@ -413,6 +418,7 @@ std::pair<std::string, std::unique_ptr<RunLock>> make_run_dir(const Experiment& 
     write_file_atomic(p.string(), f.text);
   }
   write_file_atomic(scratch.path() + "/experiment.toml", x.text);
+  write_file_atomic(scratch.path() + "/events.jsonl", start.dump() + "\n");
   for (int k = 2; !scratch.move_to(dir); ++k) {
     if (named) throw refused();
     if (k > 1000) throw Error(dir + ": a thousand run directories of this second exist already");
@@ -437,15 +443,17 @@ std::string run_experiment(const Experiment& x, const RunOptions& opt) {
   check_first_task(x);
   std::error_code ec;
   const bool existed = !opt.out_dir.empty() && fs::is_directory(opt.out_dir, ec);
-  auto [dir, lock] = make_run_dir(x, opt.out_dir);
+  // max_tasks: what a resume needs if the run stops before its first checkpoint; in events.jsonl
+  // from the instant the directory exists
+  const nlohmann::json start = {{"event", "run_started"},
+                                {"experiment", x.name},
+                                {"tasks", x.tasks().size()},
+                                {"max_tasks", opt.max_tasks}};
+  auto [dir, lock] = make_run_dir(x, opt.out_dir, start);
   std::optional<RunLoop> run;
   try {
     run.emplace(x, dir, opt);
-    // max_tasks: what a resume needs if the run stops before its first checkpoint
-    run->event({{"event", "run_started"},
-                {"experiment", x.name},
-                {"tasks", x.tasks().size()},
-                {"max_tasks", opt.max_tasks}});
+    run->tell(start);  // written already, with the directory
     run->loop();
   } catch (...) {
     // a run that failed before its first phase ended searched nothing worth keeping: what it
