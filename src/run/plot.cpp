@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "core/files.hpp"
 #include "core/safe_text.hpp"
 #include "core/types.hpp"
 #include "run/scratch_dir.hpp"
@@ -274,17 +275,15 @@ PlotDrawing::~PlotDrawing() = default;
 
 std::vector<Plot> PlotDrawing::commit() {
   const std::string plots = dir_ + "/plots";
-  // a plots/ that is a link would put the pictures wherever it points
-  if (is_symlink(plots))
-    throw Error(plots + ": is a symbolic link; oops does not write through one");
-  const std::string& folder_ = scratch_->path();
+  refuse_links_below(dir_, "plots");  // a link would put the pictures wherever it points
+  const std::string& folder = scratch_->path();
   std::error_code ec;
   fs::create_directories(plots, ec);
   if (ec) throw Error(plots + ": cannot create (" + ec.message() + ")");
   std::vector<Plot> out;
   try {
     for (const char* file : {"tasks.tsv", "plots.gp", "gnuplot.log"})
-      fs::rename(folder_ + "/" + file, plots + "/" + file);
+      fs::rename(folder + "/" + file, plots + "/" + file);
     for (const Plot& p : plots_) {
       const std::string name = fs::path(p.file).filename().string();
       fs::rename(p.file, plots + "/" + name);

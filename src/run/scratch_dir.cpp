@@ -39,11 +39,6 @@ void sweep(const std::string& parent, const std::string& prefix) {
 
 }  // namespace
 
-bool is_symlink(const std::string& path) {
-  struct stat st {};
-  return ::lstat(path.c_str(), &st) == 0 && S_ISLNK(st.st_mode);
-}
-
 ScratchDir::ScratchDir(const std::string& parent, const std::string& prefix) {
   const std::string where = parent.empty() ? "." : parent;
   sweep(where, prefix);

@@ -36,7 +36,4 @@ class ScratchDir {
   bool keep_ = false;
 };
 
-// Whether `path` is a symbolic link (lstat: the link itself).
-bool is_symlink(const std::string& path);
-
 }  // namespace oops
