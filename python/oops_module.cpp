@@ -211,7 +211,8 @@ constexpr auto kTrampolines =
     make_trampolines(std::make_integer_sequence<int, kPythonInstructionSlots>());
 
 // A domain written in Python: an object with init(tape, n) and solved(tape), and optionally
-// check_instance(n), state_cells(n) and results(tape). Every call takes the GIL. An exception in
+// check_instance(n), state_cells(n), results(tape), tapes(n), held_out(n), goal_at and
+// separate_instances. Every call takes the GIL. An exception in
 // init, solved or results cannot unwind through the search: it is recorded (the goal test says
 // "not solved" from then on), the run is stopped at its next event, and the exception is raised
 // when the run returns.
@@ -235,6 +236,24 @@ class PythonDomain final : public Domain {
       throw Error("domain " + name_ + ": goal_at must be \"every_instruction\" or \"end\"");
     goal_timing_ = s == "end" ? GoalTiming::AT_END : GoalTiming::AFTER_EVERY_INSTRUCTION;
   }
+  // Takes the object's `separate_instances` (default False): whether its instances are separate
+  // problems rather than sizes of one (Domain::separate_instances).
+  void take_separate_instances() {
+    py::handle obj(obj_);
+    if (!py::hasattr(obj, "separate_instances")) return;
+    const py::object v = obj.attr("separate_instances");
+    if (!py::isinstance<py::bool_>(v))
+      throw Error("domain " + name_ + ": separate_instances must be True or False");
+    separate_ = v.cast<bool>();
+  }
+  bool separate_instances() const override { return separate_; }
+  // tapes(n) and held_out(n), if the object has them: lists of ints (Domain::tapes, held_out)
+  std::vector<int64_t> tapes(int64_t n) const override {
+    std::vector<int64_t> t = int_list("tapes", n, {n});
+    if (t.empty()) throw Error(name_ + ": tapes(" + std::to_string(n) + ") is empty");
+    return t;
+  }
+  std::vector<int64_t> held_out(int64_t n) const override { return int_list("held_out", n, {}); }
   // Takes the object's `instructions`: (name, function, pops, pushes, help) each, a slot each.
   void take_instructions() {
     py::handle obj(obj_);
@@ -292,6 +311,25 @@ class PythonDomain final : public Domain {
       obj.attr("check_instance")(n);
     } catch (py::error_already_set& e) {
       throw Error(name_ + ": instance n = " + std::to_string(n) + ": " + e.what());
+    }
+  }
+  std::vector<int64_t> int_list(const char* method, int64_t n, std::vector<int64_t> absent) const {
+    py::gil_scoped_acquire gil;
+    py::handle obj(obj_);
+    if (!py::hasattr(obj, method)) return absent;
+    const std::string call = name_ + ": " + method + "(" + std::to_string(n) + ")";
+    try {
+      std::vector<int64_t> out;
+      for (py::handle v : obj.attr(method)(n)) {
+        if (!py::isinstance<py::int_>(v) || py::isinstance<py::bool_>(v))
+          throw Error(call + " must return a list of ints");
+        out.push_back(v.cast<int64_t>());
+      }
+      return out;
+    } catch (py::error_already_set& e) {
+      throw Error(call + ": " + e.what());
+    } catch (const py::cast_error&) {
+      throw Error(call + " must return a list of ints");
     }
   }
   int64_t state_cells(int64_t n) const override {
@@ -403,6 +441,7 @@ class PythonDomain final : public Domain {
   PyObject* obj_;
   std::vector<DomainInstruction> instructions_;
   GoalTiming goal_timing_ = GoalTiming::AFTER_EVERY_INSTRUCTION;
+  bool separate_ = false;
   mutable std::set<std::string> reasons_;
   mutable std::mutex mutex_;
   mutable std::string failure_;
@@ -444,6 +483,7 @@ void register_python_domain(const std::string& name, py::object obj) {
   auto d = std::make_shared<PythonDomain>(name, obj);
   d->take_instructions();
   d->take_goal_timing();
+  d->take_separate_instances();
   register_domain(d);
   python_domains().push_back(d.get());
 }
@@ -536,14 +576,14 @@ std::string exec_from_python(const Experiment& x, const std::string& program,
   x.families[family].domain->check_instance(instance);
   if (max_time < 1) throw Error("max_time must be at least 1");
   RowTrace rows;
-  ExecOutcome o;
+  TaskRun r;
   {
     py::gil_scoped_release release;
-    o = execute_programs(x, split_programs(program), family, instance, max_time,
-                         trace ? &rows : nullptr);
+    r = execute_task(x, split_programs(program), family, instance, max_time,
+                     trace ? &rows : nullptr);
   }
   raise_python_domain_failure();
-  nlohmann::json j = exec_json(x, family, instance, o);
+  nlohmann::json j = exec_json(x, family, instance, r);
   if (trace) j["trace"] = rows.rows;
   return j.dump();
 }

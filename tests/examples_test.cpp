@@ -45,16 +45,24 @@ std::string error_of(const std::function<void()>& f) {
 }
 
 // An experiment of the examples domain over a small arithmetic language, with `options` (TOML
-// lines after [tasks.options]) and instances 1..n.
-std::string experiment_text(const std::string& options, int n = 3,
-                            const std::string& variant = "universal") {
+// lines after [tasks.options]) and instances 1..n (0: none named, so every problem), with
+// `search` lines added to [search].
+std::string experiment_text(const std::string& options, int n = 0, const std::string& search = "") {
   return "name = \"t\"\n"
          "[language]\n"
          "instructions = [\"c0\", \"c1\", \"c2\", \"c3\", \"inc\", \"dec\", \"by2\", \"add\", "
          "\"sub\", \"mul\", \"div\", \"powr\", \"up\", \"ex\", \"del\", \"toD\", \"fromD\"]\n"
-         "[search]\nvariant = \"" +
-         variant + "\"\nmax_phase = 30\n" + "[[tasks]]\ndomain = \"examples\"\ninstances = [1, " +
-         std::to_string(n) + "]\n" + "[tasks.options]\n" + options + "\n";
+         "[search]\nmax_phase = 30\n" +
+         search + "[[tasks]]\ndomain = \"examples\"\n" +
+         (n > 0 ? "instances = [1, " + std::to_string(n) + "]\n" : std::string()) +
+         "[tasks.options]\n" + options + "\n";
+}
+
+std::vector<TaskResult> solve_all(const Experiment& x) {
+  Searcher s(x);
+  std::vector<TaskResult> r;
+  while (!s.finished()) r.push_back(s.solve_next());
+  return r;
 }
 
 const Examples& examples_of(const Experiment& x) {
@@ -199,33 +207,42 @@ TEST(Examples, AFunctionIsJudgedByWhatItLeavesAtItsEnd) {
             std::string::npos);
 }
 
-// The search finds programs that end right on every example of the family at once (the examples
-// experiments shipped: 2n + 1, 2^n, n^2, the triangle numbers), and each is right on examples it
-// never saw.
-TEST(Examples, TheSearchFindsProgramsThatEndRightOnEveryExample) {
+// A problem is all its examples at once: one task, one ring, solved by a program that ends right
+// on each (the examples experiments shipped: 2n + 1, 2^n, n^2, the triangle numbers), which is
+// then right on examples it never saw.
+TEST(Examples, AProblemIsOneTaskSolvedOnAllItsExamples) {
   for (const auto& [name, want] : std::vector<std::pair<std::string, std::string>>{
-           {"examples-affine", "by2 inc"}, {"examples-square", "up mul"}}) {
+           {"examples-affine", "by2 inc"},
+           {"examples-square", "c2 powr"},
+           {"examples-pow2", "c2 ex powr"},
+           {"examples-triangle", "up inc mul c2 div"}}) {
     const Experiment x = load_experiment(name);
-    Searcher s(x);
-    std::vector<TaskResult> r;
-    while (!s.finished()) r.push_back(s.solve_next());
-    ASSERT_FALSE(r.empty()) << name;
-    for (const TaskResult& t : r) EXPECT_TRUE(t.solved) << name << " " << t.index;
-    EXPECT_EQ(x.language().format(r.back().program), want) << name;
+    const std::vector<TaskResult> r = solve_all(x);
+    ASSERT_EQ(r.size(), 1u) << name;
+    EXPECT_TRUE(r[0].solved) << name;
+    EXPECT_EQ(r[0].tapes, x.families[0].domain->tapes(1).size()) << name;
+    EXPECT_GE(r[0].tapes, 8u) << name;
+    EXPECT_EQ(x.language().format(r[0].program), want) << name;
+    // its results: one entry per example, each ending as expected
+    ASSERT_EQ(r[0].results.size(), r[0].tapes) << name;
+    for (const nlohmann::json& e : r[0].results) EXPECT_EQ(e["ds"], e["expected"]) << name;
   }
-  // right on inputs beyond the examples
+  // right on inputs beyond the examples: exec runs a program on each of a problem's examples
   const Experiment unseen = parse_experiment(
       experiment_text("exact_stack = true\nexamples = [{ in = 1000, out = 2001 }, { in = -7, out = "
-                      "-13 }]",
-                      2),
+                      "-13 }]"),
       "inline");
-  for (int64_t n : {1, 2})
-    EXPECT_EQ(execute_programs(unseen, {"by2 inc"}, 0, n, 100).stop, Stop::SOLVED);
+  const TaskRun run = execute_task(unseen, {"by2 inc"}, 0, 1, 100);
+  EXPECT_FALSE(run.single);
+  ASSERT_EQ(run.training, 2u);
+  EXPECT_EQ(run.solved(0, 2), 2u);
+  EXPECT_EQ(execute_task(unseen, {"by2"}, 0, 1, 100).solved(0, 2), 0u);
 }
 
 TEST(Examples, InlineJsonlAndCsvGiveTheSameExamples) {
   const std::string d = scratch("forms");
   const std::vector<Example> expected = {{{3}, {7}}, {{-2, 5}, {1}}, {{}, {4, -9}}};
+  // one problem of three examples
   write(d + "/inline.toml",
         experiment_text("examples = [{ in = 3, out = 7 }, { in = [-2, 5], out = [1] }, "
                         "{ out = [4, -9] }]"));
@@ -296,7 +313,7 @@ TEST(Examples, BadOptionsAreOneLineErrors) {
   write(d + "/e.txt", "in,out\n1,2\n");
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"", "examples needs options"},
-      {"stack = \"ds\"", "give 'examples' or 'file'"},
+      {"stack = \"ds\"", "give 'examples', 'file', 'problems' or 'problems_file'"},
       {"file = \"e.csv\"\nexamples = [{ out = 1 }]", "not both"},
       {"file = \"../e.csv\"", "must be a relative path inside the experiment's folder"},
       {"file = \"" + d + "/e.csv\"", "must be a relative path inside the experiment's folder"},
@@ -310,6 +327,28 @@ TEST(Examples, BadOptionsAreOneLineErrors) {
       {"examples = []", "'examples': no examples"},
       {"examples = { in = 1, out = 2 }", "'examples' must be an array"},
       {"examples = [{ in = 1, out = 2 }, 7]", "example 2: an example must be a table"},
+      // the split into training and held-out examples
+      {"examples = [{ out = 1 }]\ntrain = 2", "1 examples; 'train' = 2 needs at least that many"},
+      {"examples = [{ out = 1 }]\ntrain = 0", "'train' must be an integer >= 1"},
+      {"examples = [{ out = 1 }]\ntest = \"rest\"", "needs 'train = K'"},
+      {"examples = [{ out = 1 }]\ntest = 3", "needs 'train = K'"},
+      {"examples = [{ out = 1 }]\ntest = -1", "'test' must be an integer >= 0"},
+      {"examples = [{ out = 1 }]\ntest = \"all\"", "'test' must be \"rest\", a count"},
+      // many problems
+      {"examples = [{ out = 1 }]\nproblems = [{ examples = [{ out = 1 }] }]", "give one of"},
+      {"problems = []", "'problems' must be an array of tables"},
+      {"problems = [{ examples = [{ out = 1 }] }, 3]", "problem 2: must be a table"},
+      {"problems = [{ name = \"a\" }]", "problem 1: needs 'examples' or 'file'"},
+      {"problems = [{ examples = [{ out = 1 }], stack = \"Ds\" }]",
+       "problem 1: unknown key 'stack'"},
+      {"problems = [{ name = \"a\", examples = [{ out = 1 }] }, { name = \"a\", examples = [{ "
+       "out = 2 }] }]",
+       "two problems are named a"},
+      {"problems = [{ name = \"\", examples = [{ out = 1 }] }]", "1 to 64 printable characters"},
+      {"problems = [{ examples = [{ out = 1 }] }]\ntest = [{ out = 2 }]",
+       "belong in each problem's table"},
+      {"examples = [{ out = 1 }]\nsequences = [\"A000045\"]", "go with 'problems_file'"},
+      {"problems_file = \"missing\"", "missing: cannot read"},
   };
   for (const auto& [options, message] : cases) {
     write(d + "/x.toml", experiment_text(options, 1));
@@ -318,10 +357,17 @@ TEST(Examples, BadOptionsAreOneLineErrors) {
     EXPECT_EQ(e.rfind(d + "/x.toml:", 0), 0u) << e;
     EXPECT_EQ(e.find('\n'), std::string::npos) << e;
   }
-  // instances beyond the examples, inputs that ds cannot hold, and no options at all
+  // instances beyond the problems, inputs that ds cannot hold, and no options at all
   EXPECT_NE(error_of([] {
               parse_experiment(experiment_text("examples = [{ out = 1 }, { out = 2 }]", 3), "i");
-            }).find("instance 3 is no example (there are 2: 1..2)"),
+            }).find("instance 3 is no problem (there is one, 1: all its examples make one task"),
+            std::string::npos);
+  EXPECT_NE(error_of([] {
+              parse_experiment(experiment_text("problems = [{ examples = [{ out = 1 }] }, { "
+                                               "examples = [{ out = 2 }] }]",
+                                               3),
+                               "i");
+            }).find("instance 3 is no problem (there are 2: 1..2)"),
             std::string::npos);
   std::string nine = "examples = [{ in = [1, 2, 3, 4, 5, 6, 7, 8, 9], out = 1 }]";
   EXPECT_NE(error_of([&] {
@@ -335,63 +381,60 @@ TEST(Examples, BadOptionsAreOneLineErrors) {
             std::string::npos);
 }
 
-// The universal variant (the paper's "task k: all examples up to k"): the search ends with the
-// shortest program that maps every example, by2 inc, after prolongations of a first program that
-// only fitted the first examples.
+// examples-affine: the eight examples are one task, solved by the shortest program that maps
+// each, by2 inc, which is right on the two held-out ones as well.
 TEST(Examples, SearchFindsTheGeneralAffineProgram) {
   const Experiment x = load_experiment("examples-affine");
-  Searcher s(x);
-  std::vector<TaskResult> r;
-  while (!s.finished()) r.push_back(s.solve_next());
-  ASSERT_EQ(r.size(), 8u);
-  for (const TaskResult& t : r) EXPECT_TRUE(t.solved) << t.index;
-  const Language lang = x.language();
-  EXPECT_EQ(lang.format(r.back().program), "by2 inc");
-  // derived: it is 2n + 1 with the input consumed, so it solves every example on its own
-  for (int64_t n = 1; n <= 8; ++n)
-    EXPECT_EQ(execute_programs(x, {"by2 inc"}, 0, n, 100).stop, Stop::SOLVED) << n;
-  // and the first task's program, two tokens long, fits example 1 only (1 -> 3)
-  EXPECT_EQ(r[0].program.size(), 2u);
+  const std::vector<TaskResult> r = solve_all(x);
+  ASSERT_EQ(r.size(), 1u);
+  EXPECT_TRUE(r[0].solved);
   EXPECT_EQ(r[0].search, "fresh");
+  EXPECT_EQ(x.language().format(r[0].program), "by2 inc");
+  EXPECT_EQ(r[0].tapes, 8u);
+  EXPECT_EQ(r[0].held_out_passed, 2u);
+  EXPECT_EQ(r[0].held_out_total, 2u);
+  // derived: it is 2n + 1 with the input consumed, so oops exec finds it right on every example
+  const TaskRun run = execute_task(x, {"by2 inc"}, 0, 1, 100);
+  EXPECT_EQ(run.solved(0, run.training), 8u);
+  EXPECT_EQ(run.solved(run.training, run.tapes.size()), 2u);
 }
 
-// The newest variant ("instance k is example k" alone): fresh programs need only solve the newest
-// example. Example 1 wants [15], example 2 [1], with no inputs. The universal ring asks a fresh
-// program for both, which takes many tokens, so a prolongation of the first program (up div:
-// 15 / 15) wins; the newest ring takes the fresh one-token c1, which leaves [1] on example 1 too.
-TEST(Examples, NewestVariantTestsFreshProgramsOnTheNewestExampleOnly) {
-  // the state reading of the goal: the variants are about tasks solved at some moment
-  const std::string ex =
-      "goal_at = \"every_instruction\"\nexact_stack = true\nexamples = [{ out = 15 }, { out = 1 }]";
-  auto run = [&](const std::string& variant, const std::string& options) {
-    const Experiment x = parse_experiment(experiment_text(options, 2, variant), "inline");
-    Searcher s(x);
-    std::vector<TaskResult> r;
-    while (!s.finished()) r.push_back(s.solve_next());
-    EXPECT_EQ(r.size(), 2u);
-    const std::string program = x.language().format(r.back().program);
-    EXPECT_EQ(execute_programs(x, {program}, 0, 2, 1000).stop, Stop::SOLVED) << program;
-    return std::pair(r.back(), execute_programs(x, {program}, 0, 1, 1000).stop);
-  };
-  const auto [universal, universal_on_1] = run("universal", ex);
-  EXPECT_EQ(universal.search, "prolongation");
-  EXPECT_EQ(universal_on_1, Stop::SOLVED);
-  const auto [newest, newest_on_1] = run("newest", ex);
-  EXPECT_EQ(newest.search, "fresh");
-  EXPECT_EQ(newest.program.size(), 1u);
-  EXPECT_NE(newest_on_1, Stop::SOLVED);
-  // a function (goal at the end) is searched on every example so far in both halves, whatever
-  // the variant: its program ends right on example 1 too (inc, 3 -> 4, would not)
-  const std::string function = "examples = [{ in = 2, out = 4 }, { in = 3, out = 4 }]";
-  const auto [newest_f, newest_f_on_1] = run("newest", function);
-  EXPECT_EQ(newest_f_on_1, Stop::SOLVED);
+// Problems are separate: a fresh program is tested on its own problem's examples only, in either
+// variant. Problem 1 wants 1 -> 2, problem 2 1 -> 5: were problem 1's example in problem 2's ring,
+// no program could solve both, and without prolongations (LSEARCH) the run would end there.
+TEST(Examples, AProblemsRingIsItsOwnExamples) {
+  const std::string problems =
+      "exact_stack = true\nproblems = [{ examples = [{ in = 1, out = 2 }] }, "
+      "{ examples = [{ in = 1, out = 5 }, { in = 2, out = 6 }] }]";
+  for (const std::string variant : {"universal", "newest"}) {
+    const Experiment x = parse_experiment(
+        experiment_text(problems, 0, "variant = \"" + variant + "\"\nincremental = false\n"),
+        "inline");
+    const std::vector<TaskResult> r = solve_all(x);
+    ASSERT_EQ(r.size(), 2u) << variant;
+    EXPECT_TRUE(r[1].solved) << variant;
+    EXPECT_EQ(r[1].tapes, 2u) << variant;
+    const std::string program = x.language().format(r[1].program);
+    EXPECT_EQ(execute_task(x, {program}, 0, 2, 1000).solved(0, 2), 2u) << program;
+    EXPECT_EQ(execute_task(x, {program}, 0, 1, 1000).solved(0, 1), 0u) << program;
+  }
+  // the state reading of the goal (tested after every instruction) keeps the problem one ring
+  const Experiment every =
+      parse_experiment(experiment_text("goal_at = \"every_instruction\"\n" + problems), "inline");
+  const std::vector<TaskResult> re = solve_all(every);
+  ASSERT_EQ(re.size(), 2u);
+  EXPECT_TRUE(re[1].solved);
 }
 
 TEST(Examples, RunDirectoryKeepsTheDataFileForResume) {
   const std::string d = scratch("resume");
   write(d + "/exp/data/sq.jsonl",
         "{\"in\": 2, \"out\": 4}\n{\"in\": 3, \"out\": 9}\n{\"in\": 5, \"out\": 25}\n");
-  write(d + "/exp/x.toml", experiment_text("file = \"data/sq.jsonl\"\nexact_stack = true", 3));
+  write(d + "/exp/data/double.csv", "in,out\n2,4\n3,6\n");
+  write(d + "/exp/x.toml",
+        experiment_text("exact_stack = true\nproblems = [{ name = \"square\", file = "
+                        "\"data/sq.jsonl\" }, { name = \"double\", file = \"data/double.csv\" "
+                        "}, { name = \"inc\", examples = [{ in = 2, out = 3 }] }]"));
   const Experiment x = load_experiment(d + "/exp/x.toml");
   RunOptions opt;
   opt.out_dir = d + "/run";
@@ -399,13 +442,20 @@ TEST(Examples, RunDirectoryKeepsTheDataFileForResume) {
   opt.max_tasks = 1;
   run_experiment(x, opt);
   EXPECT_TRUE(fs::exists(d + "/run/data/sq.jsonl"));
+  EXPECT_TRUE(fs::exists(d + "/run/data/double.csv"));
   // the original may change or go: the run has its copy
   fs::remove_all(d + "/exp");
   opt.max_tasks = 3;  // beyond the run's own --tasks 1
   resume_experiment(d + "/run", opt);
   const nlohmann::json summary = read_summary(d + "/run");
   ASSERT_EQ(summary["tasks"].size(), 3u);
-  EXPECT_EQ(summary["tasks"][2]["expected"], (std::vector<Value>{25}));
+  EXPECT_EQ(summary["tasks"][0]["name"], "examples square");
+  EXPECT_EQ(summary["tasks"][0]["tapes"], 3);
+  EXPECT_EQ(summary["tasks"][0]["results"][2]["expected"], (std::vector<Value>{25}));
+  EXPECT_EQ(summary["tasks"][1]["name"], "examples double");
+  EXPECT_EQ(summary["tasks"][2]["index"], 3);
+  EXPECT_FALSE(summary["tasks"][2].contains("tapes"));  // one tape
+  for (const auto& t : summary["tasks"]) EXPECT_TRUE(t["solved"].get<bool>()) << t["name"];
 }
 
 // A run directory keeps its data files at their paths, written with experiment.toml before the
@@ -427,95 +477,101 @@ TEST(Examples, ARunDirectoryKeepsItsDataFiles) {
   EXPECT_FALSE(fs::exists(d + "/other/experiment.toml"));
 }
 
-// Held-out examples: never searched, each found program is run on them, and the run says how
-// many it got right. "rest" holds out the examples after the family's instances; test = [...]
-// and test_file give them apart.
+// Held-out examples: never searched, the found program is run on them, and the run says how
+// many it got right. train = K learns from the first K examples and holds out the rest (test =
+// "rest", the default with train) or the next M (test = M); test = [...] and test_file give them
+// apart.
 TEST(Examples, HeldOutExamplesSayWhetherAProgramGeneralizes) {
   const std::string examples =
       "exact_stack = true\nexamples = [{ in = 1, out = 3 }, { in = 2, out = 5 }, "
       "{ in = 3, out = 7 }, { in = 10, out = 21 }, { in = -4, out = -7 }]\n";
-  auto solve = [](const Experiment& x) {
-    Searcher s(x);
-    std::vector<TaskResult> r;
-    while (!s.finished()) r.push_back(s.solve_next());
-    return r;
+  const auto only = [](const Experiment& x) {
+    const std::vector<TaskResult> r = solve_all(x);
+    EXPECT_EQ(r.size(), 1u);
+    return r.at(0);
   };
+  // one example to learn from: a program that fits 1 -> 3 alone, wrong beyond it
+  const Experiment one = parse_experiment(experiment_text(examples + "train = 1"), "inline");
+  const TaskResult r1 = only(one);
+  EXPECT_EQ(r1.tapes, 1u);
+  EXPECT_EQ(r1.held_out_total, 4u);
+  EXPECT_LT(r1.held_out_passed, 4u) << one.language().format(r1.program);
+  EXPECT_EQ(task_json(one.language(), r1)["held_out"]["total"], 4);
+  // three: 2n + 1, right on both held out
   const Experiment rest =
-      parse_experiment(experiment_text(examples + "test = \"rest\"", 3), "inline");
-  const std::vector<TaskResult> r = solve(rest);
-  ASSERT_EQ(r.size(), 3u);
-  // task 1 fits 1 -> 3 alone (c2 add): wrong on 10 and -4; then 2n + 1, right on both
-  EXPECT_EQ(r[0].held_out_total, 2u);
-  EXPECT_EQ(r[0].held_out_passed, 0u);
-  EXPECT_EQ(rest.language().format(r[2].program), "by2 inc");
-  EXPECT_EQ(r[2].held_out_passed, 2u);
-  EXPECT_EQ(task_json(rest.language(), r[0])["held_out"],
-            (nlohmann::json{{"passed", 0}, {"total", 2}}));
+      parse_experiment(experiment_text(examples + "train = 3\ntest = \"rest\""), "inline");
+  const TaskResult r3 = only(rest);
+  EXPECT_EQ(r3.tapes, 3u);
+  EXPECT_EQ(rest.language().format(r3.program), "by2 inc");
+  EXPECT_EQ(r3.held_out_passed, 2u);
+  EXPECT_EQ(r3.held_out_total, 2u);
+  EXPECT_EQ(task_json(rest.language(), r3)["held_out"],
+            (nlohmann::json{{"passed", 2}, {"total", 2}}));
   EXPECT_EQ(held_out_text(0, 2), "generalizes 0/2 (not general)");
   EXPECT_EQ(held_out_text(2, 2), "generalizes 2/2");
-  // no held-out examples: nothing said
-  EXPECT_EQ(solve(parse_experiment(experiment_text(examples, 3), "inline"))[2].held_out_total, 0u);
+  // test = M: the next M only
+  EXPECT_EQ(only(parse_experiment(experiment_text(examples + "train = 3\ntest = 1"), "inline"))
+                .held_out_total,
+            1u);
+  // no held-out examples: every example is learned from, nothing said
+  const TaskResult all = only(parse_experiment(experiment_text(examples), "inline"));
+  EXPECT_EQ(all.tapes, 5u);
+  EXPECT_EQ(all.held_out_total, 0u);
   // given inline, and in a file
   const Experiment inline_test = parse_experiment(
-      experiment_text(examples + "test = [{ in = 100, out = 201 }, { in = 7, out = 14 }]", 3),
+      experiment_text(examples + "test = [{ in = 100, out = 201 }, { in = 7, out = 14 }]"),
       "inline");
-  const std::vector<TaskResult> ri = solve(inline_test);
-  EXPECT_EQ(ri[2].held_out_total, 2u);
-  EXPECT_EQ(ri[2].held_out_passed, 1u);  // 7 -> 14 is no 2n + 1
+  const TaskResult ri = only(inline_test);
+  EXPECT_EQ(ri.held_out_total, 2u);
+  EXPECT_EQ(ri.held_out_passed, 1u);  // 7 -> 14 is no 2n + 1
   const std::string d = scratch("heldout");
   write(d + "/t.csv", "in,out\n100,201\n7,15\n-50,-99\n");
-  write(d + "/x.toml", experiment_text(examples + "test_file = \"t.csv\"", 3));
-  const std::vector<TaskResult> rf = solve(load_experiment(d + "/x.toml"));
-  EXPECT_EQ(rf[2].held_out_total, 3u);
-  EXPECT_EQ(rf[2].held_out_passed, 3u);
+  write(d + "/x.toml", experiment_text(examples + "test_file = \"t.csv\""));
+  const TaskResult rf = only(load_experiment(d + "/x.toml"));
+  EXPECT_EQ(rf.held_out_total, 3u);
+  EXPECT_EQ(rf.held_out_passed, 3u);
   // the options' errors
   for (const std::string& bad :
-       {"test = 5", "test = \"all\"", "test = \"rest\"\ntest_file = \"t.csv\""})
-    EXPECT_NE(error_of([&] {
-                parse_experiment(experiment_text(examples + bad, 3), "inline");
-              }).find("test"),
-              std::string::npos)
+       {"test = \"all\"", "test = \"rest\"\ntest_file = \"t.csv\"", "test = 2"})
+    EXPECT_NE(
+        error_of([&] { parse_experiment(experiment_text(examples + bad), "inline"); }).find("test"),
+        std::string::npos)
         << bad;
 }
 
-// Problems in sequence: with [search] unsolved = "next_family" a family given up is reported so
-// and the next family is searched, with the code frozen so far; with "stop" (the default) the run
-// ends there.
-TEST(Examples, AnUnsolvedFamilyIsPassedOverWhenAsked) {
-  // family 1: no inputs, outputs 15 then 1: no program ends with both (the same tape each time)
-  const std::string families =
-      "[[tasks]]\ndomain = \"examples\"\ninstances = [1, 2]\n"
-      "options = { exact_stack = true, examples = [{ out = 15 }, { out = 1 }] }\n"
-      "[[tasks]]\ndomain = \"examples\"\ninstances = [1, 3]\n"
-      "options = { exact_stack = true, examples = [{ in = 1, out = 3 }, { in = 2, out = 5 }, "
-      "{ in = 7, out = 15 }] }\n";
+// Problems in sequence: with [search] unsolved = "next_task" a problem given up is reported so
+// and the next is searched, with the code frozen so far; with "stop" (the default) the run ends
+// there.
+TEST(Examples, AnUnsolvedProblemIsPassedOverWhenAsked) {
+  // problem 1: no inputs, outputs 15 and 1: no program ends with both (the same tape each time)
+  const std::string tasks =
+      "[[tasks]]\ndomain = \"examples\"\n"
+      "options = { exact_stack = true, problems = [{ examples = [{ out = 15 }, { out = 1 }] }, "
+      "{ examples = [{ in = 1, out = 3 }, { in = 2, out = 5 }, { in = 7, out = 15 }] }] }\n"
+      "[[tasks]]\ndomain = \"examples\"\n"
+      "options = { exact_stack = true, examples = [{ in = 4, out = 16 }, { in = 5, out = 25 }] }\n";
   auto run = [&](const std::string& unsolved) {
     const Experiment x = parse_experiment(
         "name = \"seq\"\n[language]\ninstructions = [\"c1\", \"c2\", \"c3\", \"inc\", \"by2\", "
         "\"add\", \"mul\", \"up\"]\n[search]\nmax_phase = 16\n" +
-            unsolved + families,
+            unsolved + tasks,
         "inline");
-    Searcher s(x);
-    std::vector<TaskResult> r;
-    while (!s.finished()) r.push_back(s.solve_next());
-    return std::pair(r, x.language());
+    return std::pair(solve_all(x), x.language());
   };
-  // family 1 is given up (within 2^16 neither 15 nor then 1 from nothing)
   const auto [stopped, lang_a] = run("");
-  ASSERT_FALSE(stopped.empty());
-  EXPECT_FALSE(stopped.back().solved);
-  EXPECT_EQ(stopped.back().task.family, 0u);  // the run ended in family 1
-  const auto [passed, lang] = run("unsolved = \"next_family\"\n");
-  ASSERT_EQ(passed.size(), stopped.size() + 3);  // the same, then the next family's three tasks
-  EXPECT_FALSE(passed[stopped.size() - 1].solved);
-  for (size_t k = stopped.size(); k < passed.size(); ++k) {
-    EXPECT_TRUE(passed[k].solved) << k;
-    EXPECT_EQ(passed[k].task.family, 1u);
-  }
-  EXPECT_EQ(lang.format(passed.back().program), "by2 inc");
+  ASSERT_EQ(stopped.size(), 1u);
+  EXPECT_FALSE(stopped[0].solved);  // given up within 2^16
+  const auto [passed, lang] = run("unsolved = \"next_task\"\n");
+  ASSERT_EQ(passed.size(), 3u);  // the same, then problem 2 and the next family's one problem
+  EXPECT_FALSE(passed[0].solved);
+  EXPECT_TRUE(passed[1].solved);
+  EXPECT_TRUE(passed[2].solved);
+  EXPECT_EQ(passed[1].index, 2u);
+  EXPECT_EQ(passed[2].task.family, 1u);
+  EXPECT_EQ(lang.format(passed[1].program), "by2 inc");
   EXPECT_THROW(parse_experiment("name = \"seq\"\n[language]\ninstructions = [\"c1\"]\n[search]\n"
                                 "unsolved = \"skip\"\n" +
-                                    families,
+                                    tasks,
                                 "inline"),
                Error);
 }
@@ -573,8 +629,7 @@ TEST(Examples, OeisBFilesAreExamplesFromTheOffset) {
   for (int n = 0; n < 30; ++n)
     b += std::to_string(n) + " " + std::to_string(n * (n + 1) / 2) + "\n";
   write(d + "/b000217.txt", b);
-  write(d + "/x.toml",
-        experiment_text("exact_stack = true\nfile = \"b000217.txt\"\ntest = \"rest\"", 6));
+  write(d + "/x.toml", experiment_text("exact_stack = true\nfile = \"b000217.txt\"\ntrain = 6"));
   const Experiment x = load_experiment(d + "/x.toml");
   Searcher s(x);
   TaskResult last;
@@ -582,6 +637,79 @@ TEST(Examples, OeisBFilesAreExamplesFromTheOffset) {
   EXPECT_TRUE(last.solved);
   EXPECT_EQ(last.held_out_total, 24u);
   EXPECT_EQ(last.held_out_passed, 24u) << x.language().format(last.program);
+}
+
+// OEIS's stripped and names files: one problem per sequence, named by its A-number, described by
+// its name, its terms n -> a(n) from the offset; bad lines are errors with their line.
+TEST(Examples, OeisStrippedFilesGiveOneProblemPerSequence) {
+  const std::vector<Sequence> q = sequences_from_stripped(
+      "# OEIS Stripped file\nA000027 ,1,2,3,4,\n\nA000079 ,1,2,4,9223372036854775808,5,\n",
+      "stripped");
+  ASSERT_EQ(q.size(), 2u);
+  EXPECT_EQ(q[0].anumber, "A000027");
+  EXPECT_EQ(q[0].terms, (std::vector<Value>{1, 2, 3, 4}));
+  EXPECT_EQ(q[1].terms, (std::vector<Value>{1, 2, 4}));  // up to the first beyond 64 bits
+  for (const auto& [text, message] : std::vector<std::pair<std::string, std::string>>{
+           {"A000027 1,2,3,\n", "stripped:1: expected 'ANNNNNN ,a0,a1,...,'"},
+           {"A27 ,1,2,\n", "stripped:1: expected"},
+           {"# x\nA000027 ,1,x,\n", "stripped:2: A000027: term 2 ('x') is not an integer"},
+           {"A000027 ,1,,2,\n", "term 2 ('') is not an integer"},
+           {"A000027 ,99999999999999999999,\n", "A000027: no term fits in 64 bits"},
+           {"# nothing\n", "stripped: no sequences"}})
+    EXPECT_NE(error_of([&] { sequences_from_stripped(text, "stripped"); }).find(message),
+              std::string::npos)
+        << text;
+  const std::map<std::string, std::string> names =
+      names_from_file("# OEIS names\nA000027 The positive integers.\n", "names");
+  EXPECT_EQ(names.at("A000027"), "The positive integers.");
+  EXPECT_NE(error_of([] { names_from_file("27 x\n", "names"); }).find("names:1: expected"),
+            std::string::npos);
+
+  const std::string d = scratch("stripped");
+  std::string stripped = "# OEIS Stripped file\n", names_text = "# OEIS Names\n";
+  const auto add = [&](const std::string& a, const std::string& name, auto f) {
+    stripped += a + " ,";
+    for (int n = 0; n < 12; ++n) stripped += std::to_string(f(n)) + ",";
+    stripped += "\n";
+    names_text += a + " " + name + "\n";
+  };
+  add("A005408", "The odd numbers: a(n) = 2*n + 1.", [](int n) { return 2 * n + 1; });
+  add("A000290", "The squares: a(n) = n^2.", [](int n) { return n * n; });
+  add("A000027", "The positive integers.", [](int n) { return n + 1; });
+  write(d + "/seq/stripped", stripped);
+  write(d + "/seq/names", names_text);
+  write(d + "/x.toml",
+        experiment_text("exact_stack = true\nproblems_file = \"seq/stripped\"\nnames_file = "
+                        "\"seq/names\"\nsequences = [\"A000290\", \"A000027\"]\noffsets = { "
+                        "A000027 = 1 }\ntrain = 5\ntest = 4"));
+  const Experiment x = load_experiment(d + "/x.toml");
+  const Examples& e = examples_of(x);
+  EXPECT_EQ(x.families[0].first, 1);
+  EXPECT_EQ(x.families[0].last, 2);  // the two chosen, in their order
+  EXPECT_EQ(e.instance_label(1), "A000290");
+  EXPECT_EQ(e.instance_description(2), "The positive integers.");
+  EXPECT_EQ(e.tapes(2).size(), 5u);
+  EXPECT_EQ(e.held_out(2).size(), 4u);
+  // A000027 from its offset 1: a(1) = 1, so n -> n
+  EXPECT_EQ(e.example(e.tapes(2)[0]), (Example{{1}, {1}}));
+  EXPECT_EQ(e.example(e.held_out(1).back()), (Example{{8}, {64}}));
+  EXPECT_EQ(x.data_files.size(), 2u);
+  const std::vector<TaskResult> r = solve_all(x);
+  ASSERT_EQ(r.size(), 2u);
+  EXPECT_EQ(r[0].name, "examples A000290");
+  EXPECT_EQ(r[0].description, "The squares: a(n) = n^2.");
+  for (const TaskResult& t : r) {
+    EXPECT_TRUE(t.solved) << t.name;
+    EXPECT_EQ(t.held_out_passed, 4u) << t.name << ": " << x.language().format(t.program);
+  }
+  EXPECT_EQ(task_json(x.language(), r[0])["description"], "The squares: a(n) = n^2.");
+  // sequences and offsets name only sequences of the file
+  for (const std::string& bad : {"sequences = [\"A999999\"]", "offsets = { A999999 = 1 }"}) {
+    write(d + "/y.toml", experiment_text("problems_file = \"seq/stripped\"\ntrain = 5\n" + bad));
+    EXPECT_NE(error_of([&] { load_experiment(d + "/y.toml"); }).find("A999999 is not in"),
+              std::string::npos)
+        << bad;
+  }
 }
 
 // Every experiment shipped in experiments/ loads (with its data files beside it).

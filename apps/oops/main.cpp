@@ -144,8 +144,10 @@ int main(int argc, char** argv) {
   CLI::App* exec = app.add_subcommand("exec", "run a program on one task instance");
   exec->add_option("--experiment,-e", experiment, "experiment name or TOML file")->required();
   exec->add_option("--instance,-n", instance,
-                   "instance size (n of 1^n2^n, number of Hanoi disks, ...; default: the domain's "
-                   "choice, usually the family's first instance)")
+                   "the task's instance (n of 1^n2^n, number of Hanoi disks, an examples "
+                   "problem's number, ...; default: the domain's choice, usually the family's "
+                   "first instance); a task of several examples runs on each, then on those held "
+                   "out")
       ->check(CLI::Range(int64_t{1}, int64_t{1} << 40));
   exec->add_option("--domain", domain, "which task family of the experiment (default: its last)");
   exec->add_option("--max-time", max_time, "time limit in units")

@@ -264,7 +264,11 @@ def register_domain(domain: Any, name: Optional[str] = None) -> None:
     instruction) or "end" (a function's answer, asked only where the program ends: when it asks
     for its next token or its main program returns; docs/semantics.md, "Goal tests"),
     check_instance(n) (raise for no instance), state_cells(n) (how many cells of
-    its own a tape needs, default 0), results(tape) (a dict for summary.json) and instructions,
+    its own a tape needs, default 0), results(tape) (a dict for summary.json), tapes(n) (the
+    tapes of task n, a list of ints, each what init and tape.n get: one program must solve them
+    all; default [n]), held_out(n) (tapes the search never sees, run on the program found: a
+    list of ints, default []), separate_instances (True: the instances are separate problems,
+    so a fresh program is tested on its own task only; default False) and instructions,
     a list of (name, function, pops, pushes, help): function(x) gets an oops.Exec, checks
     legality first (return x.halt("why")), then calls x.charge(cost) (False: return), then
     writes with x.set_ds, x.set_dp, x.set_cell (undone by the search as needed). Its `name`

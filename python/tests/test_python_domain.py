@@ -118,19 +118,28 @@ def test_a_tape_view_is_only_valid_during_its_call():
 
 
 class ExampleFamily:
-    """A family of the examples domain in Python: instance k is input k on ds; solved(tape) is
-    the family's own (exact_stack: one entry read, one unit, as the C++ test charges), a
-    function's, tested where the program ends (goal_at = "end", as the examples domain's)."""
+    """A problem of the examples domain in Python: task 1, one tape per training example (tape k
+    has input k on ds), then the held-out ones; solved(tape) is the problem's own (exact_stack:
+    one entry read, one unit, as the C++ test charges), a function's, tested where the program
+    ends (goal_at = "end", as the examples domain's)."""
 
     inputs = []
+    training = 0
     goal_at = "end"
+    separate_instances = True
 
     def check_instance(self, n):
-        if not 1 <= n <= len(self.inputs):
-            raise ValueError(f"n = {n} is not in 1..{len(self.inputs)}")
+        if n != 1:
+            raise ValueError(f"n = {n} is no problem (there is one)")
 
-    def init(self, tape, n):
-        tape.push(self.inputs[n - 1])
+    def tapes(self, n):
+        return list(range(1, self.training + 1))
+
+    def held_out(self, n):
+        return list(range(self.training + 1, len(self.inputs) + 1))
+
+    def init(self, tape, k):
+        tape.push(self.inputs[k - 1])
 
 
 class Triangle(ExampleFamily):
@@ -138,6 +147,7 @@ class Triangle(ExampleFamily):
 
     name = "triangle8"
     inputs = [1, 2, 3, 4, 5, 6, 10, 20]
+    training = 8
 
     def solved(self, tape):
         m = self.inputs[tape.n - 1]
@@ -149,7 +159,7 @@ def test_a_python_domain_searches_as_the_same_domain_in_cpp(tmp_path):
     text = oops.Experiment("examples-triangle").text
     head = text[:text.index("[[tasks]]")]
     py = oops.Experiment.from_toml(
-        head + '[[tasks]]\ndomain = "triangle8"\ninstances = [1, 8]\n', "triangle8.toml")
+        head + '[[tasks]]\ndomain = "triangle8"\ninstances = [1, 1]\n', "triangle8.toml")
     a = oops.run(py, out=tmp_path / "py").tasks
     b = oops.run("examples-triangle", out=tmp_path / "cpp").tasks
     keys = ["T", "search", "program", "tests", "try_calls", "instructions", "time_units"]
@@ -174,7 +184,8 @@ class AffineWithTwice(ExampleFamily):
     by2."""
 
     name = "affine8twice"
-    inputs = [1, 2, 3, 4, 5, 10, 0, -4]
+    inputs = [1, 2, 3, 4, 5, 10, 0, -4, 100, -50]  # eight to learn from, two held out
+    training = 8
     instructions = [("twice", twice, 1, 1, "( v -- 2v ) doubles the top of ds")]
 
     def solved(self, tape):
@@ -186,7 +197,7 @@ def test_a_python_domains_instruction_is_searched_and_undone_as_a_builtin_one(tm
     text = oops.Experiment("examples-affine").text
     head = text[:text.index("[[tasks]]")].replace('"by2"', '"twice"')
     py = oops.Experiment.from_toml(
-        head + '[[tasks]]\ndomain = "affine8twice"\ninstances = [1, 8]\n', "twice.toml")
+        head + '[[tasks]]\ndomain = "affine8twice"\ninstances = [1, 1]\n', "twice.toml")
     assert "twice" in [r["name"] for r in oops.instructions(py)]
     a = oops.run(py, out=tmp_path / "py").tasks
     b = oops.run("examples-affine", out=tmp_path / "cpp").tasks
@@ -194,9 +205,14 @@ def test_a_python_domains_instruction_is_searched_and_undone_as_a_builtin_one(tm
     assert [[t[k] for k in keys] for t in a] == [[t[k] for k in keys] for t in b]
     assert [t["program"] for t in a] == [t["program"].replace("by2", "twice") for t in b]
     assert a[-1]["program"] == "twice inc"
+    assert a[-1]["held_out"] == b[-1]["held_out"] == {"passed": 2, "total": 2}
+    assert a[-1]["tapes"] == 8
     # illegal use halts the prefix with the instruction's reason
     o = oops.exec(py, "del twice", instance=1)
-    assert o["outcome"] == "halted" and o["reason"] == "ds is empty"
+    assert o["outcome"] == "not solved" and o["training"] == {"passed": 0, "total": 8}
+    assert o["tapes"][0]["outcome"] == "halted" and o["tapes"][0]["reason"] == "ds is empty"
+    o = oops.exec(py, "twice inc", instance=1)
+    assert o["outcome"] == "solved" and o["held_out"] == {"passed": 2, "total": 2}
 
 
 def test_a_python_instruction_that_breaks_the_contract_is_an_error():

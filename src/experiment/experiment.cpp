@@ -451,9 +451,9 @@ Experiment parse_experiment(const std::string& text, const std::string& source_n
     check_keys(*st, {"variant", "incremental", "max_phase", "unsolved"}, "[search]", w);
     if (const toml::node* v = st->get("unsolved")) {
       const std::string u = v->value_or(std::string());
-      if (u != "stop" && u != "next_family")
-        throw Error(w.at(v) + ": 'unsolved' must be \"stop\" or \"next_family\"");
-      x.search.next_family_when_unsolved = u == "next_family";
+      if (u != "stop" && u != "next_task")
+        throw Error(w.at(v) + ": 'unsolved' must be \"stop\" or \"next_task\"");
+      x.search.next_task_when_unsolved = u == "next_task";
     }
     if (const toml::node* v = st->get("variant")) {
       std::string variant = v->value_or(std::string());
@@ -514,11 +514,16 @@ Experiment parse_experiment(const std::string& text, const std::string& source_n
     }
     const toml::node* in = t->get("instances");
     const toml::array* ia = in ? in->as_array() : nullptr;
-    if (!ia || ia->size() != 2)
-      throw Error(w.at(in ? in : t) + ": 'instances' must be [first, last]");
-    f.first = integer(*ia->get(0), "instances", w);
-    f.last = integer(*ia->get(1), "instances", w);
-    if (f.first > f.last) throw Error(w.at(in) + ": 'instances' first > last");
+    if (!in && f.domain->instance_count() > 0) {
+      f.first = 1;  // all of them: an examples family's problems
+      f.last = f.domain->instance_count();
+    } else {
+      if (!ia || ia->size() != 2)
+        throw Error(w.at(in ? in : t) + ": 'instances' must be [first, last]");
+      f.first = integer(*ia->get(0), "instances", w);
+      f.last = integer(*ia->get(1), "instances", w);
+      if (f.first > f.last) throw Error(w.at(in) + ": 'instances' first > last");
+    }
     try {
       f.domain->check_instance(f.first);
       f.domain->check_instance(f.last);
@@ -587,7 +592,8 @@ std::vector<Task> Experiment::tasks() const {
   for (size_t f = 0; f < families.size(); ++f) {
     // an adaptive family starts with its first instance; the search appends the others
     const int64_t last = families[f].domain->adaptive() ? families[f].first : families[f].last;
-    for (int64_t n = families[f].first; n <= last; ++n) out.push_back({f, n});
+    for (int64_t n = families[f].first; n <= last; ++n)
+      for (int64_t tape : families[f].domain->tapes(n)) out.push_back({f, n, tape});
   }
   return out;
 }

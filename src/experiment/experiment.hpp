@@ -16,7 +16,7 @@
 namespace oops {
 
 // A run of consecutive tasks of one domain: instances first..last, one task each (docs/search.md,
-// "Rings and variants").
+// "Rings and variants"). A task has one tape per Domain::tapes of its instance.
 struct TaskFamily {
   const Domain* domain = nullptr;  // the registered domain, or `configured` if options were given
   std::shared_ptr<const Domain> configured;           // the domain set up by the family's options
@@ -25,9 +25,19 @@ struct TaskFamily {
   std::vector<std::string> boosts;  // tokens whose numerator starts at 1 + nQ (docs/semantics.md)
 };
 
+// One tape of a task: the task is its family's instance, and a task with several tapes (an
+// examples problem: one per training example) is several consecutive Tasks of the same family and
+// instance. Every other domain's task is one tape, its instance.
 struct Task {
-  size_t family;  // index into Experiment::families
-  int64_t instance;
+  size_t family = 0;  // index into Experiment::families
+  int64_t instance = 0;
+  int64_t tape = 0;  // the instance the tape is set up for (Domain::tapes)
+  Task() = default;
+  Task(size_t f, int64_t n) : family(f), instance(n), tape(n) {}
+  Task(size_t f, int64_t n, int64_t tape_instance) : family(f), instance(n), tape(tape_instance) {}
+  bool operator==(const Task&) const = default;
+  // whether this tape and `o` belong to the same task
+  bool same_task(const Task& o) const { return family == o.family && instance == o.instance; }
 };
 
 enum class Variant {
@@ -42,9 +52,9 @@ struct SearchOptions {
   bool incremental = true;
   int max_phase = 50;  // give up on a task once T would exceed 2^max_phase
   // [search] unsolved: a task given up ends the run ("stop", the papers'), or the search goes on
-  // with the next family's first task ("next_family": problems in sequence, each a family, where
-  // one left unsolved need not end the others; it is reported as given up)
-  bool next_family_when_unsolved = false;
+  // with the next task ("next_task": problems in sequence, where one left unsolved need not end
+  // the others; it is reported as given up)
+  bool next_task_when_unsolved = false;
   // Before any program is found there is no most recent one to prolong: false runs only the
   // fresh half (the first solution is fresh); true runs the prolongation half too, from the first
   // free address, where it coincides with the fresh half ([semantics] first_task).
@@ -72,6 +82,7 @@ struct Experiment {
   DomainList known_domains;
 
   Language language() const;
+  // The task sequence, one entry per tape (Task).
   std::vector<Task> tasks() const;
   // The initial token distribution of a family's tapes: index = token number, [0] unused.
   std::vector<Value> initial_pattern(const Language& lang, size_t family) const;

@@ -51,9 +51,25 @@ class Domain {
   virtual void check_limits(const Limits& /*limits*/) const {}
   // Instructions this domain adds to the languages that name them.
   virtual std::vector<DomainInstruction> instructions() const { return {}; }
-  // Throws Error if n is not an instance size of this domain.
+  // Throws Error if n is not an instance of this domain (a task's, as [[tasks]] instances name it).
   virtual void check_instance(int64_t n) const = 0;
-  // Number of tape cells the domain needs for an instance of size n.
+  // The tapes of instance n's task, each named by the instance it is set up for (the n that
+  // state_cells, make_world and init get): one program must solve all of them, one ring
+  // (docs/search.md, "Rings and variants"). One tape, n itself, by default; an examples problem
+  // has one per training example.
+  virtual std::vector<int64_t> tapes(int64_t n) const { return {n}; }
+  // Whether the instances are separate problems (the examples domain: each its own function) and
+  // not sizes of one (1^n2^n's n): a fresh program is then tested on its own task's tapes only,
+  // whatever the variant.
+  virtual bool separate_instances() const { return false; }
+  // How many instances [[tasks]] gets when it names none (instances 1..count), or 0 if it must
+  // name them.
+  virtual int64_t instance_count() const { return 0; }
+  // The task's name after the domain's, e.g. "n=3" or an OEIS sequence's A-number.
+  virtual std::string instance_label(int64_t n) const { return "n=" + std::to_string(n); }
+  // What instance n is, in words (an OEIS sequence's name), or "".
+  virtual std::string instance_description(int64_t /*n*/) const { return {}; }
+  // Number of tape cells the domain needs for a tape of instance n (as tapes() names it).
   virtual int64_t state_cells(int64_t /*n*/) const { return 0; }
   // State beyond cells (a physics world) for a new tape of instance n, or nullptr.
   virtual std::unique_ptr<Restorable> make_world(int64_t /*n*/) const { return nullptr; }
@@ -68,7 +84,8 @@ class Domain {
   virtual int64_t next_instance(int64_t /*previous*/, const nlohmann::json& /*results*/) const {
     return 0;
   }
-  // Writes the task's inputs (on ds) and domain cells into a freshly reset tape.
+  // Writes the inputs (on ds) and domain cells of a tape of instance n (as tapes() names it) into
+  // a freshly reset tape.
   virtual void init(Tape& tp, int64_t n) const = 0;
   // The goal test, run after every executed instruction or at the program's end (goal_timing);
   // its cost is added to *cost.
@@ -76,11 +93,10 @@ class Domain {
   // When solved() is asked: each domain says which (no default: the choice decides what a
   // solution means).
   virtual GoalTiming goal_timing() const = 0;
-  // The instances held out of a family with instances first..last: examples the search never
-  // sees, on which each program the family's tasks find is run once it is found, to say whether it
-  // computes what was asked beyond them (TaskResult::held_out). check_instance accepts each. None
-  // by default.
-  virtual std::vector<int64_t> held_out(int64_t /*first*/, int64_t /*last*/) const { return {}; }
+  // The tapes held out of instance n's task: examples the search never sees, on which the program
+  // that solves the task is run once it is found, to say whether it computes what was asked
+  // beyond them (TaskResult::held_out). Named as tapes() names them; none by default.
+  virtual std::vector<int64_t> held_out(int64_t /*n*/) const { return {}; }
   // What a report shows of a tape after a run (e.g. the number of Hanoi moves).
   virtual nlohmann::json results(const Tape& /*tp*/) const { return nlohmann::json::object(); }
   // One line a trace prints after each of this domain's instructions (e.g. the robot's position),
@@ -118,7 +134,7 @@ const Domain* find_domain(const DomainList& domains, const std::string& name);
 // domain's tape halts).
 std::vector<DomainInstruction> domain_instructions(const DomainList& domains);
 
-// A zeroed tape for an instance of size n of `domain`, sized for model m.
+// A zeroed tape for instance n of `domain` (as Domain::tapes names it), sized for model m.
 Tape make_task_tape(const Limits& limits, int32_t max_token, const Domain* domain, int64_t n);
 // (Re)initialises a task tape: empty state, main frame at ip, pats[0] = pattern, then the
 // domain's inputs. Deterministic: equal arguments give bitwise-equal tapes.

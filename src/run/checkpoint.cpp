@@ -17,7 +17,8 @@ constexpr int kCheckpointVersion = 1;
 void to_json(nlohmann::json& j, const SearchState& st) {
   nlohmann::json discovered = nlohmann::json::array(), tasks = nlohmann::json::array();
   for (const Program& p : st.discovered) discovered.push_back({p.start, p.end});
-  for (const Task& t : st.tasks) tasks.push_back({t.family, t.instance});
+  // [family, instance, tape] (a checkpoint before tasks of several tapes: [family, instance])
+  for (const Task& t : st.tasks) tasks.push_back({t.family, t.instance, t.tape});
   j = {{"code", st.code},
        {"a_frozen", st.a_frozen},
        {"a_last", st.a_last},
@@ -41,9 +42,11 @@ void from_json(const nlohmann::json& j, SearchState& st) {
   for (const auto& p : json_array(j.at("discovered"), "discovered"))
     st.discovered.push_back(
         {exact_integer<Addr>(p.at(0), "discovered"), exact_integer<Addr>(p.at(1), "discovered")});
-  for (const auto& t : json_array(j.at("tasks"), "tasks"))
-    st.tasks.push_back(
-        {exact_integer<size_t>(t.at(0), "tasks"), exact_integer<int64_t>(t.at(1), "tasks")});
+  for (const auto& t : json_array(j.at("tasks"), "tasks")) {
+    const int64_t n = exact_integer<int64_t>(t.at(1), "tasks");
+    st.tasks.push_back({exact_integer<size_t>(t.at(0), "tasks"), n,
+                        t.size() > 2 ? exact_integer<int64_t>(t.at(2), "tasks") : n});
+  }
   st.next = exact_integer<size_t>(j.at("next"), "next");
   st.stats = j.at("stats").get<SearchStats>();
   st.in_task = j.at("in_task").get<bool>();

@@ -19,10 +19,11 @@ namespace oops {
 // `memory`: the --memory budget in bytes (0: this machine's), checked before it runs.
 int cmd_exec(const std::string& experiment, int64_t instance, const std::string& domain,
              const std::string& program, Time max_time, bool trace, bool json, uint64_t memory);
-// `oops exec --json`'s object: the outcome, its reason, time units, steps, domain, instance,
-// start, and the domain's results beside them.
-nlohmann::json exec_json(const Experiment& x, size_t family, int64_t instance,
-                         const ExecOutcome& o);
+// `oops exec --json`'s object: for a task of one tape, the outcome, its reason, time units,
+// steps, domain, instance, start, and the domain's results beside them; for a task of several
+// tapes or with held-out ones, "solved" or "not solved", the training and held_out counts, and
+// each tape's run in `tapes`.
+nlohmann::json exec_json(const Experiment& x, size_t family, int64_t instance, const TaskRun& r);
 
 // One row of `oops instructions`: an opcode that has a token, with its stack effect, the initial
 // probability of its token in the family's tasks, and its cost as the table gives it.

@@ -34,7 +34,6 @@ ProgramSetup setup_programs(const Experiment& x, const std::vector<std::string>&
 
 Tape task_tape(const Experiment& x, const ProgramSetup& s, size_t family, int64_t n) {
   const TaskFamily& f = x.families.at(family);
-  f.domain->check_instance(n);
   Tape tp = make_task_tape(s.m.limits, s.m.lang.max_token(), f.domain, n);
   init_task_tape(tp, s.start, x.initial_pattern(s.m.lang, family));
   return tp;
@@ -57,6 +56,28 @@ ExecOutcome execute(const Experiment& x, const ProgramSetup& s, size_t family, i
   out.time_units = t;
   out.results = x.families[family].domain->results(tp);
   return out;
+}
+
+size_t TaskRun::solved(size_t from, size_t to) const {
+  size_t n = 0;
+  for (size_t k = from; k < to; ++k) n += outcomes[k].stop == Stop::SOLVED;
+  return n;
+}
+
+TaskRun execute_task(const Experiment& x, const std::vector<std::string>& programs, size_t family,
+                     int64_t n, Time max_time, TraceSink* trace) {
+  const Domain& d = *x.families.at(family).domain;
+  d.check_instance(n);
+  TaskRun r;
+  r.tapes = d.tapes(n);
+  r.training = r.tapes.size();
+  const std::vector<int64_t> held = d.held_out(n);
+  r.tapes.insert(r.tapes.end(), held.begin(), held.end());
+  r.single = r.tapes.size() == 1 && r.tapes[0] == n;
+  const ProgramSetup s = setup_programs(x, programs);
+  for (size_t k = 0; k < r.tapes.size(); ++k)
+    r.outcomes.push_back(execute(x, s, family, r.tapes[k], max_time, k == 0 ? trace : nullptr));
+  return r;
 }
 
 namespace {

@@ -31,11 +31,12 @@ struct ProgramSetup {
 // placed after them as the program under test. Throws Error for no program or a bad text.
 ProgramSetup setup_programs(const Experiment& x, const std::vector<std::string>& programs);
 
-// The tape of instance n of `family` (checked against the domain), initialised for the program of
-// `s`: what execute() runs it on.
+// A tape of `family` for instance n as Domain::tapes names it (a one-tape task's: the task's
+// instance), initialised for the program of `s`: what execute() runs it on.
 Tape task_tape(const Experiment& x, const ProgramSetup& s, size_t family, int64_t n);
 
-// Runs the program of `s` from its start on instance n of `family` for at most max_time units.
+// Runs the program of `s` from its start on a tape of instance n (as task_tape) of `family` for
+// at most max_time units.
 // `prepare`, if given, sees the initialised task tape just before the run (e.g. to watch its
 // world).
 ExecOutcome execute(const Experiment& x, const ProgramSetup& s, size_t family, int64_t n,
@@ -45,6 +46,20 @@ ExecOutcome execute(const Experiment& x, const ProgramSetup& s, size_t family, i
 // setup_programs, then execute.
 ExecOutcome execute_programs(const Experiment& x, const std::vector<std::string>& programs,
                              size_t family, int64_t n, Time max_time, TraceSink* trace = nullptr);
+
+// A program run on every tape of task n of `family` (Domain::tapes: an examples problem's training
+// examples), then on the task's held-out tapes (Domain::held_out), each within max_time. `trace`
+// sees the first tape's run.
+struct TaskRun {
+  std::vector<int64_t> tapes;  // the training tapes, then the held-out ones
+  size_t training = 0;         // tapes[0..training) are the training ones
+  std::vector<ExecOutcome> outcomes;
+  // whether the task is one tape, its instance, with none held out (oops exec prints it so)
+  bool single = true;
+  size_t solved(size_t from, size_t to) const;
+};
+TaskRun execute_task(const Experiment& x, const std::vector<std::string>& programs, size_t family,
+                     int64_t n, Time max_time, TraceSink* trace = nullptr);
 
 // What a run of a program outside the search came to, as oops exec, oops render and the report say
 // it: stop_name's "solved", "halted" or "out of time", or "ended": the program asked for a token

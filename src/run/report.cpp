@@ -326,7 +326,9 @@ TraceExcerpt trace_excerpt(const Experiment& x, const std::vector<std::string>& 
                            size_t family, int64_t n, Time max_time, size_t head, size_t tail) {
   TraceExcerpt e;
   ExcerptTrace tracer(e, head, tail);
-  ExecOutcome o = execute_programs(x, programs, family, n, max_time, &tracer);
+  // a task of several tapes (an examples problem) is traced on its first
+  const int64_t tape = x.families.at(family).domain->tapes(n).front();
+  ExecOutcome o = execute_programs(x, programs, family, tape, max_time, &tracer);
   e.outcome = outcome_line(o);
   e.time_units = o.time_units;
   e.steps = o.steps;

@@ -308,6 +308,8 @@ class RunLoop : public Recorder {
       checkpoint();
     }
     clear_line();
+    if (const std::string g = generalization_text(tasks_); !opt_.quiet && !g.empty())
+      std::printf("%s\n", g.c_str());
     if (!opt_.quiet && !x_.paper.empty()) {
       std::printf("%s", scorecard_text(score_run(x_.paper, make_summary(s_, tasks_))).c_str());
       std::fflush(stdout);

@@ -26,10 +26,14 @@ nlohmann::json task_json(const Language& lang, const TaskResult& r) {
                       {"new_tokens", lang.format(r.new_tokens)},
                       {"work", r.work},
                       {"wall_s", r.wall_s}};
+  if (!r.description.empty()) j["description"] = r.description;
+  if (r.tapes != 1) j["tapes"] = r.tapes;
   put_fields(j, r.stats);  // the counters sit in the entry itself, as in the totals
   if (r.held_out_total > 0)
     j["held_out"] = {{"passed", r.held_out_passed}, {"total", r.held_out_total}};
-  // the domain's results (moves, distances, ...) sit beside the common fields
+  // the domain's results (moves, distances, ...) sit beside the common fields; a task of several
+  // tapes has a list of them, one per tape
+  if (r.results.is_array()) j["results"] = r.results;
   if (r.results.is_object())
     for (const auto& [k, v] : r.results.items())
       if (!j.contains(k)) j[k] = v;
@@ -37,8 +41,9 @@ nlohmann::json task_json(const Language& lang, const TaskResult& r) {
 }
 
 bool common_task_field(const std::string& key) {
-  for (const char* k : {"index", "name", "family", "instance", "solved", "T", "search", "start",
-                        "program", "new_tokens", "work", "wall_s", "held_out"})
+  for (const char* k :
+       {"index", "name", "family", "instance", "solved", "T", "search", "start", "program",
+        "new_tokens", "work", "wall_s", "held_out", "description", "tapes", "results"})
     if (key == k) return true;
   bool counter = false;
   SearchStats::fields([&](const char* k) { counter = counter || key == k; });
@@ -238,6 +243,21 @@ std::string held_out_of(const nlohmann::json& task) {
                        exact_integer<size_t>(h.at("total"), "held_out.total"));
 }
 
+std::string generalization_text(const nlohmann::json& tasks) {
+  size_t judged = 0, general = 0;
+  for (const auto& t : tasks) {
+    if (!t.at("solved").get<bool>() || !t.contains("held_out")) continue;
+    ++judged;
+    const nlohmann::json& h = t["held_out"];
+    general += h.at("passed") == h.at("total");
+  }
+  if (judged == 0) return "";
+  return std::to_string(general) + " of " + std::to_string(judged) +
+         (judged == 1 ? " solved task" : " solved tasks") +
+         " with held-out examples generalize to all of them (" + std::to_string(tasks.size()) +
+         (tasks.size() == 1 ? " task searched)" : " tasks searched)");
+}
+
 void print_summary(const nlohmann::json& j, const std::vector<PaperFact>& facts,
                    const std::string& path, const std::string& no_copy, std::FILE* out) {
   try {
@@ -259,6 +279,8 @@ void print_summary(const nlohmann::json& j, const std::vector<PaperFact>& facts,
           t.at("new_tokens").get<std::string>().c_str(), held.empty() ? "" : "  ", held.c_str());
     }
     const auto& tot = j.at("totals");
+    if (const std::string g = generalization_text(j.at("tasks")); !g.empty())
+      std::fprintf(out, "%s\n", g.c_str());
     std::fprintf(out, "solved %d tasks; %llu tests, %lld time units, %.2f s\nfrozen code:\n",
                  tot.at("tasks_solved").get<int>(),
                  static_cast<unsigned long long>(tot.at("tests").get<uint64_t>()),

@@ -39,6 +39,9 @@ nlohmann::json parse_summary(const std::string& text, const std::string& path);
 // ... and show_run's table of a summary beside the experiment's facts; `no_copy`, if not empty, is
 // the missing experiment copy that the last line says there is nothing to compare with.
 // A task entry's held_out as held_out_text says it ("" for none); Error if it is malformed.
+// "6 of 7 solved tasks with held-out examples generalize to all of them (9 tasks searched)",
+// from summary.json's tasks, or "" if no solved task has held-out examples.
+std::string generalization_text(const nlohmann::json& tasks);
 std::string held_out_of(const nlohmann::json& task);
 
 void print_summary(const nlohmann::json& summary, const std::vector<PaperFact>& facts,

@@ -94,14 +94,33 @@ bool Searcher::search_phase(Addr qp, Addr start, const std::vector<size_t>& ring
   return solved;
 }
 
+size_t Searcher::task_end(size_t first) const {
+  const Task& t = try_.tasks()[first];
+  return first + x_.families[t.family].domain->tapes(t.instance).size();
+}
+
+size_t Searcher::tasks_done() const {
+  size_t n = 0;
+  for (size_t k = 0; k < next_ && k < try_.tasks().size(); k = task_end(k)) ++n;
+  return n;
+}
+
+size_t Searcher::task_count() const {
+  size_t n = 0;
+  for (size_t k = 0; k < try_.tasks().size(); k = task_end(k)) ++n;
+  return n;
+}
+
 TaskResult Searcher::solve_next() {
   Model& m = try_.model();
   TaskResult res;
-  const size_t newest = next_;
-  res.index = newest + 1;
+  const size_t newest = next_, end = task_end(newest);  // the task's tapes: newest..end-1
+  res.index = tasks_done() + 1;
   res.task = try_.tasks()[newest];
   const TaskFamily& fam = x_.families[res.task.family];
-  res.name = fam.domain->name() + " n=" + std::to_string(res.task.instance);
+  res.name = fam.domain->name() + " " + fam.domain->instance_label(res.task.instance);
+  res.description = fam.domain->instance_description(res.task.instance);
+  res.tapes = end - newest;
   current_ = &res;
   in_task_ = true;
   const auto wall0 = std::chrono::steady_clock::now();
@@ -120,18 +139,16 @@ TaskResult Searcher::solve_next() {
   }
   const bool incremental = x_.search.incremental;
 
-  // the fresh search's ring: the family's tasks so far, or only the newest (docs/search.md, "Rings
-  // and variants"). A function's (GoalTiming::AT_END) is always all of them, in both halves: a
-  // new token moves where every example's run ends, so a program is a solution only if it ends
-  // right on each
-  const bool at_end = fam.domain->goal_timing() == GoalTiming::AT_END;
-  std::vector<size_t> ring;
-  if (x_.search.variant == Variant::UNIVERSAL || at_end) {
-    for (size_t k = 0; k <= newest; ++k)
+  // The prolongation half runs on the task's own tapes; the fresh half's ring adds, in the
+  // universal variant, the tapes of the family's earlier tasks unless they are separate problems
+  // (docs/search.md, "Rings and variants"). Either starts with the task's first tape.
+  std::vector<size_t> own, ring;
+  for (size_t k = newest; k < end; ++k) own.push_back(k);
+  if (x_.search.variant == Variant::UNIVERSAL && !fam.domain->separate_instances())
+    for (size_t k = 0; k < newest; ++k)
       if (try_.tasks()[k].family == res.task.family) ring.push_back(k);
-  } else {
-    ring.push_back(newest);
-  }
+  const size_t ring_first = ring.size();
+  ring.insert(ring.end(), own.begin(), own.end());
   try_.solved_results().assign(try_.tasks().size(), nlohmann::json());
 
   const Addr frozen_before = m.a_frozen;
@@ -150,8 +167,7 @@ TaskResult Searcher::solve_next() {
     res.T = try_.T();
     if (incremental && (!m.discovered.empty() || x_.search.prolong_before_first)) {
       // half of the budget: the most recent program and its prolongations, on the newest task
-      if (search_phase(m.a_frozen, m.a_last, at_end ? ring : std::vector<size_t>{newest},
-                       at_end ? ring.size() - 1 : 0, 0.5)) {
+      if (search_phase(m.a_frozen, m.a_last, own, 0, 0.5)) {
         res.search = "prolongation";
         solved = true;
         break;
@@ -160,7 +176,7 @@ TaskResult Searcher::solve_next() {
     // the other half: fresh programs, if the ring's tapes can be initialised within T (A6)
     if (static_cast<Time>(ring.size()) <= try_.T()) {
       const Addr a = fresh_qp + 1;
-      if (search_phase(fresh_qp, a, ring, ring.size() - 1, incremental ? 0.5 : 1.0)) {
+      if (search_phase(fresh_qp, a, ring, ring_first, incremental ? 0.5 : 1.0)) {
         res.search = "fresh";
         if (incremental) m.a_last = a;
         solved = true;
@@ -188,7 +204,13 @@ TaskResult Searcher::solve_next() {
     for (Addr a = new_from; a <= m.a_frozen; ++a) res.new_tokens.push_back(m.code[a]);
     for (Addr a = start; a <= m.a_frozen; ++a) res.program.push_back(m.code[a]);
     res.start = start;
-    res.results = try_.solved_results()[newest];
+    // the tapes' results: one tape's as it is, several as a list in tape order
+    if (own.size() == 1) {
+      res.results = try_.solved_results()[newest];
+    } else {
+      res.results = nlohmann::json::array();
+      for (size_t k : own) res.results.push_back(try_.solved_results()[k]);
+    }
     if (incremental) {
       m.code.resize(static_cast<size_t>(m.a_frozen) + 1);
       m.record_solution(m.a_last);
@@ -198,24 +220,17 @@ TaskResult Searcher::solve_next() {
       m.a_frozen = lsearch_base_;  // the baseline keeps nothing
       m.code.resize(static_cast<size_t>(lsearch_base_) + 1);
     }
-    ++next_;
+    next_ = end;
     // an adaptive family sets its next task from this one's result
-    const TaskFamily& f = x_.families[res.task.family];
-    if (next_ == try_.tasks().size() && f.domain->adaptive()) {
-      const int64_t n = f.domain->next_instance(res.task.instance, res.results);
-      if (n > 0 && n <= f.last) {
-        try_.add_task({res.task.family, n});
-      }
+    if (next_ == try_.tasks().size() && fam.domain->adaptive()) {
+      const int64_t n = fam.domain->next_instance(res.task.instance, res.results);
+      if (n > 0 && n <= fam.last)
+        for (int64_t tape : fam.domain->tapes(n)) try_.add_task({res.task.family, n, tape});
     }
+  } else if (x_.search.next_task_when_unsolved && end < try_.tasks().size()) {
+    next_ = end;  // the task given up is reported so; the search goes on with the next one
   } else {
-    // the next family's first task, if asked for and there is one
-    size_t next_family = next_;
-    while (next_family < try_.tasks().size() && try_.tasks()[next_family].family == res.task.family)
-      ++next_family;
-    if (x_.search.next_family_when_unsolved && next_family < try_.tasks().size())
-      next_ = next_family;
-    else
-      failed_ = true;
+    failed_ = true;
   }
   res.stats = try_.stats() - task_base_;
   res.work = task_work();
@@ -232,7 +247,7 @@ namespace oops {
 
 void Searcher::run_held_out(TaskResult& res) const {
   const TaskFamily& f = x_.families[res.task.family];
-  const std::vector<int64_t> held = f.domain->held_out(f.first, f.last);
+  const std::vector<int64_t> held = f.domain->held_out(res.task.instance);
   if (held.empty()) return;
   Model m = try_.model();  // the solution frozen, run from its start as oops exec runs it
   m.running_start = res.start;
@@ -315,13 +330,21 @@ void Searcher::restore(const SearchState& st) {
     const Task& t = st.tasks[k];
     const TaskFamily& f = x_.families[t.family];
     const bool ok = k < declared.size()
-                        ? t.family == declared[k].family && t.instance == declared[k].instance
+                        ? t == declared[k]
                         : !declared.empty() && t.family == declared.back().family &&
-                              f.domain->adaptive() && t.instance >= f.first && t.instance <= f.last;
+                              f.domain->adaptive() && t.instance >= f.first &&
+                              t.instance <= f.last && f.domain->tapes(t.instance).size() == 1 &&
+                              t.tape == t.instance;
     if (!ok)
       bad("task " + std::to_string(k + 1) + " (instance " + std::to_string(t.instance) +
           ") is not the experiment's task " + std::to_string(k + 1));
   }
+  // the next task begins where an earlier one ends, not among a task's tapes
+  size_t boundary = 0;
+  while (boundary < st.next)
+    boundary +=
+        x_.families[st.tasks[boundary].family].domain->tapes(st.tasks[boundary].instance).size();
+  if (boundary != st.next) bad("the next task begins inside a task");
   if (st.tasks.size() < declared.size()) bad("the task list is shorter than the experiment's");
   const SearchStats& a = st.stats;
   const SearchStats& b = st.task_stats;

@@ -75,7 +75,9 @@ inline void from_json(const nlohmann::json& j, Work& w) { get_fields(j, w); }
 struct TaskResult {
   size_t index = 0;  // 1-based position in the task sequence
   Task task{};
-  std::string name;  // e.g. "hanoi n=3"
+  std::string name;         // e.g. "hanoi n=3", "examples A000045"
+  std::string description;  // the domain's words for the instance (an OEIS name), or ""
+  size_t tapes = 1;         // the tapes one program solved (an examples problem: its training ones)
   bool solved = false;
   bool stopped = false;           // the search was asked to stop before the task was solved
   Time T = 0;                     // T of the successful phase (or of the last phase tried)
@@ -135,8 +137,9 @@ class Searcher : private TryMonitor {
 
   const Experiment& experiment() const { return x_; }
   const Model& model() const { return try_.model(); }
-  size_t tasks_done() const { return next_; }
-  size_t task_count() const { return try_.tasks().size(); }
+  // tasks solved or given up so far, and in the sequence (tasks, not tapes: experiment.hpp, Task)
+  size_t tasks_done() const;
+  size_t task_count() const;
   bool finished() const { return next_ >= try_.tasks().size() || failed_; }
 
   // Solves the next task of the sequence (or gives up at max_phase) and returns its result.
@@ -209,6 +212,8 @@ class Searcher : private TryMonitor {
   // Runs res's program on its family's held-out instances (TaskResult::held_out_*).
   void run_held_out(TaskResult& res) const;
   void make_backend();
+  // The index after the last tape of the task whose first tape is try_.tasks()[first].
+  size_t task_end(size_t first) const;
 
   const Experiment& x_;
   SearchObserver* observer_;

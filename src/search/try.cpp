@@ -52,7 +52,7 @@ Tape& Try::tape(size_t task) {
   if (!tapes_[task]) {
     const Task& t = tasks_[task];
     tapes_[task] = std::make_unique<Tape>(
-        make_task_tape(m_.limits, m_.lang.max_token(), x_.families[t.family].domain, t.instance));
+        make_task_tape(m_.limits, m_.lang.max_token(), x_.families[t.family].domain, t.tape));
   }
   return *tapes_[task];
 }
@@ -259,9 +259,8 @@ RunResult Try::run_root(Addr qp, size_t task, Time& t, Time t0, Time limit, size
   Tape& tp = *tape_ptrs_[task];
   RootSnapshot& r = root_;
   bool same_run =
-      r.valid && r.task == task && r.which.family == tasks_[task].family &&
-      r.which.instance == tasks_[task].instance && r.qp == qp && r.start == m_.running_start &&
-      r.discovered == m_.discovered &&
+      r.valid && r.task == task && r.which == tasks_[task] && r.qp == qp &&
+      r.start == m_.running_start && r.discovered == m_.discovered &&
       std::equal(r.code.begin(), r.code.end(), m_.code.begin() + 1, m_.code.begin() + qp + 1);
   if (same_run && r.t <= limit - t0) {
     for (const auto& [i, v] : r.cells) log_.set(tp.cells()[i], v);
@@ -383,8 +382,7 @@ void Try::adopt(const PhaseSetup& s) {
   m_.a_last = s.a_last;
   m_.discovered = s.discovered;
   bool same_tasks = tasks_.size() <= s.tasks.size();
-  for (size_t k = 0; same_tasks && k < tasks_.size(); ++k)
-    same_tasks = tasks_[k].family == s.tasks[k].family && tasks_[k].instance == s.tasks[k].instance;
+  for (size_t k = 0; same_tasks && k < tasks_.size(); ++k) same_tasks = tasks_[k] == s.tasks[k];
   if (!same_tasks) tapes_.clear();  // tapes of the same tasks are kept (re-initialised below)
   tasks_ = s.tasks;
   tapes_.resize(tasks_.size());

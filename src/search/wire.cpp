@@ -56,7 +56,7 @@ auto decoding(const char* what, F&& f) {
 
 std::vector<uint8_t> encode(const PhaseSetup& s) {
   json tasks = json::array();
-  for (const Task& t : s.tasks) tasks.push_back({t.family, t.instance});
+  for (const Task& t : s.tasks) tasks.push_back({t.family, t.instance, t.tape});
   return bytes_of({{"code", s.code},
                    {"a_frozen", s.a_frozen},
                    {"a_last", s.a_last},
@@ -98,7 +98,7 @@ PhaseSetup decode_setup(const std::vector<uint8_t>& bytes) {
     s.discovered = programs_of(j.at("discovered"));
     s.running_start = j.at("running_start").get<Addr>();
     for (const json& t : j.at("tasks"))
-      s.tasks.push_back({t.at(0).get<size_t>(), t.at(1).get<int64_t>()});
+      s.tasks.push_back({t.at(0).get<size_t>(), t.at(1).get<int64_t>(), t.at(2).get<int64_t>()});
     s.T = j.at("T").get<Time>();
     s.root = j.at("root").get<Addr>();
     s.ring = j.at("ring").get<std::vector<size_t>>();

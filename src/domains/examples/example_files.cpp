@@ -1,5 +1,7 @@
-// Reading examples: inline (JSON converted from the experiment's TOML), JSONL and CSV. Every
+// Reading examples: inline (JSON converted from the experiment's TOML), JSONL, CSV, OEIS b-files,
+// and OEIS's stripped and names files. Every
 // malformed entry is one Error naming where it is; nothing is guessed.
+#include <algorithm>
 #include <charconv>
 #include <limits>
 
@@ -204,6 +206,67 @@ std::vector<Example> examples_from_bfile(const std::string& text, const std::str
     out.push_back({{n}, {v}});
   }
   check_count(out, file + ": ");
+  return out;
+}
+
+namespace {
+
+// An OEIS A-number: 'A' and six digits.
+bool is_anumber(const std::string& s) {
+  return s.size() == 7 && s[0] == 'A' &&
+         std::all_of(s.begin() + 1, s.end(), [](char c) { return c >= '0' && c <= '9'; });
+}
+
+}  // namespace
+
+std::vector<Sequence> sequences_from_stripped(const std::string& text, const std::string& file) {
+  std::vector<Sequence> out;
+  const std::vector<std::string> lines = lines_of(text);
+  for (size_t k = 0; k < lines.size(); ++k) {
+    const std::string at = file + ":" + std::to_string(k + 1) + ": ";
+    const std::string line = trimmed(lines[k]);
+    if (line.empty() || line[0] == '#') continue;
+    const size_t gap = line.find(' ');
+    Sequence q;
+    q.anumber = line.substr(0, gap);
+    const std::string terms = gap == std::string::npos ? "" : trimmed(line.substr(gap));
+    if (!is_anumber(q.anumber) || terms.size() < 2 || terms.front() != ',' || terms.back() != ',')
+      throw Error(at + "expected 'ANNNNNN ,a0,a1,...,' (got '" + shown(line) + "')");
+    size_t a = 1;
+    while (a < terms.size()) {
+      const size_t b = terms.find(',', a);
+      const std::string t = terms.substr(a, b - a);
+      Value v = 0;
+      const auto [ptr, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
+      if (ec == std::errc::result_out_of_range) break;  // the terms that fit end here
+      if (t.empty() || ec != std::errc() || ptr != t.data() + t.size())
+        throw Error(at + q.anumber + ": term " + std::to_string(q.terms.size() + 1) + " ('" +
+                    shown(t) + "') is not an integer");
+      q.terms.push_back(v);
+      a = b + 1;
+    }
+    if (q.terms.empty()) throw Error(at + q.anumber + ": no term fits in 64 bits");
+    out.push_back(std::move(q));
+  }
+  if (out.empty()) throw Error(file + ": no sequences");
+  return out;
+}
+
+std::map<std::string, std::string> names_from_file(const std::string& text,
+                                                   const std::string& file) {
+  std::map<std::string, std::string> out;
+  const std::vector<std::string> lines = lines_of(text);
+  for (size_t k = 0; k < lines.size(); ++k) {
+    const std::string line = trimmed(lines[k]);
+    if (line.empty() || line[0] == '#') continue;
+    const size_t gap = line.find(' ');
+    const std::string a = line.substr(0, gap);
+    if (!is_anumber(a))
+      throw Error(file + ":" + std::to_string(k + 1) + ": expected 'ANNNNNN name' (got '" +
+                  shown(line) + "')");
+    // a name is shown in tables: at most 200 printable characters of it
+    out[a] = gap == std::string::npos ? "" : printable_excerpt(trimmed(line.substr(gap)), 200);
+  }
   return out;
 }
 

@@ -1,11 +1,15 @@
-// The examples domain (docs/domains.md, "The examples domain"): task k is example k; its inputs
-// are on the chosen stack when the program starts, and the goal test compares the stack's top
-// with the expected outputs, costing one unit per entry it reads (at least 1), like 1^n2^n's.
+// The examples domain (docs/domains.md, "The examples domain"): task k is problem k, a tape per
+// training example; a tape's inputs are on the chosen stack when the program starts, and the goal
+// test compares the stack's top with the expected outputs, costing one unit per entry it reads
+// (at least 1), like 1^n2^n's.
 #include "domains/examples/examples.hpp"
 
+#include <algorithm>
 #include <filesystem>
+#include <map>
 
 #include "core/files.hpp"
+#include "core/safe_text.hpp"
 #include "machine/exec.hpp"
 #include "machine/interpreter_loop.hpp"
 
@@ -57,36 +61,209 @@ bool flag(const nlohmann::json& v, const std::string& key) {
   return v.get<bool>();
 }
 
-// The examples of option `file`, read from the experiment's folder; the file is kept as read.
-std::vector<Example> examples_from_file(const std::string& name, const std::string& experiment_dir,
-                                        std::vector<DataFile>* files) {
+int64_t count_option(const nlohmann::json& v, const std::string& key, int64_t least) {
+  if (!v.is_number_integer() || v.get<int64_t>() < least)
+    throw Error("examples option '" + key + "' must be an integer >= " + std::to_string(least));
+  return v.get<int64_t>();
+}
+
+// a sequence's offset: the index n of its first term (OEIS's offsets are small)
+int64_t offset_option(const nlohmann::json& v, const std::string& key) {
+  constexpr int64_t kLimit = int64_t{1} << 40;
+  if (!v.is_number_integer() || v.get<int64_t>() < -kLimit || v.get<int64_t>() > kLimit)
+    throw Error("examples option '" + key + "' must be an integer");
+  return v.get<int64_t>();
+}
+
+std::string string_option(const nlohmann::json& v, const std::string& key) {
+  if (!v.is_string()) throw Error("examples option '" + key + "' must be a string");
+  return v.get<std::string>();
+}
+
+// The text of data file `name` (option `key`), read from the experiment's folder and kept in
+// `files` as read.
+std::string data_text(const std::string& key, const std::string& name,
+                      const std::string& experiment_dir, std::vector<DataFile>* files) {
   const fs::path rel(name);
   bool below = !rel.empty() && rel.is_relative();
   for (const fs::path& part : rel) below = below && part != "..";
   if (!below)
-    throw Error("examples option 'file' = '" + name +
+    throw Error("examples option '" + key + "' = '" + printable_excerpt(name) +
                 "' must be a relative path inside the experiment's folder (a run directory "
                 "keeps a copy there)");
-  const std::string ext = rel.extension().string();
-  if (ext != ".jsonl" && ext != ".csv" && ext != ".txt")
-    throw Error("examples option 'file' = '" + name +
-                "' must end in .jsonl, .csv or .txt (an OEIS b-file)");
   const std::string path = (fs::path(experiment_dir) / rel).string();
   std::string text;
   refuse_links_below(experiment_dir, rel.string());
   if (!read_file_capped(path, kMaxExperimentFileBytes, &text, Links::REFUSE))
     throw Error(path + ": cannot read (" + std::strerror(errno) + ")");
-  files->push_back({rel.generic_string(), text});
+  const std::string kept = rel.generic_string();
+  if (std::none_of(files->begin(), files->end(), [&](const DataFile& f) { return f.path == kept; }))
+    files->push_back({kept, text});
+  return text;
+}
+
+// The examples of option `key` (file or test_file) by the file's ending.
+std::vector<Example> examples_from_file(const std::string& key, const std::string& name,
+                                        const std::string& experiment_dir,
+                                        std::vector<DataFile>* files) {
+  const std::string ext = fs::path(name).extension().string();
+  if (ext != ".jsonl" && ext != ".csv" && ext != ".txt")
+    throw Error("examples option '" + key + "' = '" + printable_excerpt(name) +
+                "' must end in .jsonl, .csv or .txt (an OEIS b-file)");
+  const std::string text = data_text(key, name, experiment_dir, files);
+  const std::string path = (fs::path(experiment_dir) / name).string();
   return ext == ".jsonl" ? examples_from_jsonl(text, path)
          : ext == ".csv" ? examples_from_csv(text, path)
                          : examples_from_bfile(text, path);
+}
+
+// How a problem's examples divide into those it learns from and those held out (docs/domains.md,
+// "Training and test examples").
+struct Split {
+  int64_t train = 0;  // the first `train` examples (0: all, unless a test split asks for some)
+  enum class Test { UNSET, GIVEN, COUNT, REST } test = Test::UNSET;
+  int64_t test_count = 0;      // Test::COUNT: at most this many after the training ones
+  std::vector<Example> given;  // Test::GIVEN: test = [...] or test_file
+};
+
+// One problem as options give it: its examples and their split.
+struct ProblemOptions {
+  std::string name;
+  std::vector<Example> examples;
+  bool has_examples = false;
+  Split split;
+};
+
+// Reads the keys of one problem (examples, file, test, test_file, train, and `name` when
+// `named`) from `options` into p; returns false for a key that is none of them.
+bool problem_key(const std::string& key, const nlohmann::json& v, bool named,
+                 const std::string& experiment_dir, std::vector<DataFile>* files,
+                 ProblemOptions& p) {
+  if (key == "examples" || key == "file") {
+    if (p.has_examples) throw Error("examples: give 'examples' or 'file', not both");
+    p.has_examples = true;
+    p.examples = key == "examples"
+                     ? examples_from_json(v)
+                     : examples_from_file(key, string_option(v, key), experiment_dir, files);
+  } else if (key == "test" || key == "test_file") {
+    // held-out examples: never searched, run on the program found (Domain::held_out)
+    if (p.split.test != Split::Test::UNSET)
+      throw Error("examples: give 'test' or 'test_file', not both");
+    if (key == "test_file") {
+      p.split.test = Split::Test::GIVEN;
+      p.split.given = examples_from_file(key, string_option(v, key), experiment_dir, files);
+    } else if (v == "rest") {
+      p.split.test = Split::Test::REST;
+    } else if (v.is_number_integer()) {
+      p.split.test = Split::Test::COUNT;
+      p.split.test_count = count_option(v, key, 0);
+    } else if (v.is_array()) {
+      p.split.test = Split::Test::GIVEN;
+      p.split.given = examples_from_json(v);
+    } else {
+      throw Error(
+          "examples option 'test' must be \"rest\", a count, or an array of {in = ..., out = ...}");
+    }
+  } else if (key == "train") {
+    p.split.train = count_option(v, key, 1);
+  } else if (key == "name" && named) {
+    p.name = string_option(v, key);
+    if (p.name.empty() || p.name.size() > 64 || has_control_character(p.name))
+      throw Error("examples: a problem's name must be 1 to 64 printable characters");
+  } else {
+    return false;
+  }
+  return true;
+}
+
+// Adds problem p to c: its examples, training ones first, then those held out. `shared` is the
+// split given for every problem, which p's own keys override.
+void add_problem(ExamplesConfig& c, const ProblemOptions& p, const Split& shared,
+                 const std::string& description) {
+  Split s = p.split;
+  if (s.train == 0) s.train = shared.train;
+  if (s.test == Split::Test::UNSET) {
+    s.test = shared.test;
+    s.test_count = shared.test_count;
+    s.given = shared.given;
+  }
+  const std::string who = p.name.empty() ? "examples: " : "examples: problem " + p.name + ": ";
+  const auto count = static_cast<int64_t>(p.examples.size());
+  if ((s.test == Split::Test::COUNT || s.test == Split::Test::REST) && s.train == 0)
+    throw Error(who +
+                "a test split ('test' = \"rest\" or a count) needs 'train = K', the "
+                "number of examples to learn from");
+  if (s.train > count)
+    throw Error(who + std::to_string(count) + " examples; 'train' = " + std::to_string(s.train) +
+                " needs at least that many");
+  const int64_t train = s.train > 0 ? s.train : count;
+  int64_t tests = 0;  // the examples after the training ones that are held out
+  if (s.test == Split::Test::REST || (s.test == Split::Test::UNSET && s.train > 0))
+    tests = count - train;
+  else if (s.test == Split::Test::COUNT)
+    tests = std::min(s.test_count, count - train);
+  Problem q;
+  q.name = p.name;
+  q.description = description;
+  q.train_first = c.examples.size();
+  q.train_count = static_cast<size_t>(train);
+  c.examples.insert(c.examples.end(), p.examples.begin(), p.examples.begin() + train + tests);
+  q.test_first = q.train_first + q.train_count;
+  q.test_count = static_cast<size_t>(tests);
+  if (s.test == Split::Test::GIVEN) {
+    // the given ones replace the split's (which then has none): they follow the training ones
+    c.examples.resize(q.test_first);
+    c.examples.insert(c.examples.end(), s.given.begin(), s.given.end());
+    q.test_count = s.given.size();
+  }
+  c.problems.push_back(std::move(q));
+}
+
+// The problems of an OEIS stripped file, those named by `sequences` (in their order) or all.
+void add_sequences(ExamplesConfig& c, const std::vector<Sequence>& all,
+                   const std::map<std::string, std::string>& names,
+                   const std::vector<std::string>& wanted, int64_t offset,
+                   const std::map<std::string, int64_t>& offsets, const Split& split,
+                   const std::string& file) {
+  std::map<std::string, const Sequence*> by_anumber;
+  for (const Sequence& q : all) by_anumber.emplace(q.anumber, &q);
+  std::vector<const Sequence*> chosen;
+  if (wanted.empty()) {
+    for (const Sequence& q : all) chosen.push_back(&q);
+  } else {
+    for (const std::string& a : wanted) {
+      const auto it = by_anumber.find(a);
+      if (it == by_anumber.end())
+        throw Error("examples option 'sequences': " + printable_excerpt(a) + " is not in " + file);
+      chosen.push_back(it->second);
+    }
+  }
+  if (chosen.empty()) throw Error(file + ": no sequences");
+  for (const Sequence* q : chosen) {
+    ProblemOptions p;
+    p.name = q->anumber;
+    const auto own = offsets.find(q->anumber);
+    const int64_t first = own == offsets.end() ? offset : own->second;
+    for (size_t k = 0; k < q->terms.size(); ++k)
+      p.examples.push_back({{first + static_cast<Value>(k)}, {q->terms[k]}});
+    const auto name = names.find(q->anumber);
+    add_problem(c, p, split, name == names.end() ? std::string() : name->second);
+  }
 }
 
 }  // namespace
 
 Examples::Examples(ExamplesConfig config)
     : Domain(config.on_Ds ? run_loop<ExamplesGoal<true>> : run_loop<ExamplesGoal<false>>),
-      config_(std::move(config)) {}
+      config_(std::move(config)) {
+  problems_ = config_.problems;
+  if (problems_.empty() && !config_.examples.empty()) {
+    Problem every;
+    every.train_count = config_.examples.size();
+    every.test_first = every.train_count;
+    problems_.push_back(every);
+  }
+}
 
 const Examples& Examples::instance() {
   static const Examples e;
@@ -97,56 +274,102 @@ std::shared_ptr<const Domain> Examples::configure(const nlohmann::json& options,
                                                   const std::string& experiment_dir) const {
   if (options.is_null() || options.empty())
     throw Error(
-        "examples needs options: examples = [{ in = ..., out = ... }, ...] or file = "
-        "\"NAME.jsonl\" or \"NAME.csv\"");
+        "examples needs options: examples = [{ in = ..., out = ... }, ...], file = "
+        "\"NAME.jsonl\", \"NAME.csv\" or \"bNNNNNN.txt\", problems = [...] or problems_file");
   if (!options.is_object()) throw Error("examples options must be a table");
   ExamplesConfig c;
-  bool given = false, tests_given = false;
-  std::vector<Example> tests;  // test = [...] or test_file
+  ProblemOptions one;  // the keys of a single problem, which also give every problem's split
+  nlohmann::json problems;
+  std::string problems_file, names_file;
+  std::vector<std::string> sequences;
+  int64_t offset = 0;
+  std::map<std::string, int64_t> offsets;  // option offsets: the sequences' own
+  bool offset_given = false;
   for (const auto& [key, v] : options.items()) {
-    if (key == "examples" || key == "file") {
-      if (given) throw Error("examples: give 'examples' or 'file', not both");
-      given = true;
-      if (key == "examples") {
-        c.examples = examples_from_json(v);
-      } else {
-        if (!v.is_string()) throw Error("examples option 'file' must be a string");
-        c.examples = examples_from_file(v.get<std::string>(), experiment_dir, &c.files);
-      }
+    if (problem_key(key, v, false, experiment_dir, &c.files, one)) continue;
+    if (key == "problems") {
+      if (!v.is_array() || v.empty())
+        throw Error("examples option 'problems' must be an array of tables, one per problem");
+      problems = v;
+    } else if (key == "problems_file") {
+      problems_file = string_option(v, key);
+    } else if (key == "names_file") {
+      names_file = string_option(v, key);
+    } else if (key == "sequences") {
+      if (!v.is_array()) throw Error("examples option 'sequences' must be an array of A-numbers");
+      for (const nlohmann::json& a : v) sequences.push_back(string_option(a, key));
+    } else if (key == "offset") {
+      offset = offset_option(v, key);
+      offset_given = true;
+    } else if (key == "offsets") {
+      if (!v.is_object())
+        throw Error("examples option 'offsets' must be a table of A-number = offset");
+      for (const auto& [a, o] : v.items()) offsets[a] = offset_option(o, "offsets." + a);
+      offset_given = true;
     } else if (key == "stack") {
       if (v != "ds" && v != "Ds") throw Error("examples option 'stack' must be \"ds\" or \"Ds\"");
       c.on_Ds = v == "Ds";
     } else if (key == "exact_stack") {
       c.exact_stack = flag(v, key);
-    } else if (key == "test" || key == "test_file") {
-      // held-out examples: never searched, run on each program found (Domain::held_out)
-      if (tests_given) throw Error("examples: give 'test' or 'test_file', not both");
-      tests_given = true;
-      if (key == "test" && v == "rest") {
-        c.test_rest = true;
-      } else if (key == "test") {
-        if (!v.is_array())
-          throw Error(
-              "examples option 'test' must be \"rest\" or an array of {in = ..., out = ...}");
-        tests = examples_from_json(v);
-      } else {
-        if (!v.is_string()) throw Error("examples option 'test_file' must be a string");
-        tests = examples_from_file(v.get<std::string>(), experiment_dir, &c.files);
-      }
     } else if (key == "goal_at") {
       if (v != "end" && v != "every_instruction")
         throw Error("examples option 'goal_at' must be \"end\" or \"every_instruction\"");
       c.goal_timing = v == "end" ? GoalTiming::AT_END : GoalTiming::AFTER_EVERY_INSTRUCTION;
     } else {
       throw Error("unknown examples option '" + key +
-                  "' (examples, file, test, test_file, stack, exact_stack, goal_at)");
+                  "' (examples, file, train, test, test_file, problems, problems_file, "
+                  "names_file, sequences, offset, offsets, stack, exact_stack, goal_at)");
     }
   }
-  if (!given) throw Error("examples: give 'examples' or 'file'");
-  if (!tests.empty()) {
-    c.tests_from = c.examples.size();
-    c.examples.insert(c.examples.end(), tests.begin(), tests.end());
+  const int sources = one.has_examples + !problems.is_null() + !problems_file.empty();
+  if (sources == 0) throw Error("examples: give 'examples', 'file', 'problems' or 'problems_file'");
+  if (sources > 1)
+    throw Error(
+        "examples: give one of 'examples' or 'file' (one problem), 'problems' or "
+        "'problems_file'");
+  if (problems_file.empty() && (!names_file.empty() || !sequences.empty() || offset_given))
+    throw Error(
+        "examples: 'names_file', 'sequences', 'offset' and 'offsets' go with 'problems_file'");
+  if (one.has_examples) {
+    add_problem(c, one, {}, "");
+  } else if (!problems.is_null()) {
+    if (one.split.test == Split::Test::GIVEN)
+      throw Error("examples: test examples beside 'problems' belong in each problem's table");
+    for (size_t k = 0; k < problems.size(); ++k) {
+      try {
+        if (!problems[k].is_object()) throw Error("must be a table");
+        ProblemOptions p;
+        for (const auto& [key, v] : problems[k].items())
+          if (!problem_key(key, v, true, experiment_dir, &c.files, p))
+            throw Error("unknown key '" + key + "' (name, examples, file, train, test, test_file)");
+        if (!p.has_examples) throw Error("needs 'examples' or 'file'");
+        add_problem(c, p, one.split, "");
+      } catch (const Error& e) {
+        throw Error("examples: problem " + std::to_string(k + 1) + ": " + e.what());
+      }
+    }
+  } else {
+    if (one.split.test == Split::Test::GIVEN)
+      throw Error(
+          "examples: test examples cannot go with 'problems_file'; give 'train' and 'test' "
+          "as counts");
+    const std::string path = (fs::path(experiment_dir) / problems_file).string();
+    const std::vector<Sequence> all = sequences_from_stripped(
+        data_text("problems_file", problems_file, experiment_dir, &c.files), path);
+    std::map<std::string, std::string> names;
+    if (!names_file.empty())
+      names = names_from_file(data_text("names_file", names_file, experiment_dir, &c.files),
+                              (fs::path(experiment_dir) / names_file).string());
+    for (const auto& [a, o] : offsets)
+      if (std::none_of(all.begin(), all.end(), [&](const Sequence& q) { return q.anumber == a; }))
+        throw Error("examples option 'offsets': " + printable_excerpt(a) + " is not in " + path);
+    add_sequences(c, all, names, sequences, offset, offsets, one.split, path);
   }
+  // a problem is named in messages and tables by its name: two of one name would be confused
+  std::map<std::string, size_t> seen;
+  for (size_t k = 0; k < c.problems.size(); ++k)
+    if (!c.problems[k].name.empty() && !seen.emplace(c.problems[k].name, k).second)
+      throw Error("examples: two problems are named " + c.problems[k].name);
   return std::make_shared<Examples>(std::move(c));
 }
 
@@ -160,17 +383,44 @@ void Examples::check_limits(const Limits& limits) const {
 }
 
 void Examples::check_instance(int64_t n) const {
-  const auto count = static_cast<int64_t>(config_.examples.size());
+  const auto count = static_cast<int64_t>(problems_.size());
   if (count == 0) throw Error("examples: no examples (give options examples or file)");
   if (n < 1 || n > count)
-    throw Error("examples: instance " + std::to_string(n) + " is no example (there are " +
-                std::to_string(count) + ": 1.." + std::to_string(count) + ")");
+    throw Error("examples: instance " + std::to_string(n) + " is no problem (" +
+                (count == 1
+                     ? std::string("there is one, 1: all its examples make one task, or "
+                                   "the first K with train = K")
+                     : "there are " + std::to_string(count) + ": 1.." + std::to_string(count)) +
+                ")");
 }
 
-void Examples::init(Tape& tp, int64_t n) const {
-  const std::vector<Value>& in = example(n).in;
+std::vector<int64_t> Examples::tapes(int64_t n) const {
+  const Problem& p = problem(n);
+  std::vector<int64_t> out;
+  for (size_t k = 0; k < p.train_count; ++k)
+    out.push_back(static_cast<int64_t>(p.train_first + k + 1));
+  return out;
+}
+
+std::vector<int64_t> Examples::held_out(int64_t n) const {
+  const Problem& p = problem(n);
+  std::vector<int64_t> out;
+  for (size_t k = 0; k < p.test_count; ++k)
+    out.push_back(static_cast<int64_t>(p.test_first + k + 1));
+  return out;
+}
+
+std::string Examples::instance_label(int64_t n) const {
+  const Problem& p = problem(n);
+  return p.name.empty() ? Domain::instance_label(n) : p.name;
+}
+
+std::string Examples::instance_description(int64_t n) const { return problem(n).description; }
+
+void Examples::init(Tape& tp, int64_t k) const {
+  const std::vector<Value>& in = example(k).in;
   const int64_t base = config_.on_Ds ? tp.Ds0() : tp.ds0();
-  for (size_t k = 0; k < in.size(); ++k) tp.init_set(base + static_cast<int64_t>(k) + 1, in[k]);
+  for (size_t j = 0; j < in.size(); ++j) tp.init_set(base + static_cast<int64_t>(j) + 1, in[j]);
   tp.init_set(config_.on_Ds ? Tape::DDP : Tape::DP, static_cast<Value>(in.size()));
 }
 
@@ -178,18 +428,6 @@ bool Examples::solved(const Tape& tp, Time* cost) const {
   const GoalTest g = config_.on_Ds ? ExamplesGoal<true>(tp)(tp) : ExamplesGoal<false>(tp)(tp);
   *cost += g.cost;
   return g.solved;
-}
-
-std::vector<int64_t> Examples::held_out(int64_t /*first*/, int64_t last) const {
-  std::vector<int64_t> out;
-  const int64_t data =
-      static_cast<int64_t>(config_.tests_from > 0 ? config_.tests_from : config_.examples.size());
-  if (config_.test_rest)
-    for (int64_t n = last + 1; n <= data; ++n) out.push_back(n);
-  for (int64_t n = std::max(data, last) + 1; n <= static_cast<int64_t>(config_.examples.size());
-       ++n)
-    out.push_back(n);
-  return out;
 }
 
 nlohmann::json Examples::results(const Tape& tp) const {
