@@ -37,6 +37,8 @@ find_package(mujoco REQUIRED)
 # oops render: MuJoCo's renderer in a headless EGL context (libegl-dev, Mesa), PNG by libpng
 find_package(OpenGL REQUIRED COMPONENTS EGL)
 find_package(PNG REQUIRED)
+# the examples domain reads gzipped data files (the PSB1 datasets ship as .json.gz)
+find_package(ZLIB REQUIRED)
 # the Python package (python/, docs/python.md): pybind11 from Debian (pybind11-dev), optional
 set(OOPS_PYTHON_PIC OFF)
 if(OOPS_PYTHON AND NOT OOPS_FUZZ)
@@ -175,7 +177,7 @@ oops_layer(domains SOURCES src/domains/registry.cpp src/domains/symmetry/symmetr
                            src/domains/snake/drawing.cpp src/domains/examples/examples.cpp
                            src/domains/examples/example_files.cpp
                    DEPENDS experiment render)
-target_link_libraries(oops_domains PRIVATE mujoco::mujoco)
+target_link_libraries(oops_domains PRIVATE mujoco::mujoco ZLIB::ZLIB)
 # src/run: oops exec, run directories and checkpoints, plots, report, scorecard, bench, sweep,
 # render
 oops_layer(run SOURCES src/run/exec.cpp src/run/run.cpp src/run/checkpoint.cpp src/run/summary.cpp

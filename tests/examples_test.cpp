@@ -14,6 +14,7 @@
 #include "run/run.hpp"
 #include "run/summary.hpp"
 #include "run/text.hpp"
+#include "search/memory.hpp"
 #include "search/search.hpp"
 
 namespace oops {
@@ -317,7 +318,7 @@ TEST(Examples, BadOptionsAreOneLineErrors) {
       {"file = \"e.csv\"\nexamples = [{ out = 1 }]", "not both"},
       {"file = \"../e.csv\"", "must be a relative path inside the experiment's folder"},
       {"file = \"" + d + "/e.csv\"", "must be a relative path inside the experiment's folder"},
-      {"file = \"e.tsv\"", "must end in .jsonl, .csv or .txt"},
+      {"file = \"e.tsv\"", "must end in .jsonl, .csv, .txt (an OEIS b-file) or .json"},
       {"file = \"missing.csv\"", "missing.csv: cannot read (No such file or directory)"},
       {"file = 3", "'file' must be a string"},
       {"examples = [{ out = 1 }]\nstack = \"DS\"", "'stack' must be \"ds\" or \"Ds\""},
@@ -710,6 +711,80 @@ TEST(Examples, OeisStrippedFilesGiveOneProblemPerSequence) {
               std::string::npos)
         << bad;
   }
+}
+
+// The Program Synthesis Benchmark's JSON files (PSB1): inputs in order, a vector as its elements
+// then its length, a boolean 1/0, printed integers as a vector, other strings as classes shared by
+// a problem's files; gzipped files are read as they ship.
+TEST(Examples, Psb1FilesAreExamplesByTheSuitesRules) {
+  const std::vector<std::vector<Example>> e = examples_from_psb1(
+      {{"{\"input1\":[3,-4],\"input2\":7,\"output1\":\"small\",\"output2\":true}\n"
+        "\n{\"input1\":[],\"input2\":0,\"output1\":\"large\",\"output2\":false}\n",
+        "train.json"},
+       {"{\"input2\":1,\"input1\":[9],\"output2\":true,\"output1\":\"\"}\n", "test.json"}});
+  ASSERT_EQ(e.size(), 2u);
+  // classes of output1 over both files, in byte order: "" 0, "large" 1, "small" 2
+  EXPECT_EQ(e[0], (std::vector<Example>{{{3, -4, 2, 7}, {2, 1}}, {{0, 0}, {1, 0}}}));
+  EXPECT_EQ(e[1], (std::vector<Example>{{{9, 1, 1}, {0, 1}}}));
+  // a printing problem's output: integers one a line, then their count ("" is none)
+  const auto printed =
+      examples_from_psb1({{"{\"input1\":17,\"output1\":\"4\\n16\"}\n{\"input1\":2,\"output1\":\"\"}\n"
+                           "{\"input1\":-482,\"output1\":\"2\\n8\\n-4\"}\n",
+                           "p.json"}})[0];
+  EXPECT_EQ(printed, (std::vector<Example>{{{17}, {4, 16, 2}}, {{2}, {0}}, {{-482}, {2, 8, -4, 3}}}));
+  for (const auto& [text, message] : std::vector<std::pair<std::string, std::string>>{
+           {"{\"in\":1,\"output1\":2}\n", "x.json:1: key 'in' is no inputN or outputN"},
+           {"{\"input2\":1,\"output1\":2}\n", "x.json:1: the inputs are not input1..input1"},
+           {"{\"input1\":1}\n", "x.json:1: no output1"},
+           {"{\"input1\":1,\"output1\":2}\n{\"input1\":1,\"output2\":2}\n",
+            "x.json:2: the outputs are not output1..output1"},
+           {"{\"input1\":1,\"output1\":2}\n{\"input1\":1,\"input2\":1,\"output1\":2}\n",
+            "x.json:2: its keys differ"},
+           {"{\"input1\":1,\"output1\":2}\n{\"input1\":[1],\"output1\":2}\n",
+            "x.json:2: 'input1' is [1], of another type than on x.json:1"},
+           {"{\"input1\":\"a\",\"output1\":2}\n", "string inputs are not read"},
+           {"{\"input1\":1.5,\"output1\":2}\n", "'input1' must be an integer, a boolean"},
+           {"{\"input1\":[[1]],\"output1\":2}\n", "must be integers"},
+           {"[1, 2]\n", "x.json:1: a PSB1 example must be an object"},
+           {"{\"input1\":1,\n", "x.json:1: invalid JSON"},
+           {"\n", "x.json: no examples"}})
+    EXPECT_NE(error_of([&] { examples_from_psb1({{text, "x.json"}}); }).find(message),
+              std::string::npos)
+        << text;
+  // gzip, as the suite ships its files: {"input1":[3,4],"output1":true}
+  const std::string gz(
+      "\x1f\x8b\x08\x00\x00\x00\x00\x00\x02\xff\xab\x56\xca\xcc\x2b\x28\x2d\x31\x54\xb2\x8a\x36"
+      "\xd6\x31\x89\xd5\x51\xca\x2f\x2d\x81\xf0\x4b\x8a\x4a\x53\x6b\xb9\x00\x17\xba\xa0\xe7\x20\x00"
+      "\x00\x00",
+      47);
+  EXPECT_EQ(gunzip(gz, "g", 1 << 20), "{\"input1\":[3,4],\"output1\":true}\n");
+  EXPECT_NE(error_of([&] { gunzip(gz.substr(0, 30), "g", 1 << 20); }).find("g: not a whole gzip"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] { gunzip(gz, "g", 8); }).find("g: more than 0 MiB once decompressed"),
+            std::string::npos);
+  const std::string d = scratch("psb1");
+  write(d + "/psb/mirror-edge.json.gz", gz);
+  write(d + "/psb/mirror-random.json", "{\"input1\":[5],\"output1\":false}\n");
+  write(d + "/x.toml", experiment_text("file = \"psb/mirror-edge.json.gz\"\ntest_file = "
+                                       "\"psb/mirror-random.json\""));
+  const Experiment x = load_experiment(d + "/x.toml");
+  EXPECT_EQ(examples_of(x).config().examples,
+            (std::vector<Example>{{{3, 4, 2}, {1}}, {{5, 1}, {0}}}));
+  EXPECT_EQ(examples_of(x).held_out(1).size(), 1u);
+  EXPECT_EQ(x.data_files[0].text, gz);  // the run directory keeps the file as it was
+}
+
+// A run of many separate problems keeps only the current one's tapes, and its memory estimate
+// says so.
+TEST(Examples, ManyProblemsNeedTheTapesOfOne) {
+  std::string problems = "problems = [";
+  for (int k = 0; k < 50; ++k)
+    problems += std::string(k ? ", " : "") + "{ examples = [{ in = 1, out = " +
+                std::to_string(k) + " }, { in = 2, out = " + std::to_string(k + 1) + " }] }";
+  const Experiment x = parse_experiment(experiment_text(problems + "]"), "inline");
+  EXPECT_EQ(x.tasks().size(), 100u);  // 50 tasks of two tapes each
+  EXPECT_EQ(estimate_memory(x, 1, 0).tapes, 2u);
+  EXPECT_EQ(estimate_memory(x, 2, 0).tapes, 6u);  // the driver and two workers
 }
 
 // Every experiment shipped in experiments/ loads (with its data files beside it).

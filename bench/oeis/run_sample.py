@@ -44,8 +44,8 @@ def main():
         ex = ", ".join("{in = %d, out = %d}" % (n, v) for n, v in enumerate(terms[:a.train + a.test]))
         toml = (f'name = "{anum}"\ndescription = "{name}"\n[language]\ninstructions = '
                 f'{json.dumps(LANGUAGE)}\n[search]\nmax_phase = {a.max_phase}\n[[tasks]]\n'
-                f'domain = "examples"\ninstances = [1, {a.train}]\noptions = {{ exact_stack = true, '
-                f'goal_at = "{a.goal_at}", test = "rest", examples = [{ex}] }}\n')
+                f'domain = "examples"\noptions = {{ exact_stack = true, goal_at = "{a.goal_at}", '
+                f'train = {a.train}, test = "rest", examples = [{ex}] }}\n')
         path = os.path.join(work, anum + ".toml")
         with open(path, "w") as f:
             f.write(toml)
@@ -61,8 +61,8 @@ def main():
             tasks = json.load(open(os.path.join(out, "summary.json")))["tasks"]
         except (OSError, ValueError):
             tasks = []
-        last = tasks[-1] if tasks else {}
-        solved = len(tasks) == a.train and last.get("solved", False)
+        last = tasks[-1] if tasks else {}  # the one task: all TRAIN terms at once
+        solved = last.get("solved", False)
         h = last.get("held_out") if solved else None
         held = f"{h['passed']}/{h['total']}" if h else "-"
         general += bool(h and h["passed"] == h["total"])

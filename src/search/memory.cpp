@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <utility>
+#include <vector>
 
 #include "machine/tape.hpp"
 
@@ -32,8 +33,9 @@ std::string largest_limit(const Limits& l, int32_t max_token) {
 MemoryEstimate estimate_memory(const Experiment& x, int threads, size_t max_tasks) {
   const int32_t max_token = x.language().max_token();
   MemoryEstimate e;
-  // every searcher (the driver, and each worker thread) keeps a tape for each task it reached
-  uint64_t bytes = 0, tapes = 0;
+  // every searcher (the driver, and each worker thread) keeps a tape for each task it reached,
+  // but of separate problems (Domain::separate_instances) only the current task's
+  uint64_t bytes = 0, tapes = 0, separate_bytes = 0, separate_tapes = 0;
   size_t left = max_tasks ? max_tasks : SIZE_MAX;
   for (const TaskFamily& f : x.families) {
     const bool adaptive = f.domain->adaptive();
@@ -42,12 +44,25 @@ MemoryEstimate estimate_memory(const Experiment& x, int threads, size_t max_task
                               : f.last - f.first + 1;
     for (int64_t k = 0; k < count && left > 0; ++k, --left) {
       // an adaptive family's later instances are not known yet: its first stands for them
-      const uint64_t tape = tape_bytes(x, max_token, f, adaptive ? f.first : f.first + k);
-      bytes += tape;
-      ++tapes;
-      e.largest_tape = std::max(e.largest_tape, tape);
+      const int64_t n = adaptive ? f.first : f.first + k;
+      uint64_t task_bytes = 0, task_tapes = 0;
+      for (int64_t t : f.domain->tapes(n)) {  // a task's tapes (an examples problem's examples)
+        const uint64_t tape = tape_bytes(x, max_token, f, t);
+        task_bytes += tape;
+        ++task_tapes;
+        e.largest_tape = std::max(e.largest_tape, tape);
+      }
+      if (f.domain->separate_instances()) {
+        separate_bytes = std::max(separate_bytes, task_bytes);
+        separate_tapes = std::max(separate_tapes, task_tapes);
+      } else {
+        bytes += task_bytes;
+        tapes += task_tapes;
+      }
     }
   }
+  bytes += separate_bytes;
+  tapes += separate_tapes;
   e.searchers = threads > 1 ? 1 + threads : 1;
   e.bytes = static_cast<uint64_t>(e.searchers) * bytes;
   e.tapes = static_cast<uint64_t>(e.searchers) * tapes;
@@ -58,7 +73,12 @@ MemoryEstimate estimate_memory(const Experiment& x, int threads, size_t max_task
 MemoryEstimate estimate_task_memory(const Experiment& x, size_t family, int64_t n) {
   const int32_t max_token = x.language().max_token();
   MemoryEstimate e;
-  e.bytes = e.largest_tape = tape_bytes(x, max_token, x.families.at(family), n);
+  // oops exec makes one tape at a time, of the task's tapes and those held out
+  const TaskFamily& f = x.families.at(family);
+  std::vector<int64_t> tapes = f.domain->tapes(n);
+  for (int64_t t : f.domain->held_out(n)) tapes.push_back(t);
+  for (int64_t t : tapes) e.largest_tape = std::max(e.largest_tape, tape_bytes(x, max_token, f, t));
+  e.bytes = e.largest_tape;
   e.tapes = 1;
   e.largest_limit = largest_limit(x.limits, max_token);
   return e;

@@ -232,6 +232,9 @@ TaskResult Searcher::solve_next() {
   } else {
     failed_ = true;
   }
+  // separate problems are in no later ring: their tapes go (a run of hundreds keeps one's)
+  if (fam.domain->separate_instances())
+    for (size_t k : own) try_.drop_tape(k);
   res.stats = try_.stats() - task_base_;
   res.work = task_work();
   res.wall_s = wall_now();

@@ -386,6 +386,11 @@ void Try::adopt(const PhaseSetup& s) {
   if (!same_tasks) tapes_.clear();  // tapes of the same tasks are kept (re-initialised below)
   tasks_ = s.tasks;
   tapes_.resize(tasks_.size());
+  // but not those of separate problems outside the ring, which no later half needs
+  for (size_t k = 0; k < tapes_.size(); ++k)
+    if (tapes_[k] && x_.families[tasks_[k].family].domain->separate_instances() &&
+        std::find(s.ring.begin(), s.ring.end(), k) == s.ring.end())
+      tapes_[k].reset();
   T_ = s.T;
   continue_root_ = s.continue_root;
   begin_half({s.root, s.running_start, s.ring, s.first, s.P});

@@ -128,6 +128,10 @@ class Try {
   }
   Tape& tape(size_t task);
   void init_tape(size_t task, Addr ip);
+  // Frees the tape of `task` (made again if it is needed again): a task of separate problems
+  // (Domain::separate_instances) is in no later ring, so a run of many keeps only the current
+  // one's tapes.
+  void drop_tape(size_t task) { tapes_[task].reset(); }
 
   // One Try over prefixes of code[1..qp] (docs/search.md, "Try") on the tasks `ring` (indices into
   // the task list), starting with ring[first], from time t with probability P at phase T. The

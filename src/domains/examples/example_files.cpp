@@ -1,6 +1,8 @@
 // Reading examples: inline (JSON converted from the experiment's TOML), JSONL, CSV, OEIS b-files,
 // and OEIS's stripped and names files. Every
 // malformed entry is one Error naming where it is; nothing is guessed.
+#include <zlib.h>
+
 #include <algorithm>
 #include <charconv>
 #include <limits>
@@ -267,6 +269,195 @@ std::map<std::string, std::string> names_from_file(const std::string& text,
     // a name is shown in tables: at most 200 printable characters of it
     out[a] = gap == std::string::npos ? "" : printable_excerpt(trimmed(line.substr(gap)), 200);
   }
+  return out;
+}
+
+std::string gunzip(const std::string& bytes, const std::string& file, size_t max_bytes) {
+  z_stream z{};
+  // 15 + 32: a zlib or gzip stream, its header detected
+  if (inflateInit2(&z, 15 + 32) != Z_OK) throw Error(file + ": cannot start decompressing");
+  std::string out;
+  z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(bytes.data()));
+  z.avail_in = static_cast<uInt>(bytes.size());
+  char buf[1 << 16];
+  int r = Z_OK;
+  while (r != Z_STREAM_END) {
+    z.next_out = reinterpret_cast<Bytef*>(buf);
+    z.avail_out = sizeof buf;
+    r = inflate(&z, Z_NO_FLUSH);
+    if (r != Z_OK && r != Z_STREAM_END) {
+      inflateEnd(&z);
+      throw Error(file + ": not a whole gzip file (" + (z.msg ? z.msg : "truncated") + ")");
+    }
+    out.append(buf, sizeof buf - z.avail_out);
+    if (out.size() > max_bytes) {
+      inflateEnd(&z);
+      throw Error(file + ": more than " + std::to_string(max_bytes >> 20) +
+                  " MiB once decompressed");
+    }
+    if (r == Z_OK && z.avail_in == 0 && z.avail_out != 0) {
+      inflateEnd(&z);
+      throw Error(file + ": not a whole gzip file (truncated)");
+    }
+  }
+  inflateEnd(&z);
+  return out;
+}
+
+namespace {
+
+// A PSB1 value's kind, the same on every line of a problem's files.
+enum class PsbKind { INTEGER, BOOLEAN, VECTOR, PRINTED, CLASSES };
+
+// "", or integers one a line ("4\n16"): what PSB1's printing problems output
+bool printed_integers(const std::string& s, std::vector<Value>* out) {
+  if (s.empty()) return true;
+  size_t a = 0;
+  for (;;) {
+    const size_t b = std::min(s.find('\n', a), s.size());
+    Value v = 0;
+    const auto [ptr, ec] = std::from_chars(s.data() + a, s.data() + b, v);
+    if (ec != std::errc() || ptr != s.data() + b || a == b) return false;
+    if (out) out->push_back(v);
+    if (b == s.size()) return true;
+    a = b + 1;
+  }
+}
+
+}  // namespace
+
+std::vector<std::vector<Example>> examples_from_psb1(const std::vector<PsbFile>& files) {
+  struct Row {
+    nlohmann::json j;
+    std::string at;  // FILE:LINE: for messages
+  };
+  std::vector<std::vector<Row>> rows(files.size());
+  std::vector<std::string> keys;  // input1.., then output1.., in the order of their numbers
+  size_t inputs = 0;
+  const auto key_list = [](const nlohmann::json& j, const std::string& at, size_t* n_in) {
+    std::vector<std::string> in, out;
+    for (const auto& [k, v] : j.items()) {
+      const bool is_in = k.rfind("input", 0) == 0, is_out = k.rfind("output", 0) == 0;
+      const std::string digits = is_in ? k.substr(5) : is_out ? k.substr(6) : std::string();
+      if ((!is_in && !is_out) || digits.empty() || digits[0] == '0' ||
+          !std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; }))
+        throw Error(at + "key '" + shown(k) + "' is no inputN or outputN");
+      (is_in ? in : out).push_back(k);
+    }
+    const auto by_number = [](const std::string& a, const std::string& b) {
+      return a.size() != b.size() ? a.size() < b.size() : a < b;
+    };
+    std::sort(in.begin(), in.end(), by_number);
+    std::sort(out.begin(), out.end(), by_number);
+    for (size_t k = 0; k < in.size(); ++k)
+      if (in[k] != "input" + std::to_string(k + 1))
+        throw Error(at + "the inputs are not input1..input" + std::to_string(in.size()));
+    for (size_t k = 0; k < out.size(); ++k)
+      if (out[k] != "output" + std::to_string(k + 1))
+        throw Error(at + "the outputs are not output1..output" + std::to_string(out.size()));
+    if (out.empty()) throw Error(at + "no output1");
+    *n_in = in.size();
+    in.insert(in.end(), out.begin(), out.end());
+    return in;
+  };
+  for (size_t f = 0; f < files.size(); ++f) {
+    const std::vector<std::string> lines = lines_of(files[f].text);
+    for (size_t k = 0; k < lines.size(); ++k) {
+      const std::string at = files[f].name + ":" + std::to_string(k + 1) + ": ";
+      if (trimmed(lines[k]).empty()) continue;
+      nlohmann::json j;
+      try {
+        j = nlohmann::json::parse(lines[k],
+                                  [&](int depth, nlohmann::json::parse_event_t, nlohmann::json&) {
+                                    if (depth > kMaxJsonDepth)
+                                      throw Error(at + "nested too deeply for an example");
+                                    return true;
+                                  });
+      } catch (const nlohmann::json::parse_error& err) {
+        throw Error(at + "invalid JSON at column " + std::to_string(err.byte));
+      }
+      if (!j.is_object()) throw Error(at + "a PSB1 example must be an object {\"input1\": ...}");
+      size_t n_in = 0;
+      const std::vector<std::string> these = key_list(j, at, &n_in);
+      if (keys.empty()) {
+        keys = these;
+        inputs = n_in;
+      } else if (these != keys) {
+        throw Error(at + "its keys differ from those of the first example");
+      }
+      rows[f].push_back({std::move(j), at});
+    }
+    if (rows[f].empty()) throw Error(files[f].name + ": no examples");
+  }
+  // each key's kind, from every line of every file
+  std::vector<PsbKind> kind(keys.size());
+  std::vector<std::vector<std::string>> classes(keys.size());
+  for (size_t c = 0; c < keys.size(); ++c) {
+    const nlohmann::json& first = rows[0][0].j[keys[c]];
+    kind[c] = first.is_boolean()  ? PsbKind::BOOLEAN
+              : first.is_string() ? PsbKind::PRINTED
+              : first.is_array()  ? PsbKind::VECTOR
+                                  : PsbKind::INTEGER;
+    for (const auto& file : rows)
+      for (const Row& r : file) {
+        const nlohmann::json& v = r.j[keys[c]];
+        if (!v.is_boolean() && !v.is_string() && !v.is_array() && !v.is_number_integer())
+          throw Error(r.at + "'" + keys[c] +
+                      "' must be an integer, a boolean, a vector of integers or a string (got " +
+                      shown(v) + ")");
+        const bool same = kind[c] == PsbKind::BOOLEAN   ? v.is_boolean()
+                          : kind[c] == PsbKind::VECTOR  ? v.is_array()
+                          : kind[c] == PsbKind::INTEGER ? v.is_number_integer()
+                                                        : v.is_string();
+        if (!same)
+          throw Error(r.at + "'" + keys[c] + "' is " + shown(v) + ", of another type than on " +
+                      rows[0][0].at.substr(0, rows[0][0].at.size() - 2));
+        if (v.is_string()) {
+          if (c < inputs)
+            throw Error(r.at + "'" + keys[c] + "' is a string: string inputs are not read");
+          if (kind[c] == PsbKind::PRINTED && !printed_integers(v.get<std::string>(), nullptr))
+            kind[c] = PsbKind::CLASSES;
+          classes[c].push_back(v.get<std::string>());
+        }
+      }
+    std::sort(classes[c].begin(), classes[c].end());
+    classes[c].erase(std::unique(classes[c].begin(), classes[c].end()), classes[c].end());
+  }
+  std::vector<std::vector<Example>> out(files.size());
+  for (size_t f = 0; f < files.size(); ++f)
+    for (const Row& r : rows[f]) {
+      Example e;
+      for (size_t c = 0; c < keys.size(); ++c) {
+        std::vector<Value>& to = c < inputs ? e.in : e.out;
+        const nlohmann::json& v = r.j[keys[c]];
+        const std::string what = r.at + "'" + keys[c] + "'";
+        switch (kind[c]) {
+          case PsbKind::INTEGER:
+            to.push_back(integer_value(v, what));
+            break;
+          case PsbKind::BOOLEAN:
+            to.push_back(v.get<bool>() ? 1 : 0);
+            break;
+          case PsbKind::VECTOR:  // its elements, then its length on top
+            for (const nlohmann::json& x : v) to.push_back(integer_value(x, what));
+            to.push_back(static_cast<Value>(v.size()));
+            break;
+          case PsbKind::PRINTED: {
+            std::vector<Value> printed;
+            printed_integers(v.get<std::string>(), &printed);
+            to.insert(to.end(), printed.begin(), printed.end());
+            to.push_back(static_cast<Value>(printed.size()));
+            break;
+          }
+          case PsbKind::CLASSES: {
+            const auto& cs = classes[c];
+            to.push_back(std::lower_bound(cs.begin(), cs.end(), v.get<std::string>()) - cs.begin());
+            break;
+          }
+        }
+      }
+      out[f].push_back(std::move(e));
+    }
   return out;
 }
 

@@ -102,19 +102,41 @@ std::string data_text(const std::string& key, const std::string& name,
   return text;
 }
 
-// The examples of option `key` (file or test_file) by the file's ending.
+// A data file's kind by its ending.
+enum class FileKind { JSONL, CSV, BFILE, PSB1 };
+
+FileKind file_kind(const std::string& key, const std::string& name) {
+  const auto ends = [&](const std::string& e) {
+    return name.size() > e.size() && name.compare(name.size() - e.size(), e.size(), e) == 0;
+  };
+  if (ends(".jsonl")) return FileKind::JSONL;
+  if (ends(".csv")) return FileKind::CSV;
+  if (ends(".txt")) return FileKind::BFILE;
+  if (ends(".json") || ends(".json.gz")) return FileKind::PSB1;
+  throw Error("examples option '" + key + "' = '" + printable_excerpt(name) +
+              "' must end in .jsonl, .csv, .txt (an OEIS b-file) or .json / .json.gz (PSB1)");
+}
+
+// The text of data file `name`, decompressed if it ends in .gz.
+std::string file_text(const std::string& key, const std::string& name,
+                      const std::string& experiment_dir, std::vector<DataFile>* files) {
+  const std::string text = data_text(key, name, experiment_dir, files);
+  const bool gz = name.size() > 3 && name.compare(name.size() - 3, 3, ".gz") == 0;
+  return gz ? gunzip(text, (fs::path(experiment_dir) / name).string(), kMaxExperimentFileBytes)
+            : text;
+}
+
+// The examples of option `key` (file or test_file) by the file's ending (not PSB1's: those of a
+// problem are read together, ProblemOptions::psb).
 std::vector<Example> examples_from_file(const std::string& key, const std::string& name,
                                         const std::string& experiment_dir,
                                         std::vector<DataFile>* files) {
-  const std::string ext = fs::path(name).extension().string();
-  if (ext != ".jsonl" && ext != ".csv" && ext != ".txt")
-    throw Error("examples option '" + key + "' = '" + printable_excerpt(name) +
-                "' must end in .jsonl, .csv or .txt (an OEIS b-file)");
-  const std::string text = data_text(key, name, experiment_dir, files);
+  const FileKind kind = file_kind(key, name);
+  const std::string text = file_text(key, name, experiment_dir, files);
   const std::string path = (fs::path(experiment_dir) / name).string();
-  return ext == ".jsonl" ? examples_from_jsonl(text, path)
-         : ext == ".csv" ? examples_from_csv(text, path)
-                         : examples_from_bfile(text, path);
+  return kind == FileKind::JSONL ? examples_from_jsonl(text, path)
+         : kind == FileKind::CSV ? examples_from_csv(text, path)
+                                 : examples_from_bfile(text, path);
 }
 
 // How a problem's examples divide into those it learns from and those held out (docs/domains.md,
@@ -132,7 +154,20 @@ struct ProblemOptions {
   std::vector<Example> examples;
   bool has_examples = false;
   Split split;
+  // PSB1 files, read together once the problem's keys are read (their string classes are
+  // shared): file's, then test_file's
+  std::vector<PsbFile> psb;
+  bool psb_examples = false, psb_tests = false;
 };
+
+// The problem's PSB1 files, read together into its examples and given tests.
+void read_psb1(ProblemOptions& p) {
+  if (p.psb.empty()) return;
+  std::vector<std::vector<Example>> read = examples_from_psb1(p.psb);
+  size_t k = 0;
+  if (p.psb_examples) p.examples = std::move(read[k++]);
+  if (p.psb_tests) p.split.given = std::move(read[k]);
+}
 
 // Reads the keys of one problem (examples, file, test, test_file, train, and `name` when
 // `named`) from `options` into p; returns false for a key that is none of them.
@@ -142,16 +177,30 @@ bool problem_key(const std::string& key, const nlohmann::json& v, bool named,
   if (key == "examples" || key == "file") {
     if (p.has_examples) throw Error("examples: give 'examples' or 'file', not both");
     p.has_examples = true;
-    p.examples = key == "examples"
-                     ? examples_from_json(v)
-                     : examples_from_file(key, string_option(v, key), experiment_dir, files);
+    if (key == "examples") {
+      p.examples = examples_from_json(v);
+    } else if (const std::string name = string_option(v, key);
+               file_kind(key, name) == FileKind::PSB1) {
+      p.psb.insert(p.psb.begin(), {file_text(key, name, experiment_dir, files),
+                                   (fs::path(experiment_dir) / name).string()});
+      p.psb_examples = true;
+    } else {
+      p.examples = examples_from_file(key, name, experiment_dir, files);
+    }
   } else if (key == "test" || key == "test_file") {
     // held-out examples: never searched, run on the program found (Domain::held_out)
     if (p.split.test != Split::Test::UNSET)
       throw Error("examples: give 'test' or 'test_file', not both");
     if (key == "test_file") {
       p.split.test = Split::Test::GIVEN;
-      p.split.given = examples_from_file(key, string_option(v, key), experiment_dir, files);
+      const std::string name = string_option(v, key);
+      if (file_kind(key, name) == FileKind::PSB1) {
+        p.psb.push_back({file_text(key, name, experiment_dir, files),
+                         (fs::path(experiment_dir) / name).string()});
+        p.psb_tests = true;
+      } else {
+        p.split.given = examples_from_file(key, name, experiment_dir, files);
+      }
     } else if (v == "rest") {
       p.split.test = Split::Test::REST;
     } else if (v.is_number_integer()) {
@@ -330,6 +379,7 @@ std::shared_ptr<const Domain> Examples::configure(const nlohmann::json& options,
   if (problems_file.empty() && (!names_file.empty() || !sequences.empty() || offset_given))
     throw Error(
         "examples: 'names_file', 'sequences', 'offset' and 'offsets' go with 'problems_file'");
+  read_psb1(one);
   if (one.has_examples) {
     add_problem(c, one, {}, "");
   } else if (!problems.is_null()) {
@@ -343,6 +393,7 @@ std::shared_ptr<const Domain> Examples::configure(const nlohmann::json& options,
           if (!problem_key(key, v, true, experiment_dir, &c.files, p))
             throw Error("unknown key '" + key + "' (name, examples, file, train, test, test_file)");
         if (!p.has_examples) throw Error("needs 'examples' or 'file'");
+        read_psb1(p);
         add_problem(c, p, one.split, "");
       } catch (const Error& e) {
         throw Error("examples: problem " + std::to_string(k + 1) + ": " + e.what());

@@ -88,6 +88,20 @@ std::vector<Example> examples_from_csv(const std::string& text, const std::strin
 // does not fit in 64 bits (b-files of growing sequences go far beyond): those before it are kept.
 std::vector<Example> examples_from_bfile(const std::string& text, const std::string& file);
 
+// The Program Synthesis Benchmark's (PSB1) JSON files of one problem, read together: one object a
+// line, {"input1": ..., "output1": ...}. Inputs are pushed in order, outputs expected in order;
+// an integer is itself, a boolean 1 or 0, a vector its elements then its length, a string of
+// integers one a line (a printing problem's output) those integers then their count, and any other
+// string a class: the distinct strings of the key over all the files, in byte order, are 0..k-1
+// (docs/domains.md, "The examples domain"). One list of examples per file, in order.
+struct PsbFile {
+  std::string text, name;
+};
+std::vector<std::vector<Example>> examples_from_psb1(const std::vector<PsbFile>& files);
+// The bytes a gzip (or zlib) stream `bytes` holds; an Error naming `file` if it is not whole or
+// holds more than max_bytes.
+std::string gunzip(const std::string& bytes, const std::string& file, size_t max_bytes);
+
 // A sequence of an OEIS `stripped` file: its A-number and its terms.
 struct Sequence {
   std::string anumber;
