@@ -727,11 +727,12 @@ TEST(Examples, Psb1FilesAreExamplesByTheSuitesRules) {
   EXPECT_EQ(e[0], (std::vector<Example>{{{3, -4, 2, 7}, {2, 1}}, {{0, 0}, {1, 0}}}));
   EXPECT_EQ(e[1], (std::vector<Example>{{{9, 1, 1}, {0, 1}}}));
   // a printing problem's output: integers one a line, then their count ("" is none)
-  const auto printed =
-      examples_from_psb1({{"{\"input1\":17,\"output1\":\"4\\n16\"}\n{\"input1\":2,\"output1\":\"\"}\n"
-                           "{\"input1\":-482,\"output1\":\"2\\n8\\n-4\"}\n",
-                           "p.json"}})[0];
-  EXPECT_EQ(printed, (std::vector<Example>{{{17}, {4, 16, 2}}, {{2}, {0}}, {{-482}, {2, 8, -4, 3}}}));
+  const auto printed = examples_from_psb1(
+      {{"{\"input1\":17,\"output1\":\"4\\n16\"}\n{\"input1\":2,\"output1\":\"\"}\n"
+        "{\"input1\":-482,\"output1\":\"2\\n8\\n-4\"}\n",
+        "p.json"}})[0];
+  EXPECT_EQ(printed,
+            (std::vector<Example>{{{17}, {4, 16, 2}}, {{2}, {0}}, {{-482}, {2, 8, -4, 3}}}));
   for (const auto& [text, message] : std::vector<std::pair<std::string, std::string>>{
            {"{\"in\":1,\"output1\":2}\n", "x.json:1: key 'in' is no inputN or outputN"},
            {"{\"input2\":1,\"output1\":2}\n", "x.json:1: the inputs are not input1..input1"},
@@ -748,7 +749,9 @@ TEST(Examples, Psb1FilesAreExamplesByTheSuitesRules) {
            {"[1, 2]\n", "x.json:1: a PSB1 example must be an object"},
            {"{\"input1\":1,\n", "x.json:1: invalid JSON"},
            {"\n", "x.json: no examples"}})
-    EXPECT_NE(error_of([&] { examples_from_psb1({{text, "x.json"}}); }).find(message),
+    EXPECT_NE(error_of([&] {
+                examples_from_psb1({{text, "x.json"}});
+              }).find(message),
               std::string::npos)
         << text;
   // gzip, as the suite ships its files: {"input1":[3,4],"output1":true}
@@ -779,12 +782,38 @@ TEST(Examples, Psb1FilesAreExamplesByTheSuitesRules) {
 TEST(Examples, ManyProblemsNeedTheTapesOfOne) {
   std::string problems = "problems = [";
   for (int k = 0; k < 50; ++k)
-    problems += std::string(k ? ", " : "") + "{ examples = [{ in = 1, out = " +
-                std::to_string(k) + " }, { in = 2, out = " + std::to_string(k + 1) + " }] }";
+    problems += std::string(k ? ", " : "") + "{ examples = [{ in = 1, out = " + std::to_string(k) +
+                " }, { in = 2, out = " + std::to_string(k + 1) + " }] }";
   const Experiment x = parse_experiment(experiment_text(problems + "]"), "inline");
   EXPECT_EQ(x.tasks().size(), 100u);  // 50 tasks of two tapes each
   EXPECT_EQ(estimate_memory(x, 1, 0).tapes, 2u);
   EXPECT_EQ(estimate_memory(x, 2, 0).tapes, 6u);  // the driver and two workers
+}
+
+// A program that reads its own code sees in the search only the tokens generated so far: its
+// solution is run again whole on the task's examples, and the task says how many it fails so.
+// `c0 getq c0` leaves [c0, getq, 0] in the search (getq of program 0, the program under test, at
+// its second token) and [c0, getq, c0, 0] when run whole.
+TEST(Examples, AProgramThatReadsItselfIsRunWholeToo) {
+  const auto text = [](const std::string& out) {
+    return "name = \"self\"\n[language]\ninstructions = [\"c0\", \"getq\"]\n[search]\n"
+           "max_phase = 20\n[[tasks]]\ndomain = \"examples\"\n[tasks.options]\n"
+           "exact_stack = true\nexamples = [{ out = " +
+           out + " }]\n";
+  };
+  const Language lang = parse_experiment(text("1"), "self").language();
+  const Experiment x = parse_experiment(text("[" + std::to_string(lang.token("c0")) + ", " +
+                                             std::to_string(lang.token("getq")) + ", 0]"),
+                                        "self");
+  const std::vector<TaskResult> r = solve_all(x);
+  ASSERT_EQ(r.size(), 1u);
+  ASSERT_TRUE(r[0].solved);
+  EXPECT_EQ(x.language().format(r[0].program), "c0 getq c0");
+  EXPECT_EQ(r[0].whole_failed, 1u);
+  EXPECT_EQ(task_json(x.language(), r[0])["fails_when_run_whole"], 1);
+  EXPECT_EQ(execute_task(x, {"c0 getq c0"}, 0, 1, 1000).solved(0, 1), 0u);
+  // a program that does not read itself runs whole as in the search: nothing said
+  EXPECT_EQ(solve_all(load_experiment("examples-affine"))[0].whole_failed, 0u);
 }
 
 // Every experiment shipped in experiments/ loads (with its data files beside it).

@@ -134,6 +134,10 @@ std::vector<Case> legal_cases() {
   v.push_back({.program = "mod", .ds = {-6, 3}, .want = {0}});
   v.push_back({.program = "mod", .ds = {VMIN, -1}, .want = {0}});
   v.push_back({.program = "mod", .ds = {VMIN, VMAX}, .want = {VMAX - 1}});
+  v.push_back({.program = "min", .ds = {7, -2}, .want = {-2}});
+  v.push_back({.program = "min", .ds = {-2, 7}, .want = {-2}});
+  v.push_back({.program = "max", .ds = {7, -2}, .want = {7}});
+  v.push_back({.program = "max", .ds = {VMIN, VMAX}, .want = {VMAX}});
   v.push_back({.program = "powr", .ds = {2, 10}, .want = {1024}, .cost = 10});
   v.push_back({.program = "powr", .ds = {-2, 3}, .want = {-8}, .cost = 3});
   v.push_back({.program = "powr", .ds = {5, 0}, .want = {1}, .cost = 1});

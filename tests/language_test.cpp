@@ -46,7 +46,7 @@ TEST(Language, PrimitiveTable) {
     EXPECT_GE(p.pushes, -1);
     EXPECT_NE(*p.cost, '\0') << p.name;
   }
-  EXPECT_EQ(primitives().size(), 85u);  // the X lines of instructions.def
+  EXPECT_EQ(primitives().size(), 87u);  // the X lines of instructions.def
   EXPECT_EQ(find_primitive("PUSHDP")->op, Op::DP2DS);
   EXPECT_EQ(find_primitive("intpf")->op, Op::INTOPF);
   EXPECT_EQ(find_primitive("OutPf")->op, Op::OUTOPF);

@@ -424,6 +424,8 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
       BINARY(MUL, mul_ok(x, y, &r))
       BINARY(EQ, (r = x == y, true))
       BINARY(AND, (r = x > 0 && y > 0, true))
+      BINARY(MIN, (r = std::min(x, y), true))
+      BINARY(MAX, (r = std::max(x, y), true))
       BINARY(OR, (r = x > 0 || y > 0, true))
 #undef BINARY
 // x op y where the operands' order matters: y is the top unless the semantics put x there

@@ -294,7 +294,10 @@ class RunLoop : public Recorder {
       if (r.solved) frozen(s_.model().a_frozen, s_.model().a_last, r.index);
       set_task_count(s_.task_count());  // an adaptive sequence grows as it is solved
       if (!opt_.quiet) {
-        const std::string held = held_out_text(r.held_out_passed, r.held_out_total);
+        std::string held = held_out_text(r.held_out_passed, r.held_out_total);
+        if (r.whole_failed > 0)
+          held += (held.empty() ? "" : "; ") + std::string("fails ") +
+                  std::to_string(r.whole_failed) + " of its examples when run whole";
         std::printf(
             "task %2zu  %-14s %s  T=%-6s %-12s tests %-10llu units %-12lld %7.2f s  %s%s%s\n",
             r.index, r.name.c_str(), r.solved ? "solved" : "GIVEN UP", phase_text(r.T).c_str(),

@@ -27,6 +27,7 @@ nlohmann::json task_json(const Language& lang, const TaskResult& r) {
                       {"work", r.work},
                       {"wall_s", r.wall_s}};
   if (!r.description.empty()) j["description"] = r.description;
+  if (r.whole_failed > 0) j["fails_when_run_whole"] = r.whole_failed;
   if (r.tapes != 1) j["tapes"] = r.tapes;
   put_fields(j, r.stats);  // the counters sit in the entry itself, as in the totals
   if (r.held_out_total > 0)
@@ -41,9 +42,9 @@ nlohmann::json task_json(const Language& lang, const TaskResult& r) {
 }
 
 bool common_task_field(const std::string& key) {
-  for (const char* k :
-       {"index", "name", "family", "instance", "solved", "T", "search", "start", "program",
-        "new_tokens", "work", "wall_s", "held_out", "description", "tapes", "results"})
+  for (const char* k : {"index", "name", "family", "instance", "solved", "T", "search", "start",
+                        "program", "new_tokens", "work", "wall_s", "held_out", "description",
+                        "tapes", "results", "fails_when_run_whole"})
     if (key == k) return true;
   bool counter = false;
   SearchStats::fields([&](const char* k) { counter = counter || key == k; });

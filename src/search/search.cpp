@@ -251,22 +251,30 @@ namespace oops {
 void Searcher::run_held_out(TaskResult& res) const {
   const TaskFamily& f = x_.families[res.task.family];
   const std::vector<int64_t> held = f.domain->held_out(res.task.instance);
-  if (held.empty()) return;
+  // a function's solution is also run whole on its own tapes: a program that reads its own code
+  // (getq) saw in the search only the tokens generated so far (docs/semantics.md, "Goal tests")
+  const bool function = f.domain->goal_timing() == GoalTiming::AT_END;
+  if (held.empty() && !function) return;
   Model m = try_.model();  // the solution frozen, run from its start as oops exec runs it
   m.running_start = res.start;
   const std::vector<Value> pattern = x_.initial_pattern(m.lang, res.task.family);
-  for (int64_t n : held) {
-    Tape tp = make_task_tape(x_.limits, m.lang.max_token(), f.domain, n);
-    tp.world = f.domain->make_world(n);
-    init_task_tape(tp, res.start, pattern);
-    UndoLog log;
-    log.next_epoch();
-    Time t = 0;
-    uint64_t steps = 0;
-    const RunResult r = run(m, m.a_frozen, tp, log, t, res.T, INT64_MAX, steps);
-    res.held_out_passed += r.stop == Stop::SOLVED;
-  }
+  const auto solved_on = [&](const std::vector<int64_t>& tapes) {
+    size_t passed = 0;
+    for (int64_t n : tapes) {
+      Tape tp = make_task_tape(x_.limits, m.lang.max_token(), f.domain, n);
+      tp.world = f.domain->make_world(n);
+      init_task_tape(tp, res.start, pattern);
+      UndoLog log;
+      log.next_epoch();
+      Time t = 0;
+      uint64_t steps = 0;
+      passed += run(m, m.a_frozen, tp, log, t, res.T, INT64_MAX, steps).stop == Stop::SOLVED;
+    }
+    return passed;
+  };
+  res.held_out_passed = solved_on(held);
   res.held_out_total = held.size();
+  if (function) res.whole_failed = res.tapes - solved_on(f.domain->tapes(res.task.instance));
 }
 
 Work Searcher::task_work() const {

@@ -92,6 +92,9 @@ struct TaskResult {
   // The solving program run on the family's held-out instances (Domain::held_out), each within
   // the solving phase's T: how many it solved. Reported only; the search never sees them.
   size_t held_out_passed = 0, held_out_total = 0;
+  // A function's solution run whole on the task's own tapes, as oops exec runs it: how many it
+  // fails (only a program that reads its own code can fail any). Reported only.
+  size_t whole_failed = 0;
 };
 
 // Receives what the search does; all calls come from the searching thread.
