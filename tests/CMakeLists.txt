@@ -25,5 +25,7 @@ if(OOPS_HAVE_MPI AND MPIEXEC_EXECUTABLE)
                              OOPS_MPIEXEC="${MPIEXEC_EXECUTABLE}"
                              OOPS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   add_dependencies(oops_mpi_tests oops)
-  gtest_discover_tests(oops_mpi_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+  # one launch at a time: each starts several ranks on the 2 cores, and OpenMPI's session folders
+  # of launches at once have collided
+  gtest_discover_tests(oops_mpi_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 RESOURCE_LOCK mpi)
 endif()

@@ -562,6 +562,7 @@ TEST(Examples, AnUnsolvedProblemIsPassedOverWhenAsked) {
   const auto [stopped, lang_a] = run("");
   ASSERT_EQ(stopped.size(), 1u);
   EXPECT_FALSE(stopped[0].solved);  // given up within 2^16
+  EXPECT_EQ(stopped[0].T, Time{1} << 16);
   const auto [passed, lang] = run("unsolved = \"next_task\"\n");
   ASSERT_EQ(passed.size(), 3u);  // the same, then problem 2 and the next family's one problem
   EXPECT_FALSE(passed[0].solved);
@@ -575,6 +576,19 @@ TEST(Examples, AnUnsolvedProblemIsPassedOverWhenAsked) {
                                     tasks,
                                 "inline"),
                Error);
+  // a budget per family: [[tasks]] max_phase gives its tasks up sooner than [search]'s
+  std::string own = tasks;
+  own.insert(own.find("options"), "max_phase = 12\n");
+  const Experiment budget = parse_experiment(
+      "name = \"seq\"\n[language]\ninstructions = [\"c1\", \"c2\", \"c3\", \"inc\", \"by2\", "
+      "\"add\", \"mul\", \"up\"]\n[search]\nmax_phase = 16\nunsolved = \"next_task\"\n" +
+          own,
+      "inline");
+  EXPECT_EQ(budget.families[0].max_phase, 12);
+  const std::vector<TaskResult> rb = solve_all(budget);
+  ASSERT_EQ(rb.size(), 3u);
+  EXPECT_EQ(rb[0].T, Time{1} << 12);
+  EXPECT_EQ(lang.format(rb[1].program), "by2 inc");
 }
 
 // A function family's search split over threads (tasks that end right wait out of the ring in

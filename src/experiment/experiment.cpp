@@ -485,7 +485,7 @@ Experiment parse_experiment(const std::string& text, const std::string& source_n
   for (const toml::node& tn : *tasks) {
     const toml::table* t = tn.as_table();
     if (!t) throw Error(w.at(&tn) + ": each [[tasks]] entry must be a table");
-    check_keys(*t, {"domain", "instances", "boost", "options"}, "[[tasks]]", w);
+    check_keys(*t, {"domain", "instances", "boost", "options", "max_phase"}, "[[tasks]]", w);
     TaskFamily f;
     auto dn = (*t)["domain"].value<std::string>();
     if (!dn) throw Error(w.at(t) + ": [[tasks]] needs a string 'domain'");
@@ -529,6 +529,11 @@ Experiment parse_experiment(const std::string& text, const std::string& source_n
       f.domain->check_instance(f.last);
     } catch (const Error& e) {
       throw Error(w.at(in) + ": " + e.what());
+    }
+    if (const toml::node* v = t->get("max_phase")) {
+      const int64_t mp = integer(*v, "max_phase", w);
+      if (mp < 1 || mp > 62) throw Error(w.at(v) + ": max_phase must be in 1..62");
+      f.max_phase = static_cast<int>(mp);
     }
     f.boosts = string_list(*t, "boost", w, false);
     if (!x.families.empty() && x.families.back().domain->adaptive())

@@ -23,6 +23,7 @@ struct TaskFamily {
   nlohmann::json options = nlohmann::json::object();  // the [[tasks]] entry's `options` table
   int64_t first = 1, last = 1;
   std::vector<std::string> boosts;  // tokens whose numerator starts at 1 + nQ (docs/semantics.md)
+  int max_phase = 0;  // the family's tasks are given up beyond T = 2^max_phase (0: [search]'s)
 };
 
 // One tape of a task: the task is its family's instance, and a task with several tapes (an

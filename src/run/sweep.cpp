@@ -204,7 +204,10 @@ void run_sweep(const SweepOptions& opt, std::FILE* out) {
     } catch (const Error& e) {
       throw Error(std::string("sweep variant: ") + e.what());
     }
-    if (opt.max_phase > 0) variants.back().search.max_phase = opt.max_phase;
+    if (opt.max_phase > 0) {  // a cap for every task, a family's own max_phase too
+      variants.back().search.max_phase = opt.max_phase;
+      for (TaskFamily& f : variants.back().families) f.max_phase = 0;
+    }
   }
 
   std::vector<VariantResult> results;

@@ -158,8 +158,8 @@ TaskResult Searcher::solve_next() {
     return task_wall0_ +
            std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   };
-  for (int phase = first_phase; phase <= x_.search.max_phase && !solved && !try_.stopped();
-       ++phase) {
+  const int max_phase = fam.max_phase > 0 ? fam.max_phase : x_.search.max_phase;
+  for (int phase = first_phase; phase <= max_phase && !solved && !try_.stopped(); ++phase) {
     phase_ = phase;
     stats_at_phase_ = try_.stats();
     skipped_at_phase_ = try_.skipped();

@@ -26,19 +26,20 @@ const std::string kOops = OOPS_BINARY;
 // every phase split, into many jobs, so that small experiments send jobs to every rank
 const std::string kFine = " --split-budget 1 --split-fraction 0.01";
 
-std::string mpirun(int ranks) {
-  return std::string(OOPS_MPIEXEC) + " --allow-run-as-root --oversubscribe -n " +
-         std::to_string(ranks) + " ";
-}
-
 class Cluster : public ::testing::Test {
  protected:
+  // OpenMPI keeps a session folder per launch under its tmpdir base; each test gets its own, so
+  // that launches never meet one another's (or a killed run's) folders ("File exists")
+  std::string mpirun(int ranks) const {
+    return std::string(OOPS_MPIEXEC) + " --allow-run-as-root --oversubscribe --mca " +
+           "orte_tmpdir_base " + (dir_ / "ompi").string() + " -n " + std::to_string(ranks) + " ";
+  }
   void SetUp() override {
     dir_ = fs::temp_directory_path() /
            ("oops-cluster-" + std::to_string(::getpid()) + "-" +
             ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    fs::create_directories(dir_ / "ompi");
   }
   void TearDown() override { fs::remove_all(dir_); }
   std::string path(const std::string& name) const { return (dir_ / name).string(); }
@@ -177,9 +178,8 @@ TEST_F(Cluster, RanksThatLoadAnotherExperimentAreRefused) {
   std::ofstream(path("b.toml")) << text.str();
   // MPMD: rank 0 runs a.toml, rank 1 b.toml
   const oops_test::ShellResult r = oops_test::run_shell(
-      std::string(OOPS_MPIEXEC) + " --allow-run-as-root --oversubscribe -n 1 " + kOops + " run " +
-      path("a.toml") + " -q --out " + path("x") + " : -n 1 " + kOops + " run " + path("b.toml") +
-      " -q --out " + path("x") + " 2>&1");
+      mpirun(1) + kOops + " run " + path("a.toml") + " -q --out " + path("x") + " : -n 1 " + kOops +
+      " run " + path("b.toml") + " -q --out " + path("x") + " 2>&1");
   EXPECT_NE(r.code, 0);
   EXPECT_NE(r.out.find("rank 1 of 2 loaded another experiment"), std::string::npos) << r.out;
   EXPECT_FALSE(fs::exists(path("x")));
