@@ -93,6 +93,21 @@ std::vector<std::string> fields_of(const std::string& line) {
   }
 }
 
+// One line of a JSON-lines file, `at` its place ("FILE:LINE: ") for errors; deeper nesting than
+// an example has is refused before it is built.
+nlohmann::json json_line(const std::string& line, const std::string& at) {
+  try {
+    return nlohmann::json::parse(line,
+                                 [&](int depth, nlohmann::json::parse_event_t, nlohmann::json&) {
+                                   if (depth > kMaxJsonDepth)
+                                     throw Error(at + "nested too deeply for an example");
+                                   return true;
+                                 });
+  } catch (const nlohmann::json::parse_error& err) {
+    throw Error(at + "invalid JSON at column " + std::to_string(err.byte));
+  }
+}
+
 void check_count(const std::vector<Example>& examples, const std::string& where) {
   if (examples.empty()) throw Error(where + "no examples");
 }
@@ -119,17 +134,7 @@ std::vector<Example> examples_from_jsonl(const std::string& text, const std::str
   for (size_t k = 0; k < lines.size(); ++k) {
     const std::string at = file + ":" + std::to_string(k + 1) + ": ";
     if (trimmed(lines[k]).empty()) continue;
-    nlohmann::json e;
-    try {
-      e = nlohmann::json::parse(lines[k],
-                                [&](int depth, nlohmann::json::parse_event_t, nlohmann::json&) {
-                                  if (depth > kMaxJsonDepth)
-                                    throw Error(at + "nested too deeply for an example");
-                                  return true;
-                                });
-    } catch (const nlohmann::json::parse_error& err) {
-      throw Error(at + "invalid JSON at column " + std::to_string(err.byte));
-    }
+    const nlohmann::json e = json_line(lines[k], at);
     try {
       out.push_back(example_from_json(e));
     } catch (const Error& err) {
@@ -365,17 +370,7 @@ std::vector<std::vector<Example>> examples_from_psb1(const std::vector<PsbFile>&
     for (size_t k = 0; k < lines.size(); ++k) {
       const std::string at = files[f].name + ":" + std::to_string(k + 1) + ": ";
       if (trimmed(lines[k]).empty()) continue;
-      nlohmann::json j;
-      try {
-        j = nlohmann::json::parse(lines[k],
-                                  [&](int depth, nlohmann::json::parse_event_t, nlohmann::json&) {
-                                    if (depth > kMaxJsonDepth)
-                                      throw Error(at + "nested too deeply for an example");
-                                    return true;
-                                  });
-      } catch (const nlohmann::json::parse_error& err) {
-        throw Error(at + "invalid JSON at column " + std::to_string(err.byte));
-      }
+      nlohmann::json j = json_line(lines[k], at);
       if (!j.is_object()) throw Error(at + "a PSB1 example must be an object {\"input1\": ...}");
       size_t n_in = 0;
       const std::vector<std::string> these = key_list(j, at, &n_in);

@@ -445,20 +445,23 @@ void Examples::check_instance(int64_t n) const {
                 ")");
 }
 
-std::vector<int64_t> Examples::tapes(int64_t n) const {
-  const Problem& p = problem(n);
+namespace {
+
+// the tapes of examples[first..first+count), named 1-based
+std::vector<int64_t> tape_range(size_t first, size_t count) {
   std::vector<int64_t> out;
-  for (size_t k = 0; k < p.train_count; ++k)
-    out.push_back(static_cast<int64_t>(p.train_first + k + 1));
+  for (size_t k = 0; k < count; ++k) out.push_back(static_cast<int64_t>(first + k + 1));
   return out;
 }
 
+}  // namespace
+
+std::vector<int64_t> Examples::tapes(int64_t n) const {
+  return tape_range(problem(n).train_first, problem(n).train_count);
+}
+
 std::vector<int64_t> Examples::held_out(int64_t n) const {
-  const Problem& p = problem(n);
-  std::vector<int64_t> out;
-  for (size_t k = 0; k < p.test_count; ++k)
-    out.push_back(static_cast<int64_t>(p.test_first + k + 1));
-  return out;
+  return tape_range(problem(n).test_first, problem(n).test_count);
 }
 
 std::string Examples::instance_label(int64_t n) const {
