@@ -126,7 +126,9 @@ target_link_libraries(oops_experiment PRIVATE tomlplusplus::tomlplusplus)
 # src/search: Try, the OOPS driver, the phase backends and the merge of a split phase
 find_package(Threads REQUIRED)
 oops_layer(search SOURCES src/search/search.cpp src/search/try.cpp src/search/threads.cpp
-                          src/search/split.cpp src/search/wire.cpp src/search/mpi.cpp
+                          src/search/split.cpp src/search/job_queue.cpp src/search/job_walk.cpp
+                          src/search/rank_loads.cpp src/search/virtual_clocks.cpp
+                          src/search/wire.cpp src/search/mpi.cpp
                           src/search/merge.cpp src/search/memory.cpp src/search/scaling.cpp
                           ${CMAKE_BINARY_DIR}/generated/source_id.cpp
                    DEPENDS experiment)

@@ -23,17 +23,17 @@ SearchState before_hanoi(const Experiment& x) {
   const Model m(x.language(), x.limits);
   SearchState st;
   st.tasks = x.tasks();
-  st.code.assign(m.code.begin() + 1, m.code.begin() + m.a_frozen + 1);
+  FrozenCode& f = st.frozen;
+  f.code.assign(m.code.begin() + 1, m.code.begin() + m.a_frozen + 1);
   for (const char* p :
        {"defnp 2toD grt c2 c2 endnp boostq delD delD bsf 2toD fromD delD delD delD fromD bsf by2 "
         "bsf by2 fromD delD delD fromD cpnb bsf",
         "defnp c1 calltp c2 endnp", "c3 dec boostq defnp c4 calltp c3 c5 calltp endnp"}) {
-    const Addr start = static_cast<Addr>(st.code.size()) + 1;
-    for (Token z : m.lang.parse(p)) st.code.push_back(z);
-    st.discovered.push_back({start, static_cast<Addr>(st.code.size())});
+    const Addr start = f.a_frozen() + 1;
+    for (Token z : m.lang.parse(p)) f.code.push_back(z);
+    f.discovered.push_back({start, f.a_frozen()});
   }
-  st.a_frozen = static_cast<Addr>(st.code.size());
-  st.a_last = st.discovered.back().start;
+  f.a_last = f.discovered.back().start;
   st.next = st.tasks.size();
   for (size_t k = 0; k < st.tasks.size(); ++k)
     if (st.tasks[k].family == x.family_of("hanoi") && st.tasks[k].instance == kDisks) st.next = k;

@@ -216,7 +216,7 @@ TEST(Driver, LsearchBaselineKeepsNothing) {
   EXPECT_EQ(r2.start, 1);
 }
 
-// Parts of running jobs (Try::give_part) keep the sequential search's outcome: here every job
+// Parts of running jobs (JobWalk::give_part) keep the sequential search's outcome: here every job
 // gives a part at every other Try invocation, whether a worker waits or not, so that parts are
 // given at every depth, from batches and from parts, of prefixes whose distributions the
 // metasearch instructions changed (and of rings of two tasks), many of them without children.

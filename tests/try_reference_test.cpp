@@ -21,11 +21,7 @@ class PlainTry {
  public:
   PlainTry(const Experiment& x, const SearchState& st, Addr start, const std::vector<size_t>& ring)
       : m_(x.language(), x.limits) {
-    m_.code.assign(1, 0);
-    m_.code.insert(m_.code.end(), st.code.begin(), st.code.end());
-    m_.a_frozen = st.a_frozen;
-    m_.a_last = st.a_last;
-    m_.discovered = st.discovered;
+    m_.restore(st.frozen);
     m_.running_start = start;
     tapes_.resize(st.tasks.size());
     for (size_t k : ring) {
@@ -141,14 +137,16 @@ TEST(TryReference, HanoiRingOfThreeWithChangedDistributions) {
   for (size_t k = 0; k < st.tasks.size() && ring.size() < 3; ++k)
     if (st.tasks[k].family == x.family_of("hanoi")) ring.push_back(k);
   st.next = ring.back();
-  expect_same_phases(x, st, ring, st.a_frozen + 1, st.a_frozen, 0.5, {26, 29}, 100000);
+  expect_same_phases(x, st, ring, st.frozen.a_frozen() + 1, st.frozen.a_frozen(), 0.5, {26, 29},
+                     100000);
 }
 
 // The first 1^n2^n task from the start, up to the phase that solves it.
 TEST(TryReference, SymmetryFirstTaskUpToItsSolution) {
   const Experiment x = load_experiment("symmetry");
   const SearchState st = state_after(x, {});
-  EXPECT_TRUE(expect_same_phases(x, st, {0}, st.a_frozen + 1, st.a_frozen, 0.5, {17, 18}, 400));
+  EXPECT_TRUE(expect_same_phases(x, st, {0}, st.frozen.a_frozen() + 1, st.frozen.a_frozen(), 0.5,
+                                 {17, 18}, 400));
 }
 
 }  // namespace

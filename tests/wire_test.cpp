@@ -20,23 +20,19 @@ SearchStats some_stats(uint64_t k) {
 
 TEST(Wire, PhaseSetupRoundTrip) {
   PhaseSetup s;
-  s.code = {0, 5, 7, 123, 2147483647};
-  s.a_frozen = 3;
-  s.a_last = 2;
-  s.discovered = {{1, 2}, {3, 3}};
+  s.frozen.code = {5, 7, 123, 2147483647};
+  s.frozen.a_last = 3;
+  s.frozen.discovered = {{1, 2}, {3, 4}};
   s.running_start = 4;
   s.tasks = {{0, 1}, {1, (int64_t{1} << 40) + 3}};
   s.T = Time{1} << 50;
-  s.root = 3;
+  s.root = 4;
   s.ring = {0, 1};
   s.first = 1;
   s.P = 0.5 * 0.1234567890123456789 / 3;  // not exact in decimal: it must come back bit for bit
   s.continue_root = false;
   const PhaseSetup d = decode_setup(encode(s));
-  EXPECT_EQ(d.code, s.code);
-  EXPECT_EQ(d.a_frozen, s.a_frozen);
-  EXPECT_EQ(d.a_last, s.a_last);
-  EXPECT_EQ(d.discovered, s.discovered);
+  EXPECT_EQ(d.frozen, s.frozen);
   EXPECT_EQ(d.running_start, s.running_start);
   ASSERT_EQ(d.tasks.size(), 2u);
   EXPECT_EQ(d.tasks[1].family, 1u);
@@ -113,7 +109,7 @@ TEST(Wire, APhaseThroughBytesEndsAsTheSequentialSearch) {
               JobQueue::Taken t;
               while (jobs.take(t)) {
                 const Job job = decode_job(encode(*t.job));
-                jobs.deliver(t.index, decode_result(encode(w->run_job(setup, job, nullptr))));
+                jobs.deliver(t.index, decode_result(encode(run_job(*w, setup, job))));
               }
             });
           return ts;

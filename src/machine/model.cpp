@@ -1,5 +1,7 @@
 #include "machine/model.hpp"
 
+#include <algorithm>
+
 namespace oops {
 
 Model::Model(Language language, Limits lim) : lang(std::move(language)), limits(lim) {
@@ -9,6 +11,23 @@ Model::Model(Language language, Limits lim) : lang(std::move(language)), limits(
   a_frozen = code_end();
   a_last = a_frozen + 1;  // none found yet: the first search starts fresh (docs/search.md)
   running_start = a_last;
+}
+
+FrozenCode Model::frozen() const {
+  return {{code.begin() + 1, code.begin() + a_frozen + 1}, a_last, discovered};
+}
+
+void Model::restore(const FrozenCode& f) {
+  code.assign(1, 0);
+  code.insert(code.end(), f.code.begin(), f.code.end());
+  a_frozen = f.a_frozen();
+  a_last = f.a_last;
+  discovered = f.discovered;
+}
+
+bool Model::has_frozen(const FrozenCode& f) const {
+  return a_frozen == f.a_frozen() && a_last == f.a_last && discovered == f.discovered &&
+         std::equal(f.code.begin(), f.code.end(), code.begin() + 1);
 }
 
 void Model::grow_code(Addr a) { code.resize(static_cast<size_t>(a) + 1, 0); }

@@ -15,6 +15,18 @@ struct Program {
   bool operator==(const Program&) const = default;
 };
 
+// What a search has frozen (docs/search.md, "Freezing and the programs q^k"): q[1..a_frozen], the
+// start of the most recent program, and the programs found. The one value that a checkpoint
+// (SearchState), a split phase's setup (PhaseSetup) and a continued root run (Try) take from a
+// Model and give back.
+struct FrozenCode {
+  std::vector<Token> code;  // q[1..a_frozen]
+  Addr a_last = 0;
+  std::vector<Program> discovered;
+  Addr a_frozen() const { return static_cast<Addr>(code.size()); }
+  bool operator==(const FrozenCode&) const = default;
+};
+
 struct Model {
   explicit Model(Language language, Limits lim = {});
 
@@ -27,6 +39,11 @@ struct Model {
   Addr running_start = 0;           // start of the program under test: index 0 of getq/boostq/oldq
 
   Addr code_end() const { return static_cast<Addr>(code.size()) - 1; }
+  // The frozen code, and what the model becomes from one: f's frozen code with nothing after it.
+  FrozenCode frozen() const;
+  void restore(const FrozenCode& f);
+  // Whether frozen() == f (without a copy).
+  bool has_frozen(const FrozenCode& f) const;
   // q[a] for a = code_end()+1 grows the code (Try's write of q[qp+1], once per child: inline,
   // growing out of line).
   [[gnu::always_inline]] void set_code(Addr a, Token z) {

@@ -1,8 +1,9 @@
 // A phase backend runs one half phase's Try (docs/search.md, "Phase backends"): in this thread
 // (SequentialBackend), split over worker threads (ThreadBackend, threads.hpp), or elsewhere. The
-// driver calls it and knows no more; a backend that splits the search uses Try's hooks
-// (SubtreeSink for the coordinator, Try::run_job for a worker), the plain-data PhaseSetup, Job and
-// JobResult (job.hpp), and merge_phase (merge.hpp), so that its result is the sequential one.
+// driver calls it and knows no more; a backend that splits the search uses search_split
+// (split.hpp: Try's hooks for the coordinator, run_job for a worker), the plain-data PhaseSetup,
+// Job and JobResult (job.hpp), and merge_phase (merge.hpp), so that its result is the sequential
+// one.
 #pragma once
 
 #include <cstdint>

@@ -19,9 +19,7 @@ namespace oops {
 // tasks, T, and the root of its Try. A worker made from the same experiment and given this
 // searches every job of the phase exactly as the coordinator would.
 struct PhaseSetup {
-  std::vector<Token> code;  // the coordinator's q, code[0] unused (as Model::code)
-  Addr a_frozen = 0, a_last = 0;
-  std::vector<Program> discovered;
+  FrozenCode frozen;        // the coordinator's; the root is its end
   Addr running_start = 0;   // the start the tapes were initialised for
   std::vector<Task> tasks;  // the task list so far (an adaptive family grows it)
   Time T = 0;
@@ -35,7 +33,7 @@ struct PhaseSetup {
 // A job: the prefix q[root+1..qp] from the phase's root to a parent, and a batch of that parent's
 // children (in ascending token order) whose subtrees the job searches, in the order the sequential
 // search would; or, with no batch, every child of that parent after the token `after` (the part
-// of a job that a worker gave away, Try::give_part).
+// of a job that a worker gave away, JobWalk::give_part).
 //
 // Its key, its place in the sequential order, is kept beside it (JobQueue); the keys in
 // [key, end) are its own: the parts it gives away take keys in between, so that they sort after
@@ -74,7 +72,7 @@ struct JobCost {
   Time released_units = 0;
   double released_wall_s = 0;
   bool finished = false;  // false: cut or stopped (its counters are partial)
-  bool part = false;      // given away by a running job (Try::give_part)
+  bool part = false;      // given away by a running job (JobWalk::give_part)
 };
 struct SplitPhaseLog {
   Time T = 0;

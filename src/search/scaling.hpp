@@ -1,5 +1,5 @@
 // A split half phase replayed on simulated ranks (docs/cluster.md, "Scaling"): the jobs' recorded
-// costs (job.hpp's SplitPhaseLog) scheduled by the MPI backend's rule (split.hpp, mpi.cpp), to
+// costs (job.hpp's SplitPhaseLog) scheduled by the MPI backend's rule (rank_loads.hpp, mpi.cpp), to
 // see how a phase would scale on N ranks without having them. Pure: the same input gives the same
 // figures on any machine.
 //
@@ -7,7 +7,7 @@
 // out in the sequential order, each once it has done its own work up to that job's release, and
 // waits while kJobsAhead of them are untaken; rank 0's worker threads take jobs from that queue;
 // the sender gives each next job to the least loaded rank > 0 that holds fewer than its threads +
-// its lead (RankLoads, split.hpp: kJobsAheadPerRank at first, doubled each time the rank says
+// its lead (RankLoads, rank_loads.hpp: kJobsAheadPerRank at first, doubled each time the rank says
 // that a thread of it waits with no job there); a rank runs its jobs in the order they came, and a
 // job costs a message there and one back (`latency` each way). While threads wait and rank 0 has no
 // job queued, the sender asks the ranks that run jobs, in turn, for one back: a rank gives back

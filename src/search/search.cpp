@@ -7,25 +7,13 @@
 
 namespace oops {
 
-namespace {
-
-// the frozen part of `m`, as a SearchState holds it
-void put_frozen(const Model& m, SearchState& st) {
-  st.code.assign(m.code.begin() + 1, m.code.begin() + m.a_frozen + 1);
-  st.a_frozen = m.a_frozen;
-  st.a_last = m.a_last;
-  st.discovered = m.discovered;
-}
-
-}  // namespace
-
 SearchState state_after(const Experiment& x, const std::vector<std::string>& found) {
   Model m(x.language(), x.limits);
   std::vector<std::vector<Token>> programs;
   for (const std::string& p : found) programs.push_back(m.lang.parse(p));
   m.setup_programs(programs, {});
   SearchState st;
-  put_frozen(m, st);
+  st.frozen = m.frozen();
   st.tasks = x.tasks();
   return st;
 }
@@ -280,7 +268,7 @@ Work Searcher::task_work() const {
 
 SearchState Searcher::state() const {
   SearchState st;
-  put_frozen(try_.model(), st);
+  st.frozen = try_.model().frozen();
   st.tasks = try_.tasks();
   st.next = next_;
   st.stats = try_.stats();
@@ -301,25 +289,25 @@ void Searcher::restore(const SearchState& st) {
   // A checkpoint may come from another version or another person: every field is checked
   // against the experiment before anything is restored (a bad one would crash or mislead the run).
   auto bad = [](const std::string& why) { throw Error("checkpoint: " + why); };
-  if (st.a_frozen != static_cast<Addr>(st.code.size()) || st.a_frozen < lsearch_base_)
-    bad("the frozen code does not match a_frozen");
-  for (Token z : st.code)
+  const FrozenCode& f = st.frozen;
+  if (f.a_frozen() < lsearch_base_) bad("the frozen code is shorter than the declared code");
+  for (Token z : f.code)
     if (!m.lang.valid(z)) bad("code holds a value that is no token");
   for (Addr a = 1; a <= lsearch_base_; ++a)
-    if (st.code[static_cast<size_t>(a - 1)] != m.code[static_cast<size_t>(a)])
+    if (f.code[static_cast<size_t>(a - 1)] != m.code[static_cast<size_t>(a)])
       bad("the declared code differs from the experiment's");
   // discovered programs: in order, each inside the frozen code after the declared part
   Addr after = lsearch_base_;
-  for (const Program& p : st.discovered) {
-    if (p.start <= after || p.end < p.start || p.end > st.a_frozen)
+  for (const Program& p : f.discovered) {
+    if (p.start <= after || p.end < p.start || p.end > f.a_frozen())
       bad("a discovered program lies outside the frozen code or out of order");
     after = p.end;
   }
   const bool a_last_ok =
-      st.discovered.empty()
-          ? st.a_last == lsearch_base_ + 1  // none found yet: the first free address
-          : std::any_of(st.discovered.begin(), st.discovered.end(),
-                        [&](const Program& p) { return p.start == st.a_last; });
+      f.discovered.empty()
+          ? f.a_last == lsearch_base_ + 1  // none found yet: the first free address
+          : std::any_of(f.discovered.begin(), f.discovered.end(),
+                        [&](const Program& p) { return p.start == f.a_last; });
   if (!a_last_ok) bad("a_last is no program's start");
   if (st.next > st.tasks.size()) bad("the next task lies beyond the task list");
   if (st.next_phase < 1 || st.next_phase > 62) bad("the next phase is out of range");
@@ -366,11 +354,7 @@ void Searcher::restore(const SearchState& st) {
   if (st.task_work.instructions > b.instructions || st.task_work.time_units > b.time_units ||
       st.task_work.time_units < 0)
     bad("the task's work exceeds its counters");
-  m.code.assign(1, 0);
-  m.code.insert(m.code.end(), st.code.begin(), st.code.end());
-  m.a_frozen = st.a_frozen;
-  m.a_last = st.a_last;
-  m.discovered = st.discovered;
+  m.restore(f);
   try_.set_tasks(st.tasks);
   backend_->reset();
   next_ = st.next;

@@ -114,9 +114,7 @@ class SearchObserver {
 // code and program boundaries, the task sequence, the counters, and where the current task's
 // search stands (the next phase to run).
 struct SearchState {
-  std::vector<Token> code;  // q[1..a_frozen]
-  Addr a_frozen = 0, a_last = 0;
-  std::vector<Program> discovered;
+  FrozenCode frozen;
   std::vector<Task> tasks;
   size_t next = 0;       // index of the task being solved or to solve next
   SearchStats stats;     // all counters so far
@@ -164,8 +162,8 @@ class Searcher : private TryMonitor {
   // sequential search.
   void set_threads(int n);
   // Splits the phases as on n worker threads, but runs them one at a time in virtual time
-  // (VirtualClocks, split.hpp): the job log tells how long each half would take on n workers.
-  // 0: off.
+  // (VirtualClocks, virtual_clocks.hpp): the job log tells how long each half would take on n
+  // workers. 0: off.
   void set_simulated_workers(int n);
   int threads() const { return threads_; }
   // How the tree is split: subtrees below split_fraction of a phase's probability become jobs,

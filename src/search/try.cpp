@@ -96,22 +96,79 @@ class SearchStopScope {
 }  // namespace
 
 bool Try::search(Addr qp, const std::vector<size_t>& ring, size_t first, Time t, double P,
-                 SubtreeSink* sink) {
+                 SearchHooks* hooks) {
   const SearchStopScope stop_scope(stop_flag_);
   prepare_ring(ring);
   rings_[0] = ring;
-  sink_ = sink;
+  hooks_ = hooks;
+  hooks_depth_ = hooks ? hooks->depth() : 0;
   cut_below_ = 0;
   bool done;
   try {
     done = try_rec(qp, 0, rings_[0].data(), ring.size(), first, t, P);
   } catch (...) {
-    sink_ = nullptr;
+    hooks_ = nullptr;
     throw;
   }
-  sink_ = nullptr;
+  hooks_ = nullptr;
   cut_below_ = 0;
   return done;
+}
+
+template <class Visit>
+void Try::for_each_child(size_t depth, size_t task, const Tape& rt, Time t, double P, Token first,
+                         Visit&& visit) {
+  const double sum = static_cast<double>(rt.denominator());
+  const TokenLevels& tl = levels_[tasks_[task].family];
+  if (rt.get(Tape::CURP) == 0 && rt.get(Tape::BIASED) == 0 && tl.numerator.size() <= kMaxLevels) {
+    // the requesting task still has its initial distribution: only the precomputed list of
+    // tokens whose numerator fits the budget is visited (same children, same order)
+    double lp[kMaxLevels];
+    int fit = -1;
+    for (size_t k = 0; k < tl.numerator.size(); ++k) {
+      lp[k] = P * (static_cast<double>(tl.numerator[k]) / sum);
+      if (limit_of(lp[k]) < t) break;
+      fit = static_cast<int>(k);
+    }
+    if (fit < 0) return;
+    const auto& list = tl.at_least[static_cast<size_t>(fit)];
+    size_t i = 0;
+    while (first > 1 && i < list.size() && list[i].first < first) ++i;
+    for (; i < list.size(); ++i)
+      if (!visit(list[i].first, lp[static_cast<size_t>(list[i].second)])) return;
+    return;
+  }
+  // a changed distribution: the children whose numerator is at least the smallest that fits
+  auto fits = [&](Value num) { return limit_of(P * (static_cast<double>(num) / sum)) >= t; };
+  // children restore the pattern before they return, so it can be read in place
+  const Cell* numerators = rt.cells() + rt.pat0(rt.get(Tape::CURP)) + 1;
+  const Token max_token = m_.lang.max_token();
+  // whether a child fits is monotone in its numerator: if the largest does not fit (as at most
+  // of the search's leaves), no child does
+  const Value largest = largest_numerator(task, rt, depth);
+  if (largest <= 0 || !fits(largest)) return;
+  const Value least = least_fitting(largest, fits, t, sum, P);
+  // most tokens share a numerator, so a child's probability is computed once per run of them
+  Value last_num = 0;
+  double pz = 0;
+  for (Token z = first; z <= max_token; ++z) {
+    const Value num = numerators[z].v;
+    if (num < least) continue;  // also every unused token number (least >= 1)
+    if (num != last_num) {
+      last_num = num;
+      pz = P * (static_cast<double>(num) / sum);
+    }
+    if (!visit(z, pz)) return;
+  }
+}
+
+void Try::children(const Node& node, Token first, std::vector<Child>& out) {
+  if (!node.requester) return;
+  for_each_child(node.depth, node.ring[node.pos], *node.requester, node.t, node.P, first,
+                 [&](Token z, double pz) {
+                   out.push_back({z, pz});
+                   return true;
+                 });
 }
 
 // Try (docs/search.md; the OOPS paper's Method 4.1). `ring` (n tasks) is the ring of this
@@ -139,7 +196,7 @@ bool Try::try_rec(Addr qp, size_t depth, const size_t* ring, size_t n, size_t po
   // interruption, or every task is solved (the ring runner takes the turns and stops at the first
   // of these but a solved task of several, with ring[pos] the task it stopped at); the root of a
   // single task may continue where the previous phase's root run stopped
-  const bool root_run = depth == 0 && n == 1 && root_continuable(ring[0]);
+  const bool root_run = depth == 0 && n == 1 && qp == m_.a_frozen && root_continuable(ring[0]);
   while (n > 0 && t <= limit) {
     RunResult res;
     if (root_run) [[unlikely]]
@@ -180,80 +237,19 @@ bool Try::try_rec(Addr qp, size_t depth, const size_t* ring, size_t n, size_t po
   if (stop_flag_ && stop_flag_->load(std::memory_order_relaxed)) [[unlikely]]
     stopped_ = true;
 
-  // step 3: the requesting task prices each token with its own current distribution
+  // step 3: the requesting task prices each token with its own current distribution; a split
+  // search's hooks search the top of the tree
   if (stopped_) request = false;  // unwind: every level still restores its tapes
   const Tape* rt = request ? tapes_[ring[pos]].get() : nullptr;
-  Token first = 1;  // the children searched here are those from token `first` on
-  if (job_ && depth <= job_->path.size()) [[unlikely]]
-    done |= replay_job(qp, depth, ring, n, pos, t, P, rt, request, first);
-  if (request && rt->get(Tape::CURP) == 0 && rt->get(Tape::BIASED) == 0 &&
-      levels_[tasks_[ring[pos]].family].numerator.size() <= kMaxLevels) {
-    // the requesting task still has its initial distribution: only the precomputed list of
-    // tokens whose numerator fits the budget is visited (same children, same order)
-    const TokenLevels& tl = levels_[tasks_[ring[pos]].family];
-    const double sum = static_cast<double>(rt->denominator());
-    double lp[kMaxLevels];
-    int fit = -1;
-    for (size_t k = 0; k < tl.numerator.size(); ++k) {
-      lp[k] = P * (static_cast<double>(tl.numerator[k]) / sum);
-      if (limit_of(lp[k]) < t) break;
-      fit = static_cast<int>(k);
-    }
-    if (fit >= 0) {
-      const auto& list = tl.at_least[static_cast<size_t>(fit)];
-      size_t i = 0;
-      while (first > 1 && i < list.size() && list[i].first < first) ++i;
-      for (; i < list.size() && !done && !stopped_ && depth >= cut_below_; ++i) {
-        const Token z = list[i].first;
-        const double pz = lp[static_cast<size_t>(list[i].second)];
-        if (sink_) [[unlikely]] {
-          const SubtreeSink::Says says = sink_->child(*this, qp, depth, z, pz);
-          if (says != SubtreeSink::Says::SEARCH) {
-            heed(says);
-            continue;
-          }
-        }
-        m_.set_code(qp + 1, z);
-        done = try_rec(qp + 1, depth + 1, ring, n, pos, t, pz);
-      }
-    }
-  } else if (request) {
-    // a changed distribution: the children whose numerator is at least the smallest that fits
-    const double sum = static_cast<double>(rt->denominator());
-    auto fits = [&](Value num) { return limit_of(P * (static_cast<double>(num) / sum)) >= t; };
-    // children restore the pattern before they return, so it can be read in place
-    const Cell* numerators = rt->cells() + rt->pat0(rt->get(Tape::CURP)) + 1;
-    const Token max_token = m_.lang.max_token();
-    // whether a child fits is monotone in its numerator: if the largest does not fit (as at most
-    // of the search's leaves), no child does
-    const Value largest = largest_numerator(ring[pos], *rt, depth);
-    if (largest > 0 && fits(largest)) {
-      const Value least = least_fitting(largest, fits, t, sum, P);
-      // most tokens share a numerator, so a child's probability is computed once per run of them
-      Value last_num = 0;
-      double pz = 0;
-      for (Token z = first; z <= max_token; ++z) {
-        const Value num = numerators[z].v;
-        if (num < least) continue;  // also every unused token number (least >= 1)
-        if (done || stopped_ || depth < cut_below_) break;
-        if (num != last_num) {
-          last_num = num;
-          pz = P * (static_cast<double>(num) / sum);
-        }
-        if (sink_) [[unlikely]] {
-          const SubtreeSink::Says says = sink_->child(*this, qp, depth, z, pz);
-          if (says != SubtreeSink::Says::SEARCH) {
-            heed(says);
-            continue;
-          }
-        }
-        m_.set_code(qp + 1, z);
-        done = try_rec(qp + 1, depth + 1, ring, n, pos, t, pz);
-      }
-    }
+  if (hooks_ && depth <= hooks_depth_) [[unlikely]] {
+    done = hooks_->children(*this, {qp, depth, ring, n, pos, t, P, rt}) || done;
+  } else if (request && !done && searching(depth)) {
+    for_each_child(depth, ring[pos], *rt, t, P, 1, [&](Token z, double pz) {
+      m_.set_code(qp + 1, z);
+      done = try_rec(qp + 1, depth + 1, ring, n, pos, t, pz);
+      return !done && searching(depth);
+    });
   }
-  if (sink_) [[unlikely]]
-    done = end_children(qp, depth, done);
 
   // step 4: restore everything this invocation changed
   log_.undo_to(mark);
@@ -281,10 +277,8 @@ RunResult Try::run_root(Addr qp, size_t task, Time& t, Time t0, Time limit, size
                         uint64_t steps0) {
   Tape& tp = *tape_ptrs_[task];
   RootSnapshot& r = root_;
-  bool same_run =
-      r.valid && r.task == task && r.which == tasks_[task] && r.qp == qp &&
-      r.start == m_.running_start && r.discovered == m_.discovered &&
-      std::equal(r.code.begin(), r.code.end(), m_.code.begin() + 1, m_.code.begin() + qp + 1);
+  bool same_run = r.valid && r.task == task && r.which == tasks_[task] &&
+                  r.start == m_.running_start && m_.has_frozen(r.frozen);
   if (same_run && r.t <= limit - t0) {
     for (const auto& [i, v] : r.cells) log_.set(tp.cells()[i], v);
     t = t0 + r.t;
@@ -304,10 +298,8 @@ RunResult Try::run_root(Addr qp, size_t task, Time& t, Time t0, Time limit, size
     if (!same_run) {
       r.task = task;
       r.which = tasks_[task];
-      r.qp = qp;
       r.start = m_.running_start;
-      r.code.assign(m_.code.begin() + 1, m_.code.begin() + qp + 1);
-      r.discovered = m_.discovered;
+      r.frozen = m_.frozen();
       same_run = true;
     }
     r.t = t - t0;
@@ -383,11 +375,11 @@ void Try::begin_half(const HalfPhase& h) {
 }
 
 PhaseSetup Try::setup(const HalfPhase& h) const {
+  // a worker's code is the frozen code: the jobs' paths go on from its end
+  if (h.root != m_.a_frozen)
+    throw Error("parallel search: a half phase not at the frozen code's end");
   PhaseSetup s;
-  s.code = m_.code;
-  s.a_frozen = m_.a_frozen;
-  s.a_last = m_.a_last;
-  s.discovered = m_.discovered;
+  s.frozen = m_.frozen();
   s.running_start = m_.running_start;
   s.tasks = tasks_;
   s.T = T_;
@@ -400,10 +392,7 @@ PhaseSetup Try::setup(const HalfPhase& h) const {
 }
 
 void Try::adopt(const PhaseSetup& s) {
-  m_.code = s.code;
-  m_.a_frozen = s.a_frozen;
-  m_.a_last = s.a_last;
-  m_.discovered = s.discovered;
+  m_.restore(s.frozen);
   bool same_tasks = tasks_.size() <= s.tasks.size();
   for (size_t k = 0; same_tasks && k < tasks_.size(); ++k) same_tasks = tasks_[k] == s.tasks[k];
   if (!same_tasks) tapes_.clear();  // tapes of the same tasks are kept (re-initialised below)
@@ -446,140 +435,9 @@ void Try::adopt(const PhaseSetup& s) {
     if (monitor_->should_stop()) stopped_ = true;
     monitor_->progress(stats_);
   }
-  // a worker asks 16 times as often whether another waits (a job of the snake's may have only a
-  // few hundred Try invocations, each running the physics)
-  if (job_ && !stopped_ && monitor_->wants_part()) give_part(depth);
-}
-
-[[gnu::cold, gnu::noinline]] bool Try::replay_job(Addr qp, size_t depth, const size_t* ring,
-                                                  size_t n, size_t pos, Time t, double P,
-                                                  const Tape* rt, bool& request, Token& first) {
-  // a worker replaying its job: along the path to the job's parent, then the job's children,
-  // each priced as the coordinator did (or, for a part given away, its parent's children from a
-  // token on, found as the sequential search finds them); the job's counters are those from here
-  // on (run_job)
-  const bool job_parent = depth == job_->path.size();
-  if (job_parent) job_before_ = stats_, job_parent_reached_ = true;
-  if (!request) {
-    if (!stopped_) throw Error("parallel search: a job's replay did not reach its request");
-    return false;
-  }
-  if (!job_parent) {
-    request = false;
-    const Token z = job_->path[depth];
-    m_.set_code(qp + 1, z);
-    return try_rec(qp + 1, depth + 1, ring, n, pos, t, child_p(*rt, z, P));
-  }
-  if (!job_->batch.empty()) {
-    request = false;
-    return search_batch(qp, depth, ring, n, pos, t, *rt, P);
-  }
-  // a part: its children are listed by try_rec's own loops (lister_), where the state that
-  // prices them is live, then searched as its batch (end_children), so that it can give the
-  // later half of them away in turn
-  first = job_->after + 1;
-  batch_.clear();
-  sink_ = &lister_;
-  listed_ = {ring, n, pos, t, rt, P};
-  return false;
-}
-
-[[gnu::cold, gnu::noinline]] bool Try::end_children(Addr qp, size_t depth, bool done) {
-  if (sink_ != &lister_) {
-    heed(sink_->end_children(*this, qp, depth, !done && !stopped_ && depth >= cut_below_));
-    return done;
-  }
-  // a part's parent, its children listed: they are its batch
-  sink_ = nullptr;
-  batch_end_ = batch_.size();
-  return search_batch(qp, depth, listed_.ring, listed_.n, listed_.pos, listed_.t, *listed_.rt,
-                      listed_.P);
-}
-
-bool Try::search_batch(Addr qp, size_t depth, const size_t* ring, size_t n, size_t pos, Time t,
-                       const Tape& rt, double P) {
-  bool done = false;
-  for (batch_pos_ = 0; batch_pos_ < batch_end_ && !done && !stopped_ && depth >= cut_below_;
-       ++batch_pos_) {
-    const Token z = batch_[batch_pos_];
-    m_.set_code(qp + 1, z);
-    done = try_rec(qp + 1, depth + 1, ring, n, pos, t, child_p(rt, z, P));
-  }
-  return done;
-}
-
-void Try::give_part(size_t depth) {
-  // The depths above the job's parent are its path; those below cut_below_ have given theirs.
-  for (size_t d = std::max(job_->path.size(), cut_below_); d < depth; ++d) {
-    Job part;
-    if (d == job_->path.size()) {
-      // the batch's children are known (a part's were listed when its replay reached them): the
-      // later half of those left goes, so that a batch is halved again and again rather than
-      // peeled a child at a time
-      const size_t left = batch_end_ - (batch_pos_ + 1);
-      if (left == 0) continue;  // the batch's last child: none follow here
-      const size_t from = batch_pos_ + 1 + left / 2;
-      part.path = job_->path;
-      part.batch.assign(batch_.begin() + static_cast<std::ptrdiff_t>(from),
-                        batch_.begin() + static_cast<std::ptrdiff_t>(batch_end_));
-      if (monitor_->give_part(std::move(part))) batch_end_ = from;
-      return;
-    }
-    // children after the current one may or may not exist; a part without any costs its replay
-    const auto path_begin = m_.code.begin() + job_root_ + 1;
-    part.path.assign(path_begin, path_begin + static_cast<std::ptrdiff_t>(d));
-    part.after = m_.code[job_root_ + d + 1];
-    if (monitor_->give_part(std::move(part))) cut_below_ = d + 1;
-    return;
-  }
-}
-
-JobResult Try::run_job(const PhaseSetup& s, const Job& job, TryMonitor* monitor) {
-  job_ = &job;
-  job_root_ = s.root;
-  cut_below_ = 0;
-  batch_pos_ = 0;
-  batch_ = job.batch;
-  batch_end_ = batch_.size();
-  job_parent_reached_ = false;
-  stopped_ = false;
-  set_monitor(monitor);
-  const SearchStopScope stop_scope(stop_flag_);
-  sink_ = nullptr;
-  const Addr frozen = m_.a_frozen;
-  prepare_ring(s.ring);
-  rings_[0] = s.ring;
-  bool done = false;
-  try {
-    done = try_rec(s.root, 0, rings_[0].data(), s.ring.size(), s.first, 0, s.P);
-  } catch (...) {
-    job_ = nullptr;
-    set_monitor(nullptr);
-    throw;
-  }
-  JobResult r;
-  r.finished = !stopped_;
-  // what the job's children counted: nothing is counted after them on the way back up the path
-  if (job_parent_reached_) r.stats = stats_ - job_before_;
-  if (done) {
-    r.solved = true;
-    r.solution.assign(m_.code.begin() + s.root + 1, m_.code.begin() + m_.a_frozen + 1);
-    r.results = solved_results_;
-    m_.a_frozen = frozen;
-    solved_results_.assign(tasks_.size(), nlohmann::json());
-  }
-  job_ = nullptr;
-  set_monitor(nullptr);
-  stopped_ = false;
-  cut_below_ = 0;
-  return r;
-}
-
-void Try::take_solution(const HalfPhase& h, const JobResult& r) {
-  for (size_t i = 0; i < r.solution.size(); ++i)
-    m_.set_code(h.root + 1 + static_cast<Addr>(i), r.solution[i]);
-  m_.a_frozen = h.root + static_cast<Addr>(r.solution.size());
-  for (size_t k : h.ring) solved_results_[k] = r.results[k];
+  // the hooks are polled 16 times as often (a worker's job of the snake's may have only a few
+  // hundred Try invocations, each running the physics)
+  if (hooks_ && !stopped_) hooks_->poll(*this, depth);
 }
 
 }  // namespace oops

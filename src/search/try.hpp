@@ -1,8 +1,8 @@
 // Try (docs/search.md, "Try"; the OOPS paper's Method 4.1): the sequential depth-first search over
-// one phase's prefixes with exact backtracking. It knows nothing of threads or processes: a phase
-// backend that splits the search hooks in through a SubtreeSink (a coordinator that hands small
-// subtrees out as jobs) or runs a Job (a worker that replays a path and searches a batch of
-// subtrees below it) (docs/search.md, "Phase backends").
+// one phase's prefixes with exact backtracking. It knows nothing of threads, processes or jobs: a
+// phase backend that splits the search hooks in through SearchHooks, which search the children of
+// the top of the tree in its place (docs/search.md, "Phase backends": the coordinator and the job
+// walk of split.cpp and job_walk.cpp).
 #pragma once
 
 #include <atomic>
@@ -40,21 +40,41 @@ struct Work {
 
 class Try;
 
-// A coordinator's hook into Try's step 2: every child of a prefix is offered to it before Try
-// searches the child. Sequential searches have none (one pointer test per child).
-class SubtreeSink {
+// A prefix of Try's search whose run requested a token (or did not: requester is null), as its
+// children are priced and searched (Try::children, Try::search_child): the prefix q[..qp] at Try
+// depth `depth`, its ring (n tasks, ring[pos] the requester), the time it ran to and its
+// probability.
+struct Node {
+  Addr qp = 0;
+  size_t depth = 0;
+  const size_t* ring = nullptr;
+  size_t n = 0, pos = 0;
+  Time t = 0;
+  double P = 0;
+  const Tape* requester = nullptr;
+};
+
+// A child of a Node: its token and its probability.
+struct Child {
+  Token z;
+  double p;
+};
+
+// How a split search hooks into Try (docs/search.md, "Phase backends"): at every invocation of
+// Try depth <= depth(), after its step 1, the hooks search the children (through
+// Try::search_child, in any order and any number, none if it did not request) instead of Try's own
+// loop. A coordinator that hands small subtrees out as jobs sees every depth; a worker sees the
+// path of its job and the job's parent. Sequential searches have none (one pointer test per
+// invocation).
+class SearchHooks {
  public:
-  enum class Says {
-    SEARCH,  // Try searches the child here (what was taken before it has been handed out)
-    TAKEN,   // the child's subtree joins a job
-    CUT,     // a job found a solution: no later subtree can matter
-    STOP,    // the search was asked to stop
-  };
-  virtual ~SubtreeSink() = default;
-  // The child z, of probability pz, of the prefix q[..qp], searched at Try depth depth + 1.
-  virtual Says child(const Try& t, Addr qp, size_t depth, Token z, double pz) = 0;
-  // After the children of q[..qp]: `more` if the search goes on (nothing solved, cut or stopped).
-  virtual Says end_children(const Try& t, Addr qp, size_t depth, bool more) = 0;
+  virtual ~SearchHooks() = default;
+  // the deepest Try depth that the hooks see (SIZE_MAX: every one)
+  virtual size_t depth() const = 0;
+  // Searches the children of `node`; returns whether a solution was found.
+  virtual bool children(Try& t, const Node& node) = 0;
+  // Asked every 2^(k-4) invocations (Try::set_poll_every_power), at Try depth `depth`.
+  virtual void poll(Try& /*t*/, size_t /*depth*/) {}
 };
 
 // Asked every few thousand Try invocations (and between the chunks of a long root run) whether to
@@ -68,11 +88,6 @@ class TryMonitor {
   // and a few thousand of them for minutes. nullptr: none.
   virtual const std::atomic<bool>* stop_flag() const { return nullptr; }
   virtual void progress(const SearchStats& /*stats*/) {}
-  // A worker's job gives away the rest of itself while an executor waits for work (docs/search.md,
-  // "Phase backends"): asked at the same polls whether one waits, and handed the part (the end of
-  // the job in the sequential order) to queue; false if it cannot be queued (the worker keeps it).
-  virtual bool wants_part() { return false; }
-  virtual bool give_part(Job /*part*/) { return false; }
 };
 
 // One half of a phase: Try from q[root] on `ring`, its tapes initialised for a program at `start`,
@@ -82,21 +97,6 @@ struct HalfPhase {
   std::vector<size_t> ring;
   size_t first = 0;
   double P = 0;
-};
-
-// Lists the children that Try offers a sink, as the batch of a part whose replay reached its
-// parent (Try::try_rec).
-class ChildLister final : public SubtreeSink {
- public:
-  explicit ChildLister(std::vector<Token>& out) : out_(out) {}
-  Says child(const Try&, Addr, size_t, Token z, double) override {
-    out_.push_back(z);
-    return Says::TAKEN;
-  }
-  Says end_children(const Try&, Addr, size_t, bool) override { return Says::SEARCH; }
-
- private:
-  std::vector<Token>& out_;
 };
 
 class Try {
@@ -129,7 +129,7 @@ class Try {
     stop_flag_ = m ? m->stop_flag() : nullptr;
   }
   // The monitor is asked every 2^k Try invocations whether to stop (k = 12 unless a test asks
-  // more often), and a worker's every 2^(k-4) whether to give a part.
+  // more often), and the hooks are polled every 2^(k-4) (SearchHooks::poll).
   void set_poll_every_power(int k) {
     poll_mask_ = (uint64_t{1} << k) - 1;
     part_poll_mask_ = poll_mask_ >> 4;
@@ -143,54 +143,52 @@ class Try {
 
   // One Try over prefixes of code[1..qp] (docs/search.md, "Try") on the tasks `ring` (indices into
   // the task list), starting with ring[first], from time t with probability P at phase T. The
-  // tapes must have been initialised.
+  // tapes must have been initialised. `hooks`: a split search's (SearchHooks).
   bool search(Addr qp, const std::vector<size_t>& ring, size_t first, Time t, double P,
-              SubtreeSink* sink = nullptr);
+              SearchHooks* hooks = nullptr);
   // Initialises the tapes of a half phase (and marks its root run as starting on fresh tapes), and
   // ends it; a backend runs search() in between.
   void begin_half(const HalfPhase& h);
   void end_half() { root_fresh_ = false; }
 
+  // What hooks search with. The children of `node` from token `first` on, in the order Try's own
+  // loop searches them: those whose budget fits (none if it did not request).
+  void children(const Node& node, Token first, std::vector<Child>& out);
+  // Searches the child z (probability pz) of `node`: Try's steps 1-4 on q[..qp] z.
+  bool search_child(const Node& node, Token z, double pz) {
+    m_.set_code(node.qp + 1, z);
+    return try_rec(node.qp + 1, node.depth + 1, node.ring, node.n, node.pos, node.t, pz);
+  }
+  // The probability of the child z of `node` (it requested).
+  static double child_p(const Node& node, Token z) { return child_p(*node.requester, z, node.P); }
+  // Ends the loops of the depths < `depth` after their current child (SIZE_MAX: every loop): a
+  // split search's cut below a solution, or a worker's giving away the rest of a depth.
+  void cut_above(size_t depth) { cut_below_ = std::max(cut_below_, depth); }
+  size_t cut_depth() const { return cut_below_; }
+  // Whether a loop at Try depth `depth` goes on to its next child (no stop, no cut).
+  bool searching(size_t depth) const { return !stopped_ && depth >= cut_below_; }
+
   // For phase backends that split a half phase. What a worker needs to search its jobs:
   PhaseSetup setup(const HalfPhase& h) const;
   // Makes this (worker's) code, tasks and phase the setup's, its tapes initialised for the half.
   void adopt(const PhaseSetup& s);
-  // Replays the job's path from the setup's root, then searches its batch; `monitor` cancels it.
-  JobResult run_job(const PhaseSetup& s, const Job& job, TryMonitor* monitor);
-  // Takes a job's solution of the half `h` as if this Try had found it.
-  void take_solution(const HalfPhase& h, const JobResult& r);
 
  private:
   bool try_rec(Addr qp, size_t depth, const size_t* ring, size_t n, size_t pos, Time t, double P);
-  // A sink's answer for a child it did not leave to Try.
-  void heed(SubtreeSink::Says says) {
-    if (says == SubtreeSink::Says::CUT) cut_below_ = SIZE_MAX;
-    if (says == SubtreeSink::Says::STOP) stopped_ = true;
-  }
-  // The monitor's poll at Try depth `depth` (every 2^k invocations, set_poll_every_power).
+  // The monitor's and the hooks' poll at Try depth `depth` (set_poll_every_power).
   void poll(size_t depth);
-  // A worker at Try depth `depth` of its job: gives the monitor the children that follow the
-  // current one at the shallowest depth of the job that may have some, and ends its own search of
-  // that depth (and every shallower one) after the current child.
-  void give_part(size_t depth);
-  // A worker's Try invocation at depth `depth` <= its job's path: replays the path's next token,
-  // or searches the job's batch (request = false), or, for a part, sets the loops to list the
-  // parent's children from `first` on; returns whether a solution was found.
-  bool replay_job(Addr qp, size_t depth, const size_t* ring, size_t n, size_t pos, Time t, double P,
-                  const Tape* rt, bool& request, Token& first);
-  // After the children of q[..qp] (Try depth `depth`) with a sink: tells the coordinator's sink,
-  // or searches the children a part's parent listed (lister_); returns whether a solution was
-  // found.
-  bool end_children(Addr qp, size_t depth, bool done);
   // At Try depth `depth`, `task` of the ring stopped solved: if its goal is tested at the end, it
   // waits in ended_[depth] (cleared first unless `ended_before`); returns whether it does.
   bool note_ended(size_t depth, size_t task, bool ended_before);
   // Puts the tasks ended_[depth] back into the ring (rings_[depth], in the half's order) before
   // the children of a request; returns the requester's position there.
   size_t rejoin_ended(size_t depth, const size_t* ring, size_t n, size_t pos);
-  // Searches the children batch_[0..batch_end_) of q[..qp] (Try depth `depth`), which `rt` prices.
-  bool search_batch(Addr qp, size_t depth, const size_t* ring, size_t n, size_t pos, Time t,
-                    const Tape& rt, double P);
+  // Calls visit(z, pz) for each child of the prefix q[..qp] that `rt` (task `task` of the ring, at
+  // Try depth `depth`, time t, probability P) requested, from token `first` on, while it returns
+  // true: the children whose budget fits, in ascending token order.
+  template <class Visit>
+  void for_each_child(size_t depth, size_t task, const Tape& rt, Time t, double P, Token first,
+                      Visit&& visit);
   // The largest numerator of the distribution that `tp` (task `task`) requests a token with, at
   // the Try invocation of depth `depth`; remembered along the search path while it stays valid.
   Value largest_numerator(size_t task, const Tape& tp, size_t depth);
@@ -230,14 +228,13 @@ class Try {
   static constexpr size_t kMaxLevels = 16;  // more distinct numerators take the general path
   UndoLog log_;
   // continue_root: the state of the last root run at its last chunk boundary, and what identifies
-  // the run (the same task, start, code and programs give the same run)
+  // the run (the same task, start and frozen code give the same run; the root prefix is all of it)
   struct RootSnapshot {
     bool valid = false;
     size_t task = 0;
     Task which{};
-    Addr qp = 0, start = 0;
-    std::vector<Token> code;  // q[1..qp]
-    std::vector<Program> discovered;
+    Addr start = 0;
+    FrozenCode frozen;
     Time t = 0;                                    // time since the root began
     uint64_t instructions = 0;                     // instructions since the root began
     std::vector<std::pair<int64_t, Value>> cells;  // the cells the run wrote: index, value
@@ -269,26 +266,9 @@ class Try {
   const std::atomic<bool>* stop_flag_ = nullptr;  // the monitor's, read after every invocation
   TryMonitor* monitor_ = nullptr;
 
-  // the hooks of a split search: a coordinator's sink, a worker's job (its path is replayed, then
-  // its batch or its children after a token searched), where its counters start, the place of its
-  // batch loop, and the depths whose loops end after their current child: all once a job's solution
-  // cut the rest (SIZE_MAX), those the job has given away the rest of (give_part)
-  SubtreeSink* sink_ = nullptr;
-  const Job* job_ = nullptr;
-  SearchStats job_before_;  // the counters when the replay reached the job's parent
-  bool job_parent_reached_ = false;
-  Addr job_root_ = 0;
-  std::vector<Token> batch_;  // the job's batch, or the children a part's parent listed
-  ChildLister lister_{batch_};
-  struct Listed {  // try_rec's arguments at the parent whose children lister_ lists
-    const size_t* ring = nullptr;
-    size_t n = 0, pos = 0;
-    Time t = 0;
-    const Tape* rt = nullptr;
-    double P = 0;
-  } listed_;
-  size_t batch_pos_ = 0, batch_end_ = 0;  // the batch's child searched now; the end of those kept
-  size_t cut_below_ = 0;                  // the loops of depth < cut_below_ end
+  SearchHooks* hooks_ = nullptr;  // a split search's (search())
+  size_t hooks_depth_ = 0;        // hooks_->depth()
+  size_t cut_below_ = 0;          // the loops of depth < cut_below_ end (cut_above)
 };
 
 }  // namespace oops

@@ -57,10 +57,9 @@ auto decoding(const char* what, F&& f) {
 std::vector<uint8_t> encode(const PhaseSetup& s) {
   json tasks = json::array();
   for (const Task& t : s.tasks) tasks.push_back({t.family, t.instance, t.tape});
-  return bytes_of({{"code", s.code},
-                   {"a_frozen", s.a_frozen},
-                   {"a_last", s.a_last},
-                   {"discovered", programs_json(s.discovered)},
+  return bytes_of({{"code", s.frozen.code},
+                   {"a_last", s.frozen.a_last},
+                   {"discovered", programs_json(s.frozen.discovered)},
                    {"running_start", s.running_start},
                    {"tasks", tasks},
                    {"T", s.T},
@@ -92,10 +91,9 @@ PhaseSetup decode_setup(const std::vector<uint8_t>& bytes) {
   return decoding("phase setup", [&] {
     const json j = json_of(bytes, "phase setup");
     PhaseSetup s;
-    s.code = j.at("code").get<std::vector<Token>>();
-    s.a_frozen = j.at("a_frozen").get<Addr>();
-    s.a_last = j.at("a_last").get<Addr>();
-    s.discovered = programs_of(j.at("discovered"));
+    s.frozen.code = j.at("code").get<std::vector<Token>>();
+    s.frozen.a_last = j.at("a_last").get<Addr>();
+    s.frozen.discovered = programs_of(j.at("discovered"));
     s.running_start = j.at("running_start").get<Addr>();
     for (const json& t : j.at("tasks"))
       s.tasks.push_back({t.at(0).get<size_t>(), t.at(1).get<int64_t>(), t.at(2).get<int64_t>()});

@@ -147,7 +147,8 @@ BenchResult hanoi_ring_workload(int phase, int threads) {
   s.set_T(Time{1} << phase);
   BenchResult b;
   const auto t0 = std::chrono::steady_clock::now();
-  const bool solved = s.search_phase(st.a_frozen, st.a_frozen + 1, ring, ring.size() - 1, 0.5);
+  const Addr root = st.frozen.a_frozen();
+  const bool solved = s.search_phase(root, root + 1, ring, ring.size() - 1, 0.5);
   b.wall_s = seconds_since(t0);
   b.stats = s.stats();
   b.counters = {{"phase", phase}, {"solved", solved}};

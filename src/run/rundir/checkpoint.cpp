@@ -16,12 +16,13 @@ constexpr int kCheckpointVersion = 1;
 
 void to_json(nlohmann::json& j, const SearchState& st) {
   nlohmann::json discovered = nlohmann::json::array(), tasks = nlohmann::json::array();
-  for (const Program& p : st.discovered) discovered.push_back({p.start, p.end});
+  const FrozenCode& f = st.frozen;
+  for (const Program& p : f.discovered) discovered.push_back({p.start, p.end});
   // [family, instance, tape] (a checkpoint before tasks of several tapes: [family, instance])
   for (const Task& t : st.tasks) tasks.push_back({t.family, t.instance, t.tape});
-  j = {{"code", st.code},
-       {"a_frozen", st.a_frozen},
-       {"a_last", st.a_last},
+  j = {{"code", f.code},
+       {"a_frozen", f.a_frozen()},
+       {"a_last", f.a_last},
        {"discovered", discovered},
        {"tasks", tasks},
        {"next", st.next},
@@ -35,12 +36,15 @@ void to_json(nlohmann::json& j, const SearchState& st) {
 
 void from_json(const nlohmann::json& j, SearchState& st) {
   st = SearchState{};
+  FrozenCode& f = st.frozen;
   for (const auto& z : json_array(j.at("code"), "code"))
-    st.code.push_back(exact_integer<Token>(z, "code"));
-  st.a_frozen = exact_integer<Addr>(j.at("a_frozen"), "a_frozen");
-  st.a_last = exact_integer<Addr>(j.at("a_last"), "a_last");
+    f.code.push_back(exact_integer<Token>(z, "code"));
+  // a_frozen is written for people reading the file: the code says it
+  if (exact_integer<Addr>(j.at("a_frozen"), "a_frozen") != f.a_frozen())
+    throw Error("checkpoint: the frozen code does not match a_frozen");
+  f.a_last = exact_integer<Addr>(j.at("a_last"), "a_last");
   for (const auto& p : json_array(j.at("discovered"), "discovered"))
-    st.discovered.push_back(
+    f.discovered.push_back(
         {exact_integer<Addr>(p.at(0), "discovered"), exact_integer<Addr>(p.at(1), "discovered")});
   for (const auto& t : json_array(j.at("tasks"), "tasks")) {
     const int64_t n = exact_integer<int64_t>(t.at(1), "tasks");
