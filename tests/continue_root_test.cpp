@@ -88,8 +88,9 @@ TEST(ContinueRoot, SameTaskResultWithAndWithoutContinuing) {
   for (int threads : {1, 2}) {
     Searcher s(x);
     s.restore(st);
-    s.set_threads(threads);
-    s.set_parallel_grain(1.0 / 4096, 0);  // every phase in parallel
+    s.set_parallelism({.threads = threads,
+                       .split_fraction = 1.0 / 4096,
+                       .split_budget = 0});  // every phase in parallel
     const TaskResult continued = s.solve_next();
     expect_same_task(continued, from_start, threads == 1 ? "1 thread" : "2 threads");
     // it did continue: most of the root runs were skipped, and the work says so

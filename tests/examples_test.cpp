@@ -598,8 +598,7 @@ TEST(Examples, AtEndGoalsSearchTheSameOnThreads) {
   auto run = [&](int threads) {
     Searcher s(x);
     if (threads > 1) {
-      s.set_threads(threads);
-      s.set_parallel_grain(1e-3, 1000);
+      s.set_parallelism({.threads = threads, .split_fraction = 1e-3, .split_budget = 1000});
     }
     std::vector<std::pair<std::vector<Token>, SearchStats>> out;
     while (!s.finished()) {

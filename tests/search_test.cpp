@@ -160,8 +160,7 @@ TEST(Parallel, SameResultsAsSequentialForAnyThreadsAndGrain) {
   Experiment x = parse_experiment(kSmallSymmetry, "small");
   auto run3 = [&](int threads, double grain, uint64_t* jobs, uint64_t* from_jobs) {
     Searcher s(x);
-    s.set_threads(threads);
-    s.set_parallel_grain(grain, 0);
+    s.set_parallelism({.threads = threads, .split_fraction = grain, .split_budget = 0});
     nlohmann::json entries = nlohmann::json::array();
     for (int k = 0; k < 3; ++k) entries.push_back(task_json(s.model().lang, s.solve_next()));
     if (jobs) *jobs = s.jobs_handed_out();
@@ -245,7 +244,7 @@ TEST(Parallel, PartsGivenAtEveryPollKeepTheSequentialSearch) {
                              w->adopt(jobs.setup());
                              ts.emplace_back([&w, &jobs] { run_jobs(*w, jobs); });
                            }
-                           return ts;
+                           return test::as_executors(std::move(ts));
                          },
                          counts, {});
         const std::string where = "phase " + std::to_string(phase) + ", ring of " +

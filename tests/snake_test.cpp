@@ -629,8 +629,7 @@ TEST(PhysicsCache, ParallelSearchSharesTheCacheWithoutChangingAResult) {
     Experiment x = snake_experiment({{"memo", memo}});
     x.search.max_phase = 19;
     Searcher s(x);
-    s.set_threads(threads);
-    s.set_parallel_grain(1.0 / 1024, 0);
+    s.set_parallelism({.threads = threads, .split_fraction = 1.0 / 1024, .split_budget = 0});
     nlohmann::json tasks = nlohmann::json::array();
     while (!s.finished()) tasks.push_back(task_json(s.model().lang, s.solve_next()));
     if (threads > 1) {

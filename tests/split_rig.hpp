@@ -5,9 +5,12 @@
 
 #include <gtest/gtest.h>
 
+#include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
+#include "search/job_walk.hpp"
 #include "search/try.hpp"
 
 namespace oops::test {
@@ -19,6 +22,14 @@ class NeverStop final : public TryMonitor {
 
 // The half phase from the experiment's frozen code on `ring` at T = 2^phase: `seq` has searched
 // it; `coord` has begun it, for a split search.
+// search_split's executors that are these threads.
+inline Executors as_executors(std::vector<std::thread> threads) {
+  auto owned = std::make_shared<std::vector<std::thread>>(std::move(threads));
+  return {owned->size(), [owned] {
+            for (std::thread& t : *owned) t.join();
+          }};
+}
+
 struct SplitHalf {
   SplitHalf(const Experiment& x, std::vector<size_t> ring, int phase) : seq(x), coord(x) {
     root = seq.model().a_frozen;

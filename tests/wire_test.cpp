@@ -112,7 +112,7 @@ TEST(Wire, APhaseThroughBytesEndsAsTheSequentialSearch) {
                 jobs.deliver(t.index, decode_result(encode(run_job(*w, setup, job))));
               }
             });
-          return ts;
+          return test::as_executors(std::move(ts));
         },
         counts,
         [&](const SplitPhaseLog& l) {

@@ -197,26 +197,67 @@ void run_jobs(Try& w, JobQueue& q) {
   }
 }
 
-std::vector<std::thread> WorkerPool::start(JobQueue& q) {
-  while (workers_.size() < static_cast<size_t>(n_)) {
-    workers_.push_back(std::make_unique<Try>(x_));
-    if (stress_parts()) workers_.back()->set_poll_every_power(1);
+WorkerPool::~WorkerPool() {
+  {
+    std::lock_guard<std::mutex> lk(mu_);
+    quit_ = true;
+  }
+  round_cv_.notify_all();
+  for (std::thread& t : threads_) t.join();
+}
+
+void WorkerPool::reset() {
+  std::lock_guard<std::mutex> lk(mu_);
+  workers_.clear();  // made again by the next start()
+}
+
+Executors WorkerPool::start(JobQueue& q) {
+  while (workers_.size() < static_cast<size_t>(n_)) workers_.push_back(std::make_unique<Try>(x_));
+  for (auto& w : workers_) {
+    if (stress_parts()) w->set_poll_every_power(1);
+    w->adopt(q.setup());
   }
   if (stress_parts()) q.want_parts_always();
-  for (auto& w : workers_) w->adopt(q.setup());
-  std::vector<std::thread> threads;
-  for (size_t i = 0; i < workers_.size(); ++i) {
-    threads.emplace_back([w = workers_[i].get(), &q, i] {
-      VirtualClocks* v = q.virtual_clocks();
-      if (v) {
-        VirtualClocks::set_self(i + 1);
-        v->start(i + 1, w->stats().time_units);
-      }
-      run_jobs(*w, q);
-      if (v) v->finish(i + 1);
-    });
+  {
+    std::lock_guard<std::mutex> lk(mu_);
+    queue_ = &q;
+    running_ = workers_.size();
+    ++round_;
   }
-  return threads;
+  while (threads_.size() < workers_.size())
+    threads_.emplace_back([this, i = threads_.size()] { serve(i); });
+  round_cv_.notify_all();
+  return {workers_.size(), [this] {
+            std::unique_lock<std::mutex> lk(mu_);
+            done_cv_.wait(lk, [&] { return running_ == 0; });
+          }};
+}
+
+void WorkerPool::serve(size_t i) {
+  uint64_t seen = 0;
+  for (;;) {
+    JobQueue* q = nullptr;
+    Try* w = nullptr;
+    {
+      std::unique_lock<std::mutex> lk(mu_);
+      round_cv_.wait(lk, [&] { return quit_ || round_ != seen; });
+      if (quit_) return;
+      seen = round_;
+      q = queue_;
+      w = workers_[i].get();
+    }
+    VirtualClocks* v = q->virtual_clocks();
+    if (v) {
+      VirtualClocks::set_self(i + 1);
+      v->start(i + 1, w->stats().time_units);
+    }
+    run_jobs(*w, *q);
+    if (v) v->finish(i + 1);
+    {
+      std::lock_guard<std::mutex> lk(mu_);
+      if (--running_ == 0) done_cv_.notify_all();
+    }
+  }
 }
 
 }  // namespace oops

@@ -3,7 +3,11 @@
 // as parts while others wait), the loop that takes a queue's jobs, and the pool of worker Trys.
 #pragma once
 
+#include <condition_variable>
+#include <cstdint>
+#include <functional>
 #include <memory>
+#include <mutex>
 #include <thread>
 #include <vector>
 
@@ -33,20 +37,41 @@ JobResult run_job(Try& w, const PhaseSetup& s, const Job& job, TryMonitor* monit
 // the queue's setup), until none will come. Failures go to the queue.
 void run_jobs(Try& w, JobQueue& q);
 
-// Worker Trys of one experiment, kept from phase to phase (with their tapes): for a split phase,
-// each adopts the queue's setup and runs its jobs (run_jobs) in a thread of its own.
+// The executors of one split half phase: how many, and the wait for all of them to end (once the
+// queue is drained and their jobs are delivered).
+struct Executors {
+  size_t count = 0;
+  std::function<void()> join;
+};
+
+// Worker Trys of one experiment, each with a thread of its own, kept for the whole run (with
+// their tapes): the threads are started by the first split phase and then wait for the next.
+// For a split phase each worker adopts the queue's setup and runs its jobs (run_jobs).
 class WorkerPool {
  public:
   WorkerPool(const Experiment& x, int workers) : x_(x), n_(workers) {}
-  // The threads (none for a pool of 0), to be joined once the queue is drained.
-  std::vector<std::thread> start(JobQueue& q);
-  void reset() { workers_.clear(); }
+  ~WorkerPool();
+  WorkerPool(const WorkerPool&) = delete;
+  WorkerPool& operator=(const WorkerPool&) = delete;
+  // Every worker runs q's jobs (none for a pool of 0); join() waits until each has ended.
+  Executors start(JobQueue& q);
+  // Drops the workers' Trys and tapes (a restored search has other tasks); only between phases.
+  void reset();
   int size() const { return n_; }
 
  private:
+  void serve(size_t i);  // worker i's thread
+
   const Experiment& x_;
   int n_;
   std::vector<std::unique_ptr<Try>> workers_;
+  std::vector<std::thread> threads_;
+  std::mutex mu_;
+  std::condition_variable round_cv_, done_cv_;
+  JobQueue* queue_ = nullptr;  // the current phase's
+  uint64_t round_ = 0;         // split phases started
+  size_t running_ = 0;         // workers still running the current phase's jobs
+  bool quit_ = false;
 };
 
 }  // namespace oops

@@ -225,9 +225,12 @@ class MpiBackend final : public PhaseBackend {
     return search_split(
         root, h, monitor, h.P * split_fraction_, q,
         [this](JobQueue& jobs) {
-          std::vector<std::thread> executors = local_.start(jobs);
-          executors.emplace_back([this, &jobs] { send_to_ranks(jobs); });
-          return executors;
+          const Executors local = local_.start(jobs);
+          auto sender = std::make_shared<std::thread>([this, &jobs] { send_to_ranks(jobs); });
+          return Executors{local.count + 1, [local, sender] {
+                             local.join();
+                             sender->join();
+                           }};
         },
         counts_, job_log_);
   }
@@ -523,7 +526,7 @@ void Cluster::serve(const Experiment& x, int threads) {
     if (m.tag == QUIT) break;
     if (m.tag != SETUP) throw Error("cluster: an unexpected message from rank 0");
     JobQueue q(decode_setup(m.bytes), true);
-    std::vector<std::thread> workers = pool.start(q);
+    const Executors workers = pool.start(q);
     Backoff idle(kLongestPhasePoll);
     bool dry_said = true;  // whether DRY was sent since the last job came (none yet)
     try {
@@ -587,12 +590,12 @@ void Cluster::serve(const Experiment& x, int threads) {
       }
     } catch (const std::exception& e) {
       q.stop();
-      for (std::thread& t : workers) t.join();
+      workers.join();
       set_broken(e.what());  // the destructor ends every rank: rank 0 waits for this one
       throw;
     }
     q.stop();  // jobs still queued were cut: they cannot matter
-    for (std::thread& t : workers) t.join();
+    workers.join();
     out.send(0, PHASE_DONE, {});
   }
   out.wait_all();

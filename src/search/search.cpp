@@ -28,13 +28,14 @@ Searcher::Searcher(const Experiment& x, SearchObserver* observer)
 Searcher::~Searcher() = default;
 
 void Searcher::make_backend() {
-  if (cluster_ && cluster_->several())
-    backend_ = cluster_->backend(x_, threads_, split_fraction_, min_parallel_budget_);
-  else if (simulated_workers_ > 0)
-    backend_ = std::make_unique<ThreadBackend>(x_, simulated_workers_, split_fraction_,
-                                               min_parallel_budget_, true);
-  else if (threads_ > 1)
-    backend_ = std::make_unique<ThreadBackend>(x_, threads_, split_fraction_, min_parallel_budget_);
+  const Parallelism& p = parallelism_;
+  if (p.cluster && p.cluster->several())
+    backend_ = p.cluster->backend(x_, p.threads, p.split_fraction, p.split_budget);
+  else if (p.simulated_workers > 0)
+    backend_ = std::make_unique<ThreadBackend>(x_, p.simulated_workers, p.split_fraction,
+                                               p.split_budget, true);
+  else if (p.threads > 1)
+    backend_ = std::make_unique<ThreadBackend>(x_, p.threads, p.split_fraction, p.split_budget);
   else
     backend_ = std::make_unique<SequentialBackend>();
   backend_->set_job_log(job_log_);
@@ -45,24 +46,10 @@ void Searcher::set_job_log(JobLog log) {
   backend_->set_job_log(job_log_);
 }
 
-void Searcher::set_threads(int n) {
-  threads_ = n < 1 ? 1 : n;
-  make_backend();
-}
-
-void Searcher::set_simulated_workers(int n) {
-  simulated_workers_ = n < 0 ? 0 : n;
-  make_backend();
-}
-
-void Searcher::set_cluster(Cluster* c) {
-  cluster_ = c;
-  make_backend();
-}
-
-void Searcher::set_parallel_grain(double split_fraction, double min_budget) {
-  split_fraction_ = split_fraction;
-  min_parallel_budget_ = min_budget;
+void Searcher::set_parallelism(const Parallelism& p) {
+  parallelism_ = p;
+  parallelism_.threads = std::max(1, p.threads);
+  parallelism_.simulated_workers = std::max(0, p.simulated_workers);
   make_backend();
 }
 

@@ -132,6 +132,23 @@ SearchState state_after(const Experiment& x, const std::vector<std::string>& fou
 
 class Cluster;
 
+// Where and how a search's phases run (Searcher::set_parallelism). The split of the search tree
+// and the merge make every result and count exactly those of the sequential search.
+struct Parallelism {
+  // worker threads (1: search in this thread; more: ThreadBackend)
+  int threads = 1;
+  // > 0: split the phases as on this many worker threads, but run them one at a time in virtual
+  // time (VirtualClocks, virtual_clocks.hpp): the job log tells how long each half would take
+  int simulated_workers = 0;
+  // subtrees below split_fraction of a phase's probability become jobs, and only phases with a
+  // budget P*T of at least split_budget are split
+  double split_fraction = kDefaultSplitFraction;
+  double split_budget = kDefaultSplitBudget;
+  // the large phases on every rank of this cluster (MpiBackend, mpi.hpp; docs/cluster.md), this
+  // process being its rank 0 with `threads` threads; nullptr or a cluster of one rank: not
+  Cluster* cluster = nullptr;
+};
+
 class Searcher : private TryMonitor {
  public:
   explicit Searcher(const Experiment& x, SearchObserver* observer = nullptr);
@@ -157,25 +174,10 @@ class Searcher : private TryMonitor {
   SearchState state() const;
   void restore(const SearchState& st);
 
-  // Worker threads for the phases' searches (1: search in this thread; more: ThreadBackend). The
-  // split of the search tree and the merge make every result and count exactly those of the
-  // sequential search.
-  void set_threads(int n);
-  // Splits the phases as on n worker threads, but runs them one at a time in virtual time
-  // (VirtualClocks, virtual_clocks.hpp): the job log tells how long each half would take on n
-  // workers. 0: off.
-  void set_simulated_workers(int n);
-  int threads() const { return threads_; }
-  // How the tree is split: subtrees below split_fraction of a phase's probability become jobs,
-  // and only phases with a budget P*T of at least min_budget are split (the defaults:
-  // kDefaultSplitFraction and kDefaultSplitBudget, backend.hpp).
-  void set_parallel_grain(double split_fraction, double min_budget);
-  double split_fraction() const { return split_fraction_; }
-  double min_parallel_budget() const { return min_parallel_budget_; }
-  // Searches the large phases on every rank of `c` (MpiBackend, mpi.hpp; docs/cluster.md), this
-  // process being its rank 0, with set_threads() threads here; nullptr or a cluster of one rank:
-  // not. The results are the sequential search's.
-  void set_cluster(Cluster* c);
+  // How the phases are searched (Parallelism): the backend is made from it, once per call. Every
+  // result and count is the sequential search's.
+  void set_parallelism(const Parallelism& p);
+  const Parallelism& parallelism() const { return parallelism_; }
   // Gives what each split half phase cost, job by job, to `log` (docs/cluster.md, "Scaling").
   void set_job_log(JobLog log);
   uint64_t jobs_handed_out() const { return backend_->jobs_handed_out(); }
@@ -222,12 +224,8 @@ class Searcher : private TryMonitor {
   SearchObserver* observer_;
   Try try_;  // the code, the tasks and their tapes, the counters; the search of one half phase
   std::unique_ptr<PhaseBackend> backend_;
-  int threads_ = 1;
-  Cluster* cluster_ = nullptr;
   JobLog job_log_;
-  double split_fraction_ = kDefaultSplitFraction;
-  int simulated_workers_ = 0;
-  double min_parallel_budget_ = kDefaultSplitBudget;
+  Parallelism parallelism_;
   size_t next_ = 0;
   bool failed_ = false;
   SearchStats task_base_;  // stats when the current task started

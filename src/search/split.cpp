@@ -123,14 +123,14 @@ void take_solution(Try& root, const HalfPhase& h, const JobResult& r) {
 }  // namespace
 
 bool search_split(Try& root, const HalfPhase& h, TryMonitor& monitor, double split, JobQueue& q,
-                  const std::function<std::vector<std::thread>(JobQueue&)>& start_executors,
-                  SplitCounts& counts, const JobLog& log) {
+                  const std::function<Executors(JobQueue&)>& start_executors, SplitCounts& counts,
+                  const JobLog& log) {
   const Clock::time_point start = Clock::now();
   const SearchStats own_start = root.stats();
   std::vector<double> releases;
   double coordinator_wall_s = 0;
-  std::vector<std::thread> executors = start_executors(q);
-  const size_t executor_count = executors.size();
+  const Executors executors = start_executors(q);
+  const size_t executor_count = executors.count;
 
   // the top of the tree, here; the subtrees in the executors
   bool own = false;
@@ -161,7 +161,7 @@ bool search_split(Try& root, const HalfPhase& h, TryMonitor& monitor, double spl
     }
     if (!q.stopping()) monitor.progress(own_end + q.stats_so_far());
   }
-  for (std::thread& th : executors) th.join();
+  executors.join();
   if (q.out_of_memory()) throw std::bad_alloc();
   if (error.empty()) error = q.error();
   if (!error.empty()) throw Error(error);

@@ -37,7 +37,7 @@ struct SplitCounts {
 // as root.search() on its own would (PhaseBackend::search), rethrowing an executor's failure.
 // `log`, if set, is given what the half phase cost, job by job, once it is merged.
 bool search_split(Try& root, const HalfPhase& h, TryMonitor& monitor, double split, JobQueue& q,
-                  const std::function<std::vector<std::thread>(JobQueue&)>& start_executors,
-                  SplitCounts& counts, const JobLog& log);
+                  const std::function<Executors(JobQueue&)>& start_executors, SplitCounts& counts,
+                  const JobLog& log);
 
 }  // namespace oops

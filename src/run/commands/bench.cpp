@@ -99,7 +99,7 @@ BenchResult program_workload(const std::string& experiment,
 BenchResult search_workload(const std::string& experiment, size_t tasks, int threads) {
   const Experiment x = load_experiment(experiment);
   Searcher s(x);
-  s.set_threads(threads);
+  s.set_parallelism({.threads = threads});
   BenchResult b;
   nlohmann::json list = nlohmann::json::array();
   const auto t0 = std::chrono::steady_clock::now();
@@ -135,7 +135,7 @@ BenchResult search_workload(const std::string& experiment, size_t tasks, int thr
 BenchResult hanoi_ring_workload(int phase, int threads) {
   const Experiment x = load_experiment("hanoi");
   Searcher s(x);
-  s.set_threads(threads);
+  s.set_parallelism({.threads = threads});
   const size_t family = x.family_of("hanoi");
   SearchState st = state_after(x, {"defnp 2toD grt c2 c2 endnp delD endnp 2toD", kSymmetrySolver,
                                    "mvdsk c3 boostq dec c3 dec c3 mvdsk c3 mvdsk c3 mvdsk"});

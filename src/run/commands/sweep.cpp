@@ -218,7 +218,7 @@ void run_sweep(const SweepOptions& opt, std::FILE* out) {
     for (size_t i = 0; i < opt.axes.size(); ++i) r.values.push_back(opt.axes[i].values[grid[v][i]]);
     std::fprintf(stderr, "sweep: variant %zu/%zu %s\n", v + 1, variants.size(), x.path.c_str());
     Searcher s(x);
-    s.set_threads(opt.threads);
+    s.set_parallelism({.threads = opt.threads});
     const auto t0 = std::chrono::steady_clock::now();
     while (!s.finished() && (opt.tasks == 0 || r.tasks.size() < opt.tasks)) {
       r.tasks.push_back(s.solve_next());

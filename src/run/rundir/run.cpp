@@ -239,12 +239,13 @@ class RunLoop : public Recorder {
  public:
   RunLoop(const Experiment& x, const std::string& dir, const RunOptions& opt)
       : Recorder(dir, opt, x.tasks().size()), x_(x), dir_(dir), opt_(opt), s_(x, this) {
-    s_.set_threads(opt.threads);
-    if (opt.split_fraction || opt.split_budget)
-      s_.set_parallel_grain(opt.split_fraction.value_or(s_.split_fraction()),
-                            opt.split_budget.value_or(s_.min_parallel_budget()));
-    s_.set_cluster(opt.cluster);
-    if (opt.simulate_workers > 0) s_.set_simulated_workers(opt.simulate_workers);
+    Parallelism p;
+    p.threads = opt.threads;
+    p.simulated_workers = opt.simulate_workers;
+    p.split_fraction = opt.split_fraction.value_or(p.split_fraction);
+    p.split_budget = opt.split_budget.value_or(p.split_budget);
+    p.cluster = opt.cluster;
+    s_.set_parallelism(p);
     if (!opt.job_log.empty()) {
       job_log_.emplace(opt.job_log);
       s_.set_job_log([this](const SplitPhaseLog& l) { job_log_->write(l, tasks_.size() + 1); });

@@ -39,7 +39,7 @@ struct RunOptions {
   // A file to append each split half phase's job costs to (run/rundir/job_log.hpp; empty: none).
   std::string job_log;
   // Search the split phases as on this many workers, one at a time in virtual time, the job log
-  // recording how long each half would take (Searcher::set_simulated_workers; 0: off).
+  // recording how long each half would take (Parallelism::simulated_workers; 0: off).
   int simulate_workers = 0;
   // An MPI cluster whose rank 0 this process is (docs/cluster.md): the large phases are searched
   // on all its ranks. nullptr: this process alone.
