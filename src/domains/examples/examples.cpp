@@ -12,6 +12,7 @@
 #include "core/safe_text.hpp"
 #include "machine/exec.hpp"
 #include "machine/interpreter_loop.hpp"
+#include "machine/options.hpp"
 
 namespace oops {
 
@@ -300,6 +301,65 @@ void add_sequences(ExamplesConfig& c, const std::vector<Sequence>& all,
   }
 }
 
+// The keys of an examples table beside a problem's (problem_key), declared (machine/options.hpp).
+struct TopOptions {
+  ExamplesConfig* c = nullptr;
+  nlohmann::json problems;
+  std::string problems_file, names_file;
+  std::vector<std::string> sequences;
+  int64_t offset = 0;
+  std::map<std::string, int64_t> offsets;
+  bool offset_given = false;
+};
+
+const OptionSchema<TopOptions>& top_options() {
+  using C = TopOptions;
+  static const OptionSchema<C> schema(
+      "examples",
+      {{"problems", "an array of tables, one per problem", "several problems, each its own task",
+        [](const nlohmann::json& v, C& t) {
+          if (!v.is_array() || v.empty()) return false;
+          t.problems = v;
+          return true;
+        }},
+       text_option<C>(
+           "problems_file", [](C & t) -> auto& { return t.problems_file; },
+           "a file of integer sequences, one problem each (OEIS's stripped format)"),
+       text_option<C>(
+           "names_file", [](C & t) -> auto& { return t.names_file; },
+           "the sequences' names (OEIS's names format)"),
+       {"sequences", "an array of A-numbers", "which sequences of problems_file (all: every one)",
+        [](const nlohmann::json& v, C& t) {
+          if (!v.is_array()) return false;
+          for (const nlohmann::json& a : v) t.sequences.push_back(string_option(a, "sequences"));
+          return true;
+        }},
+       {"offset", "an integer", "the index of every sequence's first term [0]",
+        [](const nlohmann::json& v, C& t) {
+          t.offset = offset_option(v, "offset");
+          return t.offset_given = true;
+        }},
+       {"offsets", "a table of A-number = offset", "the sequences' own offsets",
+        [](const nlohmann::json& v, C& t) {
+          if (!v.is_object()) return false;
+          for (const auto& [a, o] : v.items()) t.offsets[a] = offset_option(o, "offsets." + a);
+          return t.offset_given = true;
+        }},
+       choice_option<C, bool>(
+           "stack", {{"ds", false}, {"Ds", true}}, [](C & t) -> auto& { return t.c->on_Ds; },
+           "where the inputs and the output are [ds]"),
+       flag_option<C>(
+           "exact_stack", [](C & t) -> auto& { return t.c->exact_stack; },
+           "the output must be all that is on the stack [false]"),
+       choice_option<C, GoalTiming>(
+           "goal_at",
+           {{"end", GoalTiming::AT_END},
+            {"every_instruction", GoalTiming::AFTER_EVERY_INSTRUCTION}},
+           [](C & t) -> auto& { return t.c->goal_timing; },
+           "where the goal is tested: where the program ends, or after every instruction")});
+  return schema;
+}
+
 }  // namespace
 
 Examples::Examples(ExamplesConfig config)
@@ -328,48 +388,19 @@ std::shared_ptr<const Domain> Examples::configure(const nlohmann::json& options,
   if (!options.is_object()) throw Error("examples options must be a table");
   ExamplesConfig c;
   ProblemOptions one;  // the keys of a single problem, which also give every problem's split
-  nlohmann::json problems;
-  std::string problems_file, names_file;
-  std::vector<std::string> sequences;
-  int64_t offset = 0;
-  std::map<std::string, int64_t> offsets;  // option offsets: the sequences' own
-  bool offset_given = false;
+  TopOptions top;
+  top.c = &c;
   for (const auto& [key, v] : options.items()) {
     if (problem_key(key, v, false, experiment_dir, &c.files, one)) continue;
-    if (key == "problems") {
-      if (!v.is_array() || v.empty())
-        throw Error("examples option 'problems' must be an array of tables, one per problem");
-      problems = v;
-    } else if (key == "problems_file") {
-      problems_file = string_option(v, key);
-    } else if (key == "names_file") {
-      names_file = string_option(v, key);
-    } else if (key == "sequences") {
-      if (!v.is_array()) throw Error("examples option 'sequences' must be an array of A-numbers");
-      for (const nlohmann::json& a : v) sequences.push_back(string_option(a, key));
-    } else if (key == "offset") {
-      offset = offset_option(v, key);
-      offset_given = true;
-    } else if (key == "offsets") {
-      if (!v.is_object())
-        throw Error("examples option 'offsets' must be a table of A-number = offset");
-      for (const auto& [a, o] : v.items()) offsets[a] = offset_option(o, "offsets." + a);
-      offset_given = true;
-    } else if (key == "stack") {
-      if (v != "ds" && v != "Ds") throw Error("examples option 'stack' must be \"ds\" or \"Ds\"");
-      c.on_Ds = v == "Ds";
-    } else if (key == "exact_stack") {
-      c.exact_stack = flag(v, key);
-    } else if (key == "goal_at") {
-      if (v != "end" && v != "every_instruction")
-        throw Error("examples option 'goal_at' must be \"end\" or \"every_instruction\"");
-      c.goal_timing = v == "end" ? GoalTiming::AT_END : GoalTiming::AFTER_EVERY_INSTRUCTION;
-    } else {
-      throw Error("unknown examples option '" + key +
-                  "' (examples, file, train, test, test_file, problems, problems_file, "
-                  "names_file, sequences, offset, offsets, stack, exact_stack, goal_at)");
-    }
+    if (!top_options().read_one(key, v, top))
+      throw top_options().unknown(key, "examples, file, train, test, test_file");
   }
+  const nlohmann::json& problems = top.problems;
+  const std::string &problems_file = top.problems_file, &names_file = top.names_file;
+  const std::vector<std::string>& sequences = top.sequences;
+  const int64_t offset = top.offset;
+  const std::map<std::string, int64_t>& offsets = top.offsets;  // the sequences' own
+  const bool offset_given = top.offset_given;
   const int sources = one.has_examples + !problems.is_null() + !problems_file.empty();
   if (sources == 0) throw Error("examples: give 'examples', 'file', 'problems' or 'problems_file'");
   if (sources > 1)

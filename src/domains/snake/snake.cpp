@@ -8,6 +8,7 @@
 
 #include "core/files.hpp"
 #include "machine/exec.hpp"
+#include "machine/options.hpp"
 
 namespace oops {
 
@@ -124,11 +125,6 @@ Flow push_ones(Exec& x) {
   return Flow::CONTINUE;
 }
 
-double number(const nlohmann::json& v, const std::string& key) {
-  if (!v.is_number()) throw Error("snake option '" + key + "' must be a number");
-  return v.get<double>();
-}
-
 std::string name_in(const nlohmann::json& v, const std::string& key) {
   if (!v.is_string() || v.get<std::string>().empty())
     throw Error("snake option '" + key + "' must be a non-empty string");
@@ -176,11 +172,64 @@ snake::Vec3 parse_axis(const nlohmann::json& v) {
   return a;
 }
 
-int64_t integer(const nlohmann::json& v, const std::string& key, int64_t lo, int64_t hi) {
-  if (!v.is_number_integer() || v.get<int64_t>() < lo || v.get<int64_t>() > hi)
-    throw Error("snake option '" + key + "' must be an integer in " + std::to_string(lo) + ".." +
-                std::to_string(hi));
-  return v.get<int64_t>();
+// The snake's options, declared (machine/options.hpp; docs/domains.md, "The snake's options").
+const OptionSchema<SnakeConfig>& snake_options() {
+  using C = SnakeConfig;
+  auto positive = [](double x) { return x > 0; };
+  static const OptionSchema<C> schema(
+      "snake",
+      {text_option<C>(
+           "model", [](C & c) -> auto& { return c.model; },
+           "the robot's MJCF file: a name in models/ or a path [snake3]"),
+       {"position", "{ site = \"NAME\" } or { body = \"NAME\" }",
+        "the point whose travel counts [site nose]",
+        [](const nlohmann::json& v, C& c) { return parse_position(v, c.parts), true; }},
+       choice_option<C, Goal>(
+           "goal", {{"walk", Goal::WALK}, {"along", Goal::ALONG}, {"height", Goal::HEIGHT}},
+           [](C & c) -> auto& { return c.goal; },
+           "what counts: the distance walked on the ground, the advance along `axis`, or the "
+           "height of the jump [walk]"),
+       {"axis", "three numbers, not all zero", "the direction of goal = \"along\" [1, 0, 0]",
+        [](const nlohmann::json& v, C& c) { return c.axis = parse_axis(v), true; }},
+       {"tumble", "\"hinges\", \"none\" or { body = \"NAME\" }",
+        "what makes a hold stop as a tumble [hinges]",
+        [](const nlohmann::json& v, C& c) { return parse_tumble(v, c), true; }},
+       number_option<C>(
+           "tilt_deg", "in (0, 90]", [](double x) { return x > 0 && x <= 90; },
+           [](C & c) -> auto& { return c.physics.tilt_deg; }, "the tumble angle"),
+       number_option<C>(
+           "rest_speed", "greater than 0", positive,
+           [](C & c) -> auto& { return c.physics.rest_speed; },
+           "the speed under which the robot rests (m/s)"),
+       integer_option<C>(
+           "rest_steps", 1, 1000000, [](C & c) -> auto& { return c.physics.rest_steps; },
+           "the physics steps it must stay under rest_speed"),
+       integer_option<C>(
+           "max_steps", 1, 100000000, [](C & c) -> auto& { return c.physics.max_steps; },
+           "the physics steps a hold may take at most"),
+       integer_option<C>(
+           "k", 0, 1000000000, [](C & c) -> auto& { return c.k; },
+           "interpreter steps a physics step counts as [100]"),
+       integer_option<C>(
+           "V", 1, 1000000000, [](C & c) -> auto& { return c.V; },
+           "how many times faster than that the search acts as if the simulation ran [10000]"),
+       number_option<C>(
+           "stop_m", "greater than 0", positive, [](C & c) -> auto& { return c.stop_m; },
+           "no further task once a solution went this far [100]"),
+       number_option<C>(
+           "growth", "in [1, 1000]", [](double x) { return x >= 1 && x <= 1000; },
+           [](C & c) -> auto& { return c.growth; },
+           "the next task requires growth * (margin_m + best distance) [2]"),
+       number_option<C>(
+           "margin_m", "in (0, 10^6]", [](double x) { return x > 0 && x <= 1e6; },
+           [](C & c) -> auto& { return c.margin_m; }, "[1]"),
+       integer_option<C>(
+           "memo", 0, 100000000, [](C & c) -> auto& { return c.memo; },
+           "entries of the cache of simulations (0: none); wall time only [400000]"),
+       {"mjcf", "a table of MJCF attributes",
+        "attributes of the model's MJCF set before it loads (docs/domains.md)",
+        [](const nlohmann::json& v, C& c) { return c.mjcf = snake::parse_mjcf_edits(v), true; }}});
+  return schema;
 }
 
 }  // namespace
@@ -276,68 +325,10 @@ const snake::Robot& Snake::robot() const {
 std::shared_ptr<const Domain> Snake::configure(const nlohmann::json& options,
                                                const std::string& /*experiment_dir*/) const {
   if (options.is_null() || options.empty()) return nullptr;
-  if (!options.is_object()) throw Error("snake options must be a table");
-  bool axis_given = false;
   SnakeConfig c = cfg_;
-  for (const auto& [key, v] : options.items()) {
-    if (key == "model") {
-      if (!v.is_string()) throw Error("snake option 'model' must be a string");
-      c.model = v.get<std::string>();
-    } else if (key == "k") {
-      c.k = integer(v, key, 0, 1000000000);
-    } else if (key == "V") {
-      c.V = integer(v, key, 1, 1000000000);
-    } else if (key == "stop_m") {
-      c.stop_m = number(v, key);
-    } else if (key == "rest_speed") {
-      c.physics.rest_speed = number(v, key);
-    } else if (key == "rest_steps") {
-      c.physics.rest_steps = static_cast<int>(integer(v, key, 1, 1000000));
-    } else if (key == "max_steps") {
-      c.physics.max_steps = integer(v, key, 1, 100000000);
-    } else if (key == "memo") {
-      c.memo = integer(v, key, 0, 100000000);
-    } else if (key == "tilt_deg") {
-      c.physics.tilt_deg = number(v, key);
-    } else if (key == "position") {
-      parse_position(v, c.parts);
-    } else if (key == "goal") {
-      if (v == "walk")
-        c.goal = Goal::WALK;
-      else if (v == "along")
-        c.goal = Goal::ALONG;
-      else if (v == "height")
-        c.goal = Goal::HEIGHT;
-      else
-        throw Error("snake option 'goal' must be \"walk\", \"along\" or \"height\"");
-    } else if (key == "axis") {
-      c.axis = parse_axis(v);
-      axis_given = true;
-    } else if (key == "tumble") {
-      parse_tumble(v, c);
-    } else if (key == "growth") {
-      c.growth = number(v, key);
-    } else if (key == "margin_m") {
-      c.margin_m = number(v, key);
-    } else if (key == "mjcf") {
-      c.mjcf = snake::parse_mjcf_edits(v);
-    } else {
-      throw Error("unknown snake option '" + key +
-                  "' (model, position, goal, axis, tumble, tilt_deg, rest_speed, rest_steps, "
-                  "max_steps, k, V, stop_m, growth, margin_m, memo, mjcf)");
-    }
-  }
-  if (axis_given && c.goal != Goal::ALONG)
+  snake_options().read(options, c);
+  if (options.contains("axis") && c.goal != Goal::ALONG)
     throw Error("snake option 'axis' is for goal = \"along\" only");
-  // each task must ask for more than the last solution reached
-  if (!(c.growth >= 1 && c.growth <= 1000))
-    throw Error("snake option 'growth' must be in [1, 1000]");
-  if (!(c.margin_m > 0 && c.margin_m <= 1e6))
-    throw Error("snake option 'margin_m' must be positive (and at most 10^6)");
-  if (!(c.stop_m > 0)) throw Error("snake option 'stop_m' must be positive");
-  if (!(c.physics.rest_speed > 0)) throw Error("snake option 'rest_speed' must be positive");
-  if (!(c.physics.tilt_deg > 0 && c.physics.tilt_deg <= 90))
-    throw Error("snake option 'tilt_deg' must be in (0, 90]");
   return std::make_shared<Snake>(c, true, name_);
 }
 
