@@ -34,9 +34,7 @@ Try::Try(const Experiment& x) : x_(x), m_(x.language(), x.limits), tasks_(x.task
     }
     levels_.push_back(std::move(tl));
   }
-  rings_.resize(64);
-  path_epochs_.resize(rings_.size());
-  ended_.resize(rings_.size());
+  grow_depths(64);
 }
 
 void Try::set_tasks(const std::vector<Task>& tasks) {
@@ -61,6 +59,13 @@ Tape& Try::tape(size_t task) {
 
 void Try::init_tape(size_t task, Addr ip) {
   init_task_tape(tape(task), ip, patterns_[tasks_[task].family]);
+}
+
+void Try::grow_depths(size_t depths) {
+  depths_ = depths;
+  rings_.resize(depths);
+  path_epochs_.resize(depths);
+  ended_.resize(depths);
 }
 
 Time Try::limit_of(double P) const {
@@ -177,11 +182,8 @@ void Try::children(const Node& node, Token first, std::vector<Child>& out) {
 // stamps stand in for the paper's marks (docs/search.md, "Try").
 bool Try::try_rec(Addr qp, size_t depth, const size_t* ring, size_t n, size_t pos, Time t,
                   double P) {
-  if (depth + 1 >= rings_.size()) {
-    rings_.resize(rings_.size() * 2);
-    path_epochs_.resize(rings_.size());
-    ended_.resize(rings_.size());
-  }
+  if (depth + 1 >= depths_) [[unlikely]]
+    grow_depths(2 * depths_);
   ++stats_.try_calls;
   const size_t mark = log_.mark();
   log_.next_epoch();

@@ -243,6 +243,10 @@ class Try {
   bool continue_root_ = true;
   bool root_fresh_ = false;  // begin_half(): the root Try starts on freshly initialised tapes
   Work skipped_;             // instructions and time units counted but skipped by continue_root
+  // What Try keeps per depth has room for depths_ (a member: its vectors' sizes would be divided
+  // out on every invocation).
+  void grow_depths(size_t depths);
+  size_t depths_ = 0;
   std::vector<std::vector<size_t>> rings_;  // a Try depth's own ring, once a task of it is solved
   // the tasks of a depth's ring that ended solved at its prefix's end (GoalTiming::AT_END): out of
   // the ring while the others run, back in it for the children, whose tokens they run too
