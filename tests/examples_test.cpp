@@ -341,7 +341,7 @@ TEST(Examples, BadOptionsAreOneLineErrors) {
       {"problems = [{ examples = [{ out = 1 }] }, 3]", "problem 2: must be a table"},
       {"problems = [{ name = \"a\" }]", "problem 1: needs 'examples' or 'file'"},
       {"problems = [{ examples = [{ out = 1 }], stack = \"Ds\" }]",
-       "problem 1: unknown key 'stack'"},
+       "problem 1: unknown examples option 'stack' (examples, file, train, test, test_file, name)"},
       {"problems = [{ name = \"a\", examples = [{ out = 1 }] }, { name = \"a\", examples = [{ "
        "out = 2 }] }]",
        "two problems are named a"},

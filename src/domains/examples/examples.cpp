@@ -170,60 +170,99 @@ void read_psb1(ProblemOptions& p) {
   if (p.psb_tests) p.split.given = std::move(read[k]);
 }
 
-// Reads the keys of one problem (examples, file, test, test_file, train, and `name` when
-// `named`) from `options` into p; returns false for a key that is none of them.
-bool problem_key(const std::string& key, const nlohmann::json& v, bool named,
-                 const std::string& experiment_dir, std::vector<DataFile>* files,
-                 ProblemOptions& p) {
-  if (key == "examples" || key == "file") {
-    if (p.has_examples) throw Error("examples: give 'examples' or 'file', not both");
-    p.has_examples = true;
-    if (key == "examples") {
-      p.examples = examples_from_json(v);
-    } else if (const std::string name = string_option(v, key);
-               file_kind(key, name) == FileKind::PSB1) {
-      p.psb.insert(p.psb.begin(), {file_text(key, name, experiment_dir, files),
-                                   (fs::path(experiment_dir) / name).string()});
-      p.psb_examples = true;
+// Where one problem's keys are read to: the problem, and the experiment's folder and data files
+// for the files its keys name.
+struct ProblemReading {
+  ProblemOptions& p;
+  const std::string& experiment_dir;
+  std::vector<DataFile>* files;
+};
+
+// examples or file: the problem's examples, given or in a file (PSB1's read with its test_file)
+bool read_examples(const std::string& key, const nlohmann::json& v, ProblemReading& r) {
+  ProblemOptions& p = r.p;
+  if (p.has_examples) throw Error("examples: give 'examples' or 'file', not both");
+  p.has_examples = true;
+  if (key == "examples") {
+    p.examples = examples_from_json(v);
+  } else if (const std::string name = string_option(v, key);
+             file_kind(key, name) == FileKind::PSB1) {
+    p.psb.insert(p.psb.begin(), {file_text(key, name, r.experiment_dir, r.files),
+                                 (fs::path(r.experiment_dir) / name).string()});
+    p.psb_examples = true;
+  } else {
+    p.examples = examples_from_file(key, name, r.experiment_dir, r.files);
+  }
+  return true;
+}
+
+// test or test_file: the held-out examples, never searched, run on the program found
+// (Domain::held_out)
+bool read_test(const std::string& key, const nlohmann::json& v, ProblemReading& r) {
+  ProblemOptions& p = r.p;
+  if (p.split.test != Split::Test::UNSET)
+    throw Error("examples: give 'test' or 'test_file', not both");
+  if (key == "test_file") {
+    p.split.test = Split::Test::GIVEN;
+    const std::string name = string_option(v, key);
+    if (file_kind(key, name) == FileKind::PSB1) {
+      p.psb.push_back({file_text(key, name, r.experiment_dir, r.files),
+                       (fs::path(r.experiment_dir) / name).string()});
+      p.psb_tests = true;
     } else {
-      p.examples = examples_from_file(key, name, experiment_dir, files);
+      p.split.given = examples_from_file(key, name, r.experiment_dir, r.files);
     }
-  } else if (key == "test" || key == "test_file") {
-    // held-out examples: never searched, run on the program found (Domain::held_out)
-    if (p.split.test != Split::Test::UNSET)
-      throw Error("examples: give 'test' or 'test_file', not both");
-    if (key == "test_file") {
-      p.split.test = Split::Test::GIVEN;
-      const std::string name = string_option(v, key);
-      if (file_kind(key, name) == FileKind::PSB1) {
-        p.psb.push_back({file_text(key, name, experiment_dir, files),
-                         (fs::path(experiment_dir) / name).string()});
-        p.psb_tests = true;
-      } else {
-        p.split.given = examples_from_file(key, name, experiment_dir, files);
-      }
-    } else if (v == "rest") {
-      p.split.test = Split::Test::REST;
-    } else if (v.is_number_integer()) {
-      p.split.test = Split::Test::COUNT;
-      p.split.test_count = count_option(v, key, 0);
-    } else if (v.is_array()) {
-      p.split.test = Split::Test::GIVEN;
-      p.split.given = examples_from_json(v);
-    } else {
-      throw Error(
-          "examples option 'test' must be \"rest\", a count, or an array of {in = ..., out = ...}");
-    }
-  } else if (key == "train") {
-    p.split.train = count_option(v, key, 1);
-  } else if (key == "name" && named) {
-    p.name = string_option(v, key);
-    if (p.name.empty() || p.name.size() > 64 || has_control_character(p.name))
-      throw Error("examples: a problem's name must be 1 to 64 printable characters");
+  } else if (v == "rest") {
+    p.split.test = Split::Test::REST;
+  } else if (v.is_number_integer()) {
+    p.split.test = Split::Test::COUNT;
+    p.split.test_count = count_option(v, key, 0);
+  } else if (v.is_array()) {
+    p.split.test = Split::Test::GIVEN;
+    p.split.given = examples_from_json(v);
   } else {
     return false;
   }
   return true;
+}
+
+// The keys of one problem, declared (machine/options.hpp): at the top of an examples table, and
+// in each table of `problems` with its `name` (named).
+std::vector<OptionSpec<ProblemReading>> problem_keys(bool named) {
+  using C = ProblemReading;
+  auto spec = [](const char* name, const char* kind, const char* doc, auto read) {
+    return OptionSpec<C>{name, kind, doc,
+                         [name, read](const nlohmann::json& v, C& r) { return read(name, v, r); }};
+  };
+  std::vector<OptionSpec<C>> keys = {
+      spec("examples", "an array of { in = ..., out = ... }", "the problem's examples",
+           read_examples),
+      spec("file", "a string", "a file of examples (.jsonl, .csv, LODA's bNNNNNN.txt, PSB1's)",
+           read_examples),
+      spec("train", "an integer >= 1", "the first this many examples are searched",
+           [](const std::string& key, const nlohmann::json& v, C& r) {
+             r.p.split.train = count_option(v, key, 1);
+             return true;
+           }),
+      spec("test", "\"rest\", a count, or an array of {in = ..., out = ...}",
+           "the held-out examples", read_test),
+      spec("test_file", "a string", "the held-out examples, in a file", read_test)};
+  if (named)
+    keys.push_back(
+        spec("name", "a string", "the problem's name in the results",
+             [](const std::string& key, const nlohmann::json& v, C& r) {
+               r.p.name = string_option(v, key);
+               if (r.p.name.empty() || r.p.name.size() > 64 || has_control_character(r.p.name))
+                 throw Error("examples: a problem's name must be 1 to 64 printable characters");
+               return true;
+             }));
+  return keys;
+}
+
+const OptionSchema<ProblemReading>& problem_options(bool named) {
+  static const OptionSchema<ProblemReading> top("examples", problem_keys(false));
+  static const OptionSchema<ProblemReading> one("examples", problem_keys(true));
+  return named ? one : top;
 }
 
 // Adds problem p to c: its examples, training ones first, then those held out. `shared` is the
@@ -301,7 +340,8 @@ void add_sequences(ExamplesConfig& c, const std::vector<Sequence>& all,
   }
 }
 
-// The keys of an examples table beside a problem's (problem_key), declared (machine/options.hpp).
+// The keys of an examples table beside a problem's (problem_options), declared
+// (machine/options.hpp).
 struct TopOptions {
   ExamplesConfig* c = nullptr;
   nlohmann::json problems;
@@ -391,7 +431,8 @@ std::shared_ptr<const Domain> Examples::configure(const nlohmann::json& options,
   TopOptions top;
   top.c = &c;
   for (const auto& [key, v] : options.items()) {
-    if (problem_key(key, v, false, experiment_dir, &c.files, one)) continue;
+    ProblemReading reading{one, experiment_dir, &c.files};
+    if (problem_options(false).read_one(key, v, reading)) continue;
     if (!top_options().read_one(key, v, top))
       throw top_options().unknown(key, "examples, file, train, test, test_file");
   }
@@ -420,9 +461,8 @@ std::shared_ptr<const Domain> Examples::configure(const nlohmann::json& options,
       try {
         if (!problems[k].is_object()) throw Error("must be a table");
         ProblemOptions p;
-        for (const auto& [key, v] : problems[k].items())
-          if (!problem_key(key, v, true, experiment_dir, &c.files, p))
-            throw Error("unknown key '" + key + "' (name, examples, file, train, test, test_file)");
+        ProblemReading reading{p, experiment_dir, &c.files};
+        problem_options(true).read(problems[k], reading);
         if (!p.has_examples) throw Error("needs 'examples' or 'file'");
         read_psb1(p);
         add_problem(c, p, one.split, "");
