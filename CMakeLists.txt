@@ -185,7 +185,8 @@ oops_layer(run SOURCES
            # what runs and experiments are read for: programs executed, runs replayed, scorecards
            src/run/analysis/exec.cpp src/run/analysis/replay.cpp src/run/analysis/scorecard.cpp
            # one file a command: what apps/oops/main.cpp dispatches to
-           src/run/commands/exec.cpp src/run/commands/instructions.cpp src/run/commands/run.cpp
+           src/run/commands/exec.cpp src/run/commands/instructions.cpp src/run/commands/options.cpp
+           src/run/commands/run.cpp
            src/run/commands/show.cpp src/run/commands/plot.cpp src/run/commands/report.cpp
            src/run/commands/render.cpp src/run/commands/bench.cpp src/run/commands/sweep.cpp
            src/run/commands/scaling.cpp

@@ -17,7 +17,9 @@ exit status is 1 if there is any (2 if the check itself cannot run). It checks:
   examples/ and .ci/;
 * the tense: no "today", no issue numbers (dated figures go to docs/measurements.md);
 * the layer table of docs/architecture.md: its layers, their folders and what each depends on are
-  CMakeLists.txt's oops_layer calls (the one source: the build enforces them).
+  CMakeLists.txt's oops_layer calls (the one source: the build enforces them);
+* the robot's option table of docs/domains.md ("Your own robot"): its options are the ones the
+  snake domain declares (`oops options snake --json`).
 
 docs/measurements.md is the one place for dated figures: its counts are those of the date and
 commit it names, so only its links and file names are checked. Python 3 standard library only.
@@ -25,6 +27,7 @@ commit it names, so only its links and file names are checked. Python 3 standard
 
 import argparse
 import glob
+import json
 import os
 import re
 import subprocess
@@ -117,6 +120,18 @@ class Truth:
         if not calls:
             return None, f"{path} has no sign(...) calls"
         return sum(int(c) for c in calls), path
+
+    def _snake_options(self):
+        oops = os.path.join(self.build, "oops")
+        try:
+            out = subprocess.run([oops, "options", "snake", "--json"], capture_output=True,
+                                 text=True, cwd=self.root).stdout
+        except OSError as e:
+            return None, f"cannot run {self.show(oops)} ({e})"
+        names = [json.loads(line)["name"] for line in out.splitlines() if line.strip()]
+        if not names:
+            return None, f"`{self.show(oops)} options snake --json` listed no options"
+        return names, f"`{self.show(oops)} options snake`"
 
     def _example_experiments(self):
         return len(glob.glob(os.path.join(self.root, "experiments", "examples-*.toml"))), \
@@ -282,6 +297,34 @@ def check_layer_table(root):
         problem(path, 1, f"the layer table has no row for layer {layer} (CMakeLists.txt)")
 
 
+def check_option_table(root, truth):
+    """The rows of the robot's option table name the options the snake declares, each once."""
+    path = "docs/domains.md"
+    text = read(os.path.join(root, path))
+    start = text.find("## Your own robot")
+    if start < 0:
+        problem(path, 1, 'no section "Your own robot" with the robot\'s option table')
+        return
+    names, line_of = [], {}
+    for n, line in enumerate(text[start:].splitlines(), text[:start].count("\n") + 1):
+        if line.startswith("| option |"):
+            line_of["table"] = n
+        elif "table" in line_of and line.startswith("| `"):
+            for name in re.findall(r"`([A-Za-z_]+)`", line.split("|")[1]):
+                names.append(name)
+                line_of.setdefault(name, n)
+        elif "table" in line_of and not line.startswith("|"):
+            break
+    declared, source = truth.get("snake_options")
+    if declared is None:
+        problem(path, line_of.get("table", 1), f"cannot check the option table: {source}")
+        return
+    for name in sorted(set(declared) - set(names)):
+        problem(path, line_of.get("table", 1), f"option `{name}` ({source}) is not in the table")
+    for name in sorted(set(names) - set(declared)):
+        problem(path, line_of[name], f"option `{name}` is in the table but not in {source}")
+
+
 def main():
     here = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
@@ -302,6 +345,7 @@ def main():
             check_tense(path, text)
         check_names(root, path, text, doc=True)
     check_layer_table(root)
+    check_option_table(root, truth)
     others = 0
     for folder in OTHER_TEXT:
         for dirpath, dirnames, files in os.walk(os.path.join(root, folder)):

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include "domains/registry.hpp"
+
 namespace oops {
 namespace {
 
@@ -78,6 +80,49 @@ TEST(Options, RefusalsNameTheOptionAndItsKind) {
   EXPECT_EQ(refusal(nlohmann::json::array({1})), "toy options must be a table");
   EXPECT_EQ(std::string(schema().unknown("x", "a, b").what()),
             "unknown toy option 'x' (a, b, k, speed, model, exact, mode, steps)");
+}
+
+TEST(Options, DescribedWithTheirDefaults) {
+  const Config defaults;
+  const std::vector<OptionInfo> d = schema().describe(&defaults);
+  ASSERT_EQ(d.size(), 6u);
+  EXPECT_EQ(d[0].name, "k");
+  EXPECT_EQ(d[0].default_value, "1");
+  EXPECT_EQ(d[1].default_value, "0.5");
+  EXPECT_EQ(d[2].default_value, "\"m\"");
+  EXPECT_EQ(d[3].default_value, "false");
+  EXPECT_EQ(d[4].default_value, "");  // 0 is none of the words
+  EXPECT_EQ(d[5].default_value, "5");
+  EXPECT_EQ(schema().describe(nullptr)[0].default_value, "");
+}
+
+// `oops options snake` lists what the snake's configure() reads, with the snake's own defaults;
+// an option it lists is one configure() takes.
+TEST(Options, TheSnakesOptionsAreWhatItsConfigureReads) {
+  const Domain* snake = find_domain("snake");
+  ASSERT_NE(snake, nullptr);
+  const std::vector<OptionInfo> options = snake->options();
+  ASSERT_GE(options.size(), 16u);
+  auto find = [&](const std::string& name) -> const OptionInfo* {
+    for (const OptionInfo& o : options)
+      if (o.name == name) return &o;
+    return nullptr;
+  };
+  ASSERT_NE(find("k"), nullptr);
+  EXPECT_EQ(find("k")->default_value, "100");
+  EXPECT_EQ(find("k")->kind, "an integer in 0..1000000000");
+  EXPECT_EQ(find("goal")->default_value, "\"walk\"");
+  EXPECT_EQ(find("position")->default_value, "{ site = \"nose\" }");
+  EXPECT_EQ(find("tumble")->default_value, "\"hinges\"");
+  for (const OptionInfo& o : options) {
+    if (o.name == "model" || o.name == "mjcf" || o.name == "axis") continue;  // need a model
+    nlohmann::json table = nlohmann::json::object();
+    // the default written back is accepted (custom ones as they are shown are TOML, not JSON)
+    if (o.name == "position" || o.name == "tumble") continue;
+    table[o.name] = nlohmann::json::parse(o.default_value);
+    EXPECT_NO_THROW(snake->configure(table, "")) << o.name << " = " << o.default_value;
+  }
+  EXPECT_TRUE(find_domain("hanoi")->options().empty());
 }
 
 }  // namespace

@@ -185,6 +185,18 @@ Command add_instructions(CLI::App& app) {
   return {c, [a] { return cmd_instructions(a->experiment, a->domain); }};
 }
 
+Command add_options(CLI::App& app) {
+  struct Args {
+    std::string domain;
+    bool json = false;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* c = app.add_subcommand("options", "list the options a domain's [[tasks]] entry takes");
+  c->add_option("domain", a->domain, "a domain's name (snake, robot, examples, ...)")->required();
+  c->add_flag("--json", a->json, "one JSON object per option and line");
+  return {c, [a] { return cmd_options(a->domain, a->json); }};
+}
+
 // What oops run and oops resume share: how the search runs, not what it searches.
 struct SearchFlags {
   size_t max_tasks = 0;
@@ -475,10 +487,10 @@ int run_reporting_errors(const std::function<int()>& command) {
 int main(int argc, char** argv) {
   CLI::App app{"oops: the Optimal Ordered Problem Solver"};
   app.require_subcommand(1);
-  const std::vector<Command> commands = {add_exec(app),   add_instructions(app), add_run(app),
-                                         add_resume(app), add_scaling(app),      add_show(app),
-                                         add_plot(app),   add_report(app),       add_render(app),
-                                         add_bench(app),  add_sweep(app)};
+  const std::vector<Command> commands = {add_exec(app),   add_instructions(app), add_options(app),
+                                         add_run(app),    add_resume(app),       add_scaling(app),
+                                         add_show(app),   add_plot(app),         add_report(app),
+                                         add_render(app), add_bench(app),        add_sweep(app)};
   if (const std::optional<int> ended = parse(app, argc, argv)) return *ended;
   for (const Command& c : commands)
     if (c.cli->parsed()) return run_reporting_errors(c.run);

@@ -12,6 +12,7 @@
 
 #include "lang/language.hpp"
 #include "machine/interpreter.hpp"
+#include "machine/options.hpp"
 #include "machine/tape.hpp"
 
 namespace oops {
@@ -44,6 +45,9 @@ class Domain {
   // folder ("" is the current one). The default accepts no options.
   virtual std::shared_ptr<const Domain> configure(const nlohmann::json& options,
                                                   const std::string& experiment_dir) const;
+  // The options configure() reads (OptionSchema::describe: `oops options DOMAIN`), with this
+  // domain's values as their defaults where it has them.
+  virtual std::vector<OptionInfo> options() const { return {}; }
   // The files configure() read, which a run directory keeps (DataFile).
   virtual std::vector<DataFile> data_files() const { return {}; }
   // Throws Error if some instance cannot be set up within these capacities (e.g. more inputs

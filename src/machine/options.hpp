@@ -16,6 +16,12 @@
 
 namespace oops {
 
+// An option as `oops options DOMAIN` lists it.
+struct OptionInfo {
+  std::string name, kind, doc;
+  std::string default_value;  // as it would be written in the table ("" if none is shown)
+};
+
 template <class C>
 struct OptionSpec {
   std::string name;
@@ -23,6 +29,8 @@ struct OptionSpec {
   std::string doc;   // what it means
   // Reads a value that has the option's JSON type into c; returns false if it is not of its kind.
   std::function<bool(const nlohmann::json& v, C& c)> read;
+  // The option's value in c, as TOML would write it (none: not shown).
+  std::function<std::string(C c)> show = nullptr;
 };
 
 template <class C>
@@ -54,6 +62,13 @@ class OptionSchema {
     return Error("unknown " + domain_ + " option '" + key + "' (" + names + ")");
   }
   const std::vector<OptionSpec<C>>& options() const { return options_; }
+  // The options, each with its value in `defaults` (none shown if null).
+  std::vector<OptionInfo> describe(const C* defaults) const {
+    std::vector<OptionInfo> out;
+    for (const OptionSpec<C>& o : options_)
+      out.push_back({o.name, o.kind, o.doc, defaults && o.show ? o.show(*defaults) : ""});
+    return out;
+  }
 
  private:
   std::string domain_;
@@ -66,42 +81,50 @@ template <class C, class Field>
 OptionSpec<C> integer_option(std::string name, int64_t lo, int64_t hi, Field field,
                              std::string doc) {
   return {std::move(name), "an integer in " + std::to_string(lo) + ".." + std::to_string(hi),
-          std::move(doc), [=](const nlohmann::json& v, C& c) {
+          std::move(doc),
+          [=](const nlohmann::json& v, C& c) {
             if (!v.is_number_integer() || v.get<int64_t>() < lo || v.get<int64_t>() > hi)
               return false;
             auto& out = field(c);
             out = static_cast<std::remove_reference_t<decltype(out)>>(v.get<int64_t>());
             return true;
-          }};
+          },
+          [=](C c) { return std::to_string(field(c)); }};
 }
 
 // A number with `valid` its range (NaN is refused by every range), `range` what the error says.
 template <class C, class Field, class Valid>
 OptionSpec<C> number_option(std::string name, std::string range, Valid valid, Field field,
                             std::string doc) {
-  return {std::move(name), "a number " + range, std::move(doc), [=](const nlohmann::json& v, C& c) {
+  return {std::move(name), "a number " + range, std::move(doc),
+          [=](const nlohmann::json& v, C& c) {
             if (!v.is_number() || !valid(v.get<double>())) return false;
             field(c) = v.get<double>();
             return true;
-          }};
+          },
+          [=](C c) { return nlohmann::json(field(c)).dump(); }};
 }
 
 template <class C, class Field>
 OptionSpec<C> text_option(std::string name, Field field, std::string doc) {
-  return {std::move(name), "a string", std::move(doc), [=](const nlohmann::json& v, C& c) {
+  return {std::move(name), "a string", std::move(doc),
+          [=](const nlohmann::json& v, C& c) {
             if (!v.is_string()) return false;
             field(c) = v.get<std::string>();
             return true;
-          }};
+          },
+          [=](C c) { return nlohmann::json(field(c)).dump(); }};
 }
 
 template <class C, class Field>
 OptionSpec<C> flag_option(std::string name, Field field, std::string doc) {
-  return {std::move(name), "true or false", std::move(doc), [=](const nlohmann::json& v, C& c) {
+  return {std::move(name), "true or false", std::move(doc),
+          [=](const nlohmann::json& v, C& c) {
             if (!v.is_boolean()) return false;
             field(c) = v.get<bool>();
             return true;
-          }};
+          },
+          [=](C c) { return std::string(field(c) ? "true" : "false"); }};
 }
 
 // One of a few words, each standing for a value.
@@ -114,7 +137,8 @@ OptionSpec<C> choice_option(std::string name, std::vector<std::pair<std::string,
              : k + 1 == choices.size() ? " or "
                                        : ", ") +
             ("\"" + choices[k].first) + "\"";
-  return {std::move(name), kind, std::move(doc), [=](const nlohmann::json& v, C& c) {
+  return {std::move(name), kind, std::move(doc),
+          [=](const nlohmann::json& v, C& c) {
             if (!v.is_string()) return false;
             for (const auto& [word, value] : choices)
               if (v.get<std::string>() == word) {
@@ -122,6 +146,11 @@ OptionSpec<C> choice_option(std::string name, std::vector<std::pair<std::string,
                 return true;
               }
             return false;
+          },
+          [=](C c) {  // a copy: `field` gives a place to write to
+            for (const auto& [word, value] : choices)
+              if (field(c) == value) return "\"" + word + "\"";
+            return std::string();
           }};
 }
 

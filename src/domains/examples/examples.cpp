@@ -419,6 +419,12 @@ const Examples& Examples::instance() {
   return e;
 }
 
+std::vector<OptionInfo> Examples::options() const {
+  std::vector<OptionInfo> all = problem_options(true).describe(nullptr);
+  for (OptionInfo& o : top_options().describe(nullptr)) all.push_back(std::move(o));
+  return all;
+}
+
 std::shared_ptr<const Domain> Examples::configure(const nlohmann::json& options,
                                                   const std::string& experiment_dir) const {
   if (options.is_null() || options.empty())

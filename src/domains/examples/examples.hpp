@@ -49,6 +49,7 @@ class Examples final : public Domain {
   std::shared_ptr<const Domain> configure(const nlohmann::json& options,
                                           const std::string& experiment_dir) const override;
   std::vector<DataFile> data_files() const override { return config_.files; }
+  std::vector<OptionInfo> options() const override;
   void check_limits(const Limits& limits) const override;
   void check_instance(int64_t n) const override;
   std::vector<int64_t> tapes(int64_t n) const override;

@@ -180,20 +180,35 @@ const OptionSchema<SnakeConfig>& snake_options() {
       "snake",
       {text_option<C>(
            "model", [](C & c) -> auto& { return c.model; },
-           "the robot's MJCF file: a name in models/ or a path [snake3]"),
-       {"position", "{ site = \"NAME\" } or { body = \"NAME\" }",
-        "the point whose travel counts [site nose]",
-        [](const nlohmann::json& v, C& c) { return parse_position(v, c.parts), true; }},
+           "the robot's MJCF file: a name in models/ or a path"),
+       {"position", "{ site = \"NAME\" } or { body = \"NAME\" }", "the point whose travel counts",
+        [](const nlohmann::json& v, C& c) { return parse_position(v, c.parts), true; },
+        [](C c) {
+          return std::string("{ ") + (c.parts.position_is_site ? "site" : "body") + " = \"" +
+                 c.parts.position + "\" }";
+        }},
        choice_option<C, Goal>(
            "goal", {{"walk", Goal::WALK}, {"along", Goal::ALONG}, {"height", Goal::HEIGHT}},
            [](C & c) -> auto& { return c.goal; },
            "what counts: the distance walked on the ground, the advance along `axis`, or the "
-           "height of the jump [walk]"),
-       {"axis", "three numbers, not all zero", "the direction of goal = \"along\" [1, 0, 0]",
-        [](const nlohmann::json& v, C& c) { return c.axis = parse_axis(v), true; }},
+           "height of the jump"),
+       {"axis", "three numbers, not all zero", "the direction of goal = \"along\"",
+        [](const nlohmann::json& v, C& c) { return c.axis = parse_axis(v), true; },
+        [](C c) { return nlohmann::json(c.axis).dump(); }},
        {"tumble", "\"hinges\", \"none\" or { body = \"NAME\" }",
-        "what makes a hold stop as a tumble [hinges]",
-        [](const nlohmann::json& v, C& c) { return parse_tumble(v, c), true; }},
+        "what makes a hold stop as a tumble",
+        [](const nlohmann::json& v, C& c) { return parse_tumble(v, c), true; },
+        [](C c) {
+          switch (c.physics.tumble) {
+            case snake::Tumble::HINGES:
+              return std::string("\"hinges\"");
+            case snake::Tumble::NONE:
+              return std::string("\"none\"");
+            case snake::Tumble::BODY:
+              break;
+          }
+          return "{ body = \"" + c.parts.tumble_body + "\" }";
+        }},
        number_option<C>(
            "tilt_deg", "in (0, 90]", [](double x) { return x > 0 && x <= 90; },
            [](C & c) -> auto& { return c.physics.tilt_deg; }, "the tumble angle"),
@@ -209,23 +224,23 @@ const OptionSchema<SnakeConfig>& snake_options() {
            "the physics steps a hold may take at most"),
        integer_option<C>(
            "k", 0, 1000000000, [](C & c) -> auto& { return c.k; },
-           "interpreter steps a physics step counts as [100]"),
+           "interpreter steps a physics step counts as"),
        integer_option<C>(
            "V", 1, 1000000000, [](C & c) -> auto& { return c.V; },
-           "how many times faster than that the search acts as if the simulation ran [10000]"),
+           "how many times faster than that the search acts as if the simulation ran"),
        number_option<C>(
            "stop_m", "greater than 0", positive, [](C & c) -> auto& { return c.stop_m; },
-           "no further task once a solution went this far [100]"),
+           "no further task once a solution went this far"),
        number_option<C>(
            "growth", "in [1, 1000]", [](double x) { return x >= 1 && x <= 1000; },
            [](C & c) -> auto& { return c.growth; },
-           "the next task requires growth * (margin_m + best distance) [2]"),
+           "the next task requires growth * (margin_m + best distance)"),
        number_option<C>(
            "margin_m", "in (0, 10^6]", [](double x) { return x > 0 && x <= 1e6; },
-           [](C & c) -> auto& { return c.margin_m; }, "[1]"),
+           [](C & c) -> auto& { return c.margin_m; }, "the margin of growth (m)"),
        integer_option<C>(
            "memo", 0, 100000000, [](C & c) -> auto& { return c.memo; },
-           "entries of the cache of simulations (0: none); wall time only [400000]"),
+           "entries of the cache of simulations (0: none); wall time only"),
        {"mjcf", "a table of MJCF attributes",
         "attributes of the model's MJCF set before it loads (docs/domains.md)",
         [](const nlohmann::json& v, C& c) { return c.mjcf = snake::parse_mjcf_edits(v), true; }}});
@@ -331,6 +346,8 @@ std::shared_ptr<const Domain> Snake::configure(const nlohmann::json& options,
     throw Error("snake option 'axis' is for goal = \"along\" only");
   return std::make_shared<Snake>(c, true, name_);
 }
+
+std::vector<OptionInfo> Snake::options() const { return snake_options().describe(&cfg_); }
 
 // The registered domain's instructions are the default snake's (2 actuators: it loads no model); a
 // configured one's have its robot's actuators (`oops instructions` shows them).

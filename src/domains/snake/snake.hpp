@@ -71,6 +71,7 @@ class Snake final : public Domain, public render::Drawable {
   ~Snake() override;
 
   std::string name() const override { return name_; }
+  std::vector<OptionInfo> options() const override;
   std::shared_ptr<const Domain> configure(const nlohmann::json& options,
                                           const std::string& experiment_dir) const override;
   std::vector<DomainInstruction> instructions() const override;

@@ -37,6 +37,9 @@ std::vector<InstructionRow> instruction_rows(const Experiment& x, size_t family)
 // `oops instructions`: the opcode table of an experiment, with the initial probabilities of a
 // family's tasks.
 int cmd_instructions(const std::string& experiment, const std::string& domain);
+// `oops options`: the options a domain's [[tasks]] entry takes (Domain::options), each with its
+// default, what it means and what it must be; one JSON object a line with `json`.
+int cmd_options(const std::string& domain, bool json);
 // `oops run` (LSEARCH instead of OOPS with `lsearch`) and `oops resume`: 128 + the signal that
 // stopped the run, as a shell reports a command it stopped, else 0.
 int cmd_run(const std::string& experiment, bool lsearch, const RunOptions& opt);
