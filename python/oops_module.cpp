@@ -671,6 +671,20 @@ PYBIND11_MODULE(_oops, m) {
       .def("set_cell", &ExecView::set_cell)
       .def("halt", &ExecView::halt);
   m.def("register_domain", &register_python_domain);
+  m.def("domain_options", [](const std::string& name) {
+    const Domain* d = find_domain(name);
+    if (!d) throw Error("no domain called '" + name + "'");
+    std::vector<py::dict> out;
+    for (const OptionInfo& o : d->options()) {
+      py::dict row;
+      row["name"] = o.name;
+      row["kind"] = o.kind;
+      row["default"] = o.default_value;
+      row["doc"] = o.doc;
+      out.push_back(row);
+    }
+    return out;
+  });
   m.def("domain_names", [] {
     std::vector<std::string> names;
     for (const Domain* d : domains()) names.push_back(d->name());

@@ -49,7 +49,7 @@ cells, cell(i), budget_left(); halt(why) (before any charge), charge(cost) -> bo
 set_ds(k, v), set_dp(d), set_cell(i, v). Valid only during the call."""
 
 __all__ = ["Error", "Experiment", "Run", "Tape", "Exec", "run", "resume", "load", "exec", "instructions",
-           "register_domain", "domains"]
+           "register_domain", "domains", "options"]
 
 
 class Experiment:
@@ -296,5 +296,12 @@ def register_domain(domain: Any, name: Optional[str] = None) -> None:
 def domains() -> List[str]:
     """The names of the registered domains: the built-in ones, then those of register_domain."""
     return _oops.domain_names()
+
+
+def options(domain: str) -> List[Dict[str, str]]:
+    """The options of ``oops options DOMAIN``: one dict per option a [[tasks]] entry of the domain
+    takes (name, kind: what it must be, default: as TOML writes it or "", doc)."""
+    _require("options", "domain", domain, str, "a str")
+    return _oops.domain_options(domain)
 
 del annotations  # bound by the __future__ import; not part of the API

@@ -268,3 +268,13 @@ def test_the_namespace_is_the_api():
     assert public == sorted(oops.__all__)
     for name in oops.__all__:
         assert getattr(oops, name).__doc__, name
+
+
+def test_a_domains_options_are_those_of_oops_options():
+    options = {o["name"]: o for o in oops.options("snake")}
+    assert options["k"]["default"] == "100"
+    assert options["k"]["kind"] == "an integer in 0..1000000000"
+    assert options["goal"]["default"] == '"walk"'
+    assert oops.options("hanoi") == []
+    with pytest.raises(oops.Error, match="no domain called 'nope'"):
+        oops.options("nope")
