@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <map>
+
 #include "domains/registry.hpp"
 
 namespace oops {
@@ -123,6 +125,20 @@ TEST(Options, TheSnakesOptionsAreWhatItsConfigureReads) {
     EXPECT_NO_THROW(snake->configure(table, "")) << o.name << " = " << o.default_value;
   }
   EXPECT_TRUE(find_domain("hanoi")->options().empty());
+}
+
+// The examples domain lists the keys of its table's top level, with its defaults where it has them;
+// `name` belongs to a table of `problems` and is not among them.
+TEST(Options, TheExamplesOptionsAreItsTopLevelKeys) {
+  const std::vector<OptionInfo> options = find_domain("examples")->options();
+  std::map<std::string, std::string> defaults;
+  for (const OptionInfo& o : options) defaults[o.name] = o.default_value;
+  EXPECT_EQ(defaults.count("name"), 0u);
+  EXPECT_EQ(defaults.count("problems_file"), 1u);
+  EXPECT_EQ(defaults["stack"], "\"ds\"");
+  EXPECT_EQ(defaults["exact_stack"], "false");
+  EXPECT_EQ(defaults["goal_at"], "\"end\"");
+  EXPECT_EQ(defaults["offset"], "0");
 }
 
 }  // namespace

@@ -1,8 +1,8 @@
 // A domain's options (the `options` table of an experiment's [[tasks]] entry), declared once:
 // each option's name, the kind of value it takes, what it means, and where it goes in the
 // domain's configuration C. One reader checks a table against the declarations (docs/domains.md,
-// "Options"), so every domain refuses an unknown name with the list of known ones and a bad value
-// with the option's name and the kind it must be, in the same words.
+// the contract's `configure` and `options`), so every domain refuses an unknown name with the list
+// of known ones and a bad value with the option's name and the kind it must be, in the same words.
 #pragma once
 
 #include <cstdint>
@@ -61,7 +61,6 @@ class OptionSchema {
     for (const OptionSpec<C>& o : options_) names += (names.empty() ? "" : ", ") + o.name;
     return Error("unknown " + domain_ + " option '" + key + "' (" + names + ")");
   }
-  const std::vector<OptionSpec<C>>& options() const { return options_; }
   // The options, each with its value in `defaults` (none shown if null).
   std::vector<OptionInfo> describe(const C* defaults) const {
     std::vector<OptionInfo> out;

@@ -57,11 +57,6 @@ struct ExamplesGoal {
   }
 };
 
-bool flag(const nlohmann::json& v, const std::string& key) {
-  if (!v.is_boolean()) throw Error("examples option '" + key + "' must be true or false");
-  return v.get<bool>();
-}
-
 int64_t count_option(const nlohmann::json& v, const std::string& key, int64_t least) {
   if (!v.is_number_integer() || v.get<int64_t>() < least)
     throw Error("examples option '" + key + "' must be an integer >= " + std::to_string(least));
@@ -356,7 +351,8 @@ const OptionSchema<TopOptions>& top_options() {
   using C = TopOptions;
   static const OptionSchema<C> schema(
       "examples",
-      {{"problems", "an array of tables, one per problem", "several problems, each its own task",
+      {{"problems", "an array of tables, one per problem",
+        "several problems, each its own task: a table of the keys above and a name",
         [](const nlohmann::json& v, C& t) {
           if (!v.is_array() || v.empty()) return false;
           t.problems = v;
@@ -374,11 +370,12 @@ const OptionSchema<TopOptions>& top_options() {
           for (const nlohmann::json& a : v) t.sequences.push_back(string_option(a, "sequences"));
           return true;
         }},
-       {"offset", "an integer", "the index of every sequence's first term [0]",
+       {"offset", "an integer", "the index of every sequence's first term",
         [](const nlohmann::json& v, C& t) {
           t.offset = offset_option(v, "offset");
           return t.offset_given = true;
-        }},
+        },
+        [](C t) { return std::to_string(t.offset); }},
        {"offsets", "a table of A-number = offset", "the sequences' own offsets",
         [](const nlohmann::json& v, C& t) {
           if (!v.is_object()) return false;
@@ -387,10 +384,10 @@ const OptionSchema<TopOptions>& top_options() {
         }},
        choice_option<C, bool>(
            "stack", {{"ds", false}, {"Ds", true}}, [](C & t) -> auto& { return t.c->on_Ds; },
-           "where the inputs and the output are [ds]"),
+           "where the inputs and the output are"),
        flag_option<C>(
            "exact_stack", [](C & t) -> auto& { return t.c->exact_stack; },
-           "the output must be all that is on the stack [false]"),
+           "the output must be all that is on the stack"),
        choice_option<C, GoalTiming>(
            "goal_at",
            {{"end", GoalTiming::AT_END},
@@ -420,8 +417,12 @@ const Examples& Examples::instance() {
 }
 
 std::vector<OptionInfo> Examples::options() const {
-  std::vector<OptionInfo> all = problem_options(true).describe(nullptr);
-  for (OptionInfo& o : top_options().describe(nullptr)) all.push_back(std::move(o));
+  // the keys of one problem as the top of the table takes them (`name` goes in `problems` only)
+  std::vector<OptionInfo> all = problem_options(false).describe(nullptr);
+  ExamplesConfig defaults;
+  TopOptions top;
+  top.c = &defaults;
+  for (OptionInfo& o : top_options().describe(&top)) all.push_back(std::move(o));
   return all;
 }
 

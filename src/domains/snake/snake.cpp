@@ -172,7 +172,7 @@ snake::Vec3 parse_axis(const nlohmann::json& v) {
   return a;
 }
 
-// The snake's options, declared (machine/options.hpp; docs/domains.md, "The snake's options").
+// The snake's options, declared (machine/options.hpp; docs/domains.md, "Your own robot").
 const OptionSchema<SnakeConfig>& snake_options() {
   using C = SnakeConfig;
   auto positive = [](double x) { return x > 0; };
