@@ -99,7 +99,7 @@ void check_experiment(const char* experiment, const char* solver_1, int programs
     }
     std::vector<size_t> ring(n_tapes);
     for (size_t k = 0; k < n_tapes; ++k) ring[k] = k;
-    const Runner runner = ring_runner(a.tapes.data(), ring.data(), ring.size());
+    const Runner runner = ring_runner(m.lang, a.tapes.data(), ring.data(), ring.size());
     mixed += path == 3 && n_tapes > 1;
 
     a.log.next_epoch();

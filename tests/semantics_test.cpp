@@ -197,6 +197,37 @@ TEST(Semantics, GoalTestsChargedOrFree) {
   EXPECT_EQ(charged.t, 2 + 1 + 2);  // the tests read 1 cell of Ds, then 2
 }
 
+// Hanoi's loop folds its goal test's constant cost into each instruction's charge; under free
+// goal tests run() takes the loop that charges none.
+TEST(Semantics, HanoiGoalTestsChargedOrFree) {
+  Semantics free_tests;
+  free_tests.free_goal_tests = true;
+  const std::string swap_twice_then_move = "xSA xSA mvdsk";  // one disk: S -> D solves it
+  const Outcome charged = run_with(Semantics{}, swap_twice_then_move, {}, &Hanoi::instance(), 1);
+  const Outcome free = run_with(free_tests, swap_twice_then_move, {}, &Hanoi::instance(), 1);
+  ASSERT_EQ(charged.stop, Stop::SOLVED);
+  ASSERT_EQ(free.stop, Stop::SOLVED);
+  EXPECT_EQ(free.t, 3);
+  EXPECT_EQ(charged.t, 3 + 3);
+}
+
+// The folded charge: an instruction that fits while the goal test after it does not runs, and the
+// run ends there, interrupted; the next run tests the goal after its first instruction.
+TEST(Semantics, HanoiGoalTestThatDoesNotFitEndsTheRunAfterItsInstruction) {
+  Rig r(language_with(Semantics{}), "xSA xSA mvdsk xSA xSA", &Hanoi::instance(), 1);
+  RunResult res = r.run(5);  // xSA, test, xSA, test, mvdsk: its test would be the 6th unit
+  EXPECT_EQ(res.stop, Stop::INTERRUPT);
+  EXPECT_EQ(r.t, 5);
+  EXPECT_EQ(r.steps, 3u);
+  res = r.run(5);
+  EXPECT_EQ(res.stop, Stop::INTERRUPT) << "no time for the next instruction";
+  EXPECT_EQ(r.steps, 3u);
+  res = r.run(100);
+  EXPECT_EQ(res.stop, Stop::SOLVED) << "solved by mvdsk, tested after the next xSA";
+  EXPECT_EQ(r.t, 5 + 2);
+  EXPECT_EQ(r.steps, 4u);
+}
+
 TEST(Semantics, FirstTaskFreshOrBothHalves) {
   const std::string toy =
       "name = \"toy\"\n[language]\ninstructions = [\"1toD\", \"2toD\"]\n"

@@ -176,6 +176,7 @@ Language::Language(const std::vector<std::string>& names, const std::map<std::st
   for (const TokenInfo& e : tokens_) {
     ops_.push_back(e.op);
     quoted_ops_.push_back(e.op == Op::NONE || e.op == Op::QOT ? e.op : Op::QUOTED);
+    domain_handlers_.push_back(e.op == Op::DOMAIN ? domain_ops_[e.aux].handler : nullptr);
   }
 
   // declared programs are written consecutively from address 1 (docs/semantics.md, "Declared

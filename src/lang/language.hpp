@@ -146,6 +146,9 @@ class Language {
 
   const std::vector<DeclaredProgram>& declared() const { return declared_; }
   const std::vector<DomainInstruction>& domain_ops() const { return domain_ops_; }
+  // The handler of every token number that is a domain instruction (nullptr for the others): the
+  // interpreter's one load from token to handler.
+  const DomainHandler* domain_handlers() const { return domain_handlers_.data(); }
 
   // Program text <-> tokens. Parsing throws Error naming the unknown word.
   std::vector<Token> parse(std::string_view text) const;
@@ -158,8 +161,9 @@ class Language {
   std::vector<Op> quoted_ops_;
   std::vector<DeclaredProgram> declared_;
   std::vector<DomainInstruction> domain_ops_;
-  std::map<std::string, Token> by_name_;  // lower-case names
-  std::vector<Token> op_token_;           // Op -> token (0 if the experiment does not use it)
+  std::vector<DomainHandler> domain_handlers_;  // index = token number
+  std::map<std::string, Token> by_name_;        // lower-case names
+  std::vector<Token> op_token_;                 // Op -> token (0 if the experiment does not use it)
   int n_tokens_ = 0;
   Semantics semantics_;
 };

@@ -16,6 +16,8 @@ namespace oops {
 // stop: whatever it does then is discarded with the rest of the stopped phase.
 inline thread_local const std::atomic<bool>* t_search_stop = nullptr;
 
+// Exec's accessors are inlined even into the interpreter loop, which inlines a domain's hot
+// instructions (InlinedInstructions): each is a load or a logged store.
 class Exec {
  public:
   Exec(const Model& m, Tape& tp, UndoLog& undo, Time& time, Time budget_end)
@@ -35,25 +37,25 @@ class Exec {
   Time limit;
   const char* reason = nullptr;  // why the instruction halted
 
-  Value dp() const { return cells_[Tape::DP].v; }
-  Value ds(int64_t k) const { return ds_[k].v; }
-  void set_ds(int64_t k, Value v) { log.set(ds_[k], v); }
-  void set_dp(Value v) { log.set(cells_[Tape::DP], v); }
-  Value dom(int64_t k) const { return dom_[k].v; }
-  void set_dom(int64_t k, Value v) { log.set(dom_[k], v); }
+  [[gnu::always_inline]] Value dp() const { return cells_[Tape::DP].v; }
+  [[gnu::always_inline]] Value ds(int64_t k) const { return ds_[k].v; }
+  [[gnu::always_inline]] void set_ds(int64_t k, Value v) { log.set(ds_[k], v); }
+  [[gnu::always_inline]] void set_dp(Value v) { log.set(cells_[Tape::DP], v); }
+  [[gnu::always_inline]] Value dom(int64_t k) const { return dom_[k].v; }
+  [[gnu::always_inline]] void set_dom(int64_t k, Value v) { log.set(dom_[k], v); }
   Value base() const { return tape.base(); }
   // Pre-charges c units: false (and nothing charged) if that would exceed the prefix's budget.
-  bool charge(Time c) {
+  [[gnu::always_inline]] bool charge(Time c) {
     if (c > limit - t) return false;
     t += c;
     return true;
   }
-  Time budget_left() const { return limit - t; }
+  [[gnu::always_inline]] Time budget_left() const { return limit - t; }
   // Whether the search this runs in has been told to stop (t_search_stop).
   bool stop_requested() const {
     return t_search_stop && t_search_stop->load(std::memory_order_relaxed);
   }
-  Flow halt(const char* why) {
+  [[gnu::always_inline]] Flow halt(const char* why) {
     reason = why;
     return Flow::HALT;
   }

@@ -62,13 +62,20 @@ struct NoGoal {
   GoalTest operator()(const Tape&) const { return {false, 0}; }
 };
 
+// The domain's own loop, or the one that calls solved(): for a domain without one, and for one
+// whose loop charges goal tests under semantics that make them free.
+const Runners& domain_loop(const Language& lang, const Domain& d) {
+  const Runners& own = d.runners();
+  if (!own.untraced || (own.charges_goal_tests && lang.semantics().free_goal_tests))
+    return run_loop<VirtualGoal>;
+  return own;
+}
+
 }  // namespace
 
 RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time limit,
               int64_t max_steps, uint64_t& steps, TraceSink* trace) {
-  const Runners& r = !tp.domain                      ? run_loop<NoGoal>
-                     : tp.domain->runners().untraced ? tp.domain->runners()
-                                                     : run_loop<VirtualGoal>;
+  const Runners& r = !tp.domain ? run_loop<NoGoal> : domain_loop(m.lang, *tp.domain);
   Tape* const tapes[] = {&tp};
   const size_t ring[] = {0};
   size_t pos = 0;
@@ -76,11 +83,9 @@ RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time lim
                                          steps, trace);
 }
 
-Runner ring_runner(Tape* const* tapes, const size_t* ring, size_t n) {
-  auto own = [](const Domain* d) {
-    return !d                  ? run_loop<NoGoal>.ring
-           : d->runners().ring ? d->runners().ring
-                               : run_loop<VirtualGoal>.ring;
+Runner ring_runner(const Language& lang, Tape* const* tapes, const size_t* ring, size_t n) {
+  auto own = [&](const Domain* d) {
+    return !d ? run_loop<NoGoal>.ring : domain_loop(lang, *d).ring;
   };
   const Runner r = own(n > 0 ? tapes[ring[0]]->domain : nullptr);
   for (size_t k = 1; k < n; ++k)

@@ -48,10 +48,13 @@ using Runner = RunResult (*)(const Model& m, Addr qp, UndoLog& log, Time& t, Tim
 // The loop compiled for one goal test: `untraced` and `traced` run a ring of one (run()), the
 // first with trace == nullptr (so that it tests for none, per step or per call), the second
 // reporting every step; `ring` runs rings of any size, untraced (Try).
+// A loop whose goal test has a constant cost folds it into the instructions' charges
+// (charges_goal_tests): run() and ring_runner() use it only where goal tests are charged.
 struct Runners {
   Runner untraced = nullptr;
   Runner traced = nullptr;
   Runner ring = nullptr;
+  bool charges_goal_tests = false;
 };
 
 // Runs tape `tp` on code q[1..qp] (and code on its ds) for at most max_steps instructions.
@@ -63,6 +66,6 @@ RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time lim
 // The ring Runner for the ring tapes[ring[0..n-1]] and for every ring of some of its tapes: the
 // loop with the goal test compiled for their domain if they share one, else one that asks each
 // tape's domain.
-Runner ring_runner(Tape* const* tapes, const size_t* ring, size_t n);
+Runner ring_runner(const Language& lang, Tape* const* tapes, const size_t* ring, size_t n);
 
 }  // namespace oops

@@ -42,11 +42,28 @@ struct GoalTest {
 // A goal may also declare
 //   static constexpr Time domain_cells_cost;   // its test reads the domain's cells and nothing
 //                                              // else, and always costs this much
-// Only domain instructions write those cells (no case of the loop does), so in run()'s loop such
-// a test is evaluated after the first instruction and after each domain instruction, and only
-// charged after the others: it could not hold there unless it held, and ended the run, before.
-// (Try's ring loop runs a few instructions an entry, where the flag would cost more than it saves:
-// measured with callgrind on hanoi-ring-34.)
+// Its cost is charged with the instruction before it (one compare for both). Only domain
+// instructions write those cells (no case of the loop does), so in run()'s loop such a test is
+// evaluated after the first instruction and after each domain instruction only: it could not hold
+// after the others unless it held, and ended the run, before. (Try's ring loop, a few
+// instructions an entry, evaluates it after every instruction.)
+// A goal may name the domain's hot instructions, compiled into the loop (a direct call the
+// compiler inlines, where the others go through the handler's pointer):
+//   using inlined_instructions = InlinedInstructions<handler, ...>;
+template <DomainHandler... H>
+struct InlinedInstructions {
+  [[gnu::always_inline]] static Flow call(DomainHandler h, Exec& x) {
+    Flow f = Flow::CONTINUE;
+    if (((h == H && (f = H(x), true)) || ...)) return f;
+    return h(x);
+  }
+};
+template <class Goal>
+[[gnu::always_inline]] inline Flow call_domain_instruction(DomainHandler h, Exec& x) {
+  if constexpr (requires { typename Goal::inlined_instructions; })
+    return Goal::inlined_instructions::call(h, x);
+  return h(x);
+}
 template <class Goal>
 constexpr bool may_test_at_end() {
   return requires(const Goal& g) { g.at_end; };
@@ -188,21 +205,32 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
   const Language& lang = m.lang;
   const Token* const code = m.code.data();
   const Op* const ops = lang.ops();
+  const DomainHandler* const domain_handlers = lang.domain_handlers();
   const uint64_t max_token = static_cast<uint64_t>(lang.max_token());
 
   // The loop's label, macros and case lists are laid out by hand (clang-format would run the
   // token-pasting case lists together).
   // clang-format off
-  // The time left instead of t (one compare per charge), shared by the ring's tapes, and the
-  // instructions of earlier turns; both are written back to t and steps on every exit.
-  Time left = limit - t;
+  // The readings and tables that are the same for every tape, read once a call.
+  const bool free_goal_tests = lang.semantics().free_goal_tests;
+  // A goal test of constant cost (reads_domain_cells_only) is charged together with the
+  // instruction before it: one compare in CHARGE covers both. An instruction that fits but whose
+  // test does not runs, and the run ends after it (held_stop below).
+  constexpr bool kFoldedGoal = Goal::present && reads_domain_cells_only<Goal>();
+  constexpr Time reserve = [] {
+    if constexpr (kFoldedGoal) return Goal::domain_cells_cost;
+    return Time{0};
+  }();
+  // (run() and ring_runner() give this loop only tapes whose goal tests are charged: Runners)
+  assert(!kFoldedGoal || !free_goal_tests);
+  // The time left instead of t (one compare per charge), less the reserve for the next goal
+  // test, shared by the ring's tapes, and the instructions of earlier turns; both are written
+  // back to t and steps on every exit.
+  Time left = limit - t - reserve;
   [[maybe_unused]] uint64_t executed = 0;
   const int64_t turn_steps = n > 1 ? 1 : max_steps;
   size_t at = kRing ? pos : 0;  // the ring position whose turn it is (a local: pos may alias a cell)
   RunResult res{Stop::STEPS};
-
-  // The readings and tables that are the same for every tape, read once a call.
-  const bool free_goal_tests = lang.semantics().free_goal_tests;
   // jmp1 and pip targets: any code address, or only the program under test's (docs/fidelity.md)
   const Addr lowest_target = lang.semantics().jumps_own_program ? m.running_start : 1;
   // oldq_end = "returns": a frame that oldq called returns past its program's frozen end
@@ -221,7 +249,7 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
   // (a tape whose goal is tested at the end is tested before its request: its fetch finds it)
   if (kRing && n > 1 && cs[3 * c[Tape::CP].v].v == qp + 1 &&
       !(may_test_at_end<Goal>() && tp.domain && tp.domain->goal_timing() == GoalTiming::AT_END)) {
-    t = limit - left;
+    t = limit - (left + reserve);
     steps += executed;
     pos = at;
     return {Stop::REQUEST, nullptr};
@@ -230,7 +258,6 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
   const int64_t ds_cap = tp.limits().ds, cs_cap = tp.limits().cs;
   const int64_t fns0 = tp.fns0();  // function k: code, in, out at c[fns0 + 3k ..]
   const Goal goal(tp);
-  [[maybe_unused]] bool goal_stale = true;  // reads_domain_cells_only: the cells may have changed
   const bool at_end = [&] {
     if constexpr (may_test_at_end<Goal>()) return goal.at_end;
     return false;
@@ -240,6 +267,10 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
   // past which the frame returns as if a ret stood there. Set wherever cp changes.
   Addr fetch_end = qp;
   int64_t steps_left = turn_steps;
+  // A stop decided during an instruction that takes effect once it is done (kFoldedGoal): the
+  // loop ends after it (steps_left = 0), the steps it still had held in held_steps.
+  [[maybe_unused]] Stop held_stop = Stop::STEPS;
+  [[maybe_unused]] int64_t held_steps = 0;
 
   // Mirrors of the tape cells that every step reads: dp, cp, the current frame fr (cells ip,
   // base, out), its ip, and the quote flag. dp and the ip are written to their cells only when
@@ -269,14 +300,20 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
   } while (0)
 // An instruction counts as executed when it completes or halts by illegal use; one cut off by the
 // pre-charge rule before it charged anything does not (its step is given back).
-#define CHARGE(cost)                         \
-  do {                                       \
-    const Time cost_ = (cost);               \
-    if (cost_ > left) {                      \
-      ++steps_left;                          \
-      EXIT(Stop::INTERRUPT);                 \
-    }                                        \
-    left -= cost_;                           \
+#define CHARGE(cost)                                                   \
+  do {                                                                 \
+    const Time cost_ = (cost);                                         \
+    if (cost_ > left) [[unlikely]] {                                   \
+      if (cost_ > left + reserve) {                                    \
+        ++steps_left;                                                  \
+        EXIT(Stop::INTERRUPT);                                         \
+      }                                                                \
+      /* it fits, the goal test after it does not */                  \
+      held_steps += steps_left;                                        \
+      steps_left = 0;                                                  \
+      held_stop = Stop::INTERRUPT;                                     \
+    }                                                                  \
+    left -= cost_;                                                     \
   } while (0)
 #define NEED(k) \
   if (dp < (k)) HALT("data stack underflow")
@@ -401,6 +438,16 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
   } while (0)
 
   SYNC();
+  if constexpr (kFoldedGoal && !kRing) {
+    // run()'s loop tests such a goal after the first instruction and after each domain
+    // instruction: only those write the domain's cells. If it holds now, it holds after the
+    // first instruction unless that is a domain instruction (whose case tests it anew).
+    if (steps_left > 0 && goal(tp).solved) {
+      held_steps = steps_left - 1;
+      steps_left = 1;
+      held_stop = Stop::SOLVED;
+    }
+  }
   while (steps_left > 0) {
     Token z;
     Op op;  // dec[z]
@@ -431,13 +478,16 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
         op = dec[z];
         next = ip;
       } else {
-        const Value v = DS(k);
-        // lang.valid(v): 1 <= v <= max_token (one unsigned compare), not a gap (dec[0] is NONE)
-        if (static_cast<uint64_t>(v) > max_token) [[unlikely]]
+        const uint64_t v = static_cast<uint64_t>(DS(k));
+        // lang.valid(v): 1 <= v <= max_token (one unsigned compare), not a gap (dec[0] is NONE;
+        // CASE(NONE) halts for a gap on ds, untraced: a trace reports no step for it)
+        if (v > max_token) [[unlikely]]
           HALT("executed a value that is no instruction");
         z = static_cast<Token>(v);
-        op = dec[z];
-        if (op == Op::NONE) [[unlikely]] HALT("executed a value that is no instruction");
+        op = dec[v];
+        if constexpr (kTraced) {
+          if (op == Op::NONE) [[unlikely]] HALT("executed a value that is no instruction");
+        }
         next = ip - 1;  // code on ds runs from lower to higher ds index
       }
     }
@@ -451,6 +501,11 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
   dispatch:
     DISPATCH(op) {
       CASE(NONE)
+        if (ip <= 0) {  // a gap on ds: not executed, not quoted; it halts as its fetch would
+          ++steps_left;
+          SETIP(ip + 1);  // the ip stays on it (code on ds runs downwards)
+          HALT("executed a value that is no instruction");
+        }
         if (quoting && z != lang.token_of(Op::QOT)) goto quoted;  // a gap in q is quoted too
         HALT("executed a value that is no instruction");
       CASE(QUOTED)
@@ -1049,18 +1104,33 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
       CASE(DOMAIN) {
         // the time as Exec::t sees it, in a variable of its own so that `left` never has its
         // address taken
-        Time tx = limit - left;
+        Time tx = limit - (left + reserve);
         FLUSH_REGISTERS();
         Exec dx(m, tp, log, tx, limit);
-        const Flow f = lang.domain_ops()[static_cast<size_t>(lang.info(z).aux)].handler(dx);
-        const bool charged = limit - tx != left;  // interrupted midway (a long simulation): it ran
-        left = limit - tx;
+        const Flow f = call_domain_instruction<Goal>(domain_handlers[z], dx);
+        // interrupted midway (a long simulation): it ran
+        const bool charged = limit - tx != left + reserve;
+        left = limit - tx - reserve;
         SYNC_DATA();
-        if constexpr (!kRing && reads_domain_cells_only<Goal>()) goal_stale = true;
         if (f == Flow::HALT) HALT(dx.reason);
         if (f == Flow::INTERRUPT) {
           if (!charged) ++steps_left;
           EXIT(Stop::INTERRUPT);
+        }
+        if constexpr (kFoldedGoal) {
+          if (left < 0) EXIT(Stop::INTERRUPT);  // it ran; its goal test does not fit
+          if constexpr (!kRing) {
+            // the test after it decides, not the one held from before the first instruction
+            if (held_stop == Stop::SOLVED) {
+              steps_left += held_steps;
+              held_steps = 0;
+              held_stop = Stop::STEPS;
+            }
+            if (goal(tp).solved) {
+              left -= reserve;
+              EXIT(Stop::SOLVED);
+            }
+          }
         }
         NEXT;
       }
@@ -1069,19 +1139,17 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
     }
 
   step_done:  // the goal test, charged like an instruction
+    if constexpr (kFoldedGoal) {
+      static_assert(!Goal::reads_registers && !may_test_at_end<Goal>());
+      left -= reserve;  // CHARGE made room for it
+      // run()'s loop has tested it where it could have changed (the domain instructions)
+      if constexpr (kRing) {
+        if (goal(tp).solved && held_stop == Stop::STEPS) EXIT(Stop::SOLVED);
+      }
+      continue;
+    }
     if constexpr (Goal::present) {
       if (at_end) continue;
-      if constexpr (!kRing && reads_domain_cells_only<Goal>()) {
-        static_assert(!Goal::reads_registers);
-        const Time test_cost = free_goal_tests ? 0 : Goal::domain_cells_cost;
-        if (test_cost > left) EXIT(Stop::INTERRUPT);  // the instruction itself did run
-        left -= test_cost;
-        if (goal_stale) {
-          goal_stale = false;
-          if (goal(tp).solved) EXIT(Stop::SOLVED);
-        }
-        continue;
-      }
       if constexpr (Goal::reads_registers) FLUSH_REGISTERS();
       const GoalTest g = goal(tp);
       const Time test_cost = free_goal_tests ? 0 : g.cost;
@@ -1091,6 +1159,12 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
     }
   }
 
+  if constexpr (kFoldedGoal) {
+    if (held_stop != Stop::STEPS) {
+      if (held_stop == Stop::INTERRUPT) left += reserve;  // its goal test was not charged
+      EXIT(held_stop);
+    }
+  }
   if constexpr (kRing) {
     if (n > 1) {
       // the turn's instruction is done (no request, halt, interruption or solution): next tape
@@ -1103,7 +1177,8 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
 
 done:
   FLUSH_REGISTERS();
-  t = limit - left;
+  t = limit - (left + reserve);
+  steps_left += held_steps;
   if constexpr (kRing) {
     steps += executed + static_cast<uint64_t>(turn_steps - steps_left);
     pos = at;
@@ -1147,8 +1222,8 @@ done:
 
 // The loop for goal test Goal, as the Runners a Domain is built with.
 template <class Goal>
-inline constexpr Runners run_loop = {&run_loop_body<Goal, false, false>,
-                                     &run_loop_body<Goal, true, false>,
-                                     &run_loop_body<Goal, false, true>};
+inline constexpr Runners run_loop = {
+    &run_loop_body<Goal, false, false>, &run_loop_body<Goal, true, false>,
+    &run_loop_body<Goal, false, true>, Goal::present&& reads_domain_cells_only<Goal>()};
 
 }  // namespace oops

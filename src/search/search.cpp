@@ -276,25 +276,25 @@ void Searcher::restore(const SearchState& st) {
   // A checkpoint may come from another version or another person: every field is checked
   // against the experiment before anything is restored (a bad one would crash or mislead the run).
   auto bad = [](const std::string& why) { throw Error("checkpoint: " + why); };
-  const FrozenCode& f = st.frozen;
-  if (f.a_frozen() < lsearch_base_) bad("the frozen code is shorter than the declared code");
-  for (Token z : f.code)
+  const FrozenCode& frozen = st.frozen;
+  if (frozen.a_frozen() < lsearch_base_) bad("the frozen code is shorter than the declared code");
+  for (Token z : frozen.code)
     if (!m.lang.valid(z)) bad("code holds a value that is no token");
   for (Addr a = 1; a <= lsearch_base_; ++a)
-    if (f.code[static_cast<size_t>(a - 1)] != m.code[static_cast<size_t>(a)])
+    if (frozen.code[static_cast<size_t>(a - 1)] != m.code[static_cast<size_t>(a)])
       bad("the declared code differs from the experiment's");
   // discovered programs: in order, each inside the frozen code after the declared part
   Addr after = lsearch_base_;
-  for (const Program& p : f.discovered) {
-    if (p.start <= after || p.end < p.start || p.end > f.a_frozen())
+  for (const Program& p : frozen.discovered) {
+    if (p.start <= after || p.end < p.start || p.end > frozen.a_frozen())
       bad("a discovered program lies outside the frozen code or out of order");
     after = p.end;
   }
   const bool a_last_ok =
-      f.discovered.empty()
-          ? f.a_last == lsearch_base_ + 1  // none found yet: the first free address
-          : std::any_of(f.discovered.begin(), f.discovered.end(),
-                        [&](const Program& p) { return p.start == f.a_last; });
+      frozen.discovered.empty()
+          ? frozen.a_last == lsearch_base_ + 1  // none found yet: the first free address
+          : std::any_of(frozen.discovered.begin(), frozen.discovered.end(),
+                        [&](const Program& p) { return p.start == frozen.a_last; });
   if (!a_last_ok) bad("a_last is no program's start");
   if (st.next > st.tasks.size()) bad("the next task lies beyond the task list");
   if (st.next_phase < 1 || st.next_phase > 62) bad("the next phase is out of range");
@@ -341,7 +341,7 @@ void Searcher::restore(const SearchState& st) {
   if (st.task_work.instructions > b.instructions || st.task_work.time_units > b.time_units ||
       st.task_work.time_units < 0)
     bad("the task's work exceeds its counters");
-  m.restore(f);
+  m.restore(frozen);
   try_.set_tasks(st.tasks);
   backend_->reset();
   next_ = st.next;

@@ -79,7 +79,7 @@ void Try::prepare_ring(const std::vector<size_t>& ring) {
   tape_ptrs_.resize(tapes_.size());
   for (size_t k = 0; k < tapes_.size(); ++k) tape_ptrs_[k] = tapes_[k].get();
   largest_seen_.resize(tapes_.size());
-  ring_runner_ = ring_runner(tape_ptrs_.data(), ring.data(), ring.size());
+  ring_runner_ = ring_runner(m_.lang, tape_ptrs_.data(), ring.data(), ring.size());
 }
 
 namespace {

@@ -11,9 +11,12 @@ namespace oops {
 
 namespace {
 
-bool on_hanoi_tape(Exec& x) { return x.tape.domain == &Hanoi::instance(); }
+// The instructions are always inlined where the loop compiles them in (HanoiGoal).
+[[gnu::always_inline]] inline bool on_hanoi_tape(Exec& x) {
+  return x.tape.domain == &Hanoi::instance();
+}
 
-Flow mvdsk(Exec& x) {
+[[gnu::always_inline]] inline Flow mvdsk(Exec& x) {
   if (!on_hanoi_tape(x)) return x.halt("mvdsk: this task has no pegs");
   const Value dp = x.dp();
   if (dp < 4) return x.halt("mvdsk: needs S, A, D and n on ds");
@@ -34,24 +37,10 @@ Flow mvdsk(Exec& x) {
   return Flow::CONTINUE;
 }
 
-// solved when pegs 1 and 2 are empty (all disks on peg 3); the test costs 1
-struct HanoiGoal {
-  static constexpr bool present = true;
-  static constexpr bool reads_registers = false;  // the pegs only
-  static constexpr Time domain_cells_cost = 1;  // the pegs are domain cells (interpreter_loop.hpp)
-  const Cell *top1, *top2;                      // the top pointers of pegs 1 and 2
-  explicit HanoiGoal(const Tape& tp)
-      : top1(tp.cells() + tp.dom0() + Hanoi::top(tp, 1)),
-        top2(tp.cells() + tp.dom0() + Hanoi::top(tp, 2)) {}
-  GoalTest operator()(const Tape&) const {
-    return {top1->v == 0 && top2->v == 0, domain_cells_cost};
-  }
-};
-
 // swaps ds[dp-4+i] and ds[dp-4+j] (i, j in 1..3 = S, A, D); a template so that each of xSA and
 // xAD is one function
 template <int i, int j>
-Flow swap_pegs(Exec& x, const char* name) {
+[[gnu::always_inline]] inline Flow swap_pegs(Exec& x, const char* name) {
   if (!on_hanoi_tape(x)) return x.halt(name);
   const Value dp = x.dp();
   if (dp < 4) return x.halt("xSA/xAD: needs S, A, D and n on ds");
@@ -61,6 +50,28 @@ Flow swap_pegs(Exec& x, const char* name) {
   x.set_ds(dp - 4 + j, a);
   return Flow::CONTINUE;
 }
+
+[[gnu::always_inline]] inline Flow xsa(Exec& x) {
+  return swap_pegs<1, 2>(x, "xSA: this task has no pegs");
+}
+[[gnu::always_inline]] inline Flow xad(Exec& x) {
+  return swap_pegs<2, 3>(x, "xAD: this task has no pegs");
+}
+
+// solved when pegs 1 and 2 are empty (all disks on peg 3); the test costs 1
+struct HanoiGoal {
+  static constexpr bool present = true;
+  static constexpr bool reads_registers = false;  // the pegs only
+  static constexpr Time domain_cells_cost = 1;  // the pegs are domain cells (interpreter_loop.hpp)
+  using inlined_instructions = InlinedInstructions<mvdsk, xsa, xad>;  // the whole domain
+  const Cell *top1, *top2;  // the top pointers of pegs 1 and 2
+  explicit HanoiGoal(const Tape& tp)
+      : top1(tp.cells() + tp.dom0() + Hanoi::top(tp, 1)),
+        top2(tp.cells() + tp.dom0() + Hanoi::top(tp, 2)) {}
+  GoalTest operator()(const Tape&) const {
+    return {top1->v == 0 && top2->v == 0, domain_cells_cost};
+  }
+};
 
 }  // namespace
 
@@ -74,10 +85,8 @@ const Hanoi& Hanoi::instance() {
 std::vector<DomainInstruction> Hanoi::instructions() const {
   return {
       {"mvdsk", mvdsk, 0, 0, "( S A D n -- S A D n ) move the top disk of peg S to peg D"},
-      {"xSA", [](Exec& x) { return swap_pegs<1, 2>(x, "xSA: this task has no pegs"); }, 0, 0,
-       "( S A D n -- A S D n ) swap the entries for S and A"},
-      {"xAD", [](Exec& x) { return swap_pegs<2, 3>(x, "xAD: this task has no pegs"); }, 0, 0,
-       "( S A D n -- S D A n ) swap the entries for A and D"},
+      {"xSA", xsa, 0, 0, "( S A D n -- A S D n ) swap the entries for S and A"},
+      {"xAD", xad, 0, 0, "( S A D n -- S D A n ) swap the entries for A and D"},
   };
 }
 
