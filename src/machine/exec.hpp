@@ -27,8 +27,8 @@ class Exec {
         t(time),
         limit(budget_end),
         cells_(tp.cells()),
-        ds_(tp.cells() + tp.ds0()),
-        dom_(tp.cells() + tp.dom0()) {}
+        ds_(tp.ds_cells()),
+        dom_(tp.dom_cells()) {}
 
   const Model& model;
   Tape& tape;

@@ -244,7 +244,7 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
 [[maybe_unused]] turn:  // a tape's turn (a ring of one has one); the tape's state is read afresh
   Tape& tp = kRing ? *tapes[ring[at]] : **tapes;
   Cell* const c = tp.cells();     // header cells c[Tape::DP] ...
-  Cell* const cs = c + tp.cs0();  // frame k is cs[3k .. 3k+2]: ip, base, out
+  Cell* const cs = tp.cs_cells();  // frame k is cs[3k .. 3k+2]: ip, base, out
   // its next fetch is the request, found before the turn (a ring of one finds it by fetching)
   // (a tape whose goal is tested at the end is tested before its request: its fetch finds it)
   if (kRing && n > 1 && cs[3 * c[Tape::CP].v].v == qp + 1 &&
@@ -254,9 +254,9 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
     pos = at;
     return {Stop::REQUEST, nullptr};
   }
-  Cell* const ds = c + tp.ds0();  // ds[k] is data stack entry k
+  Cell* const ds = tp.ds_cells();  // ds[k] is data stack entry k
   const int64_t ds_cap = tp.limits().ds, cs_cap = tp.limits().cs;
-  const int64_t fns0 = tp.fns0();  // function k: code, in, out at c[fns0 + 3k ..]
+#define FNS0 (tp.fns0())  // function k: code, in, out at c[FNS0 + 3k ..] (few cases: read there)
   const Goal goal(tp);
   const bool at_end = [&] {
     if constexpr (may_test_at_end<Goal>()) return goal.at_end;
@@ -805,7 +805,7 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
         STACK_CHECK(INTOPF);
         CHARGE(COST(INTOPF));
         const int64_t field = op == Op::INTOPF ? 1 : 2;  // in or out of function fnp
-        SETDS(dp + 1, V(fns0 + 3 * fnp + field));
+        SETDS(dp + 1, V(FNS0 + 3 * fnp + field));
         SETDP(dp + 1);
         NEXT;
       }
@@ -970,7 +970,7 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
         const Value fnp = V(Tape::FNP);
         if (fnp >= tp.limits().fns) HALT("too many self-made functions");
         CHARGE(COST(DEF));
-        const int64_t f = fns0 + 3 * (fnp + 1);
+        const int64_t f = FNS0 + 3 * (fnp + 1);
         SET(f, next);
         SET(f + 1, DS(dp - 1));
         SET(f + 2, DS(dp));
@@ -982,7 +982,7 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
         const Value base = BASE_;
         const Value f = DS(dp), d = dp - 1;
         if (f < 1 || f > V(Tape::FNP)) HALT("dof: no such self-made function");
-        const int64_t fi = fns0 + 3 * f;
+        const int64_t fi = FNS0 + 3 * f;
         const Value in = V(fi + 1), out = V(fi + 2);
         if (in > d) HALT("dof: missing inputs");
         if (cp >= cs_cap) HALT("call stack overflow");
@@ -1209,6 +1209,7 @@ done:
 #undef FLUSH_DP
 #undef FLUSH_REGISTERS
 #undef BASE_
+#undef FNS0
 #undef EXIT
 #undef DISPATCH
 #undef LABEL

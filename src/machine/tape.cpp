@@ -27,6 +27,9 @@ Tape::Tape(const Limits& limits, int32_t max_token, int64_t domain_cells)
   size_ = dom0_ + domain_cells;
   cells_ = static_cast<Cell*>(std::calloc(static_cast<size_t>(size_), sizeof(Cell)));
   if (!cells_) throw std::bad_alloc();
+  ds_cells_ = cells_ + ds0_;
+  cs_cells_ = cells_ + cs0_;
+  dom_cells_at_ = cells_ + dom0_;
 }
 
 int64_t Tape::cells_for(const Limits& limits, int32_t max_token, int64_t domain_cells) {
@@ -52,7 +55,10 @@ Tape::Tape(Tape&& o) noexcept
       dom0_(o.dom0_),
       dom_cells_(o.dom_cells_),
       size_(o.size_),
-      cells_(o.cells_) {
+      cells_(o.cells_),
+      ds_cells_(o.ds_cells_),
+      cs_cells_(o.cs_cells_),
+      dom_cells_at_(o.dom_cells_at_) {
   o.cells_ = nullptr;
 }
 

@@ -66,8 +66,7 @@ struct HanoiGoal {
   using inlined_instructions = InlinedInstructions<mvdsk, xsa, xad>;  // the whole domain
   const Cell *top1, *top2;  // the top pointers of pegs 1 and 2
   explicit HanoiGoal(const Tape& tp)
-      : top1(tp.cells() + tp.dom0() + Hanoi::top(tp, 1)),
-        top2(tp.cells() + tp.dom0() + Hanoi::top(tp, 2)) {}
+      : top1(tp.dom_cells() + Hanoi::top(tp, 1)), top2(tp.dom_cells() + Hanoi::top(tp, 2)) {}
   GoalTest operator()(const Tape&) const {
     return {top1->v == 0 && top2->v == 0, domain_cells_cost};
   }
