@@ -166,6 +166,7 @@ Language::Language(const std::vector<std::string>& names, const std::map<std::st
   }
   Token max_tok = taken.empty() ? 0 : taken.rbegin()->first;
   tokens_.assign(max_tok + 1, TokenInfo{});
+  max_token_ = max_tok;
   for (size_t i = 0; i < entries.size(); ++i) {
     tokens_[number[i]] = entries[i];
     by_name_[lower(entries[i].name)] = number[i];

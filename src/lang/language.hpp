@@ -131,7 +131,7 @@ class Language {
 
   const Semantics& semantics() const { return semantics_; }
 
-  Token max_token() const { return static_cast<Token>(tokens_.size()) - 1; }
+  Token max_token() const { return max_token_; }
   int n_tokens() const { return n_tokens_; }  // nQ: the number of real tokens (boost increment)
   const TokenInfo& info(Token z) const { return tokens_[z]; }
   // The op of every token number 0..max_token() (NONE for 0 and gaps): the interpreter's decode
@@ -165,6 +165,7 @@ class Language {
   std::map<std::string, Token> by_name_;        // lower-case names
   std::vector<Token> op_token_;                 // Op -> token (0 if the experiment does not use it)
   int n_tokens_ = 0;
+  Token max_token_ = 0;  // tokens_.size() - 1
   Semantics semantics_;
 };
 

@@ -211,8 +211,10 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
   // The loop's label, macros and case lists are laid out by hand (clang-format would run the
   // token-pasting case lists together).
   // clang-format off
-  // The readings and tables that are the same for every tape, read once a call.
-  const bool free_goal_tests = lang.semantics().free_goal_tests;
+  // The readings of the semantics: those that only a few cases need are read there (a call to the
+  // loop, a ring's few instructions, should not pay for them).
+  const Semantics& sem = lang.semantics();
+#define FREE_GOAL_TESTS (sem.free_goal_tests)
   // A goal test of constant cost (reads_domain_cells_only) is charged together with the
   // instruction before it: one compare in CHARGE covers both. An instruction that fits but whose
   // test does not runs, and the run ends after it (held_stop below).
@@ -222,7 +224,7 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
     return Time{0};
   }();
   // (run() and ring_runner() give this loop only tapes whose goal tests are charged: Runners)
-  assert(!kFoldedGoal || !free_goal_tests);
+  assert(!kFoldedGoal || !FREE_GOAL_TESTS);
   // The time left instead of t (one compare per charge), less the reserve for the next goal
   // test, shared by the ring's tapes, and the instructions of earlier turns; both are written
   // back to t and steps on every exit.
@@ -232,12 +234,12 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
   size_t at = kRing ? pos : 0;  // the ring position whose turn it is (a local: pos may alias a cell)
   RunResult res{Stop::STEPS};
   // jmp1 and pip targets: any code address, or only the program under test's (docs/fidelity.md)
-  const Addr lowest_target = lang.semantics().jumps_own_program ? m.running_start : 1;
+#define LOWEST_TARGET (sem.jumps_own_program ? m.running_start : Addr{1})
   // oldq_end = "returns": a frame that oldq called returns past its program's frozen end
-  const bool returns_at_end = lang.semantics().oldq_returns_at_end;
-  const Token ret_token = lang.token_of(Op::RET);
+  const bool returns_at_end = sem.oldq_returns_at_end;
+#define RET_TOKEN (lang.token_of(Op::RET))
   // code on ds that runs past its top returns (semantics.ds_code_returns), if there is a ret
-  const bool ds_code_returns = lang.semantics().ds_code_returns && ret_token != 0;
+#define DS_CODE_RETURNS (sem.ds_code_returns && RET_TOKEN != 0)
   // lang.valid(v): 1 <= v <= max_token (one unsigned compare) and not a gap (ops[0] is NONE)
   auto valid = [&](Value v) { return static_cast<uint64_t>(v) <= max_token && ops[v] != Op::NONE; };
 
@@ -429,7 +431,7 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
     if (at_end) {                                                    \
       if constexpr (Goal::reads_registers) FLUSH_REGISTERS();        \
       const GoalTest g_ = goal(tp);                                  \
-      const Time cost_ = free_goal_tests ? 0 : g_.cost;              \
+      const Time cost_ = FREE_GOAL_TESTS ? 0 : g_.cost;              \
       if (cost_ > left) EXIT(Stop::INTERRUPT);                       \
       left -= cost_;                                                 \
       if (g_.solved) EXIT(Stop::SOLVED);                             \
@@ -460,7 +462,7 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
           HALT("ip beyond the code");
         }
         // a program oldq called ran past its frozen end: it returns (semantics.oldq_end)
-        z = ret_token;
+        z = RET_TOKEN;
         op = z ? dec[z] : Op::RET;
         next = ip;
       } else {
@@ -473,8 +475,8 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
       // one unsigned compare for 1 <= k <= dp
       if (static_cast<uint64_t>(k - 1) >= static_cast<uint64_t>(dp)) [[unlikely]] {
         // code on ds that runs past the top: as if a ret token stood there
-        if (k != dp + 1 || !ds_code_returns) HALT("ip outside the data stack");
-        z = ret_token;
+        if (k != dp + 1 || !DS_CODE_RETURNS) HALT("ip outside the data stack");
+        z = RET_TOKEN;
         op = dec[z];
         next = ip;
       } else {
@@ -884,7 +886,7 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
       // control
       CASE(JMP1) {
         const Value a = DS(dp - 1), cond = DS(dp);
-        if (cond > 0 && (a < lowest_target || a > qp + 1)) HALT("jmp1: target outside the code");
+        if (cond > 0 && (a < LOWEST_TARGET || a > qp + 1)) HALT("jmp1: target outside the code");
         CHARGE(COST(JMP1));
         if (cond > 0) SETIP(a);
         SETDP(dp - 2);
@@ -892,7 +894,7 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
       }
       CASE(PIP) {
         const Value a = DS(dp);
-        if (a < lowest_target || a > qp + 1) HALT("pip: target outside the code");
+        if (a < LOWEST_TARGET || a > qp + 1) HALT("pip: target outside the code");
         CHARGE(COST(PIP));
         SETIP(a);
         SETDP(dp - 1);
@@ -1152,7 +1154,7 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
       if (at_end) continue;
       if constexpr (Goal::reads_registers) FLUSH_REGISTERS();
       const GoalTest g = goal(tp);
-      const Time test_cost = free_goal_tests ? 0 : g.cost;
+      const Time test_cost = FREE_GOAL_TESTS ? 0 : g.cost;
       if (test_cost > left) EXIT(Stop::INTERRUPT);  // the instruction itself did run
       left -= test_cost;
       if (g.solved) EXIT(Stop::SOLVED);
@@ -1209,6 +1211,10 @@ done:
 #undef FLUSH_DP
 #undef FLUSH_REGISTERS
 #undef BASE_
+#undef FREE_GOAL_TESTS
+#undef LOWEST_TARGET
+#undef RET_TOKEN
+#undef DS_CODE_RETURNS
 #undef FNS0
 #undef EXIT
 #undef DISPATCH
