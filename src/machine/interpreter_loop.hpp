@@ -242,6 +242,11 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
 #define DS_CODE_RETURNS (sem.ds_code_returns && RET_TOKEN != 0)
   // lang.valid(v): 1 <= v <= max_token (one unsigned compare) and not a gap (ops[0] is NONE)
   auto valid = [&](Value v) { return static_cast<uint64_t>(v) <= max_token && ops[v] != Op::NONE; };
+  // A stop decided during an instruction that takes effect once it is done (kFoldedGoal): the
+  // loop ends after it (steps_left = 0), the steps it still had held in held_steps. The run
+  // ends there, so they are set once a call, not each turn.
+  [[maybe_unused]] Stop held_stop = Stop::STEPS;
+  [[maybe_unused]] int64_t held_steps = 0;
 
 [[maybe_unused]] turn:  // a tape's turn (a ring of one has one); the tape's state is read afresh
   Tape& tp = kRing ? *tapes[ring[at]] : **tapes;
@@ -257,9 +262,15 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
     return {Stop::REQUEST, nullptr};
   }
   Cell* const ds = tp.ds_cells();  // ds[k] is data stack entry k
-  const int64_t ds_cap = tp.limits().ds, cs_cap = tp.limits().cs;
+  // the capacities: a ring's turn, one instruction, reads them where it needs them
+  [[maybe_unused]] const int64_t ds_cap_ = kRing ? 0 : tp.limits().ds;
+  [[maybe_unused]] const int64_t cs_cap_ = kRing ? 0 : tp.limits().cs;
+#define DS_CAP (kRing ? tp.limits().ds : ds_cap_)
+#define CS_CAP (kRing ? tp.limits().cs : cs_cap_)
 #define FNS0 (tp.fns0())  // function k: code, in, out at c[FNS0 + 3k ..] (few cases: read there)
   const Goal goal(tp);
+  // the test after an instruction: a ring's turn builds its goal there, where it is used once
+#define STEP_GOAL_TEST() (kRing ? Goal(tp)(tp) : goal(tp))
   const bool at_end = [&] {
     if constexpr (may_test_at_end<Goal>()) return goal.at_end;
     return false;
@@ -269,10 +280,6 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
   // past which the frame returns as if a ret stood there. Set wherever cp changes.
   Addr fetch_end = qp;
   int64_t steps_left = turn_steps;
-  // A stop decided during an instruction that takes effect once it is done (kFoldedGoal): the
-  // loop ends after it (steps_left = 0), the steps it still had held in held_steps.
-  [[maybe_unused]] Stop held_stop = Stop::STEPS;
-  [[maybe_unused]] int64_t held_steps = 0;
 
   // Mirrors of the tape cells that every step reads: dp, cp, the current frame fr (cells ip,
   // base, out), its ip, and the quote flag. dp and the ip are written to their cells only when
@@ -320,7 +327,7 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
 #define NEED(k) \
   if (dp < (k)) HALT("data stack underflow")
 #define ROOM(k) \
-  if (dp + (k) > ds_cap) HALT("data stack overflow")
+  if (dp + (k) > DS_CAP) HALT("data stack overflow")
 // The checks of ID's pops and pushes (instructions.def): CASE starts its case with them where the
 // row says FIRST; a LATER case puts STACK_CHECK where they belong.
 #define STACK_CHECKS_(ID)                            \
@@ -674,7 +681,7 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
         if (!m.frozen_program(DS(dp), qp, &p)) HALT("getq: no such program");
         const Value len = p.end - p.start + 1 > 0 ? p.end - p.start + 1 : 0;
         const Value d = dp - 1;
-        if (len > ds_cap - d) HALT("data stack overflow");
+        if (len > DS_CAP - d) HALT("data stack overflow");
         CHARGE(len > 1 ? len : 1);
         for (Value k = 0; k < len; ++k) SETDS(d + 1 + k, code[p.start + k]);
         SETDP(d + len);
@@ -687,7 +694,7 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
         const Value d = dp - 2, above = rel(base, DS(dp));
         if (above < 0 || above > d) HALT("insq: position outside the data stack");
         const Value len = p.end - p.start + 1 > 0 ? p.end - p.start + 1 : 0;
-        if (len > ds_cap - d) HALT("data stack overflow");
+        if (len > DS_CAP - d) HALT("data stack overflow");
         const Value cost = len + (d - above);
         CHARGE(cost > 1 ? cost : 1);
         for (Value k = d; k > above; --k) SETDS(k + len, DS(k));
@@ -700,7 +707,7 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
       CASE(CPN) {
         const Value cnt = DS(dp), d = dp - 1;
         if (cnt < 0 || cnt > d) HALT("cpn: count outside the data stack");
-        if (cnt > ds_cap - d) HALT("data stack overflow");
+        if (cnt > DS_CAP - d) HALT("data stack overflow");
         CHARGE(cnt > 1 ? cnt : 1);
         for (Value k = 1; k <= cnt; ++k) SETDS(d + k, DS(d - cnt + k));
         SETDP(d + cnt);
@@ -710,7 +717,7 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
         const Value base = BASE_;
         const Value cnt = DS(dp), d = dp - 1;
         if (cnt < 0 || rel(base, cnt) > d) HALT("cpnb: count outside the data stack");
-        if (cnt > ds_cap - d) HALT("data stack overflow");
+        if (cnt > DS_CAP - d) HALT("data stack overflow");
         CHARGE(cnt > 1 ? cnt : 1);
         for (Value k = 1; k <= cnt; ++k) SETDS(d + k, DS(base + k));
         SETDP(d + cnt);
@@ -768,7 +775,7 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
       PUSH(DP2DS, dp + 1)
       CASE(SETDP) {
         const Value x = DS(dp);
-        if (x < 0 || x > ds_cap) HALT("setdp: outside the data stack");
+        if (x < 0 || x > DS_CAP) HALT("setdp: outside the data stack");
         CHARGE(COST(SETDP));
         SETDP(x);
         NEXT;
@@ -948,7 +955,7 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
         const Value k = DS(dp), d = dp - 1;
         const Value cell = rel(rel(base, k), 1);
         if (k < 0 || cell < 1 || cell > d) HALT("bsf: no code above that entry");
-        if (op == Op::BSF && cp >= cs_cap) HALT("call stack overflow");
+        if (op == Op::BSF && cp >= CS_CAP) HALT("call stack overflow");
         CHARGE(COST(BSF));
         SETDP(d);
         if (op == Op::BSF) {
@@ -987,7 +994,7 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
         const int64_t fi = FNS0 + 3 * f;
         const Value in = V(fi + 1), out = V(fi + 2);
         if (in > d) HALT("dof: missing inputs");
-        if (cp >= cs_cap) HALT("call stack overflow");
+        if (cp >= CS_CAP) HALT("call stack overflow");
         CHARGE(COST(DOF));
         SETDP(d);
         Cell* const nf = fr + 3;
@@ -1003,7 +1010,7 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
         if (!m.discovered_program(DS(dp), qp, &p)) HALT("oldq: no such program");
         if (lang.semantics().oldq_self_halts && p.start == m.running_start)
           HALT("oldq: the program under test");
-        if (cp >= cs_cap) HALT("call stack overflow");
+        if (cp >= CS_CAP) HALT("call stack overflow");
         CHARGE(COST(OLDQ));
         SETDP(dp - 1);
         Cell* const nf = fr + 3;
@@ -1018,7 +1025,7 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
         const Value base = BASE_;
         const DeclaredProgram& p = lang.declared()[static_cast<size_t>(lang.info(z).aux)];
         if (p.m > dp) HALT("declared program: missing inputs");
-        if (cp >= cs_cap) HALT("call stack overflow");
+        if (cp >= CS_CAP) HALT("call stack overflow");
         CHARGE(lang.semantics().call_cost);
         Cell* const nf = fr + 3;
         SETC(nf, p.start);
@@ -1146,14 +1153,14 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
       left -= reserve;  // CHARGE made room for it
       // run()'s loop has tested it where it could have changed (the domain instructions)
       if constexpr (kRing) {
-        if (goal(tp).solved && held_stop == Stop::STEPS) EXIT(Stop::SOLVED);
+        if (STEP_GOAL_TEST().solved && held_stop == Stop::STEPS) EXIT(Stop::SOLVED);
       }
       continue;
     }
     if constexpr (Goal::present) {
       if (at_end) continue;
       if constexpr (Goal::reads_registers) FLUSH_REGISTERS();
-      const GoalTest g = goal(tp);
+      const GoalTest g = STEP_GOAL_TEST();
       const Time test_cost = FREE_GOAL_TESTS ? 0 : g.cost;
       if (test_cost > left) EXIT(Stop::INTERRUPT);  // the instruction itself did run
       left -= test_cost;
@@ -1211,6 +1218,9 @@ done:
 #undef FLUSH_DP
 #undef FLUSH_REGISTERS
 #undef BASE_
+#undef STEP_GOAL_TEST
+#undef DS_CAP
+#undef CS_CAP
 #undef FREE_GOAL_TESTS
 #undef LOWEST_TARGET
 #undef RET_TOKEN
