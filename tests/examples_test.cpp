@@ -98,7 +98,7 @@ Goal goal(const Examples& d, Tape& tp, bool on_Ds, const std::vector<Value>& sta
 }
 
 TEST(Examples, GoalTestComparesTheTopAndCostsTheEntriesItReads) {
-  const Examples d({{{{5}, {1, 2, 3}}}, false, false, {}});
+  const Examples d({{{{5}, {1, 2, 3}}}, false, false, {}, GoalTiming::AT_END, {}});
   Tape tp = tape_of(d, 1);
   EXPECT_EQ(tp.ds_values(), std::vector<Value>{5});  // the input, nothing else
   const auto g = [&](const std::vector<Value>& s) { return goal(d, tp, false, s); };
@@ -120,7 +120,7 @@ TEST(Examples, GoalTestComparesTheTopAndCostsTheEntriesItReads) {
 }
 
 TEST(Examples, ExactStackRefusesEntriesBelowTheOutputs) {
-  const Examples d({{{{5}, {1, 2}}}, false, true, {}});
+  const Examples d({{{{5}, {1, 2}}}, false, true, {}, GoalTiming::AT_END, {}});
   Tape tp = tape_of(d, 1);
   EXPECT_TRUE(goal(d, tp, false, {1, 2}).solved);
   EXPECT_EQ(goal(d, tp, false, {1, 2}).cost, 2);
@@ -132,7 +132,7 @@ TEST(Examples, ExactStackRefusesEntriesBelowTheOutputs) {
 }
 
 TEST(Examples, StackDsPutsInputsAndOutputsOnDs) {
-  const Examples d({{{{4, 6}, {10}}}, true, false, {}});
+  const Examples d({{{{4, 6}, {10}}}, true, false, {}, GoalTiming::AT_END, {}});
   Tape tp = tape_of(d, 1);
   EXPECT_EQ(tp.Ds_values(), (std::vector<Value>{4, 6}));
   EXPECT_TRUE(tp.ds_values().empty());
@@ -532,8 +532,7 @@ TEST(Examples, HeldOutExamplesSayWhetherAProgramGeneralizes) {
   EXPECT_EQ(rf.held_out_total, 3u);
   EXPECT_EQ(rf.held_out_passed, 3u);
   // the options' errors
-  for (const std::string& bad :
-       {"test = \"all\"", "test = \"rest\"\ntest_file = \"t.csv\"", "test = 2"})
+  for (const char* bad : {"test = \"all\"", "test = \"rest\"\ntest_file = \"t.csv\"", "test = 2"})
     EXPECT_NE(
         error_of([&] { parse_experiment(experiment_text(examples + bad), "inline"); }).find("test"),
         std::string::npos)
@@ -718,8 +717,9 @@ TEST(Examples, OeisStrippedFilesGiveOneProblemPerSequence) {
   }
   EXPECT_EQ(task_json(x.language(), r[0])["description"], "The squares: a(n) = n^2.");
   // sequences and offsets name only sequences of the file
-  for (const std::string& bad : {"sequences = [\"A999999\"]", "offsets = { A999999 = 1 }"}) {
-    write(d + "/y.toml", experiment_text("problems_file = \"seq/stripped\"\ntrain = 5\n" + bad));
+  for (const char* bad : {"sequences = [\"A999999\"]", "offsets = { A999999 = 1 }"}) {
+    write(d + "/y.toml",
+          experiment_text(std::string("problems_file = \"seq/stripped\"\ntrain = 5\n") + bad));
     EXPECT_NE(error_of([&] { load_experiment(d + "/y.toml"); }).find("A999999 is not in"),
               std::string::npos)
         << bad;

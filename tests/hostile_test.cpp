@@ -56,7 +56,7 @@ TEST(Hostile, NoTextOfAnExperimentOrRunFileRunsACommand) {
   // the same through a summary.json edited by hand, and every quote gnuplot knows
   ASSERT_EQ(s.sh(kOops + " run symmetry --tasks 2 --out S -q").code, 0);
   const nlohmann::json original = nlohmann::json::parse(slurp(s.path / "S/summary.json"));
-  for (const std::string name :
+  for (const std::string& name :
        {"x\nsystem('touch " + pwned + "')\n#", "x' . system('touch " + pwned + "') . '",
         "x\" . system(\"touch " + pwned + "\") . \"", "`touch " + pwned + "`",
         "x'\rsystem('touch " + pwned + "')", "@ARG0 \\' $(touch " + pwned + ")"}) {

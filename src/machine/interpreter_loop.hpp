@@ -187,7 +187,8 @@ constexpr bool same_contract(Op a, Op b) {
 // The loop itself (Runner's contract, interpreter.hpp): a ring of tapes taken round-robin, a
 // ring of one being run()'s single tape. In a ring of n > 1 tapes each tape's turn is one
 // instruction, as Try interleaves them: the single-tape loop with max_steps = 1, so that both share
-// every case. kTraced: whether it reports every step to `trace`; kRing: whether n may exceed 1.
+// every case. kTraced: whether it reports every step to `trace`; kRing: a ring of n > 1 (the ring
+// instance hands a ring of one, such as a root run of many instructions, to run()'s loop).
 // Without, trace is unused and n is 1: the instances are separate so that the untraced loop never
 // tests for a trace and run()'s loop keeps its registers for one tape.
 template <class Goal, bool kTraced, bool kRing>
@@ -197,6 +198,11 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
   using namespace loop_detail;
   static_assert(!(kTraced && kRing), "a ring is not traced");
   if constexpr (!kRing) n = 1;
+  if constexpr (kRing) {
+    if (n == 1)  // tapes[ring[0]] alone: run()'s loop, the same steps and charges
+      return run_loop_body<Goal, false, false>(m, qp, log, t, limit, tapes + ring[0], ring, 1, pos,
+                                               max_steps, steps, nullptr);
+  }
   // What the loop reads often lives in locals. Tape cells are int64 like t, steps and the limits,
   // so anything reached through a reference or a member would have to be reloaded after every
   // cell write (the compiler cannot rule out aliasing); locals stay in registers. What only a few
@@ -230,7 +236,7 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
   // back to t and steps on every exit.
   Time left = limit - t - reserve;
   [[maybe_unused]] uint64_t executed = 0;
-  const int64_t turn_steps = n > 1 ? 1 : max_steps;
+  const int64_t turn_steps = kRing ? 1 : max_steps;
   size_t at = kRing ? pos : 0;  // the ring position whose turn it is (a local: pos may alias a cell)
   RunResult res{Stop::STEPS};
   // jmp1 and pip targets: any code address, or only the program under test's (docs/fidelity.md)
@@ -254,7 +260,7 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
   Cell* const cs = tp.cs_cells();  // frame k is cs[3k .. 3k+2]: ip, base, out
   // its next fetch is the request, found before the turn (a ring of one finds it by fetching)
   // (a tape whose goal is tested at the end is tested before its request: its fetch finds it)
-  if (kRing && n > 1 && cs[3 * c[Tape::CP].v].v == qp + 1 &&
+  if (kRing && cs[3 * c[Tape::CP].v].v == qp + 1 &&
       !(may_test_at_end<Goal>() && tp.domain && tp.domain->goal_timing() == GoalTiming::AT_END)) {
     t = limit - (left + reserve);
     steps += executed;
@@ -1175,13 +1181,11 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
     }
   }
   if constexpr (kRing) {
-    if (n > 1) {
-      // the turn's instruction is done (no request, halt, interruption or solution): next tape
-      FLUSH_REGISTERS();
-      ++executed;
-      if (++at == n) at = 0;
-      goto turn;
-    }
+    // the turn's instruction is done (no request, halt, interruption or solution): next tape
+    FLUSH_REGISTERS();
+    ++executed;
+    if (++at == n) at = 0;
+    goto turn;
   }
 
 done:
