@@ -50,19 +50,43 @@ struct GoalTest {
 // A goal may name the domain's hot instructions, compiled into the loop (a direct call the
 // compiler inlines, where the others go through the handler's pointer):
 //   using inlined_instructions = InlinedInstructions<handler, ...>;
+// Each call builds its own Exec (make(t)): one that only an inlined handler sees never has its
+// address taken, so the compiler keeps its fields in registers; the handler called through its
+// pointer gets one of its own, on a copy of the time, so that the loop's time never has its
+// address taken either.
 template <DomainHandler... H>
 struct InlinedInstructions {
-  [[gnu::always_inline]] static Flow call(DomainHandler h, Exec& x) {
+  template <class MakeExec>
+  [[gnu::always_inline]] static Flow call(DomainHandler h, const MakeExec& make, Time& t,
+                                          const char*& reason) {
     Flow f = Flow::CONTINUE;
-    if (((h == H && (f = H(x), true)) || ...)) return f;
-    return h(x);
+    if (((h == H && (f = run<H>(make, t, reason), true)) || ...)) return f;
+    return run_through_pointer(h, make, t, reason);
+  }
+  template <DomainHandler G, class MakeExec>
+  [[gnu::always_inline]] static Flow run(const MakeExec& make, Time& t, const char*& reason) {
+    Exec x = make(t);
+    const Flow f = G(x);
+    reason = x.reason;
+    return f;
+  }
+  template <class MakeExec>
+  static Flow run_through_pointer(DomainHandler h, const MakeExec& make, Time& t,
+                                  const char*& reason) {
+    Time own = t;
+    Exec x = make(own);
+    const Flow f = h(x);
+    t = own;
+    reason = x.reason;
+    return f;
   }
 };
-template <class Goal>
-[[gnu::always_inline]] inline Flow call_domain_instruction(DomainHandler h, Exec& x) {
+template <class Goal, class MakeExec>
+[[gnu::always_inline]] inline Flow call_domain_instruction(DomainHandler h, const MakeExec& make,
+                                                           Time& t, const char*& reason) {
   if constexpr (requires { typename Goal::inlined_instructions; })
-    return Goal::inlined_instructions::call(h, x);
-  return h(x);
+    return Goal::inlined_instructions::call(h, make, t, reason);
+  return InlinedInstructions<>::call(h, make, t, reason);
 }
 template <class Goal>
 constexpr bool may_test_at_end() {
@@ -1121,13 +1145,15 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
         // address taken
         Time tx = limit - (left + reserve);
         FLUSH_REGISTERS();
-        Exec dx(m, tp, log, tx, limit);
-        const Flow f = call_domain_instruction<Goal>(domain_handlers[z], dx);
+        const char* why = nullptr;
+        const Flow f = call_domain_instruction<Goal>(
+            domain_handlers[z], [&](Time& time) { return Exec(m, tp, log, time, limit); }, tx,
+            why);
         // interrupted midway (a long simulation): it ran
         const bool charged = limit - tx != left + reserve;
         left = limit - tx - reserve;
         SYNC_DATA();
-        if (f == Flow::HALT) HALT(dx.reason);
+        if (f == Flow::HALT) HALT(why);
         if (f == Flow::INTERRUPT) {
           if (!charged) ++steps_left;
           EXIT(Stop::INTERRUPT);

@@ -11,10 +11,11 @@ namespace oops {
 
 namespace {
 
+// The domain, read as a plain pointer (Hanoi::instance() tests a guard on every call).
+const Domain* const hanoi_domain = &Hanoi::instance();
+
 // The instructions are always inlined where the loop compiles them in (HanoiGoal).
-[[gnu::always_inline]] inline bool on_hanoi_tape(Exec& x) {
-  return x.tape.domain == &Hanoi::instance();
-}
+[[gnu::always_inline]] inline bool on_hanoi_tape(Exec& x) { return x.tape.domain == hanoi_domain; }
 
 [[gnu::always_inline]] inline Flow mvdsk(Exec& x) {
   if (!on_hanoi_tape(x)) return x.halt("mvdsk: this task has no pegs");
