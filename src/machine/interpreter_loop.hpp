@@ -280,8 +280,11 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
 
 [[maybe_unused]] turn:  // a tape's turn (a ring of one has one); the tape's state is read afresh
   Tape& tp = kRing ? *tapes[ring[at]] : **tapes;
-  Cell* const c = tp.cells();     // header cells c[Tape::DP] ...
-  Cell* const cs = tp.cs_cells();  // frame k is cs[3k .. 3k+2]: ip, base, out
+  // header cells c[Tape::DP] ..., then ds: ds[k] is c[Tape::DS0 + k] (one pointer for both)
+  Cell* const c = tp.cells();
+  // frame k is cs[3k .. 3k+2]: ip, base, out (read where a turn starts; a call or a return
+  // moves the current frame's pointer by one frame)
+  Cell* const cs = tp.cs_cells();
   // its next fetch is the request, found before the turn (a ring of one finds it by fetching)
   // (a tape whose goal is tested at the end is tested before its request: its fetch finds it)
   if (kRing && cs[3 * c[Tape::CP].v].v == qp + 1 &&
@@ -291,7 +294,6 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
     pos = at;
     return {Stop::REQUEST, nullptr};
   }
-  Cell* const ds = tp.ds_cells();  // ds[k] is data stack entry k
   // the capacities: a ring's turn, one instruction, reads them where it needs them
   [[maybe_unused]] const int64_t ds_cap_ = kRing ? 0 : tp.limits().ds;
   [[maybe_unused]] const int64_t cs_cap_ = kRing ? 0 : tp.limits().cs;
@@ -316,10 +318,11 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
   // something else may read them (FLUSH_DP, FLUSH_IP below); every other write goes to the tape
   // through the log at once (SETCP) and updates the mirror with it. dp is reloaded after a domain
   // instruction (SYNC_DATA), which may change it through Exec.
-  Value dp, cp;
+  // (cp and the quote flag are read from their cells where needed: few cases do, and a local
+  // held across the loop costs a register every step)
+  Value dp;
   Cell* fr;  // cs + 3 cp
   Addr ip;
-  bool quoting;
   // The decode table: ops, or quoted_ops in quote mode, where every token but qot decodes to
   // QUOTED. So quote mode costs nothing per step outside it.
   const Op* dec;
@@ -352,7 +355,13 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
       steps_left = 0;                                                  \
       held_stop = Stop::INTERRUPT;                                     \
     }                                                                  \
-    left -= cost_;                                                     \
+    left -= cost_ + reserve; /* and the goal test's after it */        \
+  } while (0)
+// A halt after CHARGE: the goal test that CHARGE paid for does not run.
+#define HALT_CHARGED(why) \
+  do {                    \
+    left += reserve;      \
+    HALT(why);            \
   } while (0)
 #define NEED(k) \
   if (dp < (k)) HALT("data stack underflow")
@@ -372,8 +381,8 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
     STACK_CHECKS_(ID);                                                                 \
   } while (0)
 #define COST(ID) (fixed_cost<Op::ID>())  // the constant cost in ID's row
-#define DS(k) (ds[k].v)
-#define SETDS(k, x) log.set(ds[k], (x))
+#define DS(k) (c[Tape::DS0 + (k)].v)
+#define SETDS(k, x) log.set(c[Tape::DS0 + (k)], (x))
 // dp and the ip live in their locals between instructions: they are written to their cells
 // (FLUSH_DP, FLUSH_IP) only where something else may read them: before a call or return switches
 // frames (the ip), before a domain instruction, a trace or a goal test that reads_registers sees
@@ -396,24 +405,21 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
   do {                                                                               \
     if (returns_at_end) fetch_end = fr[2].v <= -2 ? std::min<Value>(qp, -2 - fr[2].v) : qp; \
   } while (0)
-#define SETCP(x)           \
-  do {                     \
-    const Value cp_ = (x); \
-    FLUSH_IP();            \
-    SET(Tape::CP, cp_);    \
-    cp = cp_;              \
-    fr = cs + 3 * cp;      \
-    ip = fr->v;            \
-    SET_FETCH_END();           \
+// cp becomes cp + d, d = 1 (a call) or -1 (a return)
+#define MOVE_FRAME(cp, d)    \
+  do {                       \
+    FLUSH_IP();              \
+    SET(Tape::CP, (cp) + d); \
+    fr += 3 * d;             \
+    ip = fr->v;              \
+    SET_FETCH_END();         \
   } while (0)
 #define SYNC()                                 \
   do {                                         \
     dp = V(Tape::DP);                          \
-    cp = V(Tape::CP);                          \
-    fr = cs + 3 * cp;                          \
+    fr = cs + 3 * V(Tape::CP);                 \
     ip = fr->v;                                \
-    quoting = V(Tape::QUOTE) != 0;             \
-    dec = quoting ? lang.quoted_ops() : ops;   \
+    dec = V(Tape::QUOTE) != 0 ? lang.quoted_ops() : ops; \
     SET_FETCH_END();                               \
   } while (0)
 // after a domain instruction: it changes data (ds, dp, Ds, its own cells), never the control
@@ -421,7 +427,7 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
 #define SYNC_DATA()                                                        \
   do {                                                                     \
     dp = V(Tape::DP);                                                      \
-    assert(V(Tape::CP) == cp && fr->v == ip && (V(Tape::QUOTE) != 0) == quoting); \
+    assert(fr == cs + 3 * V(Tape::CP) && fr->v == ip);                 \
   } while (0)
 #define BASE_ (fr[1].v)  // the current frame's base
 
@@ -488,7 +494,7 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
     }
   }
   while (steps_left > 0) {
-    Token z;
+    Value z;  // the token (a Value: one from ds is used as it was loaded, not narrowed)
     Op op;  // dec[z]
     Addr next;
     // fetch
@@ -522,7 +528,7 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
         // CASE(NONE) halts for a gap on ds, untraced: a trace reports no step for it)
         if (v > max_token) [[unlikely]]
           HALT("executed a value that is no instruction");
-        z = static_cast<Token>(v);
+        z = static_cast<Value>(v);
         op = dec[v];
         if constexpr (kTraced) {
           if (op == Op::NONE) [[unlikely]] HALT("executed a value that is no instruction");
@@ -532,7 +538,7 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
     }
     if constexpr (kTraced) {
       FLUSH_REGISTERS();
-      trace->step(m, tp, ip, z);
+      trace->step(m, tp, ip, static_cast<Token>(z));
     }
     SETIP(next);
     --steps_left;
@@ -545,7 +551,7 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
           SETIP(ip + 1);  // the ip stays on it (code on ds runs downwards)
           HALT("executed a value that is no instruction");
         }
-        if (quoting && z != lang.token_of(Op::QOT)) goto quoted;  // a gap in q is quoted too
+        if (V(Tape::QUOTE) != 0 && z != lang.token_of(Op::QOT)) goto quoted;  // a gap in q is quoted too
         HALT("executed a value that is no instruction");
       CASE(QUOTED)
       quoted:
@@ -654,7 +660,7 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
         if (y < 0) HALT("powr with a negative exponent");
         CHARGE(y > 1 ? y : 1);
         Value r;
-        if (!pow_ok(x, y, &r)) HALT("arithmetic overflow");
+        if (!pow_ok(x, y, &r)) HALT_CHARGED("arithmetic overflow");
         SETDS(dp - 1, r);
         SETDP(dp - 1);
         NEXT;
@@ -665,7 +671,7 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
         const Value multiplications = binomial_steps(x, y);
         CHARGE(multiplications > 1 ? multiplications : 1);
         Value r;
-        if (!binomial_ok(x, y, &r)) HALT("arithmetic overflow");
+        if (!binomial_ok(x, y, &r)) HALT_CHARGED("arithmetic overflow");
         SETDS(dp - 1, r);
         SETDP(dp - 1);
         NEXT;
@@ -953,6 +959,7 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
             NEXT;
           }
         }
+        const Value cp = V(Tape::CP);
         if (cp < 1) {
           if (!at_end) HALT("ret in the main program");
           // a function returns its answer: the end of its run
@@ -968,15 +975,16 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
           d = base + out;
         }
         if (d != dp) SETDP(d);
-        SETCP(cp - 1);
+        MOVE_FRAME(cp, -1);
         NEXT;
       }
       CASE(EXEC) {
         const Value x = DS(dp);
         if (!valid(x)) HALT("exec: no such instruction");
         CHARGE(COST(EXEC));  // its own unit; the executed instruction charges its cost
+        left += reserve;     // and the goal test after it
         SETDP(dp - 1);
-        z = static_cast<Token>(x);
+        z = x;
         op = ops[z];  // exec is never quoted, so the quote table does not apply
         goto dispatch;
       }
@@ -985,6 +993,7 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
         const Value k = DS(dp), d = dp - 1;
         const Value cell = rel(rel(base, k), 1);
         if (k < 0 || cell < 1 || cell > d) HALT("bsf: no code above that entry");
+        const Value cp = V(Tape::CP);
         if (op == Op::BSF && cp >= CS_CAP) HALT("call stack overflow");
         CHARGE(COST(BSF));
         SETDP(d);
@@ -993,7 +1002,7 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
           SETC(nf, -cell);
           SETC(nf + 1, base);
           SETC(nf + 2, -1);
-          SETCP(cp + 1);
+          MOVE_FRAME(cp, 1);
         } else {
           SETIP(-cell);
         }
@@ -1001,9 +1010,8 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
       }
       CASE(QOT)
         CHARGE(COST(QOT));
-        SET(Tape::QUOTE, quoting ? 0 : 1);
-        quoting = !quoting;
-        dec = quoting ? lang.quoted_ops() : ops;
+        SET(Tape::QUOTE, V(Tape::QUOTE) != 0 ? 0 : 1);
+        dec = V(Tape::QUOTE) != 0 ? lang.quoted_ops() : ops;
         NEXT;
       CASE(DEF) {
         const Value fnp = V(Tape::FNP);
@@ -1024,6 +1032,7 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
         const int64_t fi = FNS0 + 3 * f;
         const Value in = V(fi + 1), out = V(fi + 2);
         if (in > d) HALT("dof: missing inputs");
+        const Value cp = V(Tape::CP);
         if (cp >= CS_CAP) HALT("call stack overflow");
         CHARGE(COST(DOF));
         SETDP(d);
@@ -1031,7 +1040,7 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
         SETC(nf, V(fi));
         SETC(nf + 1, in < 0 ? base : d - in);
         SETC(nf + 2, out < 0 ? -1 : out);
-        SETCP(cp + 1);
+        MOVE_FRAME(cp, 1);
         NEXT;
       }
       CASE(OLDQ) {
@@ -1040,6 +1049,7 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
         if (!m.discovered_program(DS(dp), qp, &p)) HALT("oldq: no such program");
         if (lang.semantics().oldq_self_halts && p.start == m.running_start)
           HALT("oldq: the program under test");
+        const Value cp = V(Tape::CP);
         if (cp >= CS_CAP) HALT("call stack overflow");
         CHARGE(COST(OLDQ));
         SETDP(dp - 1);
@@ -1047,21 +1057,22 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
         SETC(nf, p.start);
         SETC(nf + 1, base);
         SETC(nf + 2, returns_at_end ? -2 - p.end : -1);
-        SETCP(cp + 1);
+        MOVE_FRAME(cp, 1);
         NEXT;
       }
       CASE(DECLARED) {
         // no row of instructions.def: the checks and the cost are the declaration's
         const Value base = BASE_;
-        const DeclaredProgram& p = lang.declared()[static_cast<size_t>(lang.info(z).aux)];
+        const DeclaredProgram& p = lang.declared()[static_cast<size_t>(lang.info(static_cast<Token>(z)).aux)];
         if (p.m > dp) HALT("declared program: missing inputs");
+        const Value cp = V(Tape::CP);
         if (cp >= CS_CAP) HALT("call stack overflow");
         CHARGE(lang.semantics().call_cost);
         Cell* const nf = fr + 3;
         SETC(nf, p.start);
         SETC(nf + 1, p.m < 0 ? base : dp - p.m);
         SETC(nf + 2, p.n < 0 ? -1 : p.n);
-        SETCP(cp + 1);
+        MOVE_FRAME(cp, 1);
         NEXT;
       }
 
@@ -1101,7 +1112,7 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
         for (Value k = 0; k < len; ++k) {
           const Token tok = code[p.start + k];
           const Value num = V(pat + 1 + tok);
-          if (num > VMAX - nq) HALT("probability overflow");  // unreachable: sum bounds num
+          if (num > VMAX - nq) HALT_CHARGED("probability overflow");  // unreachable: sum bounds num
           if (num == 0) ++nonzero;
           SET(pat + 1 + tok, num + nq);
         }
@@ -1167,10 +1178,10 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
               held_steps = 0;
               held_stop = Stop::STEPS;
             }
-            if (goal(tp).solved) {
-              left -= reserve;
-              EXIT(Stop::SOLVED);
-            }
+          }
+          left -= reserve;  // the goal test after it (CHARGE's share in the other cases)
+          if constexpr (!kRing) {
+            if (goal(tp).solved) EXIT(Stop::SOLVED);
           }
         }
         NEXT;
@@ -1182,7 +1193,7 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
   step_done:  // the goal test, charged like an instruction
     if constexpr (kFoldedGoal) {
       static_assert(!Goal::reads_registers && !may_test_at_end<Goal>());
-      left -= reserve;  // CHARGE made room for it
+      // (CHARGE has charged it)
       // run()'s loop has tested it where it could have changed (the domain instructions)
       if constexpr (kRing) {
         if (STEP_GOAL_TEST().solved && held_stop == Stop::STEPS) EXIT(Stop::SOLVED);
@@ -1231,6 +1242,7 @@ done:
 #undef SETC
 #undef HALT
 #undef CHARGE
+#undef HALT_CHARGED
 #undef NEED
 #undef ROOM
 #undef STACK_CHECKS_
@@ -1242,7 +1254,7 @@ done:
 #undef SETIP
 #undef FLUSH_IP
 #undef SET_FETCH_END
-#undef SETCP
+#undef MOVE_FRAME
 #undef SYNC
 #undef SYNC_DATA
 #undef FLUSH_DP

@@ -18,8 +18,7 @@ void UndoLog::grow() {
 Tape::Tape(const Limits& limits, int32_t max_token, int64_t domain_cells)
     : limits_(limits), max_token_(max_token), dom_cells_(domain_cells) {
   pat_stride_ = int64_t{max_token} + 2;
-  ds0_ = HEADER;
-  Ds0_ = ds0_ + limits.ds + 1;
+  Ds0_ = DS0 + limits.ds + 1;
   cs0_ = Ds0_ + limits.Ds + 1;
   fns0_ = cs0_ + 3 * (limits.cs + 1);
   pats0_ = fns0_ + 3 * (limits.fns + 1);
@@ -27,7 +26,7 @@ Tape::Tape(const Limits& limits, int32_t max_token, int64_t domain_cells)
   size_ = dom0_ + domain_cells;
   cells_ = static_cast<Cell*>(std::calloc(static_cast<size_t>(size_), sizeof(Cell)));
   if (!cells_) throw std::bad_alloc();
-  ds_cells_ = cells_ + ds0_;
+  ds_cells_ = cells_ + DS0;
   cs_cells_ = cells_ + cs0_;
   dom_cells_at_ = cells_ + dom0_;
 }
@@ -47,7 +46,6 @@ Tape::Tape(Tape&& o) noexcept
       limits_(o.limits_),
       max_token_(o.max_token_),
       pat_stride_(o.pat_stride_),
-      ds0_(o.ds0_),
       Ds0_(o.Ds0_),
       cs0_(o.cs0_),
       fns0_(o.fns0_),

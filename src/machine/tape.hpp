@@ -127,6 +127,8 @@ class Tape {
   // curp is 0, the task's distribution is still its initial one (the search precomputes that)
   static constexpr int64_t BIASED = 7;
   static constexpr int64_t HEADER = 8;
+  // ds follows the header: ds[k] is cell DS0 + k on every tape (one base pointer for both)
+  static constexpr int64_t DS0 = HEADER;
 
   // A zeroed tape for a language whose largest token number is max_token, with domain_cells cells
   // for the domain's state. Untouched capacity costs no memory (calloc maps zero pages lazily).
@@ -145,7 +147,7 @@ class Tape {
   int64_t size() const { return size_; }  // number of cells
 
   // offsets of element 0 of each field
-  int64_t ds0() const { return ds0_; }    // ds[k] at ds0 + k, k = 1..ds cap
+  int64_t ds0() const { return DS0; }     // ds[k] at ds0 + k, k = 1..ds cap
   int64_t Ds0() const { return Ds0_; }    // Ds[k] at Ds0 + k
   int64_t cs0() const { return cs0_; }    // frame k: ip, base, out at cs0 + 3k, k = 0..cs cap
   int64_t fns0() const { return fns0_; }  // function k: code, in, out at fns0 + 3k, k = 1..fns cap
@@ -160,7 +162,7 @@ class Tape {
 
   // convenient reads
   Value dp() const { return get(DP); }
-  Value ds(int64_t k) const { return get(ds0_ + k); }
+  Value ds(int64_t k) const { return get(DS0 + k); }
   Value Dp() const { return get(DDP); }
   Value Ds(int64_t k) const { return get(Ds0_ + k); }
   Value cp() const { return get(CP); }
@@ -191,7 +193,7 @@ class Tape {
  private:
   Limits limits_;
   int32_t max_token_;
-  int64_t pat_stride_, ds0_, Ds0_, cs0_, fns0_, pats0_, dom0_, dom_cells_, size_;
+  int64_t pat_stride_, Ds0_, cs0_, fns0_, pats0_, dom0_, dom_cells_, size_;
   Cell* cells_ = nullptr;
   Cell *ds_cells_ = nullptr, *cs_cells_ = nullptr, *dom_cells_at_ = nullptr;
 };
