@@ -175,6 +175,16 @@ oops_layer(domains SOURCES src/domains/registry.cpp src/domains/symmetry/symmetr
                            src/domains/examples/example_files.cpp
                    DEPENDS experiment render)
 target_link_libraries(oops_domains PRIVATE mujoco::mujoco ZLIB::ZLIB tinyxml2::tinyxml2)
+# The sources that compile the interpreter loop (machine/interpreter_loop.hpp: one function of a
+# hundred cases). GCC allocates registers there region by region by default and spills values
+# that every step uses; allocating the function as one region keeps more of them in registers:
+# 4 % fewer machine instructions on hanoi-solver-20, 1 % on the symmetry workloads
+# (docs/search.md, "Where the time goes").
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set_source_files_properties(src/machine/interpreter.cpp src/domains/hanoi/hanoi.cpp
+                              src/domains/symmetry/symmetry.cpp src/domains/examples/examples.cpp
+                              PROPERTIES COMPILE_OPTIONS -fira-region=one)
+endif()
 # src/run: oops exec, run directories and checkpoints, plots, report, scorecard, bench, sweep,
 # render
 oops_layer(run SOURCES

@@ -112,8 +112,20 @@ void check_experiment(const char* experiment, const char* solver_1, int programs
     size_t pa = static_cast<size_t>(below(static_cast<uint64_t>(n_tapes))), pb = pa;
     // as Try does: a solved task leaves the ring, the others go on from the next position
     while (!ring.empty()) {
-      const RunResult ra = runner(m, qp, a.log, ta, limit, a.tapes.data(), ring.data(), ring.size(),
-                                  pa, INT64_MAX, sa, nullptr);
+      LoopCall call{.m = &m,
+                    .log = &a.log,
+                    .tapes = a.tapes.data(),
+                    .ring = ring.data(),
+                    .n = ring.size(),
+                    .pos = pa,
+                    .qp = qp,
+                    .t = ta,
+                    .limit = limit,
+                    .steps = sa};
+      const RunResult ra = runner(call);
+      ta = call.t;
+      pa = call.pos;
+      sa = call.steps;
       const RunResult rb =
           step_by_step(m, qp, b.tapes.data(), ring.data(), ring.size(), pb, b.log, tb, limit, sb);
       ASSERT_EQ(ra.stop, rb.stop) << experiment << " program " << it;

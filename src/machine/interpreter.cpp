@@ -78,9 +78,21 @@ RunResult run(const Model& m, Addr qp, Tape& tp, UndoLog& log, Time& t, Time lim
   const Runners& r = !tp.domain ? run_loop<NoGoal> : domain_loop(m.lang, *tp.domain);
   Tape* const tapes[] = {&tp};
   const size_t ring[] = {0};
-  size_t pos = 0;
-  return (trace ? r.traced : r.untraced)(m, qp, log, t, limit, tapes, ring, 1, pos, max_steps,
-                                         steps, trace);
+  LoopCall call{.m = &m,
+                .log = &log,
+                .tapes = tapes,
+                .ring = ring,
+                .n = 1,
+                .qp = qp,
+                .t = t,
+                .limit = limit,
+                .max_steps = max_steps,
+                .steps = steps,
+                .trace = trace};
+  const RunResult res = (trace ? r.traced : r.untraced)(call);
+  t = call.t;
+  steps = call.steps;
+  return res;
 }
 
 Runner ring_runner(const Language& lang, Tape* const* tapes, const size_t* ring, size_t n) {

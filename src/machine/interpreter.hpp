@@ -34,17 +34,32 @@ class TraceSink {
   virtual void finish(const Model& /*m*/, const Tape& /*tp*/) {}
 };
 
-// An instance of the interpreter loop: runs the ring of tapes tapes[ring[0..n-1]] on code q[1..qp]
-// from ring position `pos`, the tapes taking turns of one instruction each while n > 1, as Try
-// interleaves a ring of tasks. Before each turn of a ring of n > 1, a tape whose ip is qp+1 stops
-// it with REQUEST (its next fetch would be the request); a halt, an interruption or a solved goal
-// test stops it too, so a ring of n > 1 never returns STEPS. A ring of one is run()'s single tape,
-// for at most max_steps instructions (n > 1 ignores max_steps). On return `pos` is the position of
-// the tape that stopped the ring; t and steps are those of all turns together, as run() counts
-// them per call, and every tape's state is in its cells.
-using Runner = RunResult (*)(const Model& m, Addr qp, UndoLog& log, Time& t, Time limit,
-                             Tape* const* tapes, const size_t* ring, size_t n, size_t& pos,
-                             int64_t max_steps, uint64_t& steps, TraceSink* trace);
+// One call of an instance of the interpreter loop (a Runner): it runs the ring of tapes
+// tapes[ring[0..n-1]] on code q[1..qp] from ring position `pos`, the tapes taking turns of one
+// instruction each while n > 1, as Try interleaves a ring of tasks. Before each turn of a ring of
+// n > 1, a tape whose ip is qp+1 stops it with REQUEST (its next fetch would be the request); a
+// halt, an interruption or a solved goal test stops it too, so a ring of n > 1 never returns
+// STEPS. A ring of one is run()'s single tape, for at most max_steps instructions (n > 1 ignores
+// max_steps). On return `pos` is the position of the tape that stopped the ring; t and steps have
+// grown by what all turns together charged and executed, as run() counts them per call, and
+// every tape's state is in its cells. A caller that runs many prefixes (Try) keeps one LoopCall
+// and sets what changes between calls: the loop reads the rest where it needs it instead of
+// taking a dozen arguments on every call.
+struct LoopCall {
+  const Model* m = nullptr;
+  UndoLog* log = nullptr;
+  Tape* const* tapes = nullptr;
+  const size_t* ring = nullptr;
+  size_t n = 0;
+  size_t pos = 0;
+  Addr qp = 0;
+  Time t = 0;  // the prefix's time so far; never exceeds limit
+  Time limit = 0;
+  int64_t max_steps = INT64_MAX;
+  uint64_t steps = 0;
+  TraceSink* trace = nullptr;  // every step reported to it (the traced instance only)
+};
+using Runner = RunResult (*)(LoopCall& call);
 // The loop compiled for one goal test: `untraced` and `traced` run a ring of one (run()), the
 // first with trace == nullptr (so that it tests for none, per step or per call), the second
 // reporting every step; `ring` runs rings of any size, untraced (Try).

@@ -216,17 +216,19 @@ constexpr bool same_contract(Op a, Op b) {
 // Without, trace is unused and n is 1: the instances are separate so that the untraced loop never
 // tests for a trace and run()'s loop keeps its registers for one tape.
 template <class Goal, bool kTraced, bool kRing>
-RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time limit,
-                        Tape* const* tapes, const size_t* ring, size_t n, size_t& pos,
-                        int64_t max_steps, uint64_t& steps, [[maybe_unused]] TraceSink* trace) {
+RunResult run_loop_body(LoopCall& call) {
   using namespace loop_detail;
   static_assert(!(kTraced && kRing), "a ring is not traced");
-  if constexpr (!kRing) n = 1;
   if constexpr (kRing) {
-    if (n == 1)  // tapes[ring[0]] alone: run()'s loop, the same steps and charges
-      return run_loop_body<Goal, false, false>(m, qp, log, t, limit, tapes + ring[0], ring, 1, pos,
-                                               max_steps, steps, nullptr);
+    if (call.n == 1)  // tapes[ring[0]] alone: run()'s loop, the same steps and charges
+      return run_loop_body<Goal, false, false>(call);
   }
+  // What the call gives (LoopCall): read once here, where a ring's turn would read it again.
+  const Model& m = *call.m;
+  UndoLog& log = *call.log;
+  const Addr qp = call.qp;
+  const Time limit = call.limit;
+  [[maybe_unused]] TraceSink* const trace = kTraced ? call.trace : nullptr;
   // What the loop reads often lives in locals. Tape cells are int64 like t, steps and the limits,
   // so anything reached through a reference or a member would have to be reloaded after every
   // cell write (the compiler cannot rule out aliasing); locals stay in registers. What only a few
@@ -258,10 +260,10 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
   // The time left instead of t (one compare per charge), less the reserve for the next goal
   // test, shared by the ring's tapes, and the instructions of earlier turns; both are written
   // back to t and steps on every exit.
-  Time left = limit - t - reserve;
+  Time left = limit - call.t - reserve;
   [[maybe_unused]] uint64_t executed = 0;
-  const int64_t turn_steps = kRing ? 1 : max_steps;
-  size_t at = kRing ? pos : 0;  // the ring position whose turn it is (a local: pos may alias a cell)
+  const int64_t turn_steps = kRing ? 1 : call.max_steps;
+  size_t at = call.pos;  // the ring position whose turn it is (a local: pos may alias a cell)
   RunResult res{Stop::STEPS};
   // jmp1 and pip targets: any code address, or only the program under test's (docs/fidelity.md)
 #define LOWEST_TARGET (sem.jumps_own_program ? m.running_start : Addr{1})
@@ -279,7 +281,7 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
   [[maybe_unused]] int64_t held_steps = 0;
 
 [[maybe_unused]] turn:  // a tape's turn (a ring of one has one); the tape's state is read afresh
-  Tape& tp = kRing ? *tapes[ring[at]] : **tapes;
+  Tape& tp = *call.tapes[call.ring[at]];
   // header cells c[Tape::DP] ..., then ds: ds[k] is c[Tape::DS0 + k] (one pointer for both)
   Cell* const c = tp.cells();
   // frame k is cs[3k .. 3k+2]: ip, base, out (read where a turn starts; a call or a return
@@ -289,9 +291,9 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
   // (a tape whose goal is tested at the end is tested before its request: its fetch finds it)
   if (kRing && cs[3 * c[Tape::CP].v].v == qp + 1 &&
       !(may_test_at_end<Goal>() && tp.domain && tp.domain->goal_timing() == GoalTiming::AT_END)) {
-    t = limit - (left + reserve);
-    steps += executed;
-    pos = at;
+    call.t = limit - (left + reserve);
+    call.steps += executed;
+    call.pos = at;
     return {Stop::REQUEST, nullptr};
   }
   // the capacities: a ring's turn, one instruction, reads them where it needs them
@@ -466,6 +468,9 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
   static_assert(primitive(Op::ID).pops == (pops_) && primitive(Op::ID).pushes == (pushes_), \
                 #ID ": instructions.def gives another stack effect")
 #define NEXT goto step_done  // the instruction is done: on to the goal test
+// Which of a case's instructions runs, decoded again from the token (a case reached in quote mode
+// is reached through exec, which decodes with ops too), so that the fetch need not keep the op.
+#define OP_OF_Z (ops[z])
 // Where the program ends (it asks for the token after its last, or its main program returns): a
 // goal tested at the end is tested here, charged as after an instruction; SOLVED if it holds,
 // else `otherwise`.
@@ -849,7 +854,7 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
         if (fnp < 1) HALT("no self-made function");
         STACK_CHECK(INTOPF);
         CHARGE(COST(INTOPF));
-        const int64_t field = op == Op::INTOPF ? 1 : 2;  // in or out of function fnp
+        const int64_t field = OP_OF_Z == Op::INTOPF ? 1 : 2;  // in or out of function fnp
         SETDS(dp + 1, V(FNS0 + 3 * fnp + field));
         SETDP(dp + 1);
         NEXT;
@@ -950,7 +955,7 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
         static_assert(COST(RET) == COST(RT0));  // a returning rt0 is charged as ret
         const Value base = BASE_;
         Value d = dp;
-        if (op == Op::RT0) {
+        if (OP_OF_Z == Op::RT0) {
           STACK_CHECK(RT0);
           d = dp - 1;
           if (lang.semantics().rt0_nonpositive ? DS(dp) > 0 : DS(dp) != 0) {
@@ -994,10 +999,11 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
         const Value cell = rel(rel(base, k), 1);
         if (k < 0 || cell < 1 || cell > d) HALT("bsf: no code above that entry");
         const Value cp = V(Tape::CP);
-        if (op == Op::BSF && cp >= CS_CAP) HALT("call stack overflow");
+        const bool pushes_frame = OP_OF_Z == Op::BSF;
+        if (pushes_frame && cp >= CS_CAP) HALT("call stack overflow");
         CHARGE(COST(BSF));
         SETDP(d);
-        if (op == Op::BSF) {
+        if (pushes_frame) {
           Cell* const nf = fr + 3;
           SETC(nf, -cell);
           SETC(nf + 1, base);
@@ -1082,7 +1088,7 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
         if (!valid(i)) HALT("incQ/decQ: no such token");
         const int64_t pat = tp.pat0(V(Tape::CURP));
         const Value num = V(pat + 1 + i), sum = V(pat), nonzero = V(pat + 1);
-        if (op == Op::INCQ) {
+        if (OP_OF_Z == Op::INCQ) {
           if (sum == VMAX) HALT("probability overflow");
           CHARGE(COST(INCQ));
           SET(pat + 1 + i, num + 1);
@@ -1221,19 +1227,19 @@ RunResult run_loop_body(const Model& m, Addr qp, UndoLog& log, Time& t, Time lim
     // the turn's instruction is done (no request, halt, interruption or solution): next tape
     FLUSH_REGISTERS();
     ++executed;
-    if (++at == n) at = 0;
+    if (++at == call.n) at = 0;
     goto turn;
   }
 
 done:
   FLUSH_REGISTERS();
-  t = limit - (left + reserve);
+  call.t = limit - (left + reserve);
   steps_left += held_steps;
   if constexpr (kRing) {
-    steps += executed + static_cast<uint64_t>(turn_steps - steps_left);
-    pos = at;
+    call.steps += executed + static_cast<uint64_t>(turn_steps - steps_left);
+    call.pos = at;
   } else {
-    steps += static_cast<uint64_t>(max_steps - steps_left);
+    call.steps += static_cast<uint64_t>(turn_steps - steps_left);
   }
   return res;
 
@@ -1275,6 +1281,7 @@ done:
 #undef CASE2
 #undef SHAPE
 #undef NEXT
+#undef OP_OF_Z
 #undef END
   // clang-format on
 }

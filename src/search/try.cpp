@@ -80,6 +80,25 @@ void Try::prepare_ring(const std::vector<size_t>& ring) {
   for (size_t k = 0; k < tapes_.size(); ++k) tape_ptrs_[k] = tapes_[k].get();
   largest_seen_.resize(tapes_.size());
   ring_runner_ = ring_runner(m_.lang, tape_ptrs_.data(), ring.data(), ring.size());
+  ring_call_ = {.m = &m_, .log = &log_, .tapes = tape_ptrs_.data()};
+}
+
+RunResult Try::run_ring(Addr qp, Time& t, Time limit, const size_t* ring, size_t n, size_t& pos,
+                        int64_t max_steps) {
+  LoopCall& c = ring_call_;
+  c.ring = ring;
+  c.n = n;
+  c.pos = pos;
+  c.qp = qp;
+  c.t = t;
+  c.limit = limit;
+  c.max_steps = max_steps;
+  c.steps = stats_.instructions;
+  const RunResult res = ring_runner_(c);
+  t = c.t;
+  pos = c.pos;
+  stats_.instructions = c.steps;
+  return res;
 }
 
 namespace {
@@ -204,8 +223,7 @@ bool Try::try_rec(Addr qp, size_t depth, const size_t* ring, size_t n, size_t po
     if (root_run) [[unlikely]]
       res = run_root(qp, ring[0], t, t0, limit, mark, steps0);
     else
-      res = ring_runner_(m_, qp, log_, t, limit, tape_ptrs_.data(), ring, n, pos, INT64_MAX,
-                         stats_.instructions, nullptr);
+      res = run_ring(qp, t, limit, ring, n, pos, INT64_MAX);
     if (res.stop == Stop::SOLVED) {
       if (n == 1) {
         // every task is solved: freeze (the tapes still show the solved states; record them)
@@ -293,8 +311,7 @@ RunResult Try::run_root(Addr qp, size_t task, Time& t, Time t0, Time limit, size
   for (;;) {
     // chunks grow with the cells written, so that keeping them costs little beside running them
     const int64_t chunk = std::max(kRootChunk, 4 * static_cast<int64_t>(log_.mark() - mark));
-    const RunResult res = ring_runner_(m_, qp, log_, t, limit, tape_ptrs_.data(), ring, 1, pos,
-                                       chunk, stats_.instructions, nullptr);
+    const RunResult res = run_ring(qp, t, limit, ring, 1, pos, chunk);
     if (res.stop != Stop::STEPS) return res;
     r.valid = false;
     if (!same_run) {

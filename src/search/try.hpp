@@ -215,6 +215,11 @@ class Try {
   std::vector<std::unique_ptr<Tape>> tapes_;  // one per task, made when first needed
   std::vector<Tape*> tape_ptrs_;              // tapes_ as the ring runner reads them (prepare_ring)
   Runner ring_runner_ = nullptr;              // the interpreter of the Try's ring (prepare_ring)
+  LoopCall ring_call_;  // its call: the model, the log and the tapes set once, the rest per call
+  // Runs ring[0..n-1] from pos on code q[1..qp] within limit, at most max_steps instructions for
+  // a ring of one (ring_runner_ through ring_call_); t, pos and the instruction count follow it.
+  RunResult run_ring(Addr qp, Time& t, Time limit, const size_t* ring, size_t n, size_t& pos,
+                     int64_t max_steps);
   std::vector<std::vector<Value>> patterns_;  // initial distribution per family
   // A family's initial distribution by numerator level: level k has the k-th largest distinct
   // numerator; at_least[k] lists, in ascending token order, the tokens whose numerator is at
