@@ -86,11 +86,19 @@ class UndoLog {
   void undo_to(size_t mark) {
     Entry* const stop = entries_.data() + mark;
     if (external_.empty()) [[likely]] {
-      // no external object saved (only a world has them): every entry is a cell
-      while (top_ > stop) {
-        --top_;
-        top_->cell->v = top_->old;
+      // no external object saved (only a world has them): every entry is a cell; two a round,
+      // newest first (Try undoes a few entries per invocation, so the loop's own count matters)
+      Entry* p = top_;
+      while (p >= stop + 2) {
+        p -= 2;
+        p[1].cell->v = p[1].old;
+        p[0].cell->v = p[0].old;
       }
+      if (p > stop) {
+        --p;
+        p->cell->v = p->old;
+      }
+      top_ = p;
       return;
     }
     while (top_ > stop) {
