@@ -750,7 +750,9 @@ RunResult run_loop_body(LoopCall& call) {
         if (cnt < 0 || cnt > d) HALT("cpn: count outside the data stack");
         if (cnt > DS_CAP - d) HALT("data stack overflow");
         CHARGE(cnt > 1 ? cnt : 1);
-        for (Value k = 1; k <= cnt; ++k) SETDS(d + k, DS(d - cnt + k));
+        // cells d+1 .. d+cnt from d-cnt+1 .. d, by pointer (one induction variable)
+        for (Cell *to = &c[Tape::DS0 + d + 1], *const end = to + cnt; to != end; ++to)
+          SETC(to, to[-cnt].v);
         SETDP(d + cnt);
         NEXT;
       }
