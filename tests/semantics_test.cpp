@@ -228,6 +228,18 @@ TEST(Semantics, HanoiGoalTestThatDoesNotFitEndsTheRunAfterItsInstruction) {
   EXPECT_EQ(r.steps, 4u);
 }
 
+// The folded charge takes an instruction's goal test with its cost; an instruction that halts
+// after its charge (powr's overflow is found once the multiplications are paid for) has no test,
+// so the run is charged the instructions and the tests before it, and powr's own cost.
+TEST(Semantics, HanoiHaltAfterTheChargeIsChargedNoGoalTest) {
+  Rig r(language_with(Semantics{}), "c9 c9 mul c9 mul c9 powr", &Hanoi::instance(), 1);
+  const RunResult res = r.run(1000);  // 729^9 overflows
+  ASSERT_EQ(res.stop, Stop::HALT);
+  EXPECT_STREQ(res.reason, "arithmetic overflow");
+  EXPECT_EQ(r.steps, 7u);
+  EXPECT_EQ(r.t, 6 * (1 + 1) + 9);
+}
+
 TEST(Semantics, FirstTaskFreshOrBothHalves) {
   const std::string toy =
       "name = \"toy\"\n[language]\ninstructions = [\"1toD\", \"2toD\"]\n"
