@@ -43,8 +43,8 @@ class TraceSink {
 // max_steps). On return `pos` is the position of the tape that stopped the ring; t and steps have
 // grown by what all turns together charged and executed, as run() counts them per call, and
 // every tape's state is in its cells. A caller that runs many prefixes (Try) keeps one LoopCall
-// and sets what changes between calls: the loop reads the rest where it needs it instead of
-// taking a dozen arguments on every call.
+// and sets what changes between calls; the loop reads the call's fields from it instead of taking
+// a dozen arguments on every call.
 struct LoopCall {
   const Model* m = nullptr;
   UndoLog* log = nullptr;

@@ -26,7 +26,6 @@ Tape::Tape(const Limits& limits, int32_t max_token, int64_t domain_cells)
   size_ = dom0_ + domain_cells;
   cells_ = static_cast<Cell*>(std::calloc(static_cast<size_t>(size_), sizeof(Cell)));
   if (!cells_) throw std::bad_alloc();
-  ds_cells_ = cells_ + DS0;
   cs_cells_ = cells_ + cs0_;
   dom_cells_at_ = cells_ + dom0_;
 }
@@ -54,7 +53,6 @@ Tape::Tape(Tape&& o) noexcept
       dom_cells_(o.dom_cells_),
       size_(o.size_),
       cells_(o.cells_),
-      ds_cells_(o.ds_cells_),
       cs_cells_(o.cs_cells_),
       dom_cells_at_(o.dom_cells_at_) {
   o.cells_ = nullptr;

@@ -162,7 +162,7 @@ class Tape {
   int64_t pat0(int64_t k) const { return pats0_ + k * pat_stride_; }  // sum, nonzero, num[1..]
   int64_t dom0() const { return dom0_; }                              // domain cells
   // the same fields as pointers, kept so that the interpreter switches tapes with loads alone
-  Cell* ds_cells() const { return ds_cells_; }       // ds[k] at ds_cells()[k]
+  Cell* ds_cells() const { return cells_ + DS0; }    // ds[k] at ds_cells()[k]
   Cell* cs_cells() const { return cs_cells_; }       // frame k at cs_cells()[3k]
   Cell* dom_cells() const { return dom_cells_at_; }  // domain cell k at dom_cells()[k]
   int64_t domain_cells() const { return dom_cells_; }
@@ -203,7 +203,7 @@ class Tape {
   int32_t max_token_;
   int64_t pat_stride_, Ds0_, cs0_, fns0_, pats0_, dom0_, dom_cells_, size_;
   Cell* cells_ = nullptr;
-  Cell *ds_cells_ = nullptr, *cs_cells_ = nullptr, *dom_cells_at_ = nullptr;
+  Cell *cs_cells_ = nullptr, *dom_cells_at_ = nullptr;
 };
 
 }  // namespace oops
