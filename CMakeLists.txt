@@ -130,6 +130,7 @@ oops_layer(search SOURCES src/search/search.cpp src/search/try.cpp src/search/th
                           src/search/rank_loads.cpp src/search/virtual_clocks.cpp
                           src/search/wire.cpp src/search/mpi.cpp
                           src/search/merge.cpp src/search/memory.cpp src/search/scaling.cpp
+                          src/search/root_ahead.cpp
                           ${CMAKE_BINARY_DIR}/generated/source_id.cpp
                    DEPENDS experiment)
 target_link_libraries(oops_search PUBLIC Threads::Threads)

@@ -10,6 +10,7 @@
 #include <optional>
 
 #include "domains/registry.hpp"
+#include "search/root_ahead.hpp"
 #include "search/search.hpp"
 
 namespace oops {
@@ -111,6 +112,93 @@ TEST(ContinueRoot, SameTaskResultWithAndWithoutContinuing) {
   Searcher resumed(x);
   resumed.restore(*stop.checkpoint);
   expect_same_task(resumed.solve_next(), from_start, "resumed");
+}
+
+// One task's phases as the driver runs its prolongation half (Searcher::solve_next), on a Try
+// of its own: the phase that solves it, and the Try's counters then.
+struct Phases {
+  bool solved = false;
+  Time T = 0;
+};
+Phases run_prolongation(Try& t, size_t task, int max_phase) {
+  const Model& m = t.model();
+  for (int phase = 1; phase <= max_phase; ++phase) {
+    t.set_T(Time{1} << phase);
+    const HalfPhase h{m.a_frozen, m.a_last, {task}, 0, 0.5};
+    t.begin_half(h);
+    const bool solved = t.search(h.root, h.ring, h.first, 0, h.P);
+    t.end_half();
+    if (solved) return {true, t.T()};
+  }
+  return {false, t.T()};
+}
+
+// The root run computed ahead (root_ahead.hpp) is taken where a phase's budget covers it, and
+// nothing the search counts changes; one computed for other code is never taken.
+TEST(ContinueRoot, AStateComputedAheadChangesNoCount) {
+  const Experiment x = load_experiment("hanoi");
+  const SearchState st = before_hanoi(x);
+  ASSERT_LT(st.next, st.tasks.size());
+  auto make_try = [&] {
+    auto t = std::make_unique<Try>(x);
+    t->model().restore(st.frozen);
+    return t;
+  };
+  const auto plain = make_try();
+  const Phases p = run_prolongation(*plain, st.next, 30);
+  ASSERT_TRUE(p.solved);
+  ASSERT_GE(p.T, Time{1} << 20);
+
+  // the run of the same task, start and code, computed to its end before the search begins
+  // (wait_until_idle: the ahead thread only runs while a driver is in a root run)
+  for (const bool same_code : {true, false}) {
+    RootAhead ahead(x);
+    FrozenCode frozen = st.frozen;
+    if (!same_code) frozen.code.back() = frozen.code.front();  // another program
+    ahead.aim(st.next, st.tasks[st.next], frozen.a_last, frozen, p.T);
+    ahead.set_driver_in_root(true);
+    ahead.wait_until_idle();
+    ahead.set_driver_in_root(false);
+    const auto t = make_try();
+    t->set_root_ahead(&ahead);
+    const Phases q = run_prolongation(*t, st.next, 30);
+    const char* what = same_code ? "same code" : "other code";
+    EXPECT_EQ(q.solved, p.solved) << what;
+    EXPECT_EQ(q.T, p.T) << what;
+    SearchStats::fields(
+        [&](const char* name, auto a, auto b) { EXPECT_EQ(a, b) << what << ": " << name; },
+        t->stats(), plain->stats());
+    EXPECT_EQ(t->solved_results()[st.next], plain->solved_results()[st.next]) << what;
+    if (same_code) {
+      EXPECT_GT(ahead.states_taken(), 0u);
+      // the phases skipped what the thread ahead ran, nearly all of the last root run
+      EXPECT_GT(t->skipped().instructions, plain->skipped().instructions);
+    } else {
+      EXPECT_EQ(ahead.states_taken(), 0u);
+      EXPECT_EQ(t->skipped().instructions, plain->skipped().instructions);
+    }
+  }
+}
+
+// Two tasks in a row solved by the solver at the root, with the next task's root run computed
+// ahead and without: the same results and counters (whether any state was taken depends on the
+// threads' timing; the test above takes them deterministically).
+TEST(ContinueRoot, RootRunsAheadGiveTheSameTasks) {
+  const Experiment x = load_experiment("hanoi");
+  const SearchState st = before_hanoi(x);
+  ASSERT_LT(st.next + 1, st.tasks.size());
+  std::vector<TaskResult> results[2];
+  for (const bool ahead : {false, true}) {
+    Searcher s(x);
+    s.restore(st);
+    s.set_parallelism({.threads = 2, .root_ahead = ahead});
+    for (int k = 0; k < 2; ++k) results[ahead].push_back(s.solve_next());
+  }
+  for (size_t k = 0; k < 2; ++k) {
+    ASSERT_TRUE(results[0][k].solved);
+    EXPECT_EQ(results[0][k].search, "prolongation");
+    expect_same_task(results[1][k], results[0][k], k == 0 ? "first task" : "second task");
+  }
 }
 
 }  // namespace

@@ -39,6 +39,26 @@ void Searcher::make_backend() {
   else
     backend_ = std::make_unique<SequentialBackend>();
   backend_->set_job_log(job_log_);
+  try_.set_root_ahead(nullptr);
+  ahead_.reset();
+  if (p.root_ahead && p.threads > 1 && p.simulated_workers == 0 && x_.search.incremental) {
+    ahead_ = std::make_unique<RootAhead>(x_);
+    try_.set_root_ahead(ahead_.get());
+  }
+}
+
+void Searcher::aim_ahead(size_t next) {
+  if (!ahead_) return;
+  const Model& m = try_.model();
+  const std::vector<Task>& tasks = try_.tasks();
+  // the next task's prolongation half: a root run of one tape (Try::root_continuable), if the
+  // current task is solved by the most recent program as it stands
+  const bool prolongs = !m.discovered.empty() || x_.search.prolong_before_first;
+  if (prolongs && next < tasks.size() && task_end(next) == next + 1 && try_.continues_root() &&
+      x_.families[tasks[next].family].domain->continuable())
+    ahead_->aim(next, tasks[next], m.a_last, m.frozen(), try_.T());
+  else
+    ahead_->pause();
 }
 
 void Searcher::set_job_log(JobLog log) {
@@ -137,6 +157,7 @@ TaskResult Searcher::solve_next() {
     skipped_at_phase_ = try_.skipped();
     try_.set_T(Time{1} << phase);
     res.T = try_.T();
+    aim_ahead(end);
     if (incremental && (!m.discovered.empty() || x_.search.prolong_before_first)) {
       // half of the budget: the most recent program and its prolongations, on the newest task
       if (search_phase(m.a_frozen, m.a_last, own, 0, 0.5)) {

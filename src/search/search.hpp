@@ -18,6 +18,7 @@
 #include "experiment/experiment.hpp"
 #include "machine/model.hpp"
 #include "search/backend.hpp"
+#include "search/root_ahead.hpp"
 #include "search/stats.hpp"
 #include "search/try.hpp"
 
@@ -147,6 +148,9 @@ struct Parallelism {
   // the large phases on every rank of this cluster (MpiBackend, mpi.hpp; docs/cluster.md), this
   // process being its rank 0 with `threads` threads; nullptr or a cluster of one rank: not
   Cluster* cluster = nullptr;
+  // with threads > 1: the next task's root run computed ahead on an idle core while the current
+  // task's runs (RootAhead, root_ahead.hpp); the results are the same either way
+  bool root_ahead = true;
 };
 
 class Searcher : private TryMonitor {
@@ -217,6 +221,9 @@ class Searcher : private TryMonitor {
   // Runs res's program on its family's held-out instances (TaskResult::held_out_*).
   void run_held_out(TaskResult& res) const;
   void make_backend();
+  // Points the root run ahead at the task after the current one, at the current phase (before
+  // its first tape `next`), if that task's root run is one the driver may continue.
+  void aim_ahead(size_t next);
   // The index after the last tape of the task whose first tape is try_.tasks()[first].
   size_t task_end(size_t first) const;
 
@@ -224,6 +231,7 @@ class Searcher : private TryMonitor {
   SearchObserver* observer_;
   Try try_;  // the code, the tasks and their tapes, the counters; the search of one half phase
   std::unique_ptr<PhaseBackend> backend_;
+  std::unique_ptr<RootAhead> ahead_;  // Parallelism::root_ahead, with threads > 1
   JobLog job_log_;
   Parallelism parallelism_;
   size_t next_ = 0;

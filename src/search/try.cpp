@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "machine/exec.hpp"
+#include "search/root_ahead.hpp"
 
 namespace oops {
 
@@ -296,9 +297,25 @@ bool Try::root_continuable(size_t task) const {
 RunResult Try::run_root(Addr qp, size_t task, Time& t, Time t0, Time limit, size_t mark,
                         uint64_t steps0) {
   Tape& tp = *tape_ptrs_[task];
-  RootSnapshot& r = root_;
+  RootState& r = root_;
   bool same_run = r.valid && r.task == task && r.which == tasks_[task] &&
                   r.start == m_.running_start && m_.has_frozen(r.frozen);
+  // a state computed ahead (root_ahead.hpp) if it is further than this Try's own
+  const uint64_t own = same_run && r.t <= limit - t0 ? r.instructions : 0;
+  if (ahead_ && ahead_->take(task, tasks_[task], m_.running_start, m_, limit - t0, own, r))
+    same_run = true;
+  // while this runs, the thread ahead may use a core that would wait
+  struct InRoot {
+    RootAhead* ahead;
+    explicit InRoot(RootAhead* a) : ahead(a) {
+      if (ahead) ahead->set_driver_in_root(true);
+    }
+    ~InRoot() {
+      if (ahead) ahead->set_driver_in_root(false);
+    }
+    InRoot(const InRoot&) = delete;
+    InRoot& operator=(const InRoot&) = delete;
+  } in_root(ahead_);
   if (same_run && r.t <= limit - t0) {
     for (const auto& [i, v] : r.cells) log_.set(tp.cells()[i], v);
     t = t0 + r.t;

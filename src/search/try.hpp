@@ -99,6 +99,22 @@ struct HalfPhase {
   double P = 0;
 };
 
+// continue_root (try.cpp): the state of a root run at a chunk boundary (an instruction boundary,
+// its goal test done), and what identifies the run: the same task, start and frozen code give the
+// same run, whose root prefix is all of the frozen code.
+struct RootState {
+  bool valid = false;
+  size_t task = 0;
+  Task which{};
+  Addr start = 0;
+  FrozenCode frozen;
+  Time t = 0;                                    // time since the root began
+  uint64_t instructions = 0;                     // instructions since the root began
+  std::vector<std::pair<int64_t, Value>> cells;  // the cells the run wrote: index, value
+};
+
+class RootAhead;
+
 class Try {
  public:
   explicit Try(const Experiment& x);
@@ -121,7 +137,11 @@ class Try {
   void set_T(Time T) { T_ = T; }
   Time T() const { return T_; }
   void set_continue_root(bool on) { continue_root_ = on; }
+  bool continues_root() const { return continue_root_; }
   void forget_root() { root_ = {}; }  // the next root run starts from the beginning
+  // Where root runs may find states computed ahead (root_ahead.hpp; nullptr: nowhere). A root run
+  // continues from the furthest state its budget covers, its own or one from there.
+  void set_root_ahead(RootAhead* ahead) { ahead_ = ahead; }
   bool stopped() const { return stopped_; }
   void set_stopped(bool s) { stopped_ = s; }
   void set_monitor(TryMonitor* m) {
@@ -232,19 +252,8 @@ class Try {
   std::vector<TokenLevels> levels_;
   static constexpr size_t kMaxLevels = 16;  // more distinct numerators take the general path
   UndoLog log_;
-  // continue_root: the state of the last root run at its last chunk boundary, and what identifies
-  // the run (the same task, start and frozen code give the same run; the root prefix is all of it)
-  struct RootSnapshot {
-    bool valid = false;
-    size_t task = 0;
-    Task which{};
-    Addr start = 0;
-    FrozenCode frozen;
-    Time t = 0;                                    // time since the root began
-    uint64_t instructions = 0;                     // instructions since the root began
-    std::vector<std::pair<int64_t, Value>> cells;  // the cells the run wrote: index, value
-  };
-  RootSnapshot root_;
+  RootState root_;              // the last root run at its last chunk boundary (continue_root)
+  RootAhead* ahead_ = nullptr;  // set_root_ahead()
   bool continue_root_ = true;
   bool root_fresh_ = false;  // begin_half(): the root Try starts on freshly initialised tapes
   Work skipped_;             // instructions and time units counted but skipped by continue_root
