@@ -135,7 +135,7 @@ Phases run_prolongation(Try& t, size_t task, int max_phase) {
 
 // The root run computed ahead (root_ahead.hpp) is taken where a phase's budget covers it, and
 // nothing the search counts changes; one computed for other code is never taken.
-TEST(ContinueRoot, AStateComputedAheadChangesNoCount) {
+TEST(RootAhead, AStateComputedAheadChangesNoCount) {
   const Experiment x = load_experiment("hanoi");
   const SearchState st = before_hanoi(x);
   ASSERT_LT(st.next, st.tasks.size());
@@ -183,7 +183,7 @@ TEST(ContinueRoot, AStateComputedAheadChangesNoCount) {
 // Two tasks in a row solved by the solver at the root, with the next task's root run computed
 // ahead and without: the same results and counters (whether any state was taken depends on the
 // threads' timing; the test above takes them deterministically).
-TEST(ContinueRoot, RootRunsAheadGiveTheSameTasks) {
+TEST(RootAhead, RootRunsAheadGiveTheSameTasks) {
   const Experiment x = load_experiment("hanoi");
   const SearchState st = before_hanoi(x);
   ASSERT_LT(st.next + 1, st.tasks.size());

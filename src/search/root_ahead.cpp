@@ -11,6 +11,8 @@ namespace oops {
 namespace {
 // chunks of at least this many instructions, as the driver's root runs (try.cpp)
 constexpr int64_t kChunk = int64_t{1} << 16;
+// the cells all kept states of one run may hold together (16 bytes each: 64 MiB)
+constexpr size_t kMaxKeptCells = size_t{1} << 22;
 }  // namespace
 
 // The thread's run: its own model, tape and log, set up for one identity (serial).
@@ -96,7 +98,7 @@ bool RootAhead::take(size_t task, const Task& which, Addr start, const Model& m,
 
 void RootAhead::wait_until_idle() {
   std::unique_lock lk(mu_);
-  idle_.wait(lk, [&] { return !running_ && !runnable(); });
+  idle_.wait(lk, [&] { return !running_ && !(driver_in_root_ && runnable()); });
 }
 
 uint64_t RootAhead::states_taken() const {
@@ -108,15 +110,25 @@ void RootAhead::publish(Run& r) {
   RootState s = aim_;
   s.t = r.t;
   s.instructions = r.steps;
-  const Cell* cells = r.tape->cells();
+  const Cell* const first = r.tape->cells();
   for (const UndoLog::Entry* e = r.log.since(0); e < r.log.top(); ++e)
-    s.cells.push_back({e->cell - cells, e->cell->v});
+    s.cells.push_back({e->cell - first, e->cell->v});
   // one state per power of two of its time (the latest): a phase's budget finds one at least
   // half as far as the furthest it covers
   const auto bucket = [](Time t) { return std::bit_width(static_cast<uint64_t>(t)); };
   std::erase_if(kept_, [&](const RootState& k) { return bucket(k.t) == bucket(s.t); });
   r.last = s;
   kept_.push_back(std::move(s));
+  // a run that writes many cells keeps fewer states: the earliest go first
+  size_t kept_cells = 0;
+  for (const RootState& k : kept_) kept_cells += k.cells.size();
+  while (kept_cells > kMaxKeptCells && kept_.size() > 1) {
+    const auto earliest =
+        std::min_element(kept_.begin(), kept_.end(),
+                         [](const RootState& a, const RootState& b) { return a.t < b.t; });
+    kept_cells -= earliest->cells.size();
+    kept_.erase(earliest);
+  }
 }
 
 void RootAhead::work() {

@@ -51,8 +51,8 @@ class RootAhead {
   bool take(size_t task, const Task& which, Addr start, const Model& m, Time max_t, uint64_t beyond,
             RootState& out);
 
-  // For tests: blocks until the run aimed at cannot go on (it stopped, or reached its limit);
-  // it only runs while set_driver_in_root(true).
+  // For tests: blocks until the thread cannot go on: the run aimed at stopped or reached its
+  // limit, or the driver is not in a root run.
   void wait_until_idle();
   uint64_t states_taken() const;
 
