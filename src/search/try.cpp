@@ -130,7 +130,8 @@ bool Try::search(Addr qp, const std::vector<size_t>& ring, size_t first, Time t,
   cut_below_ = 0;
   bool done;
   try {
-    done = try_rec(qp, 0, rings_[0].data(), ring.size(), first, t, P);
+    root_qp_ = qp;
+    done = try_rec(0, rings_[0].data(), ring.size(), first, t, P);
   } catch (...) {
     hooks_ = nullptr;
     throw;
@@ -200,8 +201,8 @@ void Try::children(const Node& node, Token first, std::vector<Child>& out) {
 // invocation: the parent's, shared until a task of it is solved, then a copy in rings_[depth].
 // Between the loop and the final undo this invocation writes no tape cell (only q[qp+1]), so epoch
 // stamps stand in for the paper's marks (docs/search.md, "Try").
-bool Try::try_rec(Addr qp, size_t depth, const size_t* ring, size_t n, size_t pos, Time t,
-                  double P) {
+bool Try::try_rec(size_t depth, const size_t* ring, size_t n, size_t pos, Time t, double P) {
+  const Addr qp = root_qp_ + static_cast<Addr>(depth);
   if (depth + 1 >= depths_) [[unlikely]]
     grow_depths(2 * depths_);
   ++stats_.try_calls;
@@ -267,7 +268,7 @@ bool Try::try_rec(Addr qp, size_t depth, const size_t* ring, size_t n, size_t po
   } else if (request && !done && searching(depth)) {
     for_each_child(depth, ring[pos], *rt, t, P, 1, [&](Token z, double pz) {
       m_.set_code(qp + 1, z);
-      done = try_rec(qp + 1, depth + 1, ring, n, pos, t, pz);
+      done = try_rec(depth + 1, ring, n, pos, t, pz);
       return !done && searching(depth);
     });
   }

@@ -177,7 +177,7 @@ class Try {
   // Searches the child z (probability pz) of `node`: Try's steps 1-4 on q[..qp] z.
   bool search_child(const Node& node, Token z, double pz) {
     m_.set_code(node.qp + 1, z);
-    return try_rec(node.qp + 1, node.depth + 1, node.ring, node.n, node.pos, node.t, pz);
+    return try_rec(node.depth + 1, node.ring, node.n, node.pos, node.t, pz);
   }
   // The probability of the child z of `node` (it requested).
   static double child_p(const Node& node, Token z) { return child_p(*node.requester, z, node.P); }
@@ -194,7 +194,8 @@ class Try {
   void adopt(const PhaseSetup& s);
 
  private:
-  bool try_rec(Addr qp, size_t depth, const size_t* ring, size_t n, size_t pos, Time t, double P);
+  // Try at depth `depth` on the prefix q[..root_qp_ + depth]
+  bool try_rec(size_t depth, const size_t* ring, size_t n, size_t pos, Time t, double P);
   // The monitor's and the hooks' poll at Try depth `depth` (set_poll_every_power).
   void poll(size_t depth);
   // At Try depth `depth`, `task` of the ring stopped solved: if its goal is tested at the end, it
@@ -284,6 +285,7 @@ class Try {
   const std::atomic<bool>* stop_flag_ = nullptr;  // the monitor's, read after every invocation
   TryMonitor* monitor_ = nullptr;
 
+  Addr root_qp_ = 0;              // the prefix at Try depth 0 (search()): q[..root_qp_ + depth]
   SearchHooks* hooks_ = nullptr;  // a split search's (search())
   size_t hooks_depth_ = 0;        // hooks_->depth()
   size_t cut_below_ = 0;          // the loops of depth < cut_below_ end (cut_above)
