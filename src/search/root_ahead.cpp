@@ -9,8 +9,6 @@
 namespace oops {
 
 namespace {
-// chunks of at least this many instructions, as the driver's root runs (try.cpp)
-constexpr int64_t kChunk = int64_t{1} << 16;
 // the cells all kept states of one run may hold together (16 bytes each: 64 MiB)
 constexpr size_t kMaxKeptCells = size_t{1} << 22;
 }  // namespace
@@ -110,9 +108,7 @@ void RootAhead::publish(Run& r) {
   RootState s = aim_;
   s.t = r.t;
   s.instructions = r.steps;
-  const Cell* const first = r.tape->cells();
-  for (const UndoLog::Entry* e = r.log.since(0); e < r.log.top(); ++e)
-    s.cells.push_back({e->cell - first, e->cell->v});
+  s.keep_cells(r.log, 0, *r.tape);
   // one state per power of two of its time (the latest): a phase's budget finds one at least
   // half as far as the furthest it covers
   const auto bucket = [](Time t) { return std::bit_width(static_cast<uint64_t>(t)); };
@@ -162,8 +158,9 @@ void RootAhead::work() {
       }
       if (!stopped) {
         Run& r = *run_;
-        const int64_t chunk = std::max(kChunk, 4 * static_cast<int64_t>(r.log.mark()));
-        stop = run(r.m, r.m.a_frozen, *r.tape, r.log, r.t, limit, chunk, r.steps).stop;
+        stop = run(r.m, r.m.a_frozen, *r.tape, r.log, r.t, limit,
+                   RootState::chunk_after(r.log.mark()), r.steps)
+                   .stop;
       }
     } catch (...) {
       stopped = true;  // out of memory, say: the driver's own run meets it and says so
@@ -181,7 +178,7 @@ void RootAhead::work() {
       Run& r = *run_;
       r.log.undo_to(0);
       r.log.next_epoch();  // the cells written again are logged again
-      for (const auto& [i, v] : r.last.cells) r.log.set(r.tape->cells()[i], v);
+      r.last.restore_cells(r.log, *r.tape);
       r.t = r.last.t;
       r.steps = r.last.instructions;
       stuck_at_ = limit;

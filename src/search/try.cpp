@@ -8,11 +8,6 @@
 
 namespace oops {
 
-namespace {
-// a root run goes in chunks of at least this many instructions (continue_root)
-constexpr int64_t kRootChunk = int64_t{1} << 16;
-}  // namespace
-
 Try::Try(const Experiment& x) : x_(x), m_(x.language(), x.limits), tasks_(x.tasks()) {
   tapes_.resize(tasks_.size());
   for (size_t f = 0; f < x.families.size(); ++f) {
@@ -318,7 +313,7 @@ RunResult Try::run_root(Addr qp, size_t task, Time& t, Time t0, Time limit, size
     InRoot& operator=(const InRoot&) = delete;
   } in_root(ahead_);
   if (same_run && r.t <= limit - t0) {
-    for (const auto& [i, v] : r.cells) log_.set(tp.cells()[i], v);
+    r.restore_cells(log_, tp);
     t = t0 + r.t;
     stats_.instructions += r.instructions;
     skipped_.instructions += r.instructions;
@@ -327,8 +322,7 @@ RunResult Try::run_root(Addr qp, size_t task, Time& t, Time t0, Time limit, size
   const size_t ring[] = {task};
   size_t pos = 0;
   for (;;) {
-    // chunks grow with the cells written, so that keeping them costs little beside running them
-    const int64_t chunk = std::max(kRootChunk, 4 * static_cast<int64_t>(log_.mark() - mark));
+    const int64_t chunk = RootState::chunk_after(log_.mark() - mark);
     const RunResult res = run_ring(qp, t, limit, ring, 1, pos, chunk);
     if (res.stop != Stop::STEPS) return res;
     r.valid = false;
@@ -341,9 +335,7 @@ RunResult Try::run_root(Addr qp, size_t task, Time& t, Time t0, Time limit, size
     }
     r.t = t - t0;
     r.instructions = stats_.instructions - steps0;
-    r.cells.clear();
-    for (const UndoLog::Entry* e = log_.since(mark); e < log_.top(); ++e)
-      r.cells.push_back({e->cell - tp.cells(), e->cell->v});
+    r.keep_cells(log_, mark, tp);
     r.valid = true;
     // a long run checks for a stop between chunks too
     if (poll_stop()) {

@@ -5,6 +5,7 @@
 // walk of split.cpp and job_walk.cpp).
 #pragma once
 
+#include <algorithm>
 #include <atomic>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -111,6 +112,22 @@ struct RootState {
   Time t = 0;                                    // time since the root began
   uint64_t instructions = 0;                     // instructions since the root began
   std::vector<std::pair<int64_t, Value>> cells;  // the cells the run wrote: index, value
+
+  // The instructions of the next chunk of a run that has written `written` cells: chunks grow
+  // with them, so that keeping them costs little beside running them.
+  static int64_t chunk_after(size_t written) {
+    return std::max(int64_t{1} << 16, 4 * static_cast<int64_t>(written));
+  }
+  // Keeps the cells of `tp` written since `mark` of `log` (each logged once: their current values).
+  void keep_cells(const UndoLog& log, size_t mark, const Tape& tp) {
+    cells.clear();
+    for (const UndoLog::Entry* e = log.since(mark); e < log.top(); ++e)
+      cells.push_back({e->cell - tp.cells(), e->cell->v});
+  }
+  // Writes the kept cells back into `tp` through `log`.
+  void restore_cells(UndoLog& log, Tape& tp) const {
+    for (const auto& [i, v] : cells) log.set(tp.cells()[i], v);
+  }
 };
 
 class RootAhead;
