@@ -364,12 +364,14 @@ TEST(Report, LoadsInHeadlessChromium) {
       "</script>");
   write(d + "/check.html", html);
   // the window reaches past the summary, the paper's facts and the plots to the first task's
-  // program
-  const int rc = sh("timeout 90 chromium --headless --no-sandbox --disable-gpu --user-data-dir=" +
-                    q(d + "/profile") +
-                    " --enable-logging=stderr --v=0 --window-size=1200,2600 --screenshot=" +
-                    q(d + "/shot.png") + " --dump-dom " + q("file://" + d + "/check.html") +
-                    " </dev/null >" + q(d + "/dom.html") + " 2>" + q(d + "/chromium.log"));
+  // program; every compositor stage runs before the screenshot is drawn (without it, a loaded
+  // machine once gave a screenshot whose lowest tiles, the program, were not painted yet)
+  const int rc = sh(
+      "timeout 90 chromium --headless --no-sandbox --disable-gpu "
+      "--run-all-compositor-stages-before-draw --user-data-dir=" +
+      q(d + "/profile") + " --enable-logging=stderr --v=0 --window-size=1200,2600 --screenshot=" +
+      q(d + "/shot.png") + " --dump-dom " + q("file://" + d + "/check.html") + " </dev/null >" +
+      q(d + "/dom.html") + " 2>" + q(d + "/chromium.log"));
   ASSERT_EQ(rc, 0) << slurp(d + "/chromium.log");
   fs::remove_all(d + "/profile");  // Chromium's profile: megabytes nobody reads
   const std::string dom = slurp(d + "/dom.html"), log = slurp(d + "/chromium.log");
